@@ -1,0 +1,28 @@
+//! Constants as r3PG's Fortran core spells them (`md_decl_const.f95`).
+//!
+//! Some are deliberately not the exact mathematical constants: r3PG's π and ln 2 are truncated
+//! to 10 and 9 digits, and its results depend on that in the last digits.
+
+/// π as r3PG writes it (relative error 1.3e-10).
+pub const PI: f64 = 3.141592654;
+/// ln 2 as r3PG writes it (relative error 6.3e-10).
+pub const LN2: f64 = 0.693147181;
+/// Rate of change of saturated vapour pressure with temperature at 20 °C (s/γ), dimensionless.
+pub const E20: f64 = 2.2;
+/// Maximum soil conductance, m/s.
+pub const MAX_SOIL_COND: f64 = 0.0025;
+/// Latent heat of vaporisation of water, J/kg.
+pub const LAMBDA: f64 = 2460000.0;
+/// Density of air, kg/m³.
+pub const RHO_AIR: f64 = 1.2;
+/// Conversion of VPD (mbar) to saturation deficit (kg/kg): 18/29/1000.
+pub const VPD_CONV: f64 = 0.000622;
+/// Day of the year taken as representative of each month.
+pub const DAY_OF_YEAR: [f64; 12] = [15.0, 46.0, 74.0, 105.0, 135.0, 166.0, 196.0, 227.0, 258.0, 288.0, 319.0, 349.0];
+/// Days in each month; February always has 28.
+pub const DAYS_IN_MONTH: [f64; 12] = [31.0, 28.0, 31.0, 30.0, 31.0, 30.0, 31.0, 31.0, 30.0, 31.0, 30.0, 31.0];
+
+/// Days in calendar month `m` (1..=12).
+pub fn days_in_month(m: usize) -> f64 {
+    DAYS_IN_MONTH[m - 1]
+}

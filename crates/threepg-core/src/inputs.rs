@@ -1,0 +1,324 @@
+//! What one run of the model needs, after r3PG's input preparation: the site, the species or
+//! cohorts with their parameters and thinning schedules, the monthly climate of every simulated
+//! month, and the six settings.
+//!
+//! Values that can be differentiated are of the model's number type `R`; calendar dates, the
+//! soil class and the settings are integers.
+
+use crate::catalogue::{Parameters, SizeDist};
+use crate::real::Real;
+use std::fmt;
+
+/// A calendar month.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct YearMonth {
+    pub year: i32,
+    /// 1..=12
+    pub month: u32,
+}
+
+impl YearMonth {
+    pub fn new(year: i32, month: u32) -> Self {
+        Self { year, month }
+    }
+
+    /// Months since year 0 (for differences).
+    pub fn index(self) -> i64 {
+        self.year as i64 * 12 + self.month as i64 - 1
+    }
+
+    /// The month `n` months later.
+    pub fn plus(self, n: i64) -> Self {
+        let i = self.index() + n;
+        Self { year: i.div_euclid(12) as i32, month: (i.rem_euclid(12) + 1) as u32 }
+    }
+}
+
+impl fmt::Display for YearMonth {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:04}-{:02}", self.year, self.month)
+    }
+}
+
+/// 3-PGpjs (setting value 1) or 3-PGmix (setting value 2) form of a sub-model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SubModel {
+    /// 3-PGpjs (Sands & Landsberg 2002), setting value 1.
+    Pjs,
+    /// 3-PGmix (Forrester & Tang 2016), setting value 2.
+    Mix,
+}
+
+/// Height and live-crown-length allometry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum HeightModel {
+    /// 1: power law `h = aH · D^nHB · C^nHC`.
+    Power,
+    /// 2: Michajlow–Schumacher `h = 1.3 + aH · e^(−nHB/D) + nHC · C · D`.
+    Exponential,
+}
+
+/// The six settings of `run_3PG`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Settings {
+    pub light_model: SubModel,
+    pub transp_model: SubModel,
+    pub phys_model: SubModel,
+    pub height_model: HeightModel,
+    /// Weibull size-distribution bias correction.
+    pub correct_bias: bool,
+    /// δ13C diagnostics.
+    pub calculate_d13c: bool,
+}
+
+impl Default for Settings {
+    /// r3PG's defaults: 1, 1, 1, 1, 0, 0.
+    fn default() -> Self {
+        Self {
+            light_model: SubModel::Pjs,
+            transp_model: SubModel::Pjs,
+            phys_model: SubModel::Pjs,
+            height_model: HeightModel::Power,
+            correct_bias: false,
+            calculate_d13c: false,
+        }
+    }
+}
+
+/// Names of the settings, in r3PG's positional order.
+pub const SETTING_NAMES: [&str; 6] =
+    ["light_model", "transp_model", "phys_model", "height_model", "correct_bias", "calculate_d13c"];
+
+impl Settings {
+    /// Sets the setting `name` from its r3PG integer value; `Err` names the allowed values.
+    pub fn set(&mut self, name: &str, value: i64) -> Result<(), String> {
+        let sub = |v| match v {
+            1 => Ok(SubModel::Pjs),
+            2 => Ok(SubModel::Mix),
+            _ => Err(format!("setting {name} = {v}: allowed values are 1 (3-PGpjs) and 2 (3-PGmix)")),
+        };
+        let flag = |v| match v {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(format!("setting {name} = {v}: allowed values are 0 (off) and 1 (on)")),
+        };
+        match name {
+            "light_model" => self.light_model = sub(value)?,
+            "transp_model" => self.transp_model = sub(value)?,
+            "phys_model" => self.phys_model = sub(value)?,
+            "height_model" => {
+                self.height_model = match value {
+                    1 => HeightModel::Power,
+                    2 => HeightModel::Exponential,
+                    v => return Err(format!("setting height_model = {v}: allowed values are 1 (power law) and 2 (exponential)")),
+                }
+            }
+            "correct_bias" => self.correct_bias = flag(value)?,
+            "calculate_d13c" => self.calculate_d13c = flag(value)?,
+            _ => {
+                return Err(format!("unknown setting `{name}`; the settings are {}", SETTING_NAMES.join(", ")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The r3PG integer values, in [`SETTING_NAMES`] order.
+    pub fn values(&self) -> [i64; 6] {
+        let sub = |s| match s {
+            SubModel::Pjs => 1,
+            SubModel::Mix => 2,
+        };
+        [
+            sub(self.light_model),
+            sub(self.transp_model),
+            sub(self.phys_model),
+            match self.height_model {
+                HeightModel::Power => 1,
+                HeightModel::Exponential => 2,
+            },
+            self.correct_bias as i64,
+            self.calculate_d13c as i64,
+        ]
+    }
+}
+
+/// The site (r3PG's `site` table).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Site<R> {
+    /// Latitude, degrees (north positive).
+    pub latitude: R,
+    /// Altitude, m a.s.l. (r3PG truncates it to an integer).
+    pub altitude: R,
+    /// −1 (use SWconst/SWpower), 0 (no soil-water effect), 1 sand … 4 clay.
+    pub soil_class: i32,
+    /// Initial, minimum and maximum available soil water, mm.
+    pub asw_i: R,
+    pub asw_min: R,
+    pub asw_max: R,
+    /// First simulated month (month 1 of the output holds the initial state).
+    pub from: YearMonth,
+}
+
+/// One thinning event of a species (a row of r3PG's `thinning` table).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thinning<R> {
+    /// Stand age (years) from which the event is carried out.
+    pub age: R,
+    /// Stems left after thinning, trees/ha.
+    pub stems_n: R,
+    /// Mass of a removed tree relative to the mean tree, for stem, root and foliage.
+    pub stem: R,
+    pub root: R,
+    pub foliage: R,
+}
+
+/// One species or cohort (a row of r3PG's `species` table with its parameter columns).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Species<R> {
+    pub name: String,
+    pub planted: YearMonth,
+    /// Site fertility rating FR, 0..1.
+    pub fertility: R,
+    /// Stems (trees/ha) and stocks (t DM/ha) at the simulation start (or when planted later).
+    pub stems_n: R,
+    pub biom_stem: R,
+    pub biom_root: R,
+    pub biom_foliage: R,
+    pub parameters: Parameters<R>,
+    pub size_dist: SizeDist<R>,
+    /// Thinning events in age order.
+    pub thinning: Vec<Thinning<R>>,
+}
+
+/// Monthly climate, one entry per simulated month (entry 0 is the initial-state month, whose
+/// values only appear in the output).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Climate<R> {
+    /// Mean daily minimum, maximum and mean temperature, °C.
+    pub tmp_min: Vec<R>,
+    pub tmp_max: Vec<R>,
+    pub tmp_ave: Vec<R>,
+    /// Precipitation, mm/month.
+    pub prcp: Vec<R>,
+    /// Solar radiation, MJ m⁻² d⁻¹.
+    pub srad: Vec<R>,
+    /// Frost days per month.
+    pub frost_days: Vec<R>,
+    /// Mean daytime vapour pressure deficit, mbar.
+    pub vpd_day: Vec<R>,
+    /// Atmospheric CO2, ppm.
+    pub co2: Vec<R>,
+    /// δ13C of atmospheric CO2, ‰.
+    pub d13catm: Vec<R>,
+}
+
+impl<R> Climate<R> {
+    /// Number of months.
+    pub fn len(&self) -> usize {
+        self.srad.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.srad.is_empty()
+    }
+}
+
+/// Everything one run needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inputs<R> {
+    pub site: Site<R>,
+    pub species: Vec<Species<R>>,
+    pub climate: Climate<R>,
+    pub settings: Settings,
+}
+
+impl<R: Real> Inputs<R> {
+    /// Number of simulated months (including the initial-state month).
+    pub fn n_months(&self) -> usize {
+        self.climate.len()
+    }
+
+    /// The calendar month of row `ii` (0-based).
+    pub fn date(&self, ii: usize) -> YearMonth {
+        self.site.from.plus(ii as i64)
+    }
+}
+
+impl Inputs<f64> {
+    /// The same inputs in another number type.
+    pub fn lift<R: Real>(&self) -> Inputs<R> {
+        let v = |x: &Vec<f64>| x.iter().map(|&x| R::cst(x)).collect::<Vec<R>>();
+        Inputs {
+            site: Site {
+                latitude: R::cst(self.site.latitude),
+                altitude: R::cst(self.site.altitude),
+                soil_class: self.site.soil_class,
+                asw_i: R::cst(self.site.asw_i),
+                asw_min: R::cst(self.site.asw_min),
+                asw_max: R::cst(self.site.asw_max),
+                from: self.site.from,
+            },
+            species: self
+                .species
+                .iter()
+                .map(|s| Species {
+                    name: s.name.clone(),
+                    planted: s.planted,
+                    fertility: R::cst(s.fertility),
+                    stems_n: R::cst(s.stems_n),
+                    biom_stem: R::cst(s.biom_stem),
+                    biom_root: R::cst(s.biom_root),
+                    biom_foliage: R::cst(s.biom_foliage),
+                    parameters: s.parameters.map(R::cst),
+                    size_dist: s.size_dist.map(R::cst),
+                    thinning: s
+                        .thinning
+                        .iter()
+                        .map(|t| Thinning {
+                            age: R::cst(t.age),
+                            stems_n: R::cst(t.stems_n),
+                            stem: R::cst(t.stem),
+                            root: R::cst(t.root),
+                            foliage: R::cst(t.foliage),
+                        })
+                        .collect(),
+                })
+                .collect(),
+            climate: Climate {
+                tmp_min: v(&self.climate.tmp_min),
+                tmp_max: v(&self.climate.tmp_max),
+                tmp_ave: v(&self.climate.tmp_ave),
+                prcp: v(&self.climate.prcp),
+                srad: v(&self.climate.srad),
+                frost_days: v(&self.climate.frost_days),
+                vpd_day: v(&self.climate.vpd_day),
+                co2: v(&self.climate.co2),
+                d13catm: v(&self.climate.d13catm),
+            },
+            settings: self.settings,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn year_month_arithmetic() {
+        let a = YearMonth::new(2001, 11);
+        assert_eq!(a.plus(2), YearMonth::new(2002, 1));
+        assert_eq!(a.plus(-11), YearMonth::new(2000, 12));
+        assert_eq!(a.to_string(), "2001-11");
+    }
+
+    #[test]
+    fn settings_reject_values_outside_their_domain() {
+        let mut s = Settings::default();
+        assert!(s.set("light_model", 3).unwrap_err().contains("allowed values are 1"));
+        assert!(s.set("correct_bias", 2).is_err());
+        assert!(s.set("lightmodel", 1).unwrap_err().contains("unknown setting"));
+        s.set("height_model", 2).unwrap();
+        assert_eq!(s.values(), [1, 1, 1, 2, 0, 0]);
+    }
+}

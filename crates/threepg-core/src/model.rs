@@ -1,0 +1,550 @@
+//! The monthly simulation loop, in r3PG's order (`s_3PG_f` of `md_3PG.f95`):
+//! new cohorts → dormancy (+ size correction) → light → modifiers → GPP/NPP → water balance →
+//! δ13C → allocation and growth → size correction → volume → thinning (+ correction) → stress
+//! mortality (+ correction) → self-thinning (+ correction) → output.
+
+use crate::allocation;
+use crate::catalogue::{Parameters, SizeDist};
+use crate::constants::days_in_month;
+use crate::inputs::{Inputs, SubModel};
+use crate::isotopes::{self, IsotopeClimate};
+use crate::light;
+use crate::modifiers;
+use crate::mortality;
+use crate::output::{ClimateRow, MonthView, Observer};
+use crate::real::{Mask, Real};
+use crate::size_distribution::{self as size, SizeContext};
+use crate::solar;
+use crate::state::{Cohort, MonthTables, Water};
+use crate::thinning;
+use crate::water;
+
+/// Options that change how r3PG-compatible the run is.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Reproduce the very first call of r3PG in a process, whose (static) `b_cor` flag starts
+    /// true and forces an extra size correction at the start of month 2. Later calls, and so
+    /// every calibration loop, do not: the default (`false`) matches those.
+    pub first_call: bool,
+}
+
+/// Whether calendar month `m` (0 = December of the year before, r3PG's "month − 1" of January)
+/// is in the leafless season of a species with leaf growth month `lg` and leaf fall month `lf`
+/// (both already truncated to integers): `lf ≤ m ≤ lg` when `lg > lf` (southern seasons),
+/// `m < lg or m ≥ lf` when `lg < lf`; never when they are equal (evergreen).
+pub fn dormant<R: Real>(m: usize, lg: R, lf: R) -> R::Mask {
+    let m = R::cst(m as f64);
+    let south = lg.gt(lf) & m.ge(lf) & m.le(lg);
+    let north = lg.lt(lf) & (m.lt(lg) | m.ge(lf));
+    south | north
+}
+
+/// Per-run constants of one species.
+struct SpeciesConstants<R> {
+    /// Parameters with r3PG's overwrite fN0 := 1 where fNn = 0.
+    pars: Parameters<R>,
+    pfs_power: R,
+    pfs_const: R,
+    f_calphax: R,
+    f_cg0: R,
+    sw_const: R,
+    sw_power: R,
+    leaf_grow: R,
+    leaf_fall: R,
+    /// 12·(start year − planted year) + start month − planted month − 1: age in months at row 0 is
+    /// `age_offset + 1`.
+    age_offset: f64,
+}
+
+/// Runs the model on `inputs`, handing the state of every month to `observer`.
+///
+/// The inputs must have been validated (see the `threepg-io` crate); the model itself does
+/// not check them and computes what r3PG computes, NaN included.
+pub fn run<R: Real, O: Observer<R>>(inputs: &Inputs<R>, options: &RunOptions, observer: &mut O) {
+    Simulation::new(inputs).run(options, observer);
+}
+
+struct Simulation<'a, R: Real> {
+    inputs: &'a Inputs<R>,
+    consts: Vec<SpeciesConstants<R>>,
+    day_length: [R; 12],
+    zenith: [R; 12],
+    air_pressure: R,
+}
+
+impl<'a, R: Real> Simulation<'a, R> {
+    fn new(inputs: &'a Inputs<R>) -> Self {
+        let c = R::cst;
+        let site = &inputs.site;
+        let consts = inputs
+            .species
+            .iter()
+            .map(|sp| {
+                let mut pars = sp.parameters;
+                pars.fN0 = R::select(pars.fNn.eq(c(0.0)), c(1.0), pars.fN0);
+                let pfs_power = (pars.pFS20 / pars.pFS2).ln() / c(20.0f64 / 2.0).ln();
+                let pfs_const = pars.pFS2 / c(2.0).powf(pfs_power);
+                let (sw_const, sw_power) = modifiers::soil_class_constants(site.soil_class, &pars);
+                SpeciesConstants {
+                    pfs_power,
+                    pfs_const,
+                    f_calphax: pars.fCalpha700 / (c(2.0) - pars.fCalpha700),
+                    f_cg0: pars.fCg700 / (c(2.0) * pars.fCg700 - c(1.0)),
+                    sw_const,
+                    sw_power,
+                    leaf_grow: pars.leafgrow.trunc(),
+                    leaf_fall: pars.leaffall.trunc(),
+                    age_offset: 12.0 * (site.from.year - sp.planted.year) as f64 + site.from.month as f64
+                        - sp.planted.month as f64
+                        - 1.0,
+                    pars,
+                }
+            })
+            .collect();
+        let day_length = solar::day_length_fraction(site.latitude).map(|d| c(86400.0) * d);
+        Simulation {
+            inputs,
+            consts,
+            day_length,
+            zenith: solar::solar_zenith_angle(site.latitude),
+            air_pressure: c(101.3) * (-c(1.0) * site.altitude.trunc() / c(8200.0)).exp(),
+        }
+    }
+
+    /// Age (years) of species `s` in output row `r` (0-based).
+    fn age(&self, s: usize, r: usize) -> f64 {
+        (self.consts[s].age_offset + (r + 1) as f64) / 12.0
+    }
+
+    /// The state-independent values of every species in row `r`, calendar month `month`.
+    fn tables(&self, r: usize, month: usize) -> Vec<MonthTables<R>> {
+        let cl = &self.inputs.climate;
+        let c = R::cst;
+        self.consts
+            .iter()
+            .enumerate()
+            .map(|(s, k)| {
+                let p = &k.pars;
+                let age = self.age(s, r);
+                let age_m = if r == 0 { age } else { age - 1.0 / 12.0 };
+                let am = c(age_m);
+                let (f_calpha, f_cg) = modifiers::co2(cl.co2[r], k.f_calphax, k.f_cg0);
+                MonthTables {
+                    age,
+                    age_m,
+                    sla: modifiers::age_curve(am, p.SLA0, p.SLA1, p.tSLA, c(2.0)),
+                    frac_bb: modifiers::age_curve(am, p.fracBB0, p.fracBB1, p.tBB, c(1.0)),
+                    wood_density: modifiers::age_curve(am, p.rhoMin, p.rhoMax, p.tRho, c(1.0)),
+                    gamma_n: modifiers::age_curve(c(age), p.gammaN0, p.gammaN1, p.tgammaN, p.ngammaN),
+                    gamma_f: modifiers::litterfall_rate(am, p.gammaF1, p.gammaF0, p.tgammaF),
+                    f_age: modifiers::age(am, p),
+                    f_tmp: modifiers::temperature(cl.tmp_ave[r], p.Tmin, p.Topt, p.Tmax),
+                    f_tmp_gc: modifiers::temperature((cl.tmp_ave[r] + cl.tmp_max[r]) / c(2.0), p.Tmin, p.Topt, p.Tmax),
+                    f_frost: modifiers::frost(p.kF, cl.frost_days[r], c(days_in_month(month))),
+                    f_calpha,
+                    f_cg,
+                }
+            })
+            .collect()
+    }
+
+    fn run<O: Observer<R>>(&self, options: &RunOptions, observer: &mut O) {
+        let c = R::cst;
+        let zero = c(0.0);
+        let inputs = self.inputs;
+        let settings = inputs.settings;
+        let site = &inputs.site;
+        let cl = &inputs.climate;
+        let n = inputs.species.len();
+        let n_m = cl.len();
+        let pars: Vec<&Parameters<R>> = self.consts.iter().map(|k| &k.pars).collect();
+        let size_dist: Vec<&SizeDist<R>> = inputs.species.iter().map(|s| &s.size_dist).collect();
+        let pfs_power: Vec<R> = self.consts.iter().map(|k| k.pfs_power).collect();
+        let pfs_const: Vec<R> = self.consts.iter().map(|k| k.pfs_const).collect();
+        let is_dormant = |s: usize, m: usize| dormant::<R>(m, self.consts[s].leaf_grow, self.consts[s].leaf_fall);
+
+        let asw_min = R::select(site.asw_min.gt(site.asw_max), site.asw_max, site.asw_min);
+        let mut w = Water {
+            asw: site.asw_i.min(site.asw_max).max(asw_min),
+            conduct_soil: zero,
+            evapotra_soil: zero,
+            prcp_runoff: zero,
+            irrig_supl: zero,
+            evapo_transp: zero,
+            f_transp_scale: zero,
+            water_runoff_polled: zero,
+        };
+
+        // ---- initial state (row 0) ----
+        let mut month = site.from.month as usize;
+        let mut t = self.tables(0, month);
+        let mut sp: Vec<Cohort<R>> = vec![Cohort::zero(); n];
+        for (s, (co, input)) in sp.iter_mut().zip(&inputs.species).enumerate() {
+            if t[s].age >= 0.0 {
+                set_stocks(co, input);
+            }
+            let d = is_dormant(s, month);
+            co.biom_foliage_debt = R::select(d, co.biom_foliage, co.biom_foliage_debt);
+            co.biom_foliage = co.biom_foliage.set_where(d, zero);
+            if t[s].age >= 0.0 {
+                let p = pars[s];
+                co.biom_tree = co.biom_stem * c(1000.0) / co.stems_n;
+                co.dbh = (co.biom_tree / p.aWS).powf(c(1.0) / p.nWS);
+                co.basal_area = co.dbh.sq() / c(4.0) * c(crate::constants::PI) * co.stems_n / c(10000.0);
+                co.lai = co.biom_foliage * t[s].sla * c(0.1);
+            }
+        }
+        let wood_density = |t: &[MonthTables<R>]| t.iter().map(|x| x.wood_density).collect::<Vec<R>>();
+        let ages = |t: &[MonthTables<R>]| t.iter().map(|x| x.age).collect::<Vec<f64>>();
+        let mut rho = wood_density(&t);
+        let mut age_now = ages(&t);
+        let competition = size::competition(&sp, &rho);
+        for (s, co) in sp.iter_mut().enumerate() {
+            co.height = size::initial_height(settings.height_model, pars[s], co.dbh, competition);
+        }
+        macro_rules! correct_sizes {
+            ($mask:expr) => {{
+                let cx = SizeContext {
+                    pars: &pars,
+                    size_dist: &size_dist,
+                    pfs_power: &pfs_power,
+                    pfs_const: &pfs_const,
+                    age: &age_now,
+                    wood_density: &rho,
+                    height_model: settings.height_model,
+                    correct_bias: settings.correct_bias,
+                };
+                correct_sizes_masked(&mut sp, &cx, $mask);
+            }};
+        }
+        correct_sizes!(R::Mask::splat(true));
+        for (s, co) in sp.iter_mut().enumerate() {
+            co.volume = volume(co, pars[s], &t[s]);
+            co.volume_cum = co.volume;
+            co.volume_old = co.volume;
+            co.volume_mai = co.volume_cum / c(t[s].age);
+        }
+        set_basal_area_prop(&mut sp);
+        let weibull_defined = settings.correct_bias;
+        let climate_row = |r: usize, month: usize| ClimateRow {
+            tmp_min: cl.tmp_min[r],
+            tmp_max: cl.tmp_max[r],
+            tmp_ave: cl.tmp_ave[r],
+            frost_days: cl.frost_days[r],
+            solar_rad: cl.srad[r],
+            day_length: self.day_length[month - 1],
+            prcp: cl.prcp[r],
+            vpd_day: cl.vpd_day[r],
+            co2: cl.co2[r],
+            d13catm: cl.d13catm[r],
+        };
+        observer.month(&MonthView {
+            index: 0,
+            date: site.from,
+            cohorts: &sp,
+            tables: &t,
+            water: &w,
+            climate: climate_row(0, month),
+            weibull_defined,
+        });
+
+        let mut b_cor = R::Mask::splat(options.first_call);
+        for r in 1..n_m {
+            month = month % 12 + 1;
+            t = self.tables(r, month);
+            rho = wood_density(&t);
+            age_now = ages(&t);
+            let days = c(days_in_month(month));
+            let dl = self.day_length[month - 1];
+
+            // new cohorts
+            for (s, co) in sp.iter_mut().enumerate() {
+                if t[s].age == 0.0 {
+                    set_stocks(co, &inputs.species[s]);
+                    b_cor = R::Mask::splat(true);
+                }
+            }
+
+            // dormancy transitions
+            let dormant_now: Vec<R::Mask> = (0..n).map(|s| is_dormant(s, month)).collect();
+            let dormant_before: Vec<R::Mask> = (0..n).map(|s| is_dormant(s, month - 1)).collect();
+            for (s, co) in sp.iter_mut().enumerate() {
+                let leaf_out = !dormant_now[s] & dormant_before[s];
+                co.lai = R::select(leaf_out, co.biom_foliage_debt * t[s].sla * c(0.1), co.lai);
+                let leaf_fall = dormant_now[s] & !dormant_before[s];
+                co.biom_foliage_debt = R::select(leaf_fall, co.biom_foliage, co.biom_foliage_debt);
+                co.biom_foliage = co.biom_foliage.set_where(leaf_fall, zero);
+                co.lai = co.lai.set_where(leaf_fall, zero);
+                b_cor = b_cor | leaf_out | leaf_fall;
+            }
+            if b_cor.any() {
+                correct_sizes!(b_cor);
+                b_cor = R::Mask::splat(false);
+            }
+
+            // light
+            match settings.light_model {
+                SubModel::Pjs => {
+                    for (s, co) in sp.iter_mut().enumerate() {
+                        // r3PG passes one month's radiation and days where arrays over species
+                        // are expected: species s reads the values s rows (months) later, and
+                        // past the end of the tables (which hold 0 in its build).
+                        let srad = cl.srad.get(r + s).copied().unwrap_or(zero);
+                        let d = if month + s <= 12 { c(days_in_month(month + s)) } else { zero };
+                        let (cover, apar) = light::pjs(t[s].age_m, pars[s], co.lai, srad, d);
+                        co.canopy_cover = cover;
+                        co.apar = apar;
+                        co.vpd_sp = cl.vpd_day[r];
+                    }
+                }
+                SubModel::Mix => {
+                    light::mix(&mut sp, &pars, cl.srad[r], self.zenith[month - 1], days);
+                    let ln2 = c(2.0f64.ln());
+                    for (s, co) in sp.iter_mut().enumerate() {
+                        co.vpd_sp = cl.vpd_day[r] * (co.lai_above * (-ln2) / pars[s].cVPD).exp();
+                    }
+                }
+            }
+
+            // modifiers and production
+            water::aero_resistance(&mut sp, &pars);
+            for (s, co) in sp.iter_mut().enumerate() {
+                let k = &self.consts[s];
+                let p = pars[s];
+                co.f_vpd = modifiers::vpd(p.CoeffCond, co.vpd_sp);
+                co.f_sw = modifiers::soil_water(w.asw, site.asw_max, k.sw_const, k.sw_power);
+                co.f_nutr = modifiers::nutrition(inputs.species[s].fertility, p.fN0, p.fNn);
+                match settings.phys_model {
+                    SubModel::Pjs => {
+                        co.f_phys = co.f_vpd.min(co.f_sw) * t[s].f_age;
+                        t[s].f_tmp_gc = c(1.0);
+                    }
+                    SubModel::Mix => co.f_phys = co.f_vpd * co.f_sw * t[s].f_age,
+                }
+                let alpha = p.alphaCx * co.f_nutr * t[s].f_tmp * t[s].f_frost * t[s].f_calpha * co.f_phys;
+                co.alpha_c = alpha.set_where(co.lai.eq(zero), zero);
+                let epsilon = p.gDM_mol * p.molPAR_MJ * co.alpha_c;
+                co.gpp = epsilon * co.apar / c(100.0);
+            }
+
+            // water balance
+            let f_tmp_gc: Vec<R> = t.iter().map(|x| x.f_tmp_gc).collect();
+            let f_cg: Vec<R> = t.iter().map(|x| x.f_cg).collect();
+            let (lai_total, shares) = water::canopy_conductance(&mut sp, &pars, &f_tmp_gc, &f_cg);
+            w.conduct_soil = water::soil_conductance(w.asw, site.asw_max);
+            w.evapotra_soil = match settings.transp_model {
+                SubModel::Pjs => {
+                    water::transpiration_pjs(&mut sp, &pars, cl.srad[r], dl, days);
+                    zero
+                }
+                SubModel::Mix => {
+                    water::transpiration_mix(&mut sp, &pars, cl.srad[r], cl.vpd_day[r], dl, days, w.conduct_soil)
+                }
+            };
+            let transp_total = sp.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
+            let interc_total = water::interception(&mut sp, &pars, cl.prcp[r], lai_total, &shares);
+            water::bucket(&mut w, cl.prcp[r], transp_total, interc_total, asw_min, site.asw_max);
+            let scale = w.f_transp_scale;
+            let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
+            let factor = (w.evapo_transp - interc_total) / transp_total;
+            let single = n == 1;
+            let mut npp = Vec::with_capacity(n);
+            for (s, co) in sp.iter_mut().enumerate() {
+                let npp_s = co.gpp * pars[s].Y * scale;
+                co.gpp = co.gpp * scale;
+                co.npp_f = npp_s;
+                co.transp_veg = R::select(rescale, factor * co.transp_veg, co.transp_veg);
+                let wue = c(100.0) * npp_s / w.evapo_transp;
+                co.wue = if single { wue.or_zero(w.evapo_transp.ne(zero)) } else { zero };
+                co.wue_transp = (c(100.0) * npp_s / co.transp_veg).or_zero(co.transp_veg.gt(zero));
+                npp.push(npp_s);
+            }
+            w.evapotra_soil = R::select(rescale, factor * w.evapotra_soil, w.evapotra_soil);
+
+            if settings.calculate_d13c {
+                let icl = IsotopeClimate {
+                    days,
+                    tmp_ave: cl.tmp_ave[r],
+                    co2: cl.co2[r],
+                    d13catm: cl.d13catm[r],
+                    air_pressure: self.air_pressure,
+                };
+                for (s, co) in sp.iter_mut().enumerate() {
+                    isotopes::discrimination(co, pars[s], &icl);
+                }
+            }
+
+            // allocation and growth
+            for (s, co) in sp.iter_mut().enumerate() {
+                let (root, stem, foliage) =
+                    allocation::partitioning(pars[s], inputs.species[s].fertility, co.f_phys, co.pfs);
+                co.npp_fract_root = root;
+                co.npp_fract_stem = stem;
+                co.npp_fract_foliage = foliage;
+                let first_dormant = !dormant_before[s];
+                allocation::grow(co, pars[s], npp[s], t[s].gamma_f, dormant_now[s], first_dormant);
+            }
+            update_tree_mass_and_lai(&mut sp, &t);
+            correct_sizes!(R::Mask::splat(true));
+
+            // volume
+            for (s, co) in sp.iter_mut().enumerate() {
+                co.volume = volume(co, pars[s], &t[s]);
+                let change = (co.volume - co.volume_old).set_where(co.lai.eq(zero), zero);
+                co.volume_change = change.set_where(change.le(zero), zero);
+                co.volume_cum += co.volume_change;
+                co.volume_old = co.volume;
+                co.volume_mai = co.volume_cum / c(t[s].age);
+            }
+
+            // management thinning
+            for (s, co) in sp.iter_mut().enumerate() {
+                let events = &inputs.species[s].thinning;
+                if !events.is_empty() {
+                    b_cor = b_cor | thinning::apply(co, events, t[s].age, dormant_now[s]);
+                }
+            }
+            if b_cor.any() {
+                update_tree_mass_and_lai(&mut sp, &t);
+                correct_sizes!(b_cor);
+                for (s, co) in sp.iter_mut().enumerate() {
+                    co.volume = volume(co, pars[s], &t[s]);
+                    co.volume_old = co.volume;
+                }
+                b_cor = R::Mask::splat(false);
+            }
+
+            // stress mortality
+            for (s, co) in sp.iter_mut().enumerate() {
+                b_cor = b_cor | mortality::stress(co, pars[s], t[s].gamma_n, dormant_now[s]);
+            }
+            if b_cor.any() {
+                update_tree_mass_and_lai(&mut sp, &t);
+                correct_sizes!(b_cor);
+                b_cor = R::Mask::splat(false);
+            }
+
+            // self-thinning
+            let ba_total = sp.iter().fold(zero, |a, s| a + s.basal_area);
+            let bap: Vec<R> = sp.iter().map(|s| s.basal_area / ba_total).collect();
+            for (s, co) in sp.iter_mut().enumerate() {
+                co.basal_area_prop = bap[s];
+                b_cor = b_cor | mortality::self_thinning(co, pars[s], bap[s], dormant_now[s]);
+            }
+            if b_cor.any() {
+                update_tree_mass_and_lai(&mut sp, &t);
+                correct_sizes!(b_cor);
+                b_cor = R::Mask::splat(false);
+            }
+
+            set_basal_area_prop(&mut sp);
+            for co in sp.iter_mut() {
+                let no_light = co.apar.eq(zero);
+                co.epsilon_gpp = (c(100.0) * co.gpp / co.apar).set_where(no_light, zero);
+                co.epsilon_npp = (c(100.0) * co.npp_f / co.apar).set_where(no_light, zero);
+                co.epsilon_biom_stem = (c(100.0) * co.biom_incr_stem / co.apar).set_where(no_light, zero);
+            }
+            observer.month(&MonthView {
+                index: r,
+                date: inputs.date(r),
+                cohorts: &sp,
+                tables: &t,
+                water: &w,
+                climate: climate_row(r, month),
+                weibull_defined,
+            });
+        }
+    }
+}
+
+/// Gives a cohort its tabled stems and stocks (at the start, or when it is planted).
+fn set_stocks<R: Real>(co: &mut Cohort<R>, input: &crate::inputs::Species<R>) {
+    co.stems_n = input.stems_n;
+    co.biom_stem = input.biom_stem;
+    co.biom_foliage = input.biom_foliage;
+    co.biom_root = input.biom_root;
+}
+
+/// Mean stem mass per tree (kg; 0 without trees) and LAI from the current stocks.
+fn update_tree_mass_and_lai<R: Real>(sp: &mut [Cohort<R>], t: &[MonthTables<R>]) {
+    let c = R::cst;
+    for (co, t) in sp.iter_mut().zip(t) {
+        co.biom_tree = (co.biom_stem * c(1000.0) / co.stems_n).set_where(co.stems_n.eq(c(0.0)), c(0.0));
+        co.lai = co.biom_foliage * t.sla * c(0.1);
+    }
+}
+
+/// Basal area share of every cohort.
+fn set_basal_area_prop<R: Real>(sp: &mut [Cohort<R>]) {
+    let total = sp.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
+    for co in sp.iter_mut() {
+        co.basal_area_prop = co.basal_area / total;
+    }
+}
+
+/// Stand stem volume (m³/ha): `WS (1 − fracBB)/ρ`, or the allometry
+/// `aV D^nVB H^nVH (D² H)^nVBH N` when aV > 0.
+fn volume<R: Real>(co: &Cohort<R>, p: &Parameters<R>, t: &MonthTables<R>) -> R {
+    let from_mass = co.biom_stem * (R::cst(1.0) - t.frac_bb) / t.wood_density;
+    let allometric = p.aV * co.dbh.powf(p.nVB) * co.height.powf(p.nVH) * (co.dbh * co.dbh * co.height).powf(p.nVBH) * co.stems_n;
+    R::select(p.aV.gt(R::cst(0.0)), allometric, from_mass)
+}
+
+/// r3PG's two consecutive calls of the size routine (competition recomputed before each),
+/// applied only to the lanes in `mask`: the calls are not idempotent, so lanes that did not
+/// trigger them keep their sizes.
+fn correct_sizes_masked<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, mask: R::Mask) {
+    let all = mask.all();
+    let before: Vec<Cohort<R>> = if all { Vec::new() } else { sp.to_vec() };
+    for _ in 0..2 {
+        let competition = size::competition(sp, cx.wood_density);
+        size::correct(sp, cx, competition);
+    }
+    if !all {
+        for (co, old) in sp.iter_mut().zip(before) {
+            co.dbh = R::select(mask, co.dbh, old.dbh);
+            co.basal_area = R::select(mask, co.basal_area, old.basal_area);
+            co.height = R::select(mask, co.height, old.height);
+            co.crown_length = R::select(mask, co.crown_length, old.crown_length);
+            co.crown_width = R::select(mask, co.crown_width, old.crown_width);
+            co.pfs = R::select(mask, co.pfs, old.pfs);
+            let (b, ob) = (&mut co.bias, old.bias);
+            for (x, y) in [
+                (&mut b.d_scale, ob.d_scale),
+                (&mut b.d_shape, ob.d_shape),
+                (&mut b.d_location, ob.d_location),
+                (&mut b.ws_scale, ob.ws_scale),
+                (&mut b.ws_shape, ob.ws_shape),
+                (&mut b.ws_location, ob.ws_location),
+                (&mut b.cv_dbh, ob.cv_dbh),
+                (&mut b.cv_ws, ob.cv_ws),
+                (&mut b.ws_rel, ob.ws_rel),
+                (&mut b.pfs_rel, ob.pfs_rel),
+                (&mut b.height_rel_bias, ob.height_rel_bias),
+                (&mut b.basal_area_rel, ob.basal_area_rel),
+                (&mut b.lcl_rel, ob.lcl_rel),
+                (&mut b.crown_rel, ob.crown_rel),
+                (&mut b.height_rel, ob.height_rel),
+            ] {
+                *x = R::select(mask, *x, y);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dormancy_seasons() {
+        // northern deciduous: leaves grow in April (4), fall in November (11)
+        let d = |m| dormant::<f64>(m, 4.0, 11.0);
+        assert!(d(1) && d(3) && !d(4) && !d(10) && d(11) && d(12));
+        assert!(d(0)); // "month 0" (December before January) as r3PG
+        // southern: grow in October (10), fall in May (5)
+        let s = |m| dormant::<f64>(m, 10.0, 5.0);
+        assert!(!s(4) && s(5) && s(10) && !s(11));
+        assert!(!dormant::<f64>(6, 0.0, 0.0));
+    }
+}

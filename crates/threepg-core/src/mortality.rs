@@ -1,0 +1,130 @@
+//! Tree mortality: density-independent (stress) mortality with the age curve gammaN, and
+//! density-dependent self-thinning by the −3/2 power rule (Sands & Landsberg 2002).
+
+use crate::catalogue::Parameters;
+use crate::real::{Mask, Real};
+use crate::state::Cohort;
+
+/// Removes `dead` trees (trees/ha) of a cohort, each taking the fractions mF, mR, mS of the mean
+/// tree's foliage, root and stem mass.
+fn remove_trees<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, dead: R) {
+    s.biom_foliage = s.biom_foliage - p.mF * dead * (s.biom_foliage / s.stems_n);
+    s.biom_root = s.biom_root - p.mR * dead * (s.biom_root / s.stems_n);
+    s.biom_stem = s.biom_stem - p.mS * dead * (s.biom_stem / s.stems_n);
+    s.stems_n = s.stems_n - dead;
+}
+
+/// Stress mortality of a cohort in a leafy month with gammaN > 0 (%/year):
+/// `min(gammaN · N / 12 / 100, N)` trees die. Returns the lanes where trees were removed.
+/// In dormant months the output is 0; otherwise r3PG keeps the last value.
+pub fn stress<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, gamma_n: R, dormant: R::Mask) -> R::Mask {
+    let zero = R::cst(0.0);
+    let active = !dormant & gamma_n.gt(zero);
+    if active.any() {
+        let mut t = *s;
+        let dead = (gamma_n * s.stems_n / R::cst(12.0) / R::cst(100.0)).min(s.stems_n);
+        t.mort_stress = dead;
+        remove_trees(&mut t, p, dead);
+        blend_stocks(s, &t, active);
+        s.mort_stress = R::select(active, dead, s.mort_stress);
+    }
+    s.mort_stress = s.mort_stress.set_where(dormant, zero);
+    active
+}
+
+/// Copies stems and stocks of `t` into `s` where `m`.
+fn blend_stocks<R: Real>(s: &mut Cohort<R>, t: &Cohort<R>, m: R::Mask) {
+    s.stems_n = R::select(m, t.stems_n, s.stems_n);
+    s.biom_foliage = R::select(m, t.biom_foliage, s.biom_foliage);
+    s.biom_root = R::select(m, t.biom_root, s.biom_root);
+    s.biom_stem = R::select(m, t.biom_stem, s.biom_stem);
+}
+
+/// Self-thinning of the cohorts: where the mean stem mass exceeds the self-thinning limit
+/// `wSx1000 (1000/N')^thinPower` (N' = stems as if the species filled the stand by its basal
+/// area share `bap`), trees die until the limit holds again ([`self_thinning_mortality`]). A
+/// mortality of all trees or more removes the cohort. Returns the lanes where trees died.
+pub fn self_thinning<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, bap: R, dormant: R::Mask) -> R::Mask {
+    let zero = R::cst(0.0);
+    let n_eq = s.stems_n / bap;
+    s.biom_tree_max = p.wSx1000 * (R::cst(1000.0) / n_eq).powf(p.thinPower);
+    let active = !dormant & s.biom_tree_max.lt(s.biom_tree);
+    if active.any() {
+        let dead = self_thinning_mortality(n_eq, s.biom_stem / bap, p.mS, p.wSx1000, p.thinPower) * bap;
+        let all = !dead.lt(s.stems_n);
+        let mut t = *s;
+        remove_trees(&mut t, p, dead);
+        for v in [&mut t.biom_foliage, &mut t.biom_root, &mut t.biom_stem, &mut t.stems_n] {
+            *v = v.set_where(all, zero);
+        }
+        blend_stocks(s, &t, active);
+        s.mort_thinn = R::select(active, dead, s.mort_thinn);
+    }
+    s.mort_thinn = s.mort_thinn.set_where(dormant, zero);
+    active
+}
+
+/// Trees (per ha) that must die so that the remaining stem mass `ws` (t/ha) of `stems_n`
+/// trees meets the self-thinning line, by r3PG's Newton iteration on n (thousands of trees):
+/// `wSx1000 n^(1−p) − x1 n − (1 − mS) ws = 0` with `x1 = 1000 mS ws / N`, at most 5 steps,
+/// stopping when |Δn| ≤ 0.001 or n ≤ 0; each lane stops at its own step.
+pub fn self_thinning_mortality<R: Real>(stems_n: R, ws: R, ms: R, wsx1000: R, thin_power: R) -> R {
+    let c = R::cst;
+    let one = c(1.0);
+    let mut n = stems_n / c(1000.0);
+    let x1 = c(1000.0) * ms * ws / stems_n;
+    let mut running = R::Mask::splat(true);
+    for _ in 0..5 {
+        running = running & n.gt(c(0.0));
+        if !running.any() {
+            break;
+        }
+        let x2 = wsx1000 * n.powf(one - thin_power);
+        let f = x2 - x1 * n - (one - ms) * ws;
+        let df = (one - thin_power) * x2 / n - x1;
+        let dn = -f / df;
+        n = R::select(running, n + dn, n);
+        running = running & !dn.abs().le(c(0.001));
+    }
+    stems_n - c(1000.0) * n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn newton_lands_on_the_self_thinning_line() {
+        // 2000 trees with 300 t/ha of stem (150 kg/tree), limit 300 kg/tree at 1000 trees, p = 1.5, mS = 0.2
+        let (n0, ws, ms, wsx, pw) = (2000.0_f64, 300.0, 0.2, 300.0, 1.5);
+        let dead = self_thinning_mortality(n0, ws, ms, wsx, pw);
+        let n = (n0 - dead) / 1000.0;
+        let remaining = ws - ms * dead * ws / n0;
+        let limit = wsx * n.powf(1.0 - pw); // t/ha at the new density
+        assert!(dead > 0.0 && dead < n0);
+        assert!((remaining - limit).abs() < 1e-3 * limit, "{remaining} vs {limit}");
+    }
+
+    #[test]
+    fn stress_mortality_removes_mean_trees() {
+        let mut p = Parameters::defaults();
+        p.mF = 0.0;
+        p.mR = 0.5;
+        p.mS = 0.5;
+        let mut s = Cohort::<f64>::zero();
+        s.stems_n = 1200.0;
+        s.biom_stem = 120.0;
+        s.biom_root = 24.0;
+        s.biom_foliage = 6.0;
+        let did = stress(&mut s, &p, 2.0, false);
+        assert!(did);
+        assert_eq!(s.mort_stress, 2.0); // 2 %/year of 1200 trees in one month
+        assert_eq!(s.stems_n, 1198.0);
+        assert!((s.biom_stem - (120.0 - 0.5 * 2.0 * 0.1)).abs() < 1e-12);
+        assert_eq!(s.biom_foliage, 6.0);
+        // dormant: no mortality, output 0
+        let did = stress(&mut s, &p, 2.0, true);
+        assert!(!did);
+        assert_eq!(s.mort_stress, 0.0);
+    }
+}

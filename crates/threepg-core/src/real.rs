@@ -1,0 +1,224 @@
+//! The number type the model computes with.
+//!
+//! The model is written once, against [`Real`]. The same code then runs on plain `f64` (one run),
+//! on SIMD vectors (many runs in lockstep, one per lane), and on dual numbers or tape variables
+//! (gradients). Every value-dependent branch of the model goes through the comparison and
+//! selection operations of this trait ([`Real::lt`], [`Real::select`], [`Mask::any`], ...), never
+//! through arithmetic masking (`m*a + (1-m)*b`): in 3-PG the branch not taken is often NaN or Inf.
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub, SubAssign};
+
+/// A lane-wise boolean: the result of comparing two [`Real`] values.
+///
+/// For `f64` it is `bool`; for a SIMD vector it holds one truth value per lane.
+pub trait Mask: Copy + Debug + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// The same truth value in every lane.
+    fn splat(b: bool) -> Self;
+    /// True if any lane is true (used to skip a block that no lane needs).
+    fn any(self) -> bool;
+    /// True if every lane is true.
+    fn all(self) -> bool;
+}
+
+impl Mask for bool {
+    #[inline(always)]
+    fn splat(b: bool) -> Self {
+        b
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self
+    }
+}
+
+/// The numbers of the model: IEEE double precision semantics, lane-wise.
+///
+/// The elementary functions must follow the C library's `exp`, `log`, `pow`, ... closely, because
+/// r3PG (gfortran) calls them; the `f64` implementation calls exactly those.
+pub trait Real:
+    Copy
+    + Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + 'static
+{
+    /// The mask produced by comparisons.
+    type Mask: Mask;
+
+    /// A constant, the same in every lane.
+    fn cst(x: f64) -> Self;
+    /// The value of the first lane, without derivatives (for diagnostics and integer logic that
+    /// is known to be lane-invariant).
+    fn first(self) -> f64;
+
+    fn exp(self) -> Self;
+    fn ln(self) -> Self;
+    /// `self ** e` as a C library `pow` call.
+    fn powf(self, e: Self) -> Self;
+    fn sqrt(self) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+    fn acos(self) -> Self;
+    fn atan(self) -> Self;
+    fn abs(self) -> Self;
+    /// Truncation toward zero, Fortran `int()` (piecewise constant: zero derivative).
+    fn trunc(self) -> Self;
+    /// Rounding half away from zero, Fortran `NINT()` (piecewise constant: zero derivative).
+    fn round(self) -> Self;
+
+    fn lt(self, o: Self) -> Self::Mask;
+    fn le(self, o: Self) -> Self::Mask;
+    fn gt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    fn eq(self, o: Self) -> Self::Mask;
+    fn ne(self, o: Self) -> Self::Mask;
+    /// Lane-wise `if m { a } else { b }`. The lanes of the branch not taken are discarded
+    /// whatever they hold (NaN, Inf).
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+
+    /// `x * x`: what gfortran emits for `x ** 2.d0`.
+    #[inline(always)]
+    fn sq(self) -> Self {
+        self * self
+    }
+    /// Fortran `min(a, b)` for non-NaN operands: `b` where `b < a`, else `a`.
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Self::select(o.lt(self), o, self)
+    }
+    /// Fortran `max(a, b)` for non-NaN operands: `b` where `b > a`, else `a`.
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Self::select(o.gt(self), o, self)
+    }
+    /// `self` where `m`, else zero (Fortran `where (.not. m) x = 0`).
+    #[inline(always)]
+    fn or_zero(self, m: Self::Mask) -> Self {
+        Self::select(m, self, Self::cst(0.0))
+    }
+    /// `self` with the lanes of `m` replaced by `v` (Fortran `where (m) x = v`).
+    #[inline(always)]
+    fn set_where(self, m: Self::Mask, v: Self) -> Self {
+        Self::select(m, v, self)
+    }
+}
+
+impl Real for f64 {
+    type Mask = bool;
+
+    #[inline(always)]
+    fn cst(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn first(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    #[inline(always)]
+    fn powf(self, e: Self) -> Self {
+        f64::powf(self, e)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    #[inline(always)]
+    fn acos(self) -> Self {
+        f64::acos(self)
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        f64::atan(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        f64::trunc(self)
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        f64::round(self)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> bool {
+        self != o
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn select_discards_nan_branch() {
+        let nan = f64::NAN;
+        assert_eq!(<f64 as Real>::select(true, 1.0, nan), 1.0);
+        assert_eq!(2.0_f64.or_zero(false), 0.0);
+        assert_eq!(Real::min(3.0_f64, 2.0), 2.0);
+        assert_eq!(Real::max(3.0_f64, 2.0), 3.0);
+    }
+
+    #[test]
+    fn nint_rounds_half_away_from_zero() {
+        assert_eq!(Real::round(2.5_f64), 3.0);
+        assert_eq!(Real::round(-2.5_f64), -3.0);
+        assert_eq!(Real::trunc(-2.7_f64), -2.0);
+    }
+}

@@ -1,0 +1,207 @@
+//! Tree size: dbh, basal area, height, live-crown length, crown width and the foliage:stem
+//! ratio pFS from the mean stem mass, with the optional Weibull size-distribution bias
+//! correction (Duursma & Robinson 2003; Forrester et al. 2021). r3PG's `s_sizeDist_correct`.
+
+use crate::catalogue::{Parameters, SizeDist};
+use crate::constants::PI;
+use crate::inputs::HeightModel;
+use crate::real::{Mask, Real};
+use crate::state::{Bias, Cohort};
+
+/// Γ(x) by the truncated Stirling series r3PG uses (with e ≈ 2.718282; relative error up to
+/// −5e−4 near x = 1). Kept as it is because the bias correction depends on it.
+pub fn gamma_stirling<R: Real>(x: R) -> R {
+    let c = R::cst;
+    x.powf(x - c(0.5)) * c(2.718282).powf(-x) * c(2.0 * PI).powf(c(0.5))
+        * (c(1.0) + c(1.0) / (c(12.0) * x) + c(1.0) / (c(288.0) * x.sq())
+            - c(139.0) / (c(51840.0) * x.powf(c(3.0)))
+            - c(571.0) / (c(2488320.0) * x.powf(c(4.0))))
+}
+
+/// Species-level inputs of the size routine that do not change within a month.
+pub struct SizeContext<'a, R> {
+    pub pars: &'a [&'a Parameters<R>],
+    pub size_dist: &'a [&'a SizeDist<R>],
+    pub pfs_power: &'a [R],
+    pub pfs_const: &'a [R],
+    pub age: &'a [f64],
+    pub wood_density: &'a [R],
+    pub height_model: HeightModel,
+    pub correct_bias: bool,
+}
+
+/// Stand competition index `Σ wood_density · basal_area` (t/m³ · m²/ha).
+pub fn competition<R: Real>(sp: &[Cohort<R>], wood_density: &[R]) -> R {
+    sp.iter().zip(wood_density).fold(R::cst(0.0), |a, (s, &rho)| a + rho * s.basal_area)
+}
+
+/// `exp(a0 + aB ln D + arh ln rh + at ln age + aC ln C)`: one Weibull quantity's regression.
+fn weibull_regression<R: Real>(co: [R; 5], ln_d: R, ln_rh: R, ln_age: R, ln_c: R) -> R {
+    (co[0] + co[1] * ln_d + co[2] * ln_rh + co[3] * ln_age + co[4] * ln_c).exp()
+}
+
+/// Relative bias `½ n (n − 1) CV²` of a power law with exponent `n`.
+fn power_bias<R: Real>(n: R, cv: R) -> R {
+    R::cst(0.5) * (n * (n - R::cst(1.0))) * cv.sq()
+}
+
+/// Clamps into [−0.5, 0.5], letting NaN through (r3PG's `p_min_max`).
+fn clamp_half<R: Real>(x: R) -> R {
+    let x = x.set_where(x.gt(R::cst(0.5)), R::cst(0.5));
+    x.set_where(x.lt(R::cst(-0.5)), R::cst(-0.5))
+}
+
+/// Scale, shape, location, coefficient of variation and Γ(1 + 1/shape) of one Weibull
+/// distribution (of dbh or of stem mass) of a cohort.
+struct Weibull<R> {
+    scale: R,
+    shape: R,
+    location: R,
+    cv: R,
+}
+
+fn weibull<R: Real>(scale_co: [R; 5], shape_co: [R; 5], loc_co: [R; 5], logs: [R; 4], fallback_centre: R) -> Weibull<R> {
+    let c = R::cst;
+    let [ln_d, ln_rh, ln_age, ln_c] = logs;
+    let scale = weibull_regression(scale_co, ln_d, ln_rh, ln_age, ln_c);
+    let shape = weibull_regression(shape_co, ln_d, ln_rh, ln_age, ln_c);
+    let g1 = gamma_stirling(c(1.0) + c(1.0) / shape);
+    let loc = weibull_regression(loc_co, ln_d, ln_rh, ln_age, ln_c);
+    let no_location = loc_co.iter().fold(R::Mask::splat(true), |m, &x| m & x.eq(c(0.0)));
+    let loc = R::select(no_location, fallback_centre - c(1.0) - scale * g1, loc);
+    let loc = loc.set_where(loc.lt(c(0.01)), c(0.01));
+    let mean = loc + scale * g1;
+    let var = scale.sq() * (gamma_stirling(c(1.0) + c(2.0) / shape) - g1.sq());
+    Weibull { scale, shape, location: loc, cv: var.powf(c(0.5)) / mean }
+}
+
+/// One call of r3PG's size routine for every cohort: relative height (from the heights before
+/// the call), bias terms, then dbh, basal area, height, crown length, crown width and pFS.
+///
+/// `competition` is the stand competition index; `lai_total` is taken from the cohorts.
+pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: R) {
+    let c = R::cst;
+    let zero = c(0.0);
+    let lai_total = sp.iter().fold(zero, |a, s| a + s.lai);
+    let hn = sp.iter().fold(zero, |a, s| a + s.height * s.stems_n);
+    let n_sum = sp.iter().fold(zero, |a, s| a + s.stems_n);
+    let mean_h = hn / n_sum;
+    for (i, s) in sp.iter_mut().enumerate() {
+        let p = cx.pars[i];
+        let d = cx.size_dist[i];
+        let height_rel = s.height / mean_h;
+        let mut b = Bias { height_rel, ..s.bias };
+        if cx.correct_bias {
+            let logs = [s.dbh.ln(), height_rel.ln(), c(cx.age[i]).ln(), competition.ln()];
+            let dw = weibull(
+                [d.Dscale0, d.DscaleB, d.Dscalerh, d.Dscalet, d.DscaleC],
+                [d.Dshape0, d.DshapeB, d.Dshaperh, d.Dshapet, d.DshapeC],
+                [d.Dlocation0, d.DlocationB, d.Dlocationrh, d.Dlocationt, d.DlocationC],
+                logs,
+                s.dbh.round(),
+            );
+            let ww = weibull(
+                [d.wsscale0, d.wsscaleB, d.wsscalerh, d.wsscalet, d.wsscaleC],
+                [d.wsshape0, d.wsshapeB, d.wsshaperh, d.wsshapet, d.wsshapeC],
+                [d.wslocation0, d.wslocationB, d.wslocationrh, d.wslocationt, d.wslocationC],
+                logs,
+                s.biom_tree.round() / c(10.0),
+            );
+            b.d_scale = dw.scale;
+            b.d_shape = dw.shape;
+            b.d_location = dw.location;
+            b.cv_dbh = dw.cv;
+            b.ws_scale = ww.scale;
+            b.ws_shape = ww.shape;
+            b.ws_location = ww.location;
+            b.cv_ws = ww.cv;
+            b.pfs_rel = clamp_half(power_bias(cx.pfs_power[i], dw.cv));
+            b.height_rel_bias = clamp_half(power_bias(p.nHB, dw.cv));
+            b.basal_area_rel = clamp_half(power_bias(c(2.0), dw.cv));
+            b.lcl_rel = clamp_half(power_bias(p.nHLB, dw.cv));
+            b.crown_rel = clamp_half(power_bias(p.nKB, dw.cv));
+            // the stem-mass bias uses the inverted power law dbh = (ws/aWS)^(1/nWS)
+            b.ws_rel = clamp_half(power_bias(c(1.0) / p.nWS, ww.cv));
+        } else {
+            b.pfs_rel = zero;
+            b.basal_area_rel = zero;
+            b.height_rel_bias = zero;
+            b.lcl_rel = zero;
+            b.crown_rel = zero;
+            b.ws_rel = zero;
+        }
+        // no bias for cohorts of age 0 or without trees
+        let off = c(cx.age[i]).eq(zero) | s.stems_n.eq(zero);
+        for v in [&mut b.pfs_rel, &mut b.basal_area_rel, &mut b.height_rel_bias, &mut b.lcl_rel, &mut b.crown_rel, &mut b.ws_rel] {
+            *v = v.set_where(off, zero);
+        }
+
+        let one = c(1.0);
+        s.dbh = (s.biom_tree / p.aWS).powf(one / p.nWS) * (one + b.ws_rel);
+        s.basal_area = (s.dbh.sq() / c(4.0) * c(PI) * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
+        let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, &b);
+        s.height = height;
+        let width = (p.aK * s.dbh.powf(p.nKB) * s.height.powf(p.nKH) * competition.powf(p.nKC) * height_rel.powf(p.nKrh))
+            * (one + b.crown_rel);
+        s.crown_width = width.set_where(s.lai.eq(zero), zero);
+        s.pfs = (cx.pfs_const[i] * s.dbh.powf(cx.pfs_power[i])) * (one + b.pfs_rel);
+        s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
+        s.bias = b;
+    }
+}
+
+/// Height and live-crown length (m) of a cohort by the chosen height model.
+#[allow(clippy::too_many_arguments)]
+pub fn allometry<R: Real>(
+    model: HeightModel,
+    p: &Parameters<R>,
+    dbh: R,
+    competition: R,
+    lai_total: R,
+    height_rel: R,
+    b: &Bias<R>,
+) -> (R, R) {
+    let one = R::cst(1.0);
+    match model {
+        HeightModel::Power => (
+            (p.aH * dbh.powf(p.nHB) * competition.powf(p.nHC)) * (one + b.height_rel_bias),
+            (p.aHL * dbh.powf(p.nHLB) * lai_total.powf(p.nHLL) * competition.powf(p.nHLC) * height_rel.powf(p.nHLrh))
+                * (one + b.lcl_rel),
+        ),
+        HeightModel::Exponential => (exponential_height(p.aH, p.nHB, p.nHC, dbh, competition), exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition)),
+    }
+}
+
+/// `1.3 + a · e^(−nB/D) + nC · C · D` (height model 2), with `e^x` as r3PG's `pow(e, x)`.
+pub fn exponential_height<R: Real>(a: R, nb: R, nc: R, dbh: R, competition: R) -> R {
+    R::cst(1.3) + a * R::cst(std::f64::consts::E).powf(-nb / dbh) + nc * competition * dbh
+}
+
+/// Initial height (before the first size correction): height model 1 without bias.
+pub fn initial_height<R: Real>(model: HeightModel, p: &Parameters<R>, dbh: R, competition: R) -> R {
+    match model {
+        HeightModel::Power => p.aH * dbh.powf(p.nHB) * competition.powf(p.nHC),
+        HeightModel::Exponential => exponential_height(p.aH, p.nHB, p.nHC, dbh, competition),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stirling_gamma_keeps_r3pg_error() {
+        // Γ(1) = 1; r3PG's series gives about 1 − 5e−4
+        let g = gamma_stirling(1.0_f64);
+        assert!((g - 1.0).abs() > 4e-4 && (g - 1.0).abs() < 6e-4, "{g}");
+        let g = gamma_stirling(3.0_f64);
+        assert!((g - 2.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn power_bias_of_squares() {
+        assert_eq!(power_bias(2.0, 0.1), 0.5 * 2.0 * 0.1f64 * 0.1);
+        assert_eq!(clamp_half(0.7), 0.5);
+        assert!(clamp_half(f64::NAN).is_nan());
+    }
+}
