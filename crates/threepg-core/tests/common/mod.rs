@@ -1,0 +1,127 @@
+//! Test support shared by the integration tests of threepg-core: where the r3PG reference
+//! data is, and how to load a case's resolved inputs.
+#![allow(dead_code)]
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use threepg_core::*;
+
+pub fn shared_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("THREEPG_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    if dir.join("reference").is_dir() {
+        Some(dir)
+    } else {
+        assert!(
+            std::env::var_os("THREEPG_REQUIRE_SHARED").is_none(),
+            "r3PG reference data not found at {} but THREEPG_REQUIRE_SHARED is set",
+            dir.display()
+        );
+        eprintln!("\n*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
+        None
+    }
+}
+
+pub fn read(path: &Path) -> Vec<HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let headers = r.headers().unwrap().clone();
+    r.records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            headers.iter().zip(rec.iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect()
+        })
+        .collect()
+}
+
+pub fn num(s: &str) -> f64 {
+    if s.is_empty() || s == "NA" {
+        f64::NAN
+    } else {
+        s.parse().unwrap_or_else(|_| panic!("not a number: {s}"))
+    }
+}
+
+fn table_by_species(path: &Path, names: &[String]) -> Vec<Vec<f64>> {
+    let rows = read(path);
+    names.iter().map(|n| rows.iter().map(|r| num(&r[n])).collect()).collect()
+}
+
+/// The inputs of a case as r3PG's core received them.
+pub fn resolved_inputs(case: &Path) -> Inputs<f64> {
+    let res = case.join("resolved");
+    let site = &read(&res.join("site.csv"))[0];
+    let mut settings = Settings::default();
+    for row in read(&res.join("settings.csv")) {
+        settings.set(&row["setting"], row["value"].parse().unwrap()).unwrap();
+    }
+    let species_rows = read(&res.join("species.csv"));
+    let names: Vec<String> = species_rows.iter().map(|r| r["species"].clone()).collect();
+    let pars = table_by_species(&res.join("parameters.csv"), &names);
+    let sd = table_by_species(&res.join("size_dist.csv"), &names);
+    let thin = if res.join("thinning.csv").exists() { read(&res.join("thinning.csv")) } else { vec![] };
+    let species = species_rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Species {
+            name: names[i].clone(),
+            planted: YearMonth::new(num(&r["year_p"]) as i32, num(&r["month_p"]) as u32),
+            fertility: num(&r["fertility"]),
+            stems_n: num(&r["stems_n"]),
+            biom_stem: num(&r["biom_stem"]),
+            biom_root: num(&r["biom_root"]),
+            biom_foliage: num(&r["biom_foliage"]),
+            parameters: Parameters::from_slice(&pars[i]),
+            size_dist: SizeDist::from_slice(&sd[i]),
+            thinning: thin
+                .iter()
+                .filter(|t| t["species"] == names[i] && !t["age"].is_empty())
+                .map(|t| Thinning {
+                    age: num(&t["age"]),
+                    stems_n: num(&t["stems_n"]),
+                    stem: num(&t["stem"]),
+                    root: num(&t["root"]),
+                    foliage: num(&t["foliage"]),
+                })
+                .collect(),
+        })
+        .collect();
+    let clim = read(&res.join("climate.csv"));
+    let col = |k: &str| clim.iter().map(|r| num(&r[k])).collect::<Vec<f64>>();
+    Inputs {
+        site: Site {
+            latitude: num(&site["latitude"]),
+            altitude: num(&site["altitude"]),
+            soil_class: num(&site["soil_class"]) as i32,
+            asw_i: num(&site["asw_i"]),
+            asw_min: num(&site["asw_min"]),
+            asw_max: num(&site["asw_max"]),
+            from: YearMonth::new(num(&site["year_i"]) as i32, num(&site["month_i"]) as u32),
+        },
+        species,
+        climate: Climate {
+            tmp_min: col("tmp_min"),
+            tmp_max: col("tmp_max"),
+            tmp_ave: col("tmp_ave"),
+            prcp: col("prcp"),
+            srad: col("srad"),
+            frost_days: col("frost_days"),
+            vpd_day: col("vpd_day"),
+            co2: col("co2"),
+            d13catm: col("d13catm"),
+        },
+        settings,
+    }
+}
+
+
+/// Every reference case folder, sorted by name.
+pub fn cases(shared: &Path) -> Vec<PathBuf> {
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(shared.join("reference"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("case.json").exists())
+        .collect();
+    cases.sort();
+    cases
+}

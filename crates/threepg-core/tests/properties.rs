@@ -1,0 +1,116 @@
+//! Property tests on every reference case and on randomly perturbed parameter sets: stocks are
+//! never negative, stems never increase except when a cohort is planted, masked cohorts stay
+//! masked until planted, the soil-water balance closes, and runs are deterministic.
+
+mod common;
+
+use common::*;
+use threepg_core::*;
+
+/// A small deterministic generator (xorshift64*), so that failures can be replayed.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Parameters that are safe to scale by ±20 % without leaving their valid domain.
+const PERTURBED: &[&str] = &["alphaCx", "pFS20", "aWS", "nWS", "k", "gammaF1", "MaxCond", "SLA1", "wSx1000", "Y", "pRn", "fN0"];
+
+fn check(name: &str, inputs: &Inputs<f64>) {
+    let mut out = FullOutput::new();
+    run(inputs, &RunOptions::default(), &mut out);
+    let n_sp = inputs.species.len();
+    for s in 0..n_sp {
+        let planted = inputs.species[s].planted.index() - inputs.site.from.index();
+        for m in 0..out.n_months() {
+            let Some(stems) = out.get(m, s, Var::stems_n) else {
+                // masked: not planted yet, or no trees left
+                assert!(
+                    (m as i64) < planted || m == 0 || out.get(m - 1, s, Var::stems_n).map_or(true, |n| n >= 0.0),
+                    "{name}: species {s} masked in month {m}"
+                );
+                continue;
+            };
+            assert!((m as i64) >= planted, "{name}: species {s} unmasked in month {m} before planting");
+            for v in [Var::biom_stem, Var::biom_root, Var::biom_foliage, Var::biom_foliage_debt, Var::stems_n, Var::asw] {
+                let x = out.get(m, s, v).unwrap();
+                assert!(x >= 0.0, "{name}: {} = {x} < 0 for species {s} in month {m}", v.name());
+            }
+            if m > 0 && (m as i64) != planted {
+                if let Some(before) = out.get(m - 1, s, Var::stems_n) {
+                    assert!(stems <= before, "{name}: stems increased in month {m} ({before} -> {stems})");
+                }
+            }
+        }
+    }
+    // water balance: ASW(m) = ASW(m−1) + prcp − ET − runoff + supplemental irrigation
+    for m in 1..out.n_months() {
+        let g = |mm, v| out.get(mm, 0, v).unwrap_or(f64::NAN);
+        if g(m, Var::asw).is_nan() {
+            continue;
+        }
+        let refill = if g(m, Var::irrig_supl) != g(m - 1, Var::irrig_supl) || m == 1 { g(m, Var::irrig_supl) } else { 0.0 };
+        let lhs = g(m - 1, Var::asw) + g(m, Var::prcp) - g(m, Var::evapo_transp) - g(m, Var::prcp_runoff);
+        let rhs = g(m, Var::asw);
+        if (lhs - rhs).abs() > 1e-9 * (1.0 + rhs.abs()) {
+            assert!((lhs + refill - rhs).abs() < 1e-9 * (1.0 + rhs.abs()), "{name}: water balance off in month {m}: {lhs} vs {rhs}");
+        }
+    }
+}
+
+#[test]
+fn invariants_hold_on_reference_cases_and_perturbations() {
+    let Some(shared) = shared_dir() else { return };
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    for case in cases(&shared) {
+        let name = case.file_name().unwrap().to_string_lossy().to_string();
+        let inputs = resolved_inputs(&case);
+        check(&name, &inputs);
+        for k in 0..3 {
+            let mut p = inputs.clone();
+            for sp in &mut p.species {
+                for par in PERTURBED {
+                    let v = sp.parameters.get_mut(par).unwrap();
+                    *v *= 0.8 + 0.4 * rng.next();
+                }
+            }
+            check(&format!("{name} perturbation {k}"), &p);
+        }
+    }
+}
+
+#[test]
+fn runs_are_deterministic_and_independent_of_earlier_runs() {
+    let inputs = threepg_core::example::inputs();
+    let mut a = FullOutput::new();
+    let mut b = FullOutput::new();
+    run(&inputs, &RunOptions::default(), &mut a);
+    run(&inputs, &RunOptions { first_call: true }, &mut FullOutput::new());
+    run(&inputs, &RunOptions::default(), &mut b);
+    for m in 0..a.n_months() {
+        for &v in Var::ALL {
+            let (x, y) = (a.get(m, 0, v), b.get(m, 0, v));
+            assert!(x == y || (x.unwrap().is_nan() && y.unwrap().is_nan()), "{} month {m}", v.name());
+        }
+    }
+}
+
+#[test]
+fn built_in_example_grows_a_plausible_spruce_stand() {
+    let inputs = threepg_core::example::inputs();
+    let mut out = FullOutput::new();
+    run(&inputs, &RunOptions::default(), &mut out);
+    let last = out.n_months() - 1;
+    let ws0 = out.get(0, 0, Var::biom_stem).unwrap();
+    let ws = out.get(last, 0, Var::biom_stem).unwrap();
+    let n = out.get(last, 0, Var::stems_n).unwrap();
+    let h = out.get(last, 0, Var::height).unwrap();
+    assert!(ws > ws0, "stem biomass should grow: {ws0} -> {ws}");
+    assert!(n <= 650.0 + 1e-9, "thinned to 650 trees/ha at age 50: {n}");
+    assert!((10.0..45.0).contains(&h), "height {h}");
+}
