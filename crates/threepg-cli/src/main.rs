@@ -1,14 +1,20 @@
-//! `threepg`: runs the 3-PG forest growth model on r3PG's input tables.
+//! `threepg`: runs the 3-PG forest growth model on r3PG's input tables (a folder of CSV files
+//! or an Excel workbook), writes chosen outputs as tables, and plots trajectories.
 //!
-//! Exit codes: 0 success, 2 bad input (the message names the file, row and column),
+//! Exit codes: 0 success, 2 bad input (the message names the file, sheet, row and column),
 //! 1 internal error.
 
+mod example;
 mod output;
+mod plot;
+mod select;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use output::Format;
+use select::Selection;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use threepg_core::{run, FullOutput, RunOptions, Settings};
+use threepg_core::{run, FullOutput, Inputs, RunOptions, Settings, Var, OUTPUTS, PARAMETERS, SIZE_DIST};
 
 #[derive(Parser)]
 #[command(name = "threepg", version, about = "The 3-PG forest growth model, exactly as r3PG 0.1.7 computes it")]
@@ -17,32 +23,117 @@ struct Cli {
     command: Command,
 }
 
+const INPUT_HELP: &str = "INPUT is a folder of CSV tables named after r3PG's arguments (site.csv, species.csv,
+climate.csv, and optionally thinning.csv, parameters.csv, size_dist.csv, settings.csv) or an
+.xlsx workbook with sheets site, species, climate and optionally thinning, parameters,
+sizeDist (or size_dist) and settings, with r3PG's column names. Settings not given take
+r3PG's defaults (1,1,1,1,0,0); --settings overrides a settings table.";
+
 #[derive(Subcommand)]
 enum Command {
-    /// Run one stand and write r3PG's long output table (date, species, group, variable, value).
-    #[command(after_help = "Examples:\n  threepg run --example --output example.csv\n  threepg run my_stand/ --settings light_model=2,transp_model=2,phys_model=2 --output out.csv\n\n\
-DIR holds site.csv, species.csv, climate.csv and optionally thinning.csv, parameters.csv and\n\
-size_dist.csv, with r3PG's column names. Settings not given take r3PG's defaults (1,1,1,1,0,0).")]
+    /// Run one stand and write its outputs (r3PG's long table by default).
+    #[command(after_help = format!("Examples:
+  threepg run --example --output example.csv --plot example.png
+  threepg run my_stand/ --settings light_model=2,transp_model=2,phys_model=2 --output out.csv
+  threepg run stand.xlsx --variables biom_stem,dbh --every year --format wide
+
+{INPUT_HELP}"))]
     Run {
-        /// Folder with the input tables.
-        #[arg(required_unless_present = "example")]
-        dir: Option<PathBuf>,
-        /// Run the built-in example (a Norway spruce stand) instead of a folder.
-        #[arg(long, conflicts_with = "dir")]
-        example: bool,
-        /// Settings as name=value pairs: light_model, transp_model, phys_model (1 = 3-PGpjs,
-        /// 2 = 3-PGmix), height_model (1, 2), correct_bias (0, 1), calculate_d13c (0, 1).
-        #[arg(long, value_name = "NAME=VALUE,...")]
-        settings: Option<String>,
-        /// Output file (CSV); standard output when absent.
+        #[command(flatten)]
+        input: InputArgs,
+        #[command(flatten)]
+        selection: SelectionArgs,
+        /// Output file; standard output when absent.
         #[arg(long, short)]
         output: Option<PathBuf>,
-        /// Reproduce the very first call of r3PG in an R session (an extra size correction in
-        /// month 2, which matters with the bias correction or 3-PGmix).
-        #[arg(long)]
-        first_call: bool,
+        /// Table layout (default: parquet for a .parquet file, else long).
+        #[arg(long, value_enum)]
+        format: Option<Format>,
+        /// Also draw the chosen variables (or a default set) to this .png or .svg file.
+        #[arg(long, value_name = "FILE")]
+        plot: Option<PathBuf>,
+        #[command(flatten)]
+        plot_args: PlotArgs,
     },
+    /// Run one stand and draw trajectories: one panel per variable, one line per species.
+    #[command(after_help = format!("Examples:
+  threepg plot --example --variables biom_stem,dbh,height,stems_n --output spruce.png
+  threepg plot solling/ --observations observ_solling.csv --variables biom_stem,dbh --output solling.svg
+
+{INPUT_HELP}"))]
+    Plot {
+        #[command(flatten)]
+        input: InputArgs,
+        /// Variables to draw (default: stems_n, dbh, height, biom_stem, biom_foliage, lai).
+        #[arg(long, value_name = "NAME,...")]
+        variables: Option<String>,
+        /// The picture, .png or .svg.
+        #[arg(long, short)]
+        output: PathBuf,
+        #[command(flatten)]
+        plot_args: PlotArgs,
+    },
+    /// Write the built-in example (a Norway spruce stand) as input tables to edit and rerun.
+    #[command(after_help = "Example:\n  threepg example spruce/ && threepg run spruce/ --output spruce.csv")]
+    Example {
+        /// Folder to write the tables into (created; existing tables are not overwritten).
+        dir: PathBuf,
+    },
+    /// List the output variables with their groups, units and descriptions.
+    #[command(after_help = "Example:\n  threepg variables | grep stocks")]
+    Variables,
+    /// List the species parameters and size-distribution coefficients with defaults and units.
+    #[command(after_help = "Example:\n  threepg parameters | grep -i height")]
+    Parameters,
 }
+
+#[derive(Args)]
+struct InputArgs {
+    /// Input folder or .xlsx workbook.
+    #[arg(required_unless_present = "example")]
+    input: Option<PathBuf>,
+    /// Use the built-in example (a Norway spruce stand) instead of INPUT.
+    #[arg(long, conflicts_with = "input")]
+    example: bool,
+    /// Settings as name=value pairs: light_model, transp_model, phys_model (1 = 3-PGpjs,
+    /// 2 = 3-PGmix), height_model (1, 2), correct_bias (0, 1), calculate_d13c (0, 1).
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    settings: Option<String>,
+    /// Reproduce the very first call of r3PG in an R session (an extra size correction in
+    /// month 2, which matters with the bias correction or 3-PGmix).
+    #[arg(long)]
+    first_call: bool,
+}
+
+#[derive(Args)]
+struct SelectionArgs {
+    /// Output variables to keep, by r3PG name (see `threepg variables`).
+    #[arg(long, value_name = "NAME,...")]
+    variables: Option<String>,
+    /// Output groups to keep: climate, stand, canopy, stocks, modifiers, production, water_use,
+    /// mortality_management, wood_delta, weibull.
+    #[arg(long, value_name = "GROUP,...")]
+    groups: Option<String>,
+    /// Keep every month (default) or one month a year (the start month and every 12th after).
+    #[arg(long, value_name = "month|year")]
+    every: Option<String>,
+    /// Keep only these calendar months, e.g. 12 for year ends.
+    #[arg(long, value_name = "M,...")]
+    months: Option<String>,
+}
+
+#[derive(Args)]
+struct PlotArgs {
+    /// Observations to draw as points: a CSV with `date` (YYYY-MM), optionally `species`, and
+    /// one column per variable (as r3PG's observ_solling).
+    #[arg(long, value_name = "FILE")]
+    observations: Option<PathBuf>,
+    /// Picture size in pixels, WIDTHxHEIGHT (default: 500 × 350 per panel).
+    #[arg(long, value_name = "WxH")]
+    size: Option<String>,
+}
+
+const DEFAULT_PLOT: &str = "stems_n,dbh,height,biom_stem,biom_foliage,lai";
 
 /// An error with its exit code.
 struct Failure {
@@ -59,9 +150,8 @@ impl Failure {
     }
 }
 
-/// Parses `name=value,name=value` into settings on top of r3PG's defaults.
-fn parse_settings(text: Option<&str>) -> Result<Settings, Failure> {
-    let mut settings = Settings::default();
+/// Parses `name=value,name=value` on top of `settings`.
+fn apply_settings(mut settings: Settings, text: Option<&str>) -> Result<Settings, Failure> {
     for pair in text.unwrap_or("").split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (name, value) = pair
             .split_once('=')
@@ -75,32 +165,113 @@ fn parse_settings(text: Option<&str>) -> Result<Settings, Failure> {
     Ok(settings)
 }
 
-fn run_command(dir: Option<&Path>, settings: Option<&str>, out: Option<&Path>, first_call: bool) -> Result<(), Failure> {
-    let settings = parse_settings(settings)?;
-    let inputs = match dir {
-        Some(dir) => {
-            let prepared = threepg_io::load_dir(dir, settings).map_err(Failure::input)?;
-            for w in &prepared.warnings {
-                eprintln!("warning: {w}");
-            }
-            prepared.inputs
-        }
-        None => threepg_core::Inputs { settings, ..threepg_core::example::inputs() },
+/// The inputs of a run: the example or a folder/workbook, with the settings merged.
+fn load(args: &InputArgs) -> Result<Inputs<f64>, Failure> {
+    let Some(path) = args.input.as_deref().filter(|_| !args.example) else {
+        let settings = apply_settings(Settings::default(), args.settings.as_deref())?;
+        return Ok(Inputs { settings, ..threepg_core::example::inputs() });
     };
+    let (tables, settings) = threepg_io::read_input(path).map_err(Failure::input)?;
+    let settings = apply_settings(settings, args.settings.as_deref())?;
+    let prepared = threepg_io::prepare(&tables, settings).map_err(Failure::input)?;
+    for w in &prepared.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(prepared.inputs)
+}
+
+fn simulate(args: &InputArgs) -> Result<(Inputs<f64>, FullOutput), Failure> {
+    let inputs = load(args)?;
     let mut result = FullOutput::new();
-    run(&inputs, &RunOptions { first_call }, &mut result);
+    run(&inputs, &RunOptions { first_call: args.first_call }, &mut result);
+    Ok((inputs, result))
+}
+
+fn parse_size(text: Option<&str>, panels: usize) -> Result<(u32, u32), Failure> {
+    let cols = (panels as f64).sqrt().ceil().max(1.0) as u32;
+    let rows = (panels as u32).div_ceil(cols);
+    match text {
+        None => Ok((500 * cols, 350 * rows)),
+        Some(t) => t
+            .split_once('x')
+            .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)))
+            .filter(|&(w, h): &(u32, u32)| (100..=20000).contains(&w) && (100..=20000).contains(&h))
+            .ok_or_else(|| Failure::input(format!("--size: `{t}` is not WIDTHxHEIGHT (100 to 20000 pixels each)"))),
+    }
+}
+
+fn draw(path: &Path, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args: &PlotArgs) -> Result<(), Failure> {
+    let obs = match &args.observations {
+        Some(p) => plot::Observations::read(p).map_err(Failure::input)?,
+        None => plot::Observations::default(),
+    };
+    let size = parse_size(args.size.as_deref(), vars.len())?;
     let names: Vec<&str> = inputs.species.iter().map(|s| s.name.as_str()).collect();
-    output::write_to(out, |w| output::write_long(w, &result, &names)).map_err(Failure::internal)
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !ext.eq_ignore_ascii_case("png") && !ext.eq_ignore_ascii_case("svg") {
+        return Err(Failure::input(format!("{}: plots are written as .png or .svg", path.display())));
+    }
+    plot::draw(path, out, &names, vars, &obs, size).map_err(Failure::internal)
+}
+
+fn execute(command: &Command) -> Result<(), Failure> {
+    match command {
+        Command::Run { input, selection, output, format, plot, plot_args } => {
+            let sel = Selection::parse(
+                selection.variables.as_deref(),
+                selection.groups.as_deref(),
+                selection.every.as_deref(),
+                selection.months.as_deref(),
+            )
+            .map_err(Failure::input)?;
+            let format = format.unwrap_or_else(|| Format::from_path(output.as_deref()));
+            if format == Format::Parquet && output.is_none() {
+                return Err(Failure::input("--format parquet needs --output FILE (Parquet is binary)"));
+            }
+            let (inputs, result) = simulate(input)?;
+            let names: Vec<&str> = inputs.species.iter().map(|s| s.name.as_str()).collect();
+            output::write_to(output.as_deref(), |w| output::write(format, w, &result, &names, &sel))
+                .map_err(Failure::internal)?;
+            if let Some(path) = plot {
+                let vars = if selection.variables.is_none() && selection.groups.is_none() {
+                    Selection::parse(Some(DEFAULT_PLOT), None, None, None).map_err(Failure::input)?.variables
+                } else {
+                    sel.variables.clone()
+                };
+                draw(path, &inputs, &result, &vars, plot_args)?;
+            }
+            Ok(())
+        }
+        Command::Plot { input, variables, output, plot_args } => {
+            let vars = Selection::parse(Some(variables.as_deref().unwrap_or(DEFAULT_PLOT)), None, None, None)
+                .map_err(Failure::input)?
+                .variables;
+            let (inputs, result) = simulate(input)?;
+            draw(output, &inputs, &result, &vars, plot_args)
+        }
+        Command::Example { dir } => example::write(dir).map_err(Failure::input),
+        Command::Variables => {
+            println!("group\tvariable\tunit\tdescription");
+            for o in OUTPUTS {
+                println!("{}\t{}\t{}\t{}", o.group, o.name, o.unit, o.description);
+            }
+            Ok(())
+        }
+        Command::Parameters => {
+            println!("table\tparameter\tdefault\tunit\tdescription");
+            for (table, list) in [("parameters", PARAMETERS), ("size_dist", SIZE_DIST)] {
+                for p in list {
+                    println!("{table}\t{}\t{}\t{}\t{}", p.name, output::number(p.default), p.unit, p.description);
+                }
+            }
+            Ok(())
+        }
+    }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Run { dir, example: _, settings, output, first_call } => {
-            run_command(dir.as_deref(), settings.as_deref(), output.as_deref(), *first_call)
-        }
-    };
-    match result {
+    match execute(&cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("error: {}", f.message);

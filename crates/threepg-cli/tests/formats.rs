@@ -1,0 +1,202 @@
+//! Inputs from an Excel workbook and outputs as Parquet give exactly what the CSV forms give;
+//! the plot is a valid picture with something drawn in every panel; bad workbooks and tables
+//! fail with exit code 2, a message naming the place, and no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn shared_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("THREEPG_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    if dir.join("reference").is_dir() {
+        Some(dir)
+    } else {
+        assert!(std::env::var_os("THREEPG_REQUIRE_SHARED").is_none(), "reference data missing at {}", dir.display());
+        eprintln!("\n*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
+        None
+    }
+}
+
+fn threepg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_threepg")).args(args).output().unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Writes the CSV tables of `dir` as the sheets of a workbook (numbers as numbers).
+fn workbook_from_csv(dir: &Path, book: &Path, skip: &[&str]) {
+    let mut wb = rust_xlsxwriter::Workbook::new();
+    for (file, sheet) in [
+        ("site.csv", "site"),
+        ("species.csv", "species"),
+        ("climate.csv", "climate"),
+        ("thinning.csv", "thinning"),
+        ("parameters.csv", "parameters"),
+        ("size_dist.csv", "sizeDist"),
+        ("settings.csv", "settings"),
+    ] {
+        let path = dir.join(file);
+        if !path.exists() || skip.contains(&sheet) {
+            continue;
+        }
+        let ws = wb.add_worksheet().set_name(sheet).unwrap();
+        let mut rdr = csv::ReaderBuilder::new().has_headers(false).from_path(&path).unwrap();
+        for (r, rec) in rdr.records().enumerate() {
+            for (c, field) in rec.unwrap().iter().enumerate() {
+                match field.parse::<f64>() {
+                    Ok(x) if r > 0 => ws.write_number(r as u32, c as u16, x).map(|_| ()),
+                    _ if field.is_empty() => Ok(()),
+                    _ => ws.write_string(r as u32, c as u16, field).map(|_| ()),
+                }
+                .unwrap();
+            }
+        }
+    }
+    wb.save(book).unwrap();
+}
+
+fn settings_arg(case: &Path) -> String {
+    let text = std::fs::read_to_string(case.join("resolved/settings.csv")).unwrap();
+    text.lines().skip(1).map(|l| l.replace(',', "=")).collect::<Vec<_>>().join(",")
+}
+
+#[test]
+fn workbook_inputs_give_the_same_output_as_csv_folders() {
+    let Some(shared) = shared_dir() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["vba_mixture_mix", "solling_vignette_s1", "evergreen_pjs_climate12"] {
+        let case = shared.join("reference").join(name);
+        let book = tmp.path().join(format!("{name}.xlsx"));
+        workbook_from_csv(&case.join("inputs"), &book, &[]);
+        let (a, b) = (tmp.path().join("a.csv"), tmp.path().join("b.csv"));
+        let set = settings_arg(&case);
+        assert!(threepg(&["run", s(&case.join("inputs")), "--settings", &set, "-o", s(&a)]).status.success());
+        let r = threepg(&["run", s(&book), "--settings", &set, "-o", s(&b)]);
+        assert!(r.status.success(), "{name}: {}", String::from_utf8_lossy(&r.stderr));
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "{name}: xlsx and csv outputs differ");
+    }
+}
+
+#[test]
+fn parquet_output_holds_the_long_table() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let tmp = tempfile::tempdir().unwrap();
+    let (csv_path, pq) = (tmp.path().join("out.csv"), tmp.path().join("out.parquet"));
+    assert!(threepg(&["run", "--example", "--groups", "stocks,stand", "-o", s(&csv_path)]).status.success());
+    assert!(threepg(&["run", "--example", "--groups", "stocks,stand", "-o", s(&pq)]).status.success());
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    let expected: Vec<Vec<String>> = text.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect();
+    let reader = SerializedFileReader::new(std::fs::File::open(&pq).unwrap()).unwrap();
+    let mut n = 0;
+    for (row, want) in reader.get_row_iter(None).unwrap().zip(&expected) {
+        let row = row.unwrap();
+        let fields: Vec<String> = row.get_column_iter().map(|(_, f)| f.to_string().trim_matches('"').to_string()).collect();
+        assert_eq!(&fields[..4], &want[..4]);
+        let v: f64 = fields[4].parse().unwrap();
+        let w: f64 = want[4].parse().unwrap();
+        assert!(v == w || (v.is_nan() && w.is_nan()), "{want:?}");
+        n += 1;
+    }
+    assert_eq!(n, expected.len());
+    assert!(n > 1000);
+}
+
+#[test]
+fn example_plot_is_a_png_with_ink_in_every_panel() {
+    let tmp = tempfile::tempdir().unwrap();
+    let png = tmp.path().join("example.png");
+    let r = threepg(&["plot", "--example", "--variables", "biom_stem,dbh,height,stems_n", "--size", "1000x700", "-o", s(&png)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let img = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1000, 700));
+    // 2 × 2 panels: each must have coloured (line) pixels, not just white and grey
+    for (px, py) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+        let coloured = (px * 500..(px + 1) * 500)
+            .flat_map(|x| (py * 350..(py + 1) * 350).map(move |y| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y).0;
+                let (max, min) = (p.iter().max().unwrap(), p.iter().min().unwrap());
+                max - min > 60 // saturated colour: a series line
+            })
+            .count();
+        assert!(coloured > 200, "panel ({px}, {py}) has only {coloured} coloured pixels");
+    }
+    let svg = tmp.path().join("example.svg");
+    assert!(threepg(&["run", "--example", "-o", s(&tmp.path().join("o.csv")), "--plot", s(&svg)]).status.success());
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+/// Runs a failing command and checks exit code 2, a message with every `words`, and no output.
+fn fails(args: &[&str], out: &Path, words: &[&str]) {
+    let r = threepg(args);
+    let msg = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{args:?}: {msg}");
+    for w in words {
+        assert!(msg.contains(w), "{args:?}: message lacks `{w}`: {msg}");
+    }
+    assert!(!out.exists(), "{args:?} left {}", out.display());
+}
+
+#[test]
+fn bad_inputs_exit_2_name_the_place_and_write_nothing() {
+    let Some(shared) = shared_dir() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out.csv");
+    let o = s(&out);
+    let inputs = shared.join("reference/vba_mixture_mix/inputs");
+    // missing sheet
+    let book = tmp.path().join("nosite.xlsx");
+    workbook_from_csv(&inputs, &book, &["site"]);
+    fails(&["run", s(&book), "-o", o], &out, &["nosite.xlsx", "site"]);
+    // wrong column name in a CSV table
+    let dir = tmp.path().join("badcol");
+    std::fs::create_dir(&dir).unwrap();
+    for f in ["site.csv", "climate.csv", "parameters.csv"] {
+        std::fs::copy(inputs.join(f), dir.join(f)).unwrap();
+    }
+    std::fs::write(
+        dir.join("species.csv"),
+        "species,planted,fertility,stem_n,biom_stem,biom_root,biom_foliage\nFagus sylvatica,1958-01,0.5,800,90,10,1\n",
+    )
+    .unwrap();
+    fails(&["run", s(&dir), "-o", o], &out, &["species.csv", "stem_n"]);
+    // text in a number column
+    std::fs::write(
+        dir.join("species.csv"),
+        "species,planted,fertility,stems_n,biom_stem,biom_root,biom_foliage\nFagus sylvatica,1958-01,0.5,eight hundred,90,10,1\n",
+    )
+    .unwrap();
+    fails(&["run", s(&dir), "-o", o], &out, &["species.csv", "row 2", "stems_n"]);
+    // unknown settings key, on the command line and in a settings table
+    fails(&["run", s(&inputs), "--settings", "light=2", "-o", o], &out, &["light", "unknown setting"]);
+    std::fs::copy(inputs.join("species.csv"), dir.join("species.csv")).unwrap();
+    std::fs::write(dir.join("settings.csv"), "setting,value\nlightmodel,2\n").unwrap();
+    fails(&["run", s(&dir), "-o", o], &out, &["settings.csv", "row 2", "lightmodel"]);
+    // an unreadable file
+    let junk = tmp.path().join("junk.xlsx");
+    std::fs::write(&junk, b"not a workbook").unwrap();
+    fails(&["run", s(&junk), "-o", o], &out, &["junk.xlsx"]);
+    // unknown output variable and bad observation file
+    fails(&["run", "--example", "--variables", "biomstem", "-o", o], &out, &["biomstem"]);
+    let obs = tmp.path().join("obs.csv");
+    std::fs::write(&obs, "date,biom_stem\n2001-01,abc\n").unwrap();
+    let png = tmp.path().join("p.png");
+    fails(&["plot", "--example", "--observations", s(&obs), "-o", s(&png)], &png, &["obs.csv", "row 2", "biom_stem"]);
+}
+
+#[test]
+fn example_tables_rerun_to_the_built_in_example() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("spruce");
+    assert!(threepg(&["example", s(&dir)]).status.success());
+    let (a, b) = (tmp.path().join("a.csv"), tmp.path().join("b.csv"));
+    assert!(threepg(&["run", s(&dir), "-o", s(&a)]).status.success());
+    assert!(threepg(&["run", "--example", "-o", s(&b)]).status.success());
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // the tables are not overwritten
+    let r = threepg(&["example", s(&dir)]);
+    assert_eq!(r.status.code(), Some(2));
+}

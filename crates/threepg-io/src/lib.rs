@@ -1,0 +1,109 @@
+//! Reading the input tables of r3PG (site, species, climate, thinning, parameters, size_dist)
+//! and preparing them as r3PG 0.1.7's `prepare_input` does, into the model's [`Inputs`].
+//!
+//! The preparation reproduces r3PG's exactly (the climate of every simulated month, with
+//! r3PG's derived `tmp_ave`, `vpd_day`, default `co2` and `d13catm`, capped frost days; the full
+//! parameter tables with r3PG's defaults and its NA semantics; thinning events sorted by age).
+//! Its checks are r3PG's, stricter where r3PG lets nonsense through silently (unknown columns,
+//! species or parameters, gaps in the climate series, NA parameters the settings use, ...). Every
+//! problem is an [`InputError`] naming the table, row and column (or parameter and species).
+//!
+//! ```no_run
+//! use threepg_core::Settings;
+//! let prepared = threepg_io::load_dir(std::path::Path::new("my_stand"), Settings::default())?;
+//! for warning in &prepared.warnings {
+//!     eprintln!("warning: {warning}");
+//! }
+//! # Ok::<(), threepg_io::InputError>(())
+//! ```
+
+mod climate;
+mod error;
+mod parameters;
+mod site;
+mod species;
+mod table;
+mod thinning;
+mod settings;
+mod workbook;
+
+pub use error::{InputError, Location};
+pub use settings::read_settings;
+pub use table::{read_csv, read_dir, Cell, Row, Table, Tables};
+pub use workbook::read_workbook;
+
+use parameters::{SpeciesValues, PARAMETER_TABLE, SIZE_DIST_TABLE};
+use std::path::Path;
+use threepg_core::{Inputs, Parameters, Settings, SizeDist};
+
+/// Prepared inputs, with the warnings r3PG would give (implausible values) and ours.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prepared {
+    pub inputs: Inputs<f64>,
+    /// One line each, naming the place: `"climate.csv, row 14, column \"srad\": ..."`.
+    pub warnings: Vec<String>,
+}
+
+/// Checks and prepares the tables of one run for the model under `settings`, as r3PG's
+/// `run_3PG(..., check_input = TRUE)` does before it calls the Fortran core.
+pub fn prepare(tables: &Tables, settings: Settings) -> Result<Prepared, InputError> {
+    let mut warnings = Vec::new();
+    let (site, to) = site::prepare_site(&tables.site, &mut warnings)?;
+    let mut species = species::prepare_species(&tables.species, to, &mut warnings)?;
+    let climate = climate::prepare_climate(&tables.climate, site.from, to, &settings, &mut warnings)?;
+    let names: Vec<String> = species.iter().map(|s| s.name.clone()).collect();
+
+    if let Some(table) = &tables.thinning {
+        for (s, events) in species.iter_mut().zip(thinning::prepare_thinning(table, &names)?) {
+            s.thinning = events;
+        }
+    }
+    if settings.correct_bias && tables.size_dist.is_none() {
+        return Err(InputError::invalid(
+            Location::table("settings").column("correct_bias"),
+            "correct_bias = 1 needs a size_dist table (the Weibull size-distribution coefficients of each species); \
+             give one, or set correct_bias = 0",
+        ));
+    }
+    let parameters = SpeciesValues::read(&PARAMETER_TABLE, tables.parameters.as_ref(), &names, &mut warnings)?;
+    let size_dist = SpeciesValues::read(&SIZE_DIST_TABLE, tables.size_dist.as_ref(), &names, &mut warnings)?;
+    for (s, sp) in species.iter_mut().enumerate() {
+        sp.parameters = Parameters::from_slice(&parameters.values[s]);
+        sp.size_dist = SizeDist::from_slice(&size_dist.values[s]);
+    }
+    parameters::check(&species, &parameters, &size_dist, &settings, site.soil_class, &mut warnings)?;
+
+    Ok(Prepared { inputs: Inputs { site, species, climate, settings }, warnings })
+}
+
+/// Reads the tables of a folder ([`read_dir`]) and prepares them ([`prepare`]).
+pub fn load_dir(dir: &Path, settings: Settings) -> Result<Prepared, InputError> {
+    prepare(&read_dir(dir)?, settings)
+}
+
+/// Reads the tables and the settings of one run from a folder of CSV files (with an optional
+/// `settings.csv`) or from a workbook (`.xlsx`, `.xls`, `.ods`, with an optional `settings`
+/// sheet). Settings not in a settings table take r3PG's defaults.
+pub fn read_input(path: &Path) -> Result<(Tables, Settings), InputError> {
+    let is_book = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["xlsx", "xlsm", "xls", "ods"].contains(&e.to_ascii_lowercase().as_str()));
+    let (tables, settings) = if is_book {
+        read_workbook(path)?
+    } else if path.is_dir() {
+        let settings = path.join("settings.csv");
+        (read_dir(path)?, settings.is_file().then(|| read_csv(&settings)).transpose()?)
+    } else {
+        return Err(InputError::Read {
+            path: path.display().to_string(),
+            message: if path.exists() {
+                "not a folder of CSV tables nor an .xlsx workbook".to_string()
+            } else {
+                "no such folder or workbook".to_string()
+            },
+        });
+    };
+    let settings = settings.as_ref().map(read_settings).transpose()?.unwrap_or_default();
+    Ok((tables, settings))
+}
