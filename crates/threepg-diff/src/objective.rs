@@ -1,0 +1,199 @@
+//! Scalar objectives of a run: one output value, or the Gaussian log-likelihood of
+//! observations (the r3PG vignette's calibration target).
+
+use threepg_core::{run, Inputs, Mask, MonthView, Observer, Real, RunOptions, Var as OutVar, YearMonth};
+
+/// One observed value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    pub date: YearMonth,
+    /// Species index (0-based).
+    pub species: usize,
+    pub variable: OutVar,
+    pub value: f64,
+}
+
+/// The Gaussian log-likelihood `Σ log N(obs | model, σ_var)` over the observed cells, as the
+/// r3PG vignette computes it with `sum(dnorm(obs, sim, sd, log = TRUE), na.rm = TRUE)`:
+/// each term is `−(ln √(2π) + ½ ((obs − model)/σ)² + ln σ)` (R's `dnorm`). Cells are matched by
+/// calendar month (the output row of that month: the state at its end; the first row is the
+/// initial state). Skipped, as `na.rm` does: observations of variables without a σ, of months
+/// outside the run, and cells the model masks (species not planted yet or without trees) or
+/// computes as NaN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogLikelihood {
+    pub observations: Vec<Observation>,
+    /// One standard deviation per observed variable.
+    pub sigmas: Vec<(OutVar, f64)>,
+}
+
+/// What a gradient is the gradient of.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Objective {
+    /// The output `variable` of `species` in output row `month` (0 = initial state). A masked
+    /// cell (r3PG's NA) gives NaN.
+    Output { species: usize, variable: OutVar, month: usize },
+    LogLikelihood(LogLikelihood),
+}
+
+impl Objective {
+    /// The standard deviations (variables and values) the objective carries.
+    pub fn sigmas(&self) -> (Vec<OutVar>, Vec<f64>) {
+        match self {
+            Objective::Output { .. } => (vec![], vec![]),
+            Objective::LogLikelihood(l) => l.sigmas.iter().copied().unzip(),
+        }
+    }
+
+    /// Replaces the standard deviation of `variable` (for finite differences).
+    pub fn set_sigma(&mut self, variable: OutVar, value: f64) -> bool {
+        if let Objective::LogLikelihood(l) = self {
+            if let Some(s) = l.sigmas.iter_mut().find(|s| s.0 == variable) {
+                s.1 = value;
+                return true;
+            }
+        }
+        false
+    }
+}
+
+fn split_line(line: &str) -> Vec<String> {
+    line.split(',').map(|f| f.trim().trim_matches('"').to_string()).collect()
+}
+
+fn parse_date(s: &str) -> Option<YearMonth> {
+    let (y, m) = s.split_once('-')?;
+    let m: u32 = m.get(..2).unwrap_or(m).parse().ok()?;
+    (1..=12).contains(&m).then_some(YearMonth::new(y.parse().ok()?, m))
+}
+
+impl LogLikelihood {
+    /// Reads an observation table: a `date` column (`YYYY-MM`), an optional `species` column
+    /// (name; without it every row is species 0), then one column per output variable (r3PG
+    /// names). Empty or `NA` cells are missing. Columns that are not output variables are an
+    /// error. Plain comma-separated text, no quoted commas.
+    pub fn observations_from_csv(text: &str, species_names: &[String]) -> Result<Vec<Observation>, String> {
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let header = split_line(lines.next().ok_or("empty observation table")?);
+        let date_col = header.iter().position(|h| h == "date").ok_or("observation table: no `date` column")?;
+        let species_col = header.iter().position(|h| h == "species");
+        let mut vars = Vec::new();
+        for (i, h) in header.iter().enumerate() {
+            if i == date_col || Some(i) == species_col {
+                continue;
+            }
+            let v = OutVar::from_name(h).ok_or_else(|| format!("observation table: `{h}` is not an output variable"))?;
+            vars.push((i, v));
+        }
+        let mut out = Vec::new();
+        for (row, line) in lines.enumerate() {
+            let f = split_line(line);
+            let field = |i: usize| f.get(i).map(String::as_str).unwrap_or("");
+            let date = parse_date(field(date_col)).ok_or_else(|| format!("observation table row {}: bad date `{}`", row + 1, field(date_col)))?;
+            let species = match species_col {
+                None => 0,
+                Some(c) => species_names
+                    .iter()
+                    .position(|n| n == field(c))
+                    .ok_or_else(|| format!("observation table row {}: unknown species `{}`", row + 1, field(c)))?,
+            };
+            for &(i, variable) in &vars {
+                let s = field(i);
+                if s.is_empty() || s == "NA" {
+                    continue;
+                }
+                let value: f64 = s.parse().map_err(|_| format!("observation table row {}: `{s}` is not a number", row + 1))?;
+                out.push(Observation { date, species, variable, value });
+            }
+        }
+        Ok(out)
+    }
+
+    /// Reads standard deviations from a table like the vignette's `error_solling.csv`:
+    /// columns `param_name` (`err_<variable>`) and `default`.
+    pub fn sigmas_from_csv(text: &str) -> Result<Vec<(OutVar, f64)>, String> {
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let header = split_line(lines.next().ok_or("empty error table")?);
+        let name = header.iter().position(|h| h == "param_name").ok_or("error table: no `param_name` column")?;
+        let value = header.iter().position(|h| h == "default").ok_or("error table: no `default` column")?;
+        let mut out = Vec::new();
+        for line in lines {
+            let f = split_line(line);
+            let n = f.get(name).map(String::as_str).unwrap_or("");
+            let var = n.strip_prefix("err_").and_then(OutVar::from_name).ok_or_else(|| format!("error table: `{n}` is not err_<output variable>"))?;
+            let v: f64 = f.get(value).and_then(|s| s.parse().ok()).ok_or_else(|| format!("error table: no number for `{n}`"))?;
+            out.push((var, v));
+        }
+        Ok(out)
+    }
+}
+
+/// `ln √(2π)`, R's `M_LN_SQRT_2PI`.
+const LN_SQRT_2PI: f64 = 0.918938533204672741780329736406;
+
+/// Per output row: (species, variable, observed value, index of σ).
+type Targets = Vec<Vec<(usize, OutVar, f64, usize)>>;
+
+struct Accumulate<'a, R> {
+    targets: Targets,
+    sigmas: &'a [R],
+    ln_sigmas: Vec<R>,
+    output: Option<(usize, OutVar, usize)>,
+    sum: R,
+}
+
+impl<R: Real> Observer<R> for Accumulate<'_, R> {
+    fn month(&mut self, view: &MonthView<'_, R>) {
+        if let Some((s, v, m)) = self.output {
+            if view.index == m {
+                self.sum = R::select(view.masked(s), R::cst(f64::NAN), view.value(s, v));
+            }
+            return;
+        }
+        let Some(cells) = self.targets.get(view.index) else { return };
+        for &(s, v, obs, k) in cells {
+            if view.masked(s).any() {
+                continue;
+            }
+            let m = view.value(s, v);
+            if m.first().is_nan() {
+                continue;
+            }
+            let z = (R::cst(obs) - m) / self.sigmas[k];
+            self.sum += -(R::cst(LN_SQRT_2PI) + R::cst(0.5) * z * z + self.ln_sigmas[k]);
+        }
+    }
+}
+
+/// The objective on one run in the number type `R`, with the standard deviations `sigmas`
+/// (in the order of [`Objective::sigmas`]).
+pub fn evaluate<R: Real>(inputs: &Inputs<R>, options: &RunOptions, objective: &Objective, sigmas: &[R]) -> R {
+    let n_m = inputs.n_months();
+    let mut acc = Accumulate {
+        targets: vec![],
+        sigmas,
+        ln_sigmas: sigmas.iter().map(|s| s.ln()).collect(),
+        output: None,
+        sum: R::cst(0.0),
+    };
+    match objective {
+        Objective::Output { species, variable, month } => {
+            acc.output = Some((*species, *variable, *month));
+            acc.sum = R::cst(f64::NAN);
+        }
+        Objective::LogLikelihood(l) => {
+            let from = inputs.site.from.index();
+            acc.targets = vec![Vec::new(); n_m];
+            for o in &l.observations {
+                let row = o.date.index() - from;
+                let Some(k) = l.sigmas.iter().position(|s| s.0 == o.variable) else { continue };
+                if row < 0 || row as usize >= n_m || o.species >= inputs.species.len() {
+                    continue;
+                }
+                acc.targets[row as usize].push((o.species, o.variable, o.value, k));
+            }
+        }
+    }
+    run(inputs, options, &mut acc);
+    acc.sum
+}

@@ -1,0 +1,325 @@
+//! Reverse mode: a thread-local tape of elementary operations.
+//!
+//! A [`Var`] is a value and the index of the tape node that computed it, or no index for a
+//! constant. Operations on constants only produce constants and record nothing; every other
+//! operation records one node with at most two parents and the local partials
+//! ([`crate::partials`]). `select` records nothing: it hands on the chosen operand, index and
+//! all, so the adjoint flows only into the branch taken. `trunc`/`round` return constants
+//! (zero derivative). The value of every `Var` is computed by exactly the `f64` operations of
+//! the `f64` model (bitwise the `f64` run).
+//!
+//! Use: [`Tape::start`] a recording (clears the thread's tape), create inputs with
+//! [`Var::input`], run the model, then [`Tape::gradient`] of the objective. `Var`s of an earlier
+//! recording must not be mixed with a later one.
+
+use crate::partials as pd;
+use std::cell::RefCell;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+use threepg_core::Real;
+
+const NONE: u32 = u32::MAX;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    a: u32,
+    b: u32,
+    pa: f64,
+    pb: f64,
+}
+
+thread_local! {
+    static TAPE: RefCell<Vec<Node>> = const { RefCell::new(Vec::new()) };
+}
+
+/// A value recorded on the thread's tape (or a constant).
+#[derive(Clone, Copy, Debug)]
+pub struct Var {
+    pub v: f64,
+    idx: u32,
+}
+
+impl PartialEq for Var {
+    fn eq(&self, o: &Self) -> bool {
+        self.v == o.v
+    }
+}
+
+#[inline(always)]
+fn push(a: u32, pa: f64, b: u32, pb: f64) -> u32 {
+    TAPE.with(|t| {
+        let mut t = t.borrow_mut();
+        let i = t.len();
+        if i >= NONE as usize {
+            tape_full();
+        }
+        t.push(Node { a, b, pa, pb });
+        i as u32
+    })
+}
+
+#[cold]
+#[inline(never)]
+fn tape_full() -> ! {
+    panic!("tape full (2^32 - 1 nodes)")
+}
+
+impl Var {
+    /// A constant: records nothing, has no derivative.
+    #[inline(always)]
+    pub fn constant(v: f64) -> Self {
+        Self { v, idx: NONE }
+    }
+
+    /// An independent input: a new leaf of the tape.
+    pub fn input(v: f64) -> Self {
+        Self { v, idx: push(NONE, 0.0, NONE, 0.0) }
+    }
+
+    /// Whether this value is on the tape (depends on an input).
+    pub fn is_active(&self) -> bool {
+        self.idx != NONE
+    }
+
+    /// The tape node, if any.
+    pub fn index(&self) -> Option<usize> {
+        (self.idx != NONE).then_some(self.idx as usize)
+    }
+
+    #[inline(always)]
+    fn unary(v: f64, a: Self, pa: f64) -> Self {
+        if a.idx == NONE {
+            return Self::constant(v);
+        }
+        Self { v, idx: push(a.idx, pa, NONE, 0.0) }
+    }
+
+    #[inline(always)]
+    fn binary(v: f64, a: Self, pa: f64, b: Self, pb: f64) -> Self {
+        match (a.idx == NONE, b.idx == NONE) {
+            (true, true) => Self::constant(v),
+            (false, true) => Self { v, idx: push(a.idx, pa, NONE, 0.0) },
+            (true, false) => Self { v, idx: push(b.idx, pb, NONE, 0.0) },
+            (false, false) => Self { v, idx: push(a.idx, pa, b.idx, pb) },
+        }
+    }
+}
+
+/// The thread's tape.
+pub struct Tape;
+
+impl Tape {
+    /// Starts a new recording on this thread (drops the previous tape's nodes, keeps its memory).
+    pub fn start() {
+        TAPE.with(|t| t.borrow_mut().clear());
+    }
+
+    /// Number of nodes recorded so far.
+    pub fn len() -> usize {
+        TAPE.with(|t| t.borrow().len())
+    }
+
+    /// Bytes of the recorded nodes.
+    pub fn bytes() -> usize {
+        Self::len() * std::mem::size_of::<Node>()
+    }
+
+    /// Releases the thread's tape memory.
+    pub fn free() {
+        TAPE.with(|t| *t.borrow_mut() = Vec::new());
+    }
+
+    /// The adjoints of every tape node for the objective `y` (dy/dnode), by one reverse sweep.
+    /// Read an input's derivative with [`Adjoints::of`]. Strong zeros: a zero adjoint or a
+    /// zero partial contributes nothing (0 · ∞ = 0), as in forward mode.
+    pub fn gradient(y: Var) -> Adjoints {
+        TAPE.with(|t| {
+            let t = t.borrow();
+            let mut adj = vec![0.0; t.len()];
+            if y.idx == NONE {
+                return Adjoints(adj);
+            }
+            adj[y.idx as usize] = 1.0;
+            for i in (0..=y.idx as usize).rev() {
+                let g = adj[i];
+                if g == 0.0 {
+                    continue;
+                }
+                let n = t[i];
+                if n.a != NONE {
+                    adj[n.a as usize] += pd::mul(n.pa, g);
+                }
+                if n.b != NONE {
+                    adj[n.b as usize] += pd::mul(n.pb, g);
+                }
+            }
+            Adjoints(adj)
+        })
+    }
+}
+
+/// The adjoints of a reverse sweep.
+pub struct Adjoints(Vec<f64>);
+
+impl Adjoints {
+    /// d objective / d `x` (0 for a constant).
+    pub fn of(&self, x: Var) -> f64 {
+        if x.idx == NONE {
+            0.0
+        } else {
+            self.0[x.idx as usize]
+        }
+    }
+}
+
+impl Add for Var {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::binary(self.v + o.v, self, 1.0, o, 1.0)
+    }
+}
+
+impl Sub for Var {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::binary(self.v - o.v, self, 1.0, o, -1.0)
+    }
+}
+
+impl Mul for Var {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        let (pa, pb) = pd::mul_ab(self.v, o.v);
+        Self::binary(self.v * o.v, self, pa, o, pb)
+    }
+}
+
+impl Div for Var {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        let r = self.v / o.v;
+        let (pa, pb) = pd::div(self.v, o.v, r);
+        Self::binary(r, self, pa, o, pb)
+    }
+}
+
+impl Neg for Var {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::unary(-self.v, self, -1.0)
+    }
+}
+
+impl AddAssign for Var {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+impl SubAssign for Var {
+    #[inline(always)]
+    fn sub_assign(&mut self, o: Self) {
+        *self = *self - o;
+    }
+}
+
+impl Real for Var {
+    type Mask = bool;
+
+    #[inline(always)]
+    fn cst(x: f64) -> Self {
+        Self::constant(x)
+    }
+    #[inline(always)]
+    fn first(self) -> f64 {
+        self.v
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        let r = self.v.exp();
+        Self::unary(r, self, pd::exp(self.v, r))
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        Self::unary(self.v.ln(), self, pd::ln(self.v))
+    }
+    #[inline(always)]
+    fn powf(self, e: Self) -> Self {
+        let r = self.v.powf(e.v);
+        if self.idx == NONE && e.idx == NONE {
+            return Self::constant(r);
+        }
+        let (px, pe) = pd::powf(self.v, e.v, r);
+        Self::binary(r, self, px, e, pe)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let r = self.v.sqrt();
+        Self::unary(r, self, pd::sqrt(self.v, r))
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        Self::unary(self.v.sin(), self, pd::sin(self.v))
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        Self::unary(self.v.cos(), self, pd::cos(self.v))
+    }
+    #[inline(always)]
+    fn acos(self) -> Self {
+        Self::unary(self.v.acos(), self, pd::acos(self.v))
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        Self::unary(self.v.atan(), self, pd::atan(self.v))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Self::unary(self.v.abs(), self, pd::abs(self.v))
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        Self::constant(self.v.trunc())
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        Self::constant(self.v.round())
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self.v < o.v
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self.v <= o.v
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self.v > o.v
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self.v >= o.v
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> bool {
+        self.v == o.v
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> bool {
+        self.v != o.v
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+}

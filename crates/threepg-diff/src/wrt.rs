@@ -1,0 +1,181 @@
+//! What a gradient is taken with respect to.
+
+use std::fmt;
+use threepg_core::{Inputs, Real, Var as OutVar};
+
+/// One differentiable input of a run (or of the objective).
+///
+/// Species, months and thinning events are 0-based indices. Integers of the inputs (dates,
+/// settings, soil class) cannot be differentiated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wrt {
+    /// One of the 82 species parameters by r3PG name (`alphaCx`, `pFS20`, ...).
+    Parameter { name: String, species: usize },
+    /// One of the 30 size-distribution coefficients by r3PG name (`Dscale0`, ...).
+    SizeDist { name: String, species: usize },
+    /// A site value: `latitude`, `altitude` (truncated by r3PG: zero derivative), `asw_i`,
+    /// `asw_min`, `asw_max`.
+    Site { name: String },
+    /// An initial-state value of a species: `fertility`, `stems_n`, `biom_stem`, `biom_root`,
+    /// `biom_foliage`; `asw_i` is accepted too (a site value, the species is ignored).
+    Initial { name: String, species: usize },
+    /// A value of a thinning event: `age` (a threshold: zero derivative), `stems_n`, `stem`,
+    /// `root`, `foliage`.
+    Thinning { species: usize, event: usize, field: String },
+    /// One month (row of the climate table, 0 = the initial-state month) of a climate series:
+    /// `tmp_min`, `tmp_max`, `tmp_ave`, `prcp`, `srad`, `frost_days`, `vpd_day`, `co2`, `d13catm`.
+    Climate { variable: String, month: usize },
+    /// The standard deviation of an observed variable in a log-likelihood objective.
+    Sigma { variable: OutVar },
+}
+
+impl Wrt {
+    pub fn parameter(name: &str, species: usize) -> Self {
+        Wrt::Parameter { name: name.into(), species }
+    }
+    pub fn initial(name: &str, species: usize) -> Self {
+        Wrt::Initial { name: name.into(), species }
+    }
+    pub fn site(name: &str) -> Self {
+        Wrt::Site { name: name.into() }
+    }
+    pub fn climate(variable: &str, month: usize) -> Self {
+        Wrt::Climate { variable: variable.into(), month }
+    }
+    pub fn sigma(variable: OutVar) -> Self {
+        Wrt::Sigma { variable }
+    }
+
+    /// Parses a textual specification (for command lines), with species given by name or index:
+    /// `parameter:NAME[:SPECIES]` (or just `NAME` of a parameter, species 0), `size_dist:NAME[:SPECIES]`,
+    /// `site:NAME`, `initial:NAME[:SPECIES]`, `thinning:SPECIES:EVENT:FIELD`,
+    /// `climate:VARIABLE:MONTH`, `sigma:VARIABLE`.
+    pub fn parse<R: Real>(spec: &str, inputs: &Inputs<R>) -> Result<Self, String> {
+        let parts: Vec<&str> = spec.split(':').collect();
+        let species = |s: Option<&&str>| -> Result<usize, String> {
+            match s {
+                None => Ok(0),
+                Some(s) => {
+                    if let Some(i) = inputs.species.iter().position(|x| x.name == *s) {
+                        Ok(i)
+                    } else if let Ok(i) = s.parse::<usize>() {
+                        Ok(i)
+                    } else {
+                        Err(format!("`{spec}`: unknown species `{s}`"))
+                    }
+                }
+            }
+        };
+        let index = |s: &str| s.parse::<usize>().map_err(|_| format!("`{spec}`: `{s}` is not an index"));
+        let w = match parts.as_slice() {
+            ["parameter", name, rest @ ..] if rest.len() <= 1 => Wrt::Parameter { name: name.to_string(), species: species(rest.first())? },
+            ["size_dist", name, rest @ ..] if rest.len() <= 1 => Wrt::SizeDist { name: name.to_string(), species: species(rest.first())? },
+            ["site", name] => Wrt::Site { name: name.to_string() },
+            ["initial", name, rest @ ..] if rest.len() <= 1 => Wrt::Initial { name: name.to_string(), species: species(rest.first())? },
+            ["thinning", s, e, f] => Wrt::Thinning { species: species(Some(s))?, event: index(e)?, field: f.to_string() },
+            ["climate", v, m] => Wrt::Climate { variable: v.to_string(), month: index(m)? },
+            ["sigma", v] => Wrt::Sigma { variable: OutVar::from_name(v).ok_or_else(|| format!("`{spec}`: unknown output variable `{v}`"))? },
+            [name] => Wrt::Parameter { name: name.to_string(), species: 0 },
+            _ => return Err(format!("cannot read `{spec}` as a differentiable input")),
+        };
+        Ok(w)
+    }
+}
+
+impl fmt::Display for Wrt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Wrt::Parameter { name, species } => write!(f, "parameter:{name}:{species}"),
+            Wrt::SizeDist { name, species } => write!(f, "size_dist:{name}:{species}"),
+            Wrt::Site { name } => write!(f, "site:{name}"),
+            Wrt::Initial { name, species } => write!(f, "initial:{name}:{species}"),
+            Wrt::Thinning { species, event, field } => write!(f, "thinning:{species}:{event}:{field}"),
+            Wrt::Climate { variable, month } => write!(f, "climate:{variable}:{month}"),
+            Wrt::Sigma { variable } => write!(f, "sigma:{}", variable.name()),
+        }
+    }
+}
+
+/// The slot of the inputs (or of the objective's standard deviations `sigmas`, one per entry
+/// of `sigma_vars`) that `wrt` names.
+pub(crate) fn slot<'a, R: Real>(
+    inputs: &'a mut Inputs<R>,
+    sigmas: &'a mut [R],
+    sigma_vars: &[OutVar],
+    wrt: &Wrt,
+) -> Result<&'a mut R, String> {
+    let n_sp = inputs.species.len();
+    let sp = |s: usize| if s < n_sp { Ok(s) } else { Err(format!("{wrt}: there are {n_sp} species")) };
+    match wrt {
+        Wrt::Parameter { name, species } => {
+            let s = sp(*species)?;
+            inputs.species[s].parameters.get_mut(name).ok_or_else(|| format!("{wrt}: unknown parameter `{name}`"))
+        }
+        Wrt::SizeDist { name, species } => {
+            let s = sp(*species)?;
+            inputs.species[s].size_dist.get_mut(name).ok_or_else(|| format!("{wrt}: unknown size-distribution coefficient `{name}`"))
+        }
+        Wrt::Site { name } => site_slot(inputs, name).ok_or_else(|| format!("{wrt}: unknown site value `{name}` (latitude, altitude, asw_i, asw_min, asw_max)")),
+        Wrt::Initial { name, species } => {
+            if name == "asw_i" {
+                return Ok(&mut inputs.site.asw_i);
+            }
+            let s = sp(*species)?;
+            let x = &mut inputs.species[s];
+            match name.as_str() {
+                "fertility" => Ok(&mut x.fertility),
+                "stems_n" => Ok(&mut x.stems_n),
+                "biom_stem" => Ok(&mut x.biom_stem),
+                "biom_root" => Ok(&mut x.biom_root),
+                "biom_foliage" => Ok(&mut x.biom_foliage),
+                _ => Err(format!("{wrt}: unknown initial value `{name}` (fertility, stems_n, biom_stem, biom_root, biom_foliage, asw_i)")),
+            }
+        }
+        Wrt::Thinning { species, event, field } => {
+            let s = sp(*species)?;
+            let n_ev = inputs.species[s].thinning.len();
+            let e = inputs.species[s].thinning.get_mut(*event).ok_or_else(|| format!("{wrt}: species {s} has {n_ev} thinning events"))?;
+            match field.as_str() {
+                "age" => Ok(&mut e.age),
+                "stems_n" => Ok(&mut e.stems_n),
+                "stem" => Ok(&mut e.stem),
+                "root" => Ok(&mut e.root),
+                "foliage" => Ok(&mut e.foliage),
+                _ => Err(format!("{wrt}: unknown thinning field `{field}` (age, stems_n, stem, root, foliage)")),
+            }
+        }
+        Wrt::Climate { variable, month } => {
+            let n = inputs.climate.len();
+            let c = &mut inputs.climate;
+            let series = match variable.as_str() {
+                "tmp_min" => &mut c.tmp_min,
+                "tmp_max" => &mut c.tmp_max,
+                "tmp_ave" => &mut c.tmp_ave,
+                "prcp" => &mut c.prcp,
+                "srad" => &mut c.srad,
+                "frost_days" => &mut c.frost_days,
+                "vpd_day" => &mut c.vpd_day,
+                "co2" => &mut c.co2,
+                "d13catm" => &mut c.d13catm,
+                _ => return Err(format!("{wrt}: unknown climate variable `{variable}`")),
+            };
+            series.get_mut(*month).ok_or_else(|| format!("{wrt}: the climate has {n} months"))
+        }
+        Wrt::Sigma { variable } => match sigma_vars.iter().position(|v| v == variable) {
+            Some(i) => Ok(&mut sigmas[i]),
+            None => Err(format!("{wrt}: the objective has no standard deviation for `{}`", variable.name())),
+        },
+    }
+}
+
+fn site_slot<'a, R>(inputs: &'a mut Inputs<R>, name: &str) -> Option<&'a mut R> {
+    let s = &mut inputs.site;
+    Some(match name {
+        "latitude" => &mut s.latitude,
+        "altitude" => &mut s.altitude,
+        "asw_i" => &mut s.asw_i,
+        "asw_min" => &mut s.asw_min,
+        "asw_max" => &mut s.asw_max,
+        _ => return None,
+    })
+}
