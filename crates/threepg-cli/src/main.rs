@@ -5,6 +5,7 @@
 //! 1 internal error.
 
 mod example;
+mod gradient;
 mod output;
 mod plot;
 mod select;
@@ -73,6 +74,42 @@ enum Command {
         #[command(flatten)]
         plot_args: PlotArgs,
     },
+    /// Value and exact gradient of an objective with respect to parameters, initial state,
+    /// site values or climate inputs.
+    #[command(after_help = format!("Examples:
+  threepg gradient --example --wrt alphaCx,pFS20,aWS --objective variable:biom_stem@last
+  threepg gradient solling/ --wrt alphaCx,nWS,sigma:dbh --observations observ_solling.csv --sigma dbh=1,height=1.5 --mode reverse
+
+--wrt names parameters (alphaCx, or alphaCx:SPECIES), or initial:biom_stem[:SPECIES],
+site:asw_i, climate:tmp_ave:ROW (0 = first month), sigma:VARIABLE, size_dist:NAME[:SPECIES],
+thinning:SPECIES:EVENT:FIELD. The gradient is exact (forward-mode dual numbers or a reverse-mode
+tape through the same model); at kinks it is the one-sided derivative of docs/gradients.md.
+
+{INPUT_HELP}"))]
+    Gradient {
+        #[command(flatten)]
+        input: InputArgs,
+        /// Inputs to differentiate with respect to, comma-separated.
+        #[arg(long, value_name = "NAME,...")]
+        wrt: String,
+        /// One output: variable:NAME[:SPECIES]@last, @first or @YYYY-MM.
+        #[arg(long, value_name = "SPEC", required_unless_present = "observations", conflicts_with = "observations")]
+        objective: Option<String>,
+        /// Observations for the Gaussian log-likelihood objective (date, optional species, one
+        /// column per variable, as r3PG's observ_solling).
+        #[arg(long, value_name = "FILE", requires = "sigma")]
+        observations: Option<PathBuf>,
+        /// Standard deviation of each observed variable, VARIABLE=VALUE,...
+        #[arg(long, value_name = "VAR=SD,...")]
+        sigma: Option<String>,
+        /// forward (dual numbers, cost grows with the number of inputs) or reverse (tape, one
+        /// sweep).
+        #[arg(long, value_enum, default_value = "reverse")]
+        mode: GradientMode,
+        /// Output file (CSV: input,value); standard output when absent.
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
     /// Write the built-in example (a Norway spruce stand) as input tables to edit and rerun.
     #[command(after_help = "Example:\n  threepg example spruce/ && threepg run spruce/ --output spruce.csv")]
     Example {
@@ -131,6 +168,12 @@ struct PlotArgs {
     /// Picture size in pixels, WIDTHxHEIGHT (default: 500 × 350 per panel).
     #[arg(long, value_name = "WxH")]
     size: Option<String>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum GradientMode {
+    Forward,
+    Reverse,
 }
 
 const DEFAULT_PLOT: &str = "stems_n,dbh,height,biom_stem,biom_foliage,lai";
@@ -248,6 +291,31 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 .variables;
             let (inputs, result) = simulate(input)?;
             draw(output, &inputs, &result, &vars, plot_args)
+        }
+        Command::Gradient { input, wrt, objective, observations, sigma, mode, output } => {
+            let inputs = load(input)?;
+            let wrt = gradient::parse_wrt(wrt, &inputs).map_err(Failure::input)?;
+            let objective = match (objective, observations) {
+                (Some(o), _) => gradient::parse_output_objective(o, &inputs),
+                (None, Some(obs)) => gradient::parse_likelihood(obs, sigma.as_deref(), &inputs),
+                (None, None) => Err("give --objective or --observations".to_string()),
+            }
+            .map_err(Failure::input)?;
+            let mode = match mode {
+                GradientMode::Forward => threepg_diff::Mode::Forward,
+                GradientMode::Reverse => threepg_diff::Mode::Reverse,
+            };
+            let options = RunOptions { first_call: input.first_call };
+            let g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
+            output::write_to(output.as_deref(), |w| {
+                writeln!(w, "input,value")?;
+                writeln!(w, "objective,{}", output::number(g.value))?;
+                for (x, d) in wrt.iter().zip(&g.gradient) {
+                    writeln!(w, "d/d {},{}", gradient::describe(x, &inputs), output::number(*d))?;
+                }
+                Ok(())
+            })
+            .map_err(Failure::internal)
         }
         Command::Example { dir } => example::write(dir).map_err(Failure::input),
         Command::Variables => {

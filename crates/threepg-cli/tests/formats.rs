@@ -200,3 +200,32 @@ fn example_tables_rerun_to_the_built_in_example() {
     let r = threepg(&["example", s(&dir)]);
     assert_eq!(r.status.code(), Some(2));
 }
+
+#[test]
+fn gradient_command_matches_finite_differences_in_both_modes() {
+    use threepg_core::{run, FullOutput, RunOptions, Var};
+    let grad = |mode: &str| -> Vec<f64> {
+        let r = threepg(&["gradient", "--example", "--wrt", "alphaCx,pFS20,initial:biom_stem", "--objective", "variable:biom_stem@last", "--mode", mode]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        String::from_utf8(r.stdout).unwrap().lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse().unwrap()).collect()
+    };
+    let (fwd, rev) = (grad("forward"), grad("reverse"));
+    for (a, b) in fwd.iter().zip(&rev) {
+        assert!((a - b).abs() <= 1e-10 * a.abs().max(b.abs()), "{fwd:?} vs {rev:?}");
+    }
+    let stem = |alpha: f64| {
+        let mut inputs = threepg_core::example::inputs();
+        inputs.species[0].parameters.alphaCx = alpha;
+        let mut out = FullOutput::new();
+        run(&inputs, &RunOptions::default(), &mut out);
+        out.get(out.n_months() - 1, 0, Var::biom_stem).unwrap()
+    };
+    let a = threepg_core::example::parameters().alphaCx;
+    let h = 1e-6 * a;
+    assert_eq!(fwd[0], stem(a));
+    let fd = (stem(a + h) - stem(a - h)) / (2.0 * h);
+    assert!((fd - fwd[1]).abs() <= 1e-6 * fd.abs(), "finite difference {fd} vs {}", fwd[1]);
+    // bad names are input errors
+    let r = threepg(&["gradient", "--example", "--wrt", "alphaCxx", "--objective", "variable:biom_stem@last"]);
+    assert_eq!(r.status.code(), Some(2));
+}

@@ -1,0 +1,90 @@
+//! `threepg gradient`: the value and exact gradient of an objective (one output at one month,
+//! or the Gaussian log-likelihood of observations) with respect to parameters, initial state,
+//! site values and climate inputs.
+
+use threepg_core::{Inputs, Var, YearMonth, PARAMETERS};
+use threepg_diff::{LogLikelihood, Objective, Wrt};
+
+/// Parses `--wrt`: comma-separated parameter names (`alphaCx`, or `alphaCx:SPECIES` for another
+/// species), or the longer forms of [`Wrt::parse`] (`initial:biom_stem`, `site:asw_i`,
+/// `climate:tmp_ave:12`, `sigma:dbh`, `size_dist:Dscale0:SPECIES`, ...).
+pub fn parse_wrt(text: &str, inputs: &Inputs<f64>) -> Result<Vec<Wrt>, String> {
+    let mut out = Vec::new();
+    for spec in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (head, rest) = spec.split_once(':').unwrap_or((spec, ""));
+        let is_parameter = PARAMETERS.iter().any(|p| p.name == head);
+        let full = if is_parameter && !rest.is_empty() { format!("parameter:{head}:{rest}") } else { spec.to_string() };
+        let w = Wrt::parse(&full, inputs).map_err(|e| format!("--wrt: {e}"))?;
+        if let Wrt::Parameter { name, .. } = &w {
+            if !is_parameter {
+                return Err(format!("--wrt: `{name}` is not a parameter; `threepg parameters` lists them"));
+            }
+        }
+        out.push(w);
+    }
+    if out.is_empty() {
+        return Err("--wrt: name at least one input".into());
+    }
+    Ok(out)
+}
+
+/// Parses `--objective variable:NAME[:SPECIES]@last|@YYYY-MM|@first`.
+pub fn parse_output_objective(text: &str, inputs: &Inputs<f64>) -> Result<Objective, String> {
+    let bad = || format!("--objective `{text}`: expected variable:NAME[:SPECIES]@last (or @YYYY-MM)");
+    let body = text.strip_prefix("variable:").ok_or_else(bad)?;
+    let (what, when) = body.split_once('@').ok_or_else(bad)?;
+    let (name, species) = what.split_once(':').unwrap_or((what, ""));
+    let variable = Var::from_name(name).ok_or_else(|| format!("--objective: unknown output variable `{name}`"))?;
+    let species = if species.is_empty() {
+        0
+    } else {
+        inputs.species.iter().position(|s| s.name == species).ok_or_else(|| format!("--objective: unknown species `{species}`"))?
+    };
+    let n = inputs.n_months();
+    let month = match when {
+        "last" => n - 1,
+        "first" => 0,
+        date => {
+            let (y, m) = date.split_once('-').ok_or_else(bad)?;
+            let d = YearMonth::new(y.parse().map_err(|_| bad())?, m.parse().map_err(|_| bad())?);
+            let i = d.index() - inputs.site.from.index();
+            if i < 0 || i >= n as i64 {
+                return Err(format!("--objective: {date} is outside the simulated months {}..{}", inputs.date(0), inputs.date(n - 1)));
+            }
+            i as usize
+        }
+    };
+    Ok(Objective::Output { species, variable, month })
+}
+
+/// The log-likelihood objective from an observation file and `--sigma var=value,...`.
+pub fn parse_likelihood(obs_path: &std::path::Path, sigma: Option<&str>, inputs: &Inputs<f64>) -> Result<Objective, String> {
+    let text = std::fs::read_to_string(obs_path).map_err(|e| format!("{}: {e}", obs_path.display()))?;
+    let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+    let observations =
+        LogLikelihood::observations_from_csv(&text, &names).map_err(|e| format!("{}: {e}", obs_path.display()))?;
+    let mut sigmas = Vec::new();
+    for pair in sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, value) = pair.split_once('=').ok_or_else(|| format!("--sigma: `{pair}` is not VARIABLE=VALUE"))?;
+        let var = Var::from_name(name.trim()).ok_or_else(|| format!("--sigma: unknown output variable `{name}`"))?;
+        let v: f64 = value.trim().parse().ok().filter(|v: &f64| *v > 0.0).ok_or_else(|| format!("--sigma: {name} = `{value}` is not a positive number"))?;
+        sigmas.push((var, v));
+    }
+    if sigmas.is_empty() {
+        return Err("--sigma: give a standard deviation for each observed variable to use, e.g. --sigma biom_stem=3,dbh=0.5".into());
+    }
+    Ok(Objective::LogLikelihood(LogLikelihood { observations, sigmas }))
+}
+
+/// Human name of a differentiated input.
+pub fn describe(w: &Wrt, inputs: &Inputs<f64>) -> String {
+    let sp = |s: usize| inputs.species.get(s).map(|x| x.name.clone()).unwrap_or_else(|| s.to_string());
+    match w {
+        Wrt::Parameter { name, species } | Wrt::SizeDist { name, species } => format!("{name}:{}", sp(*species)),
+        Wrt::Initial { name, species } => format!("initial:{name}:{}", sp(*species)),
+        Wrt::Site { name } => format!("site:{name}"),
+        Wrt::Thinning { species, event, field } => format!("thinning:{}:{event}:{field}", sp(*species)),
+        Wrt::Climate { variable, month } => format!("climate:{variable}:{}", inputs.date(*month)),
+        Wrt::Sigma { variable } => format!("sigma:{}", variable.name()),
+    }
+}
