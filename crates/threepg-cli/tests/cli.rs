@@ -3,35 +3,17 @@
 //! gives exit code 2, a message naming the place, and no output file.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+#[path = "../../threepg-core/tests/common/mod.rs"]
+mod common;
+
+use common::{settings_arg, shared_dir};
 use std::process::Command;
 
-fn shared_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("THREEPG_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("reference").is_dir() {
-        Some(dir)
-    } else {
-        assert!(
-            std::env::var_os("THREEPG_REQUIRE_SHARED").is_none(),
-            "r3PG reference data not found at {} but THREEPG_REQUIRE_SHARED is set",
-            dir.display()
-        );
-        eprintln!("\n*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
-        None
-    }
-}
 
 fn threepg() -> Command {
     Command::new(env!("CARGO_BIN_EXE_threepg"))
 }
 
-/// The settings of a case as `--settings` text.
-fn settings_arg(case: &Path) -> String {
-    let text = std::fs::read_to_string(case.join("resolved/settings.csv")).unwrap();
-    text.lines().skip(1).map(|l| l.replace(',', "=")).collect::<Vec<_>>().join(",")
-}
 
 #[test]
 fn run_reproduces_r3pg_from_its_input_tables() {

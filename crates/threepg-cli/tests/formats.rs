@@ -2,21 +2,13 @@
 //! the plot is a valid picture with something drawn in every panel; bad workbooks and tables
 //! fail with exit code 2, a message naming the place, and no output file.
 
-use std::path::{Path, PathBuf};
+#[path = "../../threepg-core/tests/common/mod.rs"]
+mod common;
+
+use common::{settings_arg, shared_dir};
+use std::path::Path;
 use std::process::{Command, Output};
 
-fn shared_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("THREEPG_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("reference").is_dir() {
-        Some(dir)
-    } else {
-        assert!(std::env::var_os("THREEPG_REQUIRE_SHARED").is_none(), "reference data missing at {}", dir.display());
-        eprintln!("\n*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
-        None
-    }
-}
 
 fn threepg(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_threepg")).args(args).output().unwrap()
@@ -56,11 +48,6 @@ fn workbook_from_csv(dir: &Path, book: &Path, skip: &[&str]) {
         }
     }
     wb.save(book).unwrap();
-}
-
-fn settings_arg(case: &Path) -> String {
-    let text = std::fs::read_to_string(case.join("resolved/settings.csv")).unwrap();
-    text.lines().skip(1).map(|l| l.replace(',', "=")).collect::<Vec<_>>().join(",")
 }
 
 #[test]

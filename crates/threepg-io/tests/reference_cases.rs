@@ -1,28 +1,14 @@
 //! Every reference case of `shared/reference/`: preparing its `inputs/` must give, bit for bit,
 //! what r3PG's preparation handed to the Fortran core (`resolved/`).
 
+#[path = "../../threepg-core/tests/common/mod.rs"]
+mod common;
+
+use common::shared_dir;
 use std::path::{Path, PathBuf};
 use threepg_core::{Inputs, Settings, PARAMETERS, SIZE_DIST};
 use threepg_io::{prepare, read_csv, read_dir, Cell, Table};
 
-/// `shared/` (env var THREEPG_SHARED, else the folder beside the workspace), or `None` with a loud
-/// note when it is absent (a failure when THREEPG_REQUIRE_SHARED is set, as in CI).
-fn shared_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("THREEPG_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared")));
-    if dir.join("reference").is_dir() {
-        Some(dir)
-    } else {
-        assert!(
-            std::env::var_os("THREEPG_REQUIRE_SHARED").is_none(),
-            "r3PG reference data not found at {} but THREEPG_REQUIRE_SHARED is set",
-            dir.display()
-        );
-        eprintln!("SKIPPED: reference data not found at {}", dir.join("reference").display());
-        None
-    }
-}
 
 /// A number cell of a resolved table (empty = NA = NaN).
 fn number(cell: &Cell) -> f64 {

@@ -125,3 +125,12 @@ pub fn cases(shared: &Path) -> Vec<PathBuf> {
     cases.sort();
     cases
 }
+
+/// The settings of a case as `name=value,...` (the form of `threepg run --settings`).
+pub fn settings_arg(case: &Path) -> String {
+    read(&case.join("resolved/settings.csv"))
+        .iter()
+        .map(|r| format!("{}={}", r["setting"], r["value"]))
+        .collect::<Vec<_>>()
+        .join(",")
+}

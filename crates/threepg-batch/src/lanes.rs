@@ -1,0 +1,333 @@
+//! [`Lanes<N>`]: `N` runs in lockstep, one per lane of a vector of `f64`.
+//!
+//! Arithmetic, comparisons, selection, `sqrt`, `abs` are written as plain loops over the lanes,
+//! which LLVM turns into SIMD instructions of whatever width the target has (SSE2 on the
+//! default x86-64 target, AVX2/AVX-512 with `-C target-cpu=...`). They are IEEE-exact, so the
+//! result of a lane does not depend on the width the compiler picked.
+//!
+//! The elementary functions (`exp`, `ln`, `powf`, `sin`, `cos`, `acos`, `atan`) call the
+//! scalar C library per lane: the same kernel as the `f64` path, for every lane and the tail.
+//! A lane of a batch therefore computes bit for bit what a scalar run computes.
+
+#![allow(clippy::needless_range_loop)] // indexed lane loops are what LLVM vectorises best
+
+use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub, SubAssign};
+use threepg_core::{Mask, Real};
+
+/// `N` values of `f64`, one per run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct Lanes<const N: usize>(pub [f64; N]);
+
+/// `N` truth values: all bits set (true) or clear (false) per lane, as SIMD compares produce.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(C, align(32))]
+pub struct LaneMask<const N: usize>(pub [u64; N]);
+
+impl<const N: usize> Lanes<N> {
+    #[inline(always)]
+    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        Lanes(std::array::from_fn(f))
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut r = self.0;
+        for x in r.iter_mut() {
+            *x = f(*x);
+        }
+        Lanes(r)
+    }
+    #[inline(always)]
+    fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut r = self.0;
+        for i in 0..N {
+            r[i] = f(self.0[i], o.0[i]);
+        }
+        Lanes(r)
+    }
+    #[inline(always)]
+    fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask<N> {
+        let mut m = [0u64; N];
+        for i in 0..N {
+            m[i] = if f(self.0[i], o.0[i]) { !0 } else { 0 };
+        }
+        LaneMask(m)
+    }
+}
+
+impl<const N: usize> LaneMask<N> {
+    /// The truth value of lane `i`.
+    #[inline(always)]
+    pub fn lane(self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+}
+
+impl<const N: usize> BitAnd for LaneMask<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        let mut m = self.0;
+        for i in 0..N {
+            m[i] &= o.0[i];
+        }
+        LaneMask(m)
+    }
+}
+impl<const N: usize> BitOr for LaneMask<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        let mut m = self.0;
+        for i in 0..N {
+            m[i] |= o.0[i];
+        }
+        LaneMask(m)
+    }
+}
+impl<const N: usize> Not for LaneMask<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        let mut m = self.0;
+        for x in m.iter_mut() {
+            *x = !*x;
+        }
+        LaneMask(m)
+    }
+}
+
+impl<const N: usize> Mask for LaneMask<N> {
+    #[inline(always)]
+    fn splat(b: bool) -> Self {
+        LaneMask([if b { !0 } else { 0 }; N])
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.iter().fold(0, |a, &x| a | x) != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.0.iter().fold(!0, |a, &x| a & x) != 0
+    }
+}
+
+macro_rules! binop {
+    ($Tr:ident, $f:ident, $TrA:ident, $fa:ident, $op:tt) => {
+        impl<const N: usize> $Tr for Lanes<N> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                self.zip(o, |a, b| a $op b)
+            }
+        }
+        impl<const N: usize> $TrA for Lanes<N> {
+            #[inline(always)]
+            fn $fa(&mut self, o: Self) {
+                *self = self.zip(o, |a, b| a $op b);
+            }
+        }
+    };
+}
+binop!(Add, add, AddAssign, add_assign, +);
+binop!(Sub, sub, SubAssign, sub_assign, -);
+impl<const N: usize> Mul for Lanes<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self.zip(o, |a, b| a * b)
+    }
+}
+impl<const N: usize> Div for Lanes<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        self.zip(o, |a, b| a / b)
+    }
+}
+impl<const N: usize> Neg for Lanes<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|a| -a)
+    }
+}
+
+impl<const N: usize> Real for Lanes<N> {
+    type Mask = LaneMask<N>;
+
+    #[inline(always)]
+    fn cst(x: f64) -> Self {
+        Lanes([x; N])
+    }
+    #[inline(always)]
+    fn first(self) -> f64 {
+        self.0[0]
+    }
+    // One scalar libm call per lane: the kernel of the f64 path.
+    #[inline]
+    fn exp(self) -> Self {
+        self.map(f64::exp)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        self.map(f64::ln)
+    }
+    #[inline]
+    fn powf(self, e: Self) -> Self {
+        self.zip(e, f64::powf)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        self.map(f64::sin)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        self.map(f64::cos)
+    }
+    #[inline]
+    fn acos(self) -> Self {
+        self.map(f64::acos)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        self.map(f64::atan)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        self.map(f64::trunc)
+    }
+    #[inline(always)]
+    fn round(self) -> Self {
+        self.map(f64::round)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> LaneMask<N> {
+        self.cmp(o, |a, b| a < b)
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> LaneMask<N> {
+        self.cmp(o, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> LaneMask<N> {
+        self.cmp(o, |a, b| a > b)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> LaneMask<N> {
+        self.cmp(o, |a, b| a >= b)
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> LaneMask<N> {
+        self.cmp(o, |a, b| a == b)
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> LaneMask<N> {
+        self.cmp(o, |a, b| a != b)
+    }
+    #[inline(always)]
+    fn select(m: LaneMask<N>, a: Self, b: Self) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = f64::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i]));
+        }
+        Lanes(r)
+    }
+}
+
+/// A number type that holds a fixed number of runs side by side: `f64` (one) or [`Lanes<N>`].
+pub trait Pack: Real + Send + Sync {
+    /// Runs per value.
+    const N: usize;
+    /// The value whose lane `i` is `f(i)`.
+    fn gather(f: impl FnMut(usize) -> f64) -> Self;
+    /// Lane `i`.
+    fn lane(self, i: usize) -> f64;
+    /// Lane `i` of a mask.
+    fn mask_lane(m: Self::Mask, i: usize) -> bool;
+}
+
+impl Pack for f64 {
+    const N: usize = 1;
+    #[inline(always)]
+    fn gather(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn lane(self, _i: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn mask_lane(m: bool, _i: usize) -> bool {
+        m
+    }
+}
+
+impl<const N: usize> Pack for Lanes<N> {
+    const N: usize = N;
+    #[inline(always)]
+    fn gather(f: impl FnMut(usize) -> f64) -> Self {
+        Lanes::from_fn(f)
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i]
+    }
+    #[inline(always)]
+    fn mask_lane(m: LaneMask<N>, i: usize) -> bool {
+        m.lane(i)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn select_takes_lanes_bitwise_and_discards_nan() {
+        let a = Lanes([1.0, f64::NAN, -0.0, 4.0]);
+        let b = Lanes([f64::NAN, 2.0, 3.0, f64::INFINITY]);
+        let m = LaneMask([!0, 0, !0, 0]);
+        let r = <Lanes<4> as Real>::select(m, a, b);
+        assert_eq!(r.0[0], 1.0);
+        assert_eq!(r.0[1], 2.0);
+        assert_eq!(r.0[2].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(r.0[3], f64::INFINITY);
+    }
+
+    #[test]
+    fn masks_and_comparisons() {
+        let a = Lanes([1.0, 2.0, f64::NAN, 4.0]);
+        let b = Lanes::<4>::cst(2.0);
+        let lt = a.lt(b);
+        assert_eq!([lt.lane(0), lt.lane(1), lt.lane(2), lt.lane(3)], [true, false, false, false]);
+        assert!(lt.any() && !lt.all());
+        assert!((!LaneMask::<4>::splat(false)).all());
+        let ne = a.ne(a); // NaN != NaN
+        assert!(ne.lane(2) && !ne.lane(0));
+    }
+
+    #[test]
+    fn lanes_equal_the_scalar_functions_bitwise() {
+        let xs = [0.3, 1.7, 1e-8, 123.456, 0.999999, 2.5, -2.5, 7.0];
+        let a = Lanes::<8>(xs);
+        let e = Lanes::<8>(xs.map(|x| x * 0.37 - 0.1));
+        for i in 0..8 {
+            let x = xs[i];
+            assert_eq!(a.exp().0[i].to_bits(), x.exp().to_bits());
+            assert_eq!(a.abs().ln().0[i].to_bits(), x.abs().ln().to_bits());
+            assert_eq!(a.abs().powf(e).0[i].to_bits(), x.abs().powf(e.0[i]).to_bits());
+            assert_eq!(a.abs().sqrt().0[i].to_bits(), x.abs().sqrt().to_bits());
+            assert_eq!(Real::round(a).0[i], Real::round(x));
+            assert_eq!((a / e - a * e).0[i].to_bits(), (x / e.0[i] - x * e.0[i]).to_bits());
+        }
+    }
+}

@@ -1,0 +1,431 @@
+//! # threepg-batch
+//!
+//! Many runs of the 3-PG model at once: ensembles of parameter sets, sites and climates,
+//! [`Lanes`] of runs advanced in lockstep by one pass of the unchanged model of
+//! `threepg-core`, lane-chunks spread over all cores with rayon.
+//!
+//! * [`run_reduced`]: selected `(species, variable, month)` cells of each of up to millions of
+//!   runs; memory is proportional to what is kept (runs are produced lazily by a closure).
+//! * [`run_full`]: every output of a few runs.
+//! * [`run_parameter_sets`]: runs from a base input and a [`ParameterTable`] of overrides.
+//!
+//! Results are deterministic: a run's values do not depend on its lane, the batch size, the
+//! lane width or the thread count, and equal the scalar `f64` path bit for bit (every lane
+//! calls the same scalar C-library kernels as the `f64` path; arithmetic is IEEE-exact).
+//!
+//! ```
+//! use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
+//! use threepg_core::Var;
+//! let base = threepg_core::example::inputs();
+//! let runs = |i: usize| {
+//!     let mut x = base.clone();
+//!     x.species[0].parameters.alphaCx *= 1.0 + 0.01 * i as f64;
+//!     x
+//! };
+//! let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+//! let out = run_reduced(10, &runs, &cells, &BatchOptions::default()).unwrap();
+//! assert_eq!(out.n_runs(), 10);
+//! println!("{:?}", out.get(3, 0));
+//! ```
+
+pub mod lanes;
+pub mod pack;
+pub mod table;
+
+pub use lanes::{LaneMask, Lanes, Pack};
+pub use table::ParameterTable;
+
+use rayon::prelude::*;
+use std::fmt;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use threepg_core::catalogue::N_OUTPUTS;
+use threepg_core::{run, Inputs, MonthView, Observer, RunOptions, Var, YearMonth};
+
+/// How many runs advance together in one pass of the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LaneWidth {
+    /// One run per pass: the plain `f64` path (the baseline).
+    Scalar,
+    /// 4 runs per pass.
+    #[default]
+    X4,
+    /// 8 runs per pass.
+    X8,
+}
+
+impl LaneWidth {
+    pub fn lanes(self) -> usize {
+        match self {
+            LaneWidth::Scalar => 1,
+            LaneWidth::X4 => 4,
+            LaneWidth::X8 => 8,
+        }
+    }
+}
+
+/// Progress of a batch: called from the worker threads after each task with
+/// `(runs finished, total runs)`; it must be cheap (or throttle itself).
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// How to run a batch.
+#[derive(Clone, Copy)]
+pub struct BatchOptions<'a> {
+    pub lanes: LaneWidth,
+    /// Worker threads; 0 = rayon's global pool (all cores, or `RAYON_NUM_THREADS`).
+    pub threads: usize,
+    /// Runs per task handed to a thread (rounded up to a multiple of the lane count).
+    pub task_runs: usize,
+    pub run_options: RunOptions,
+    pub progress: Option<Progress<'a>>,
+}
+
+impl Default for BatchOptions<'_> {
+    fn default() -> Self {
+        Self { lanes: LaneWidth::X4, threads: 0, task_runs: 64, run_options: RunOptions::default(), progress: None }
+    }
+}
+
+impl fmt::Debug for BatchOptions<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("BatchOptions")
+            .field("lanes", &self.lanes)
+            .field("threads", &self.threads)
+            .field("task_runs", &self.task_runs)
+            .field("run_options", &self.run_options)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+/// What went wrong with a batch.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BatchError {
+    /// Run `run` cannot share lanes with the other runs of the batch.
+    Incompatible { run: usize, reason: String },
+    /// A requested cell does not exist.
+    Request(String),
+    /// The parameter table does not fit the base inputs.
+    Table(String),
+    /// The thread pool could not be built.
+    Threads(String),
+}
+
+impl fmt::Display for BatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BatchError::Incompatible { run, reason } => write!(f, "run {run} cannot be batched with run 0: {reason}"),
+            BatchError::Request(m) => write!(f, "requested output: {m}"),
+            BatchError::Table(m) => write!(f, "parameter table: {m}"),
+            BatchError::Threads(m) => write!(f, "thread pool: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for BatchError {}
+
+/// Which output row of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Month {
+    /// The last simulated month.
+    Last,
+    /// Output row, 0-based (0 = the initial state; r3PG's `month` column minus 1).
+    Index(usize),
+    /// The row of this calendar month.
+    Date(YearMonth),
+}
+
+/// One kept output cell of every run: variable `var` of species `species` (0-based) in `month`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cell {
+    pub species: usize,
+    pub var: Var,
+    pub month: Month,
+}
+
+/// The kept cells of every run of a batch: `n_runs × n_cells`, run-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reduced {
+    /// The requested cells with their months resolved to output rows ([`Month::Index`]).
+    pub cells: Vec<Cell>,
+    values: Vec<f64>,
+    masked: Vec<bool>,
+}
+
+impl Reduced {
+    pub fn n_runs(&self) -> usize {
+        if self.cells.is_empty() {
+            0
+        } else {
+            self.values.len() / self.cells.len()
+        }
+    }
+    /// Cell `cell` of run `run`; `None` where r3PG writes NA (species not planted yet or
+    /// without trees).
+    pub fn get(&self, run: usize, cell: usize) -> Option<f64> {
+        let k = run * self.cells.len() + cell;
+        (!self.masked[k]).then(|| self.values[k])
+    }
+    /// All values, run-major (masked cells hold the model's value, usually 0 or NaN).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// Whether each value is masked, same layout as [`Self::values`].
+    pub fn masked(&self) -> &[bool] {
+        &self.masked
+    }
+    /// Bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.values.capacity() * 8 + self.masked.capacity()
+    }
+}
+
+/// Every output variable of every species in every month of one run (as
+/// `threepg_core::FullOutput`, which cannot be built outside its crate).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunOutput {
+    pub n_species: usize,
+    pub dates: Vec<YearMonth>,
+    /// `[month][species][variable]`, flattened.
+    values: Vec<f64>,
+    masked: Vec<bool>,
+}
+
+impl RunOutput {
+    pub fn n_months(&self) -> usize {
+        self.dates.len()
+    }
+    /// As `FullOutput::get`: `None` where r3PG writes NA.
+    pub fn get(&self, m: usize, s: usize, v: Var) -> Option<f64> {
+        let cell = m * self.n_species + s;
+        (!self.masked[cell]).then(|| self.values[cell * N_OUTPUTS + v as usize])
+    }
+}
+
+/// Resolves the months of `cells` for runs like `r0`.
+fn resolve(cells: &[Cell], r0: &Inputs<f64>) -> Result<Vec<Cell>, BatchError> {
+    let n_m = r0.n_months();
+    cells
+        .iter()
+        .map(|c| {
+            if c.species >= r0.species.len() {
+                return Err(BatchError::Request(format!("species {} of {} (0-based)", c.species, r0.species.len())));
+            }
+            let row = match c.month {
+                Month::Last => n_m.checked_sub(1).ok_or_else(|| BatchError::Request("the runs have no months".into()))?,
+                Month::Index(i) => i,
+                Month::Date(d) => {
+                    let i = d.index() - r0.site.from.index();
+                    if i < 0 {
+                        return Err(BatchError::Request(format!("{d} is before the start {}", r0.site.from)));
+                    }
+                    i as usize
+                }
+            };
+            if row >= n_m {
+                return Err(BatchError::Request(format!("month row {row} of {n_m}")));
+            }
+            Ok(Cell { month: Month::Index(row), ..*c })
+        })
+        .collect()
+}
+
+fn row_of(c: &Cell) -> usize {
+    match c.month {
+        Month::Index(i) => i,
+        _ => unreachable!("resolved"),
+    }
+}
+
+/// Keeps the requested cells of the `used` real lanes of a chunk.
+struct CellObserver<'a> {
+    /// For every output row, the cells `(k, species, var)` taken in it.
+    by_row: &'a [Vec<(usize, usize, Var)>],
+    n_cells: usize,
+    used: usize,
+    values: &'a mut [f64],
+    masked: &'a mut [bool],
+}
+
+impl<P: Pack> Observer<P> for CellObserver<'_> {
+    fn month(&mut self, view: &MonthView<'_, P>) {
+        let Some(cells) = self.by_row.get(view.index) else { return };
+        for &(k, s, var) in cells {
+            let v = view.value(s, var);
+            let m = view.masked(s);
+            for lane in 0..self.used {
+                self.values[lane * self.n_cells + k] = v.lane(lane);
+                self.masked[lane * self.n_cells + k] = P::mask_lane(m, lane);
+            }
+        }
+    }
+}
+
+/// Keeps everything of the `used` real lanes.
+struct FullObserver<'a> {
+    outs: &'a mut [RunOutput],
+}
+
+impl<P: Pack> Observer<P> for FullObserver<'_> {
+    fn month(&mut self, view: &MonthView<'_, P>) {
+        let n = view.n_species();
+        for o in self.outs.iter_mut() {
+            o.n_species = n;
+            o.dates.push(view.date);
+        }
+        for s in 0..n {
+            let m = view.masked(s);
+            for (lane, o) in self.outs.iter_mut().enumerate() {
+                o.masked.push(P::mask_lane(m, lane));
+            }
+            for &v in Var::ALL {
+                let x = view.value(s, v);
+                for (lane, o) in self.outs.iter_mut().enumerate() {
+                    o.values.push(x.lane(lane));
+                }
+            }
+        }
+    }
+}
+
+/// The inputs of runs `first .. first + used`, padded to `P::N` lanes with copies of the
+/// first (the padding lanes compute a real run and are discarded), packed.
+fn chunk_inputs<P: Pack, F>(runs: &F, first: usize, used: usize) -> Result<Inputs<P>, BatchError>
+where
+    F: Fn(usize) -> Inputs<f64> + Sync,
+{
+    let mut v: Vec<Inputs<f64>> = (first..first + used).map(runs).collect();
+    while v.len() < P::N {
+        v.push(v[0].clone());
+    }
+    pack::pack::<P>(&v, first)
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
+    if threads == 0 {
+        Ok(f())
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| BatchError::Threads(e.to_string()))?;
+        Ok(pool.install(f))
+    }
+}
+
+fn task_size(opts: &BatchOptions, n: usize) -> usize {
+    opts.task_runs.max(1).div_ceil(n) * n
+}
+
+fn reduced_with<P: Pack, F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError>
+where
+    F: Fn(usize) -> Inputs<f64> + Sync,
+{
+    if n_runs == 0 || cells.is_empty() {
+        return Ok(Reduced { cells: cells.to_vec(), values: vec![], masked: vec![] });
+    }
+    let r0 = runs(0);
+    let cells = resolve(cells, &r0)?;
+    let n_cells = cells.len();
+    let mut by_row: Vec<Vec<(usize, usize, Var)>> = vec![Vec::new(); r0.n_months()];
+    for (k, c) in cells.iter().enumerate() {
+        by_row[row_of(c)].push((k, c.species, c.var));
+    }
+    while by_row.last().is_some_and(|v| v.is_empty()) {
+        by_row.pop();
+    }
+    let mut values = vec![f64::NAN; n_runs * n_cells];
+    let mut masked = vec![false; n_runs * n_cells];
+    let task = task_size(opts, P::N);
+    let done = AtomicUsize::new(0);
+    let by_row = &by_row;
+    let work = || {
+        values.par_chunks_mut(task * n_cells).zip(masked.par_chunks_mut(task * n_cells)).enumerate().try_for_each(
+            |(t, (vals, mask))| -> Result<(), BatchError> {
+                let first = t * task;
+                let in_task = vals.len() / n_cells;
+                for (c, (vals, mask)) in vals.chunks_mut(P::N * n_cells).zip(mask.chunks_mut(P::N * n_cells)).enumerate() {
+                    let start = first + c * P::N;
+                    let used = vals.len() / n_cells;
+                    let inputs = chunk_inputs::<P, F>(runs, start, used)?;
+                    let mut obs = CellObserver { by_row, n_cells, used, values: vals, masked: mask };
+                    run(&inputs, &opts.run_options, &mut obs);
+                }
+                let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;
+                if let Some(p) = opts.progress {
+                    p(d, n_runs);
+                }
+                Ok(())
+            },
+        )
+    };
+    in_pool(opts.threads, work)??;
+    Ok(Reduced { cells, values, masked })
+}
+
+/// Runs `n_runs` runs, run `i` with the inputs `runs(i)` (called once per run, from the
+/// worker threads; padding lanes call it again for the chunk's first run), and keeps the
+/// requested `cells` of each. All runs must be compatible with run 0
+/// ([`pack::incompatibility`]). Memory: `9 · n_runs · cells.len()` bytes plus one chunk of
+/// inputs and model state per thread.
+pub fn run_reduced<F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError>
+where
+    F: Fn(usize) -> Inputs<f64> + Sync,
+{
+    match opts.lanes {
+        LaneWidth::Scalar => reduced_with::<f64, F>(n_runs, runs, cells, opts),
+        LaneWidth::X4 => reduced_with::<Lanes<4>, F>(n_runs, runs, cells, opts),
+        LaneWidth::X8 => reduced_with::<Lanes<8>, F>(n_runs, runs, cells, opts),
+    }
+}
+
+fn full_with<P: Pack, F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError>
+where
+    F: Fn(usize) -> Inputs<f64> + Sync,
+{
+    let mut outs = vec![RunOutput::default(); n_runs];
+    let task = task_size(opts, P::N);
+    let done = AtomicUsize::new(0);
+    let work = || {
+        outs.par_chunks_mut(task).enumerate().try_for_each(|(t, outs)| -> Result<(), BatchError> {
+            let in_task = outs.len();
+            for (c, outs) in outs.chunks_mut(P::N).enumerate() {
+                let start = t * task + c * P::N;
+                let inputs = chunk_inputs::<P, F>(runs, start, outs.len())?;
+                run(&inputs, &opts.run_options, &mut FullObserver { outs });
+            }
+            let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;
+            if let Some(p) = opts.progress {
+                p(d, n_runs);
+            }
+            Ok(())
+        })
+    };
+    in_pool(opts.threads, work)??;
+    Ok(outs)
+}
+
+/// Runs `n_runs` runs as [`run_reduced`] and keeps every output of each (106 variables × species ×
+/// months: for few runs).
+pub fn run_full<F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError>
+where
+    F: Fn(usize) -> Inputs<f64> + Sync,
+{
+    match opts.lanes {
+        LaneWidth::Scalar => full_with::<f64, F>(n_runs, runs, opts),
+        LaneWidth::X4 => full_with::<Lanes<4>, F>(n_runs, runs, opts),
+        LaneWidth::X8 => full_with::<Lanes<8>, F>(n_runs, runs, opts),
+    }
+}
+
+/// The runs of `table` applied to `base` (one run per row), with the requested `cells` kept:
+/// what `threepg run INPUT --parameter-sets SETS.csv` computes.
+pub fn run_parameter_sets(
+    base: &Inputs<f64>,
+    table: &ParameterTable,
+    cells: &[Cell],
+    opts: &BatchOptions,
+) -> Result<Reduced, BatchError> {
+    table.check(base)?;
+    let runs = |i: usize| table.apply(base, i);
+    run_reduced(table.n_runs(), &runs, cells, opts)
+}

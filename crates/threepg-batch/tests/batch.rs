@@ -1,0 +1,250 @@
+//! The batch against the scalar path: every reference case inside batches of perturbed runs,
+//! determinism over lane widths, positions, batch sizes and thread counts, the parameter table,
+//! and the memory of a million reduced runs.
+
+#[path = "../../threepg-core/tests/common/mod.rs"]
+mod common;
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use threepg_batch::*;
+use threepg_core::{FullOutput, Inputs, RunOptions, Var};
+
+/// splitmix64: a reproducible stream of numbers in [0, 1).
+fn unit(seed: u64) -> f64 {
+    let mut z = seed.wrapping_add(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// `base` with a few parameters of every species multiplied by random factors in [0.97, 1.03].
+fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
+    let mut x = base.clone();
+    for (s, sp) in x.species.iter_mut().enumerate() {
+        for (k, name) in ["alphaCx", "pFS20", "gammaF1", "wSx1000", "Topt", "MaxCond"].iter().enumerate() {
+            let f = 0.97 + 0.06 * unit((run * 131 + s * 17 + k) as u64);
+            *sp.parameters.get_mut(name).unwrap() *= f;
+        }
+        sp.fertility = (sp.fertility * (0.9 + 0.2 * unit(run as u64 * 7 + 3))).min(1.0);
+    }
+    x.site.asw_max *= 0.95 + 0.1 * unit(run as u64 * 11 + 5);
+    x
+}
+
+fn same(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(x), Some(y)) => x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+        _ => false,
+    }
+}
+
+fn assert_same_as_scalar(name: &str, got: &RunOutput, want: &FullOutput) {
+    assert_eq!(got.n_months(), want.n_months(), "{name}");
+    let mut bad = 0;
+    for m in 0..want.n_months() {
+        for s in 0..want.n_species {
+            for &v in Var::ALL {
+                let (g, w) = (got.get(m, s, v), want.get(m, s, v));
+                if !same(g, w) {
+                    if bad < 5 {
+                        eprintln!("{name}: {} of species {s} in row {m}: batch {g:?}, scalar {w:?}", v.name());
+                    }
+                    bad += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(bad, 0, "{name}: {bad} values differ from the scalar run");
+}
+
+#[test]
+fn every_reference_case_in_a_perturbed_batch_equals_the_scalar_run_bitwise() {
+    let Some(shared) = common::shared_dir() else { return };
+    let cases = common::cases(&shared);
+    assert!(cases.len() >= 22);
+    for case in &cases {
+        let name = case.file_name().unwrap().to_string_lossy().to_string();
+        let base = common::resolved_inputs(case);
+        for first_call in [false, true] {
+            let ro = RunOptions { first_call };
+            let mut want = FullOutput::new();
+            threepg_core::run(&base, &ro, &mut want);
+            // 11 runs: the reference run unperturbed at positions 0, 5 and 10 (lanes 0 and 1 of
+            // a 4-wide chunk, lane 5 of an 8-wide one, lane 2 of the 4-wide tail chunk)
+            let at = [0usize, 5, 10];
+            let runs = |i: usize| if at.contains(&i) { base.clone() } else { perturbed(&base, i) };
+            for lanes in [LaneWidth::X4, LaneWidth::X8] {
+                let opts = BatchOptions { lanes, threads: 1, run_options: ro, ..Default::default() };
+                let out = run_full(11, &runs, &opts).unwrap();
+                for &i in &at {
+                    assert_same_as_scalar(&format!("{name} (first_call {first_call}, {lanes:?}, run {i})"), &out[i], &want);
+                }
+            }
+        }
+    }
+}
+
+fn every_cell(inputs: &Inputs<f64>) -> Vec<Cell> {
+    let mut cells = Vec::new();
+    for s in 0..inputs.species.len() {
+        for var in [Var::biom_stem, Var::stems_n, Var::lai, Var::asw, Var::dbh, Var::volume, Var::mort_thinn, Var::gpp] {
+            for month in [Month::Last, Month::Index(1), Month::Index(inputs.n_months() / 2)] {
+                cells.push(Cell { species: s, var, month });
+            }
+        }
+    }
+    cells
+}
+
+#[test]
+fn results_do_not_depend_on_lanes_threads_or_batch_size() {
+    let Some(shared) = common::shared_dir() else { return };
+    for case in ["solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"] {
+        let base = common::resolved_inputs(&shared.join("reference").join(case));
+        let runs = |i: usize| perturbed(&base, i);
+        let cells = every_cell(&base);
+        let n = 37;
+        let reference = run_reduced(n, &runs, &cells, &BatchOptions { lanes: LaneWidth::Scalar, threads: 1, ..Default::default() }).unwrap();
+        for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8] {
+            for threads in [1, 2] {
+                for task_runs in [1, 8, 64] {
+                    let opts = BatchOptions { lanes, threads, task_runs, ..Default::default() };
+                    let out = run_reduced(n, &runs, &cells, &opts).unwrap();
+                    for r in 0..n {
+                        for k in 0..cells.len() {
+                            assert!(same(out.get(r, k), reference.get(r, k)), "{case} {opts:?} run {r} cell {k}");
+                        }
+                    }
+                }
+            }
+        }
+        // a sub-batch (runs 20..37 as a batch of their own) gives the same values
+        let shifted = |i: usize| runs(i + 20);
+        let out = run_reduced(n - 20, &shifted, &cells, &BatchOptions::default()).unwrap();
+        for r in 0..n - 20 {
+            for k in 0..cells.len() {
+                assert!(same(out.get(r, k), reference.get(r + 20, k)), "{case} sub-batch run {r} cell {k}");
+            }
+        }
+        // and each equals the scalar core run
+        for r in [0, 13, 36] {
+            let mut full = FullOutput::new();
+            threepg_core::run(&runs(r), &RunOptions::default(), &mut full);
+            for (k, c) in reference.cells.iter().enumerate() {
+                let Month::Index(m) = c.month else { panic!() };
+                assert!(same(reference.get(r, k), full.get(m, c.species, c.var)), "{case} run {r} cell {k}");
+            }
+        }
+    }
+}
+
+#[test]
+fn progress_reaches_the_total() {
+    let base = threepg_core::example::inputs();
+    let runs = |i: usize| perturbed(&base, i);
+    let calls = AtomicUsize::new(0);
+    let last = AtomicUsize::new(0);
+    let p = |done: usize, total: usize| {
+        assert_eq!(total, 21);
+        calls.fetch_add(1, Ordering::Relaxed);
+        last.fetch_max(done, Ordering::Relaxed);
+    };
+    let opts = BatchOptions { task_runs: 4, progress: Some(&p), ..Default::default() };
+    let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+    run_reduced(21, &runs, &cells, &opts).unwrap();
+    assert_eq!(calls.load(Ordering::Relaxed), 6);
+    assert_eq!(last.load(Ordering::Relaxed), 21);
+}
+
+#[test]
+fn incompatible_runs_and_bad_requests_are_reported() {
+    let base = threepg_core::example::inputs();
+    let runs = |i: usize| {
+        let mut x = base.clone();
+        if i == 6 {
+            x.settings.correct_bias = !x.settings.correct_bias;
+        }
+        x
+    };
+    let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+    let e = run_reduced(8, &runs, &cells, &BatchOptions::default()).unwrap_err();
+    assert!(matches!(e, BatchError::Incompatible { run: 6, .. }), "{e}");
+    let bad = [Cell { species: 9, var: Var::biom_stem, month: Month::Last }];
+    assert!(matches!(run_reduced(2, &|_| base.clone(), &bad, &BatchOptions::default()), Err(BatchError::Request(_))));
+    let late = [Cell { species: 0, var: Var::biom_stem, month: Month::Index(base.n_months()) }];
+    assert!(matches!(run_reduced(2, &|_| base.clone(), &late, &BatchOptions::default()), Err(BatchError::Request(_))));
+}
+
+#[test]
+fn parameter_table_overrides_per_run_and_species() {
+    let Some(shared) = common::shared_dir() else { return };
+    let base = common::resolved_inputs(&shared.join("reference/mixture_pjs"));
+    let names: Vec<String> = base.species.iter().map(|s| s.name.clone()).collect();
+    let csv = format!(
+        "alphaCx,species,pFS20:{n1}\n0.05,,\n0.04,{n0},0.3\n,,\n",
+        n0 = names[0],
+        n1 = names[1]
+    );
+    let table = ParameterTable::from_csv(csv.as_bytes()).unwrap();
+    assert_eq!(table.n_runs(), 3);
+    table.check(&base).unwrap();
+    let r0 = table.apply(&base, 0);
+    assert!(r0.species.iter().all(|s| s.parameters.alphaCx == 0.05));
+    let r1 = table.apply(&base, 1);
+    assert_eq!(r1.species[0].parameters.alphaCx, 0.04);
+    assert_eq!(r1.species[1].parameters.alphaCx, base.species[1].parameters.alphaCx);
+    assert_eq!(r1.species[1].parameters.pFS20, 0.3);
+    assert_eq!(table.apply(&base, 2), base);
+
+    let cells = [Cell { species: 1, var: Var::biom_stem, month: Month::Last }, Cell { species: 0, var: Var::lai, month: Month::Index(10) }];
+    let out = run_parameter_sets(&base, &table, &cells, &BatchOptions::default()).unwrap();
+    for r in 0..3 {
+        let mut full = FullOutput::new();
+        threepg_core::run(&table.apply(&base, r), &RunOptions::default(), &mut full);
+        assert!(same(out.get(r, 0), full.get(full.n_months() - 1, 1, Var::biom_stem)));
+        assert!(same(out.get(r, 1), full.get(10, 0, Var::lai)));
+    }
+    assert!(ParameterTable::from_csv("alphaCxx\n1\n".as_bytes()).is_err());
+    let wrong_species = ParameterTable::from_csv("alphaCx:Nope\n1\n".as_bytes()).unwrap();
+    assert!(run_parameter_sets(&base, &wrong_species, &cells, &BatchOptions::default()).is_err());
+    assert!(ParameterTable::from_csv("alphaCx\nabc\n".as_bytes()).is_err());
+}
+
+fn vm_hwm_kib() -> Option<usize> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// A million 24-month runs with one last-month cell each: the result is 9 MB, and the peak
+/// memory of the process stays far below 1 GiB. (Run in release mode: ~10 s on 2 cores.)
+#[test]
+fn a_million_reduced_runs_stay_small() {
+    let Some(shared) = common::shared_dir() else { return };
+    let mut base = common::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
+    let cl = &mut base.climate;
+    for v in [&mut cl.tmp_min, &mut cl.tmp_max, &mut cl.tmp_ave, &mut cl.prcp, &mut cl.srad, &mut cl.frost_days, &mut cl.vpd_day, &mut cl.co2, &mut cl.d13catm] {
+        v.truncate(24);
+    }
+    let n = if cfg!(debug_assertions) { 20_000 } else { 1_000_000 };
+    let runs = |i: usize| {
+        let mut x = base.clone();
+        x.species[0].parameters.alphaCx *= 0.9 + 0.2 * unit(i as u64);
+        x
+    };
+    let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+    let out = run_reduced(n, &runs, &cells, &BatchOptions { task_runs: 256, ..Default::default() }).unwrap();
+    assert_eq!(out.n_runs(), n);
+    assert!(out.heap_bytes() <= 9 * n);
+    for r in [0, n / 2, n - 1] {
+        let mut full = FullOutput::new();
+        threepg_core::run(&runs(r), &RunOptions::default(), &mut full);
+        assert!(same(out.get(r, 0), full.get(23, 0, Var::biom_stem)));
+    }
+    if let Some(kib) = vm_hwm_kib() {
+        eprintln!("peak RSS {} MiB for {n} runs", kib / 1024);
+        assert!(kib < 1024 * 1024, "peak RSS {kib} KiB");
+    }
+}
