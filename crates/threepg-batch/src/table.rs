@@ -1,6 +1,7 @@
 //! A table of per-run parameter overrides applied to a base input (`--parameter-sets`).
 //!
-//! One row per run. A column is named by a parameter (`alphaCx`, any name of
+//! One row per run, or, with a `run` column (the run's id), one row per run and species: rows
+//! with the same `run` id belong to the same run and are applied in order. A column is named by a parameter (`alphaCx`, any name of
 //! `threepg_core::PARAMETERS`) or a size-distribution entry (`threepg_core::SIZE_DIST`),
 //! optionally followed by `:SPECIES` to set it for one species only (`alphaCx:Fagus
 //! sylvatica`). An optional column `species` names the one species that the row's plain columns
@@ -28,10 +29,12 @@ struct Column {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParameterTable {
     columns: Vec<Column>,
-    /// The `species` column, if any (`None` cells: every species).
+    /// The `species` column, if any (`None` cells: every species), by row.
     species: Option<Vec<Option<String>>>,
-    /// `rows[run][column]`, NaN = keep the base value.
+    /// `rows[row][column]`, NaN = keep the base value.
     rows: Vec<Vec<f64>>,
+    /// The id of each run (the `run` column, else the row number) and its rows.
+    runs: Vec<(String, Vec<usize>)>,
 }
 
 fn column(header: &str) -> Result<Column, BatchError> {
@@ -64,45 +67,88 @@ impl ParameterTable {
                 return Err(BatchError::Table(format!("{} species for {} rows", s.len(), rows.len())));
             }
         }
-        Ok(Self { columns, species, rows })
+        let runs = (0..rows.len()).map(|i| ((i + 1).to_string(), vec![i])).collect();
+        Ok(Self { columns, species, rows, runs })
     }
 
-    /// Reads a CSV table (header line, comma-separated; a `species` column is optional).
+    /// Groups the rows into runs by their ids (`ids[row]`), in order of first appearance.
+    pub fn with_run_ids(mut self, ids: Vec<String>) -> Result<Self, BatchError> {
+        if ids.len() != self.rows.len() {
+            return Err(BatchError::Table(format!("{} run ids for {} rows", ids.len(), self.rows.len())));
+        }
+        let mut runs: Vec<(String, Vec<usize>)> = Vec::new();
+        let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+        for (row, id) in ids.into_iter().enumerate() {
+            match index.get(&id) {
+                Some(&r) => runs[r].1.push(row),
+                None => {
+                    index.insert(id.clone(), runs.len());
+                    runs.push((id, vec![row]));
+                }
+            }
+        }
+        self.runs = runs;
+        Ok(self)
+    }
+
+    /// The id of run `run` (its `run` cell, or its row number from 1).
+    pub fn run_id(&self, run: usize) -> &str {
+        &self.runs[run].0
+    }
+
+    /// Reads a CSV table (header line, comma-separated; `run` and `species` columns are
+    /// optional). Rows are numbered as a spreadsheet shows them (the header is row 1).
     pub fn from_csv<Rd: std::io::Read>(reader: Rd) -> Result<Self, BatchError> {
         let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(reader);
         let headers = rdr.headers().map_err(|e| BatchError::Table(e.to_string()))?.clone();
         let species_col = headers.iter().position(|h| h == "species");
-        let names: Vec<&str> = headers.iter().enumerate().filter(|(i, _)| Some(*i) != species_col).map(|(_, h)| h).collect();
+        let run_col = headers.iter().position(|h| h == "run");
+        let is_value = |i: usize| Some(i) != species_col && Some(i) != run_col;
+        let names: Vec<&str> = headers.iter().enumerate().filter(|(i, _)| is_value(*i)).map(|(_, h)| h).collect();
         let mut rows = Vec::new();
         let mut species = Vec::new();
+        let mut ids = Vec::new();
         for (line, rec) in rdr.records().enumerate() {
             let rec = rec.map_err(|e| BatchError::Table(e.to_string()))?;
             let mut row = Vec::with_capacity(names.len());
             for (i, cell) in rec.iter().enumerate() {
                 if Some(i) == species_col {
                     species.push((!cell.is_empty()).then(|| cell.to_string()));
+                } else if Some(i) == run_col {
+                    if cell.is_empty() {
+                        return Err(BatchError::Table(format!("row {}, column `run`: the run id is empty", line + 2)));
+                    }
+                    ids.push(cell.to_string());
                 } else if cell.is_empty() || cell == "NA" {
                     row.push(f64::NAN);
                 } else {
                     row.push(cell.parse::<f64>().map_err(|_| {
-                        BatchError::Table(format!("row {}, column `{}`: `{cell}` is not a number", line + 1, &headers[i]))
+                        BatchError::Table(format!("row {}, column `{}`: `{cell}` is not a number", line + 2, &headers[i]))
                     })?);
                 }
             }
             rows.push(row);
         }
-        Self::new(&names, species_col.map(|_| species), rows)
+        let table = Self::new(&names, species_col.map(|_| species), rows)?;
+        if run_col.is_some() {
+            table.with_run_ids(ids)
+        } else {
+            Ok(table)
+        }
     }
 
     /// Reads a CSV file (see [`Self::from_csv`]).
     pub fn from_csv_path(path: &std::path::Path) -> Result<Self, BatchError> {
         let f = std::fs::File::open(path).map_err(|e| BatchError::Table(format!("{}: {e}", path.display())))?;
-        Self::from_csv(f)
+        Self::from_csv(f).map_err(|e| match e {
+            BatchError::Table(m) => BatchError::Table(format!("{}: {m}", path.display())),
+            other => other,
+        })
     }
 
-    /// Number of runs (rows).
+    /// Number of runs.
     pub fn n_runs(&self) -> usize {
-        self.rows.len()
+        self.runs.len()
     }
 
     /// Checks that every species named in the table is in `base`.
@@ -119,18 +165,25 @@ impl ParameterTable {
         for (i, s) in self.species.iter().flatten().enumerate() {
             if let Some(s) = s {
                 if !known(s) {
-                    return Err(BatchError::Table(format!("row {}: no species `{s}` (species: {names})", i + 1)));
+                    return Err(BatchError::Table(format!("row {}: no species `{s}` (species: {names})", i + 2)));
                 }
             }
         }
         Ok(())
     }
 
-    /// The inputs of run `run`: `base` with the row's overrides.
+    /// The inputs of run `run`: `base` with the overrides of the run's rows.
     pub fn apply(&self, base: &Inputs<f64>, run: usize) -> Inputs<f64> {
         let mut x = base.clone();
-        let row_species = self.species.as_ref().and_then(|s| s[run].as_deref());
-        for (c, &v) in self.columns.iter().zip(&self.rows[run]) {
+        for &row in &self.runs[run].1 {
+            self.apply_row(&mut x, row);
+        }
+        x
+    }
+
+    fn apply_row(&self, x: &mut Inputs<f64>, row: usize) {
+        let row_species = self.species.as_ref().and_then(|s| s[row].as_deref());
+        for (c, &v) in self.columns.iter().zip(&self.rows[row]) {
             if v.is_nan() {
                 continue;
             }
@@ -146,6 +199,31 @@ impl ParameterTable {
                 *slot.expect("checked column") = v;
             }
         }
-        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_with_one_run_id_form_one_run_with_species_values() {
+        let mut base = threepg_core::example::inputs();
+        base.species.push(base.species[0].clone());
+        base.species[1].name = "Larix decidua".into();
+        let csv = "run,species,alphaCx,k\nA,Picea abies,0.05,\nA,Larix decidua,0.07,0.6\nB,,0.04,\n";
+        let t = ParameterTable::from_csv(csv.as_bytes()).unwrap();
+        t.check(&base).unwrap();
+        assert_eq!(t.n_runs(), 2);
+        assert_eq!((t.run_id(0), t.run_id(1)), ("A", "B"));
+        let a = t.apply(&base, 0);
+        assert_eq!(a.species[0].parameters.alphaCx, 0.05);
+        assert_eq!(a.species[1].parameters.alphaCx, 0.07);
+        assert_eq!(a.species[1].parameters.k, 0.6);
+        assert_eq!(a.species[0].parameters.k, base.species[0].parameters.k);
+        let b = t.apply(&base, 1);
+        assert!(b.species.iter().all(|s| s.parameters.alphaCx == 0.04));
+        let e = ParameterTable::from_csv("run,alphaCx\n,1\n".as_bytes()).unwrap_err().to_string();
+        assert!(e.contains("row 2"), "{e}");
     }
 }

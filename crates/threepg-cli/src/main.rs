@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 2 bad input (the message names the file, sheet, row and column),
 //! 1 internal error.
 
+mod batch;
 mod example;
 mod gradient;
 mod output;
@@ -51,8 +52,16 @@ enum Command {
         #[arg(long, value_enum)]
         format: Option<Format>,
         /// Also draw the chosen variables (or a default set) to this .png or .svg file.
-        #[arg(long, value_name = "FILE")]
+        #[arg(long, value_name = "FILE", conflicts_with = "parameter_sets")]
         plot: Option<PathBuf>,
+        /// Run once per parameter set: a CSV with a `run` id column, optionally `species`, and
+        /// one column per parameter (r3PG names; `name:SPECIES` for one species). Writes
+        /// `run,species,variable,date,value` for the chosen variables at the --at months.
+        #[arg(long, value_name = "SETS.csv")]
+        parameter_sets: Option<PathBuf>,
+        /// With --parameter-sets: the months to keep, `last`, `first` or YYYY-MM, comma-separated.
+        #[arg(long, value_name = "last|YYYY-MM,...", default_value = "last", requires = "parameter_sets")]
+        at: String,
         #[command(flatten)]
         plot_args: PlotArgs,
     },
@@ -179,16 +188,16 @@ enum GradientMode {
 const DEFAULT_PLOT: &str = "stems_n,dbh,height,biom_stem,biom_foliage,lai";
 
 /// An error with its exit code.
-struct Failure {
+pub(crate) struct Failure {
     code: u8,
     message: String,
 }
 
 impl Failure {
-    fn input(message: impl ToString) -> Self {
+    pub(crate) fn input(message: impl ToString) -> Self {
         Failure { code: 2, message: message.to_string() }
     }
-    fn internal(message: impl ToString) -> Self {
+    pub(crate) fn internal(message: impl ToString) -> Self {
         Failure { code: 1, message: message.to_string() }
     }
 }
@@ -259,7 +268,16 @@ fn draw(path: &Path, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args:
 
 fn execute(command: &Command) -> Result<(), Failure> {
     match command {
-        Command::Run { input, selection, output, format, plot, plot_args } => {
+        Command::Run { input, selection, output, format: _, plot: _, plot_args: _, parameter_sets: Some(sets), at } => {
+            let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
+                .map_err(Failure::input)?;
+            if selection.variables.is_none() && selection.groups.is_none() {
+                return Err(Failure::input("--parameter-sets: choose the outputs to keep with --variables or --groups"));
+            }
+            let inputs = load(input)?;
+            batch::run_sets(&inputs, sets, &sel.variables, at, input.first_call, output.as_deref())
+        }
+        Command::Run { input, selection, output, format, plot, plot_args, parameter_sets: None, at: _ } => {
             let sel = Selection::parse(
                 selection.variables.as_deref(),
                 selection.groups.as_deref(),

@@ -216,3 +216,34 @@ fn gradient_command_matches_finite_differences_in_both_modes() {
     let r = threepg(&["gradient", "--example", "--wrt", "alphaCxx", "--objective", "variable:biom_stem@last"]);
     assert_eq!(r.status.code(), Some(2));
 }
+
+#[test]
+fn parameter_sets_give_one_row_per_run_species_and_variable() {
+    use threepg_core::{run, FullOutput, RunOptions, Var};
+    let tmp = tempfile::tempdir().unwrap();
+    let sets = tmp.path().join("sets.csv");
+    let mut text = String::from("run,alphaCx,nWS\n");
+    for i in 0..11 {
+        text += &format!("set{i},{},{}\n", 0.06 + 0.002 * i as f64, 2.3 + 0.01 * i as f64);
+    }
+    std::fs::write(&sets, text).unwrap();
+    let out = tmp.path().join("out.csv");
+    let r = threepg(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem,dbh", "--at", "last,2010-06", "-o", s(&out)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let body = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<&str>> = body.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 11 * 2 * 2);
+    // run set7 agrees with a direct run to 1e-12 (the batch may use its own math kernels)
+    let mut inputs = threepg_core::example::inputs();
+    inputs.species[0].parameters.alphaCx = 0.06 + 0.002 * 7.0;
+    inputs.species[0].parameters.nWS = 2.3 + 0.01 * 7.0;
+    let mut full = FullOutput::new();
+    run(&inputs, &RunOptions::default(), &mut full);
+    let last = full.n_months() - 1;
+    let want = full.get(last, 0, Var::biom_stem).unwrap();
+    let got: f64 = rows.iter().find(|r| r[0] == "set7" && r[2] == "biom_stem" && r[3] == "2029-12-31").unwrap()[4].parse().unwrap();
+    assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+    // a bad parameter name is an input error naming the column
+    std::fs::write(&sets, "run,alphaCxx\n1,0.05\n").unwrap();
+    fails(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&out.with_extension("x"))], &out.with_extension("x"), &["alphaCxx"]);
+}

@@ -1,0 +1,100 @@
+//! `threepg run INPUT --parameter-sets SETS.csv`: one run per parameter set on all cores, keeping
+//! only the chosen variables at the chosen months; a progress bar on long batches.
+
+use crate::output::{month_end, number, write_to};
+use crate::Failure;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::{Duration, Instant};
+use threepg_batch::{run_parameter_sets, BatchOptions, Cell, Month, ParameterTable};
+use threepg_core::{Inputs, RunOptions, Var, YearMonth};
+
+/// Parses `--at`: `last`, `first` or `YYYY-MM`, comma-separated.
+fn parse_months(text: &str, inputs: &Inputs<f64>) -> Result<Vec<Month>, Failure> {
+    let n = inputs.n_months();
+    text.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| match s {
+            "last" => Ok(Month::Last),
+            "first" => Ok(Month::Index(0)),
+            date => {
+                let bad = || Failure::input(format!("--at: `{date}` is not last, first or YYYY-MM"));
+                let (y, m) = date.split_once('-').ok_or_else(bad)?;
+                let d = YearMonth::new(y.parse().map_err(|_| bad())?, m.parse().map_err(|_| bad())?);
+                let i = d.index() - inputs.site.from.index();
+                if d.month == 0 || d.month > 12 || i < 0 || i >= n as i64 {
+                    return Err(Failure::input(format!(
+                        "--at: {date} is not a simulated month ({}..{})",
+                        inputs.date(0),
+                        inputs.date(n - 1)
+                    )));
+                }
+                Ok(Month::Index(i as usize))
+            }
+        })
+        .collect()
+}
+
+/// A progress bar that appears only when the batch takes longer than a second and standard
+/// error is a terminal.
+struct Progress {
+    bar: ProgressBar,
+    start: Instant,
+    show: bool,
+}
+
+impl Progress {
+    fn new(total: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, {eta} left)")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        Progress { bar, start: Instant::now(), show: std::io::stderr().is_terminal() }
+    }
+
+    fn update(&self, done: usize) {
+        if self.show && self.bar.is_hidden() && self.start.elapsed() > Duration::from_secs(1) {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        self.bar.set_position(done as u64);
+    }
+}
+
+/// Runs every parameter set of `sets` on `base` and writes `run,species,variable,date,value`.
+pub fn run_sets(
+    base: &Inputs<f64>,
+    sets: &Path,
+    vars: &[Var],
+    at: &str,
+    first_call: bool,
+    out: Option<&Path>,
+) -> Result<(), Failure> {
+    let table = ParameterTable::from_csv_path(sets).map_err(Failure::input)?;
+    table.check(base).map_err(|e| Failure::input(format!("{}: {e}", sets.display())))?;
+    let months = parse_months(at, base)?;
+    let cells: Vec<Cell> = months
+        .iter()
+        .flat_map(|&month| (0..base.species.len()).flat_map(move |species| vars.iter().map(move |&var| Cell { species, var, month })))
+        .collect();
+    let progress = Progress::new(table.n_runs());
+    let report = |done: usize, _total: usize| progress.update(done);
+    let opts = BatchOptions { run_options: RunOptions { first_call }, progress: Some(&report), ..BatchOptions::default() };
+    let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
+    progress.bar.finish_and_clear();
+    write_to(out, |w| {
+        writeln!(w, "run,species,variable,date,value")?;
+        for run in 0..reduced.n_runs() {
+            for (k, cell) in reduced.cells.iter().enumerate() {
+                let Some(v) = reduced.get(run, k) else { continue };
+                let Month::Index(m) = cell.month else { unreachable!("months are resolved by the batch") };
+                let species = &base.species[cell.species].name;
+                writeln!(w, "{},{species},{},{},{}", table.run_id(run), cell.var.name(), month_end(base.date(m)), number(v))?;
+            }
+        }
+        Ok(())
+    })
+    .map_err(Failure::internal)
+}
