@@ -27,23 +27,32 @@ pub fn crown_geometry<R: Real>(shape: R, w: R, l: R) -> (R, R) {
     let pi = c(PI);
     let p = c(1.6075);
     let half_w = w / c(2.0);
-    let hw_p = half_w.powf(p);
-    let cone_sa = pi * half_w.sq() + pi * w / c(2.0) * (half_w.sq() + l.sq()).powf(c(0.5));
-    let cone_v = pi * w * w * l / c(12.0);
-    let hl_p = (l / c(2.0)).powf(p);
-    let ell_sa = c(4.0) * pi * ((hw_p * hw_p + hw_p * hl_p + hw_p * hl_p) / c(3.0)).powf(c(1.0) / p);
-    let ell_v = pi * w * w * l * c(4.0) / c(24.0);
-    let l_p = l.powf(p);
-    let half_sa = pi * half_w.sq() + (c(4.0) * pi * ((hw_p * hw_p + hw_p * l_p + hw_p * l_p) / c(3.0)).powf(c(1.0) / p)) / c(2.0);
-    let rect_sa = w * w * c(2.0) + w * l * c(4.0);
-    let rect_v = w * w * l;
-    let pick = |a: R, b: R, cc: R, d: R| {
-        let v = R::select(shape.eq(c(4.0)), d, c(0.0));
-        let v = R::select(shape.eq(c(3.0)), cc, v);
-        let v = R::select(shape.eq(c(2.0)), b, v);
-        R::select(shape.eq(c(1.0)), a, v)
+    // Thomsen's ellipsoid surface with semi-axes (half_w, half_w, b)
+    let ellipsoid_part = |b: R| {
+        let hw_p = half_w.powf(p);
+        let b_p = b.powf(p);
+        c(4.0) * pi * ((hw_p * hw_p + hw_p * b_p + hw_p * b_p) / c(3.0)).powf(c(1.0) / p)
     };
-    (pick(cone_sa, ell_sa, half_sa, rect_sa), pick(cone_v, ell_v, ell_v, rect_v))
+    let cone = || (pi * half_w.sq() + pi * w / c(2.0) * (half_w.sq() + l.sq()).powf(c(0.5)), pi * w * w * l / c(12.0));
+    let ellipsoid = || (ellipsoid_part(l / c(2.0)), pi * w * w * l * c(4.0) / c(24.0));
+    let half_ellipsoid = || (pi * half_w.sq() + ellipsoid_part(l) / c(2.0), pi * w * w * l * c(4.0) / c(24.0));
+    let rectangular = || (w * w * c(2.0) + w * l * c(4.0), w * w * l);
+    // lane-wise choice between two shapes, computing a shape only when some lane has it
+    let pair = |m: R::Mask, a: &dyn Fn() -> (R, R), b: &dyn Fn() -> (R, R)| {
+        if m.all() {
+            a()
+        } else if !m.any() {
+            b()
+        } else {
+            let ((a1, a2), (b1, b2)) = (a(), b());
+            (R::select(m, a1, b1), R::select(m, a2, b2))
+        }
+    };
+    let none = || (c(0.0), c(0.0));
+    let rect_or_none = || pair(shape.eq(c(4.0)), &rectangular, &none);
+    let half_or_rest = || pair(shape.eq(c(3.0)), &half_ellipsoid, &rect_or_none);
+    let ell_or_rest = || pair(shape.eq(c(2.0)), &ellipsoid, &half_or_rest);
+    pair(shape.eq(c(1.0)), &cone, &ell_or_rest)
 }
 
 /// Canopy layers of r3PG's `f_get_layer`: crowns (from base `hb` to top `h`) that overlap,

@@ -116,14 +116,13 @@ impl<'a, R: Real> Simulation<'a, R> {
         (self.consts[s].age_offset + (r + 1) as f64) / 12.0
     }
 
-    /// The state-independent values of every species in row `r`, calendar month `month`.
-    fn tables(&self, r: usize, month: usize) -> Vec<MonthTables<R>> {
+    /// The state-independent values of every species in row `r`, calendar month `month`, into
+    /// `out` (reused from month to month).
+    fn tables_into(&self, out: &mut Vec<MonthTables<R>>, r: usize, month: usize) {
         let cl = &self.inputs.climate;
         let c = R::cst;
-        self.consts
-            .iter()
-            .enumerate()
-            .map(|(s, k)| {
+        out.clear();
+        out.extend(self.consts.iter().enumerate().map(|(s, k)| {
                 let p = &k.pars;
                 let age = self.age(s, r);
                 let age_m = if r == 0 { age } else { age - 1.0 / 12.0 };
@@ -144,8 +143,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                     f_calpha,
                     f_cg,
                 }
-            })
-            .collect()
+            }));
     }
 
     fn run<O: Observer<R>>(&self, options: &RunOptions, observer: &mut O) {
@@ -177,7 +175,8 @@ impl<'a, R: Real> Simulation<'a, R> {
 
         // ---- initial state (row 0) ----
         let mut month = site.from.month as usize;
-        let mut t = self.tables(0, month);
+        let mut t = Vec::with_capacity(n);
+        self.tables_into(&mut t, 0, month);
         let mut sp: Vec<Cohort<R>> = vec![Cohort::zero(); n];
         for (s, (co, input)) in sp.iter_mut().zip(&inputs.species).enumerate() {
             if t[s].age >= 0.0 {
@@ -194,10 +193,8 @@ impl<'a, R: Real> Simulation<'a, R> {
                 co.lai = co.biom_foliage * t[s].sla * c(0.1);
             }
         }
-        let wood_density = |t: &[MonthTables<R>]| t.iter().map(|x| x.wood_density).collect::<Vec<R>>();
-        let ages = |t: &[MonthTables<R>]| t.iter().map(|x| x.age).collect::<Vec<f64>>();
-        let mut rho = wood_density(&t);
-        let mut age_now = ages(&t);
+        let mut rho: Vec<R> = t.iter().map(|x| x.wood_density).collect();
+        let mut age_now: Vec<f64> = t.iter().map(|x| x.age).collect();
         let competition = size::competition(&sp, &rho);
         for (s, co) in sp.iter_mut().enumerate() {
             co.height = size::initial_height(settings.height_model, pars[s], co.dbh, competition);
@@ -249,11 +246,21 @@ impl<'a, R: Real> Simulation<'a, R> {
         });
 
         let mut b_cor = R::Mask::splat(options.first_call);
+        // buffers reused from month to month
+        let mut dormant_now: Vec<R::Mask> = Vec::with_capacity(n);
+        let mut dormant_before: Vec<R::Mask> = Vec::with_capacity(n);
+        let mut f_tmp_gc: Vec<R> = Vec::with_capacity(n);
+        let mut f_cg: Vec<R> = Vec::with_capacity(n);
+        let mut shares: Vec<R> = Vec::with_capacity(n);
+        let mut npp: Vec<R> = Vec::with_capacity(n);
+        let mut bap: Vec<R> = Vec::with_capacity(n);
         for r in 1..n_m {
             month = month % 12 + 1;
-            t = self.tables(r, month);
-            rho = wood_density(&t);
-            age_now = ages(&t);
+            self.tables_into(&mut t, r, month);
+            for (s, x) in t.iter().enumerate() {
+                rho[s] = x.wood_density;
+                age_now[s] = x.age;
+            }
             let days = c(days_in_month(month));
             let dl = self.day_length[month - 1];
 
@@ -266,8 +273,10 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
 
             // dormancy transitions
-            let dormant_now: Vec<R::Mask> = (0..n).map(|s| is_dormant(s, month)).collect();
-            let dormant_before: Vec<R::Mask> = (0..n).map(|s| is_dormant(s, month - 1)).collect();
+            dormant_now.clear();
+            dormant_now.extend((0..n).map(|s| is_dormant(s, month)));
+            dormant_before.clear();
+            dormant_before.extend((0..n).map(|s| is_dormant(s, month - 1)));
             for (s, co) in sp.iter_mut().enumerate() {
                 let leaf_out = !dormant_now[s] & dormant_before[s];
                 co.lai = R::select(leaf_out, co.biom_foliage_debt * t[s].sla * c(0.1), co.lai);
@@ -328,9 +337,11 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
 
             // water balance
-            let f_tmp_gc: Vec<R> = t.iter().map(|x| x.f_tmp_gc).collect();
-            let f_cg: Vec<R> = t.iter().map(|x| x.f_cg).collect();
-            let (lai_total, shares) = water::canopy_conductance(&mut sp, &pars, &f_tmp_gc, &f_cg);
+            f_tmp_gc.clear();
+            f_tmp_gc.extend(t.iter().map(|x| x.f_tmp_gc));
+            f_cg.clear();
+            f_cg.extend(t.iter().map(|x| x.f_cg));
+            let lai_total = water::canopy_conductance(&mut sp, &pars, &f_tmp_gc, &f_cg, &mut shares);
             w.conduct_soil = water::soil_conductance(w.asw, site.asw_max);
             w.evapotra_soil = match settings.transp_model {
                 SubModel::Pjs => {
@@ -348,7 +359,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
             let factor = (w.evapo_transp - interc_total) / transp_total;
             let single = n == 1;
-            let mut npp = Vec::with_capacity(n);
+            npp.clear();
             for (s, co) in sp.iter_mut().enumerate() {
                 let npp_s = co.gpp * pars[s].Y * scale;
                 co.gpp = co.gpp * scale;
@@ -426,7 +437,8 @@ impl<'a, R: Real> Simulation<'a, R> {
 
             // self-thinning
             let ba_total = sp.iter().fold(zero, |a, s| a + s.basal_area);
-            let bap: Vec<R> = sp.iter().map(|s| s.basal_area / ba_total).collect();
+            bap.clear();
+            bap.extend(sp.iter().map(|s| s.basal_area / ba_total));
             for (s, co) in sp.iter_mut().enumerate() {
                 co.basal_area_prop = bap[s];
                 b_cor = b_cor | mortality::self_thinning(co, pars[s], bap[s], dormant_now[s]);
@@ -485,9 +497,11 @@ fn set_basal_area_prop<R: Real>(sp: &mut [Cohort<R>]) {
 /// Stand stem volume (m³/ha): `WS (1 − fracBB)/ρ`, or the allometry
 /// `aV D^nVB H^nVH (D² H)^nVBH N` when aV > 0.
 fn volume<R: Real>(co: &Cohort<R>, p: &Parameters<R>, t: &MonthTables<R>) -> R {
-    let from_mass = co.biom_stem * (R::cst(1.0) - t.frac_bb) / t.wood_density;
-    let allometric = p.aV * co.dbh.powf(p.nVB) * co.height.powf(p.nVH) * (co.dbh * co.dbh * co.height).powf(p.nVBH) * co.stems_n;
-    R::select(p.aV.gt(R::cst(0.0)), allometric, from_mass)
+    R::select_with(
+        p.aV.gt(R::cst(0.0)),
+        || p.aV * co.dbh.powf(p.nVB) * co.height.powf(p.nVH) * (co.dbh * co.dbh * co.height).powf(p.nVBH) * co.stems_n,
+        || co.biom_stem * (R::cst(1.0) - t.frac_bb) / t.wood_density,
+    )
 }
 
 /// r3PG's two consecutive calls of the size routine (competition recomputed before each),

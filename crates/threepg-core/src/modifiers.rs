@@ -12,17 +12,17 @@ use crate::real::Real;
 /// Used for SLA (n = 2), branch+bark fraction and wood density (n = 1) and the stress
 /// mortality rate gammaN (n = ngammaN).
 pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R) -> R {
-    let v = gx + (g0 - gx) * (-(R::cst(LN2) * (x / tg).powf(n))).exp();
-    R::select(tg.ne(R::cst(0.0)), v, gx)
+    R::select_with(tg.ne(R::cst(0.0)), || gx + (g0 - gx) * (-(R::cst(LN2) * (x / tg).powf(n))).exp(), || gx)
 }
 
 /// Monthly litterfall rate gammaF (1/month) at age `x` (years):
 /// `γ1 γ0 / (γ0 + (γ1 − γ0) e^(−k x))` with `k = 12 ln(1 + γ1/γ0)/tgammaF`; constant γ1 when
 /// `tgammaF · γ1 = 0`.
 pub fn litterfall_rate<R: Real>(x: R, f1: R, f0: R, tg: R) -> R {
-    let kg = R::cst(12.0) * (R::cst(1.0) + f1 / f0).ln() / tg;
-    let v = f1 * f0 / (f0 + (f1 - f0) * (-kg * x).exp());
-    R::select((tg * f1).eq(R::cst(0.0)), f1, v)
+    R::select_with((tg * f1).eq(R::cst(0.0)), || f1, || {
+        let kg = R::cst(12.0) * (R::cst(1.0) + f1 / f0).ln() / tg;
+        f1 * f0 / (f0 + (f1 - f0) * (-kg * x).exp())
+    })
 }
 
 /// Cardinal-temperature response `((T−Tmin)/(Topt−Tmin)) ((Tmax−T)/(Tmax−Topt))^((Tmax−Topt)/(Topt−Tmin))`,
@@ -48,8 +48,9 @@ pub fn co2<R: Real>(co2: R, f_calphax: R, f_cg0: R) -> (R, R) {
 
 /// Age modifier `1/(1 + ((age/MaxAge)/rAge)^nAge)`, 1 when nAge = 0.
 pub fn age<R: Real>(age_m: R, p: &Parameters<R>) -> R {
-    let v = R::cst(1.0) / (R::cst(1.0) + ((age_m / p.MaxAge) / p.rAge).powf(p.nAge));
-    R::select(p.nAge.eq(R::cst(0.0)), R::cst(1.0), v)
+    R::select_with(p.nAge.eq(R::cst(0.0)), || R::cst(1.0), || {
+        R::cst(1.0) / (R::cst(1.0) + ((age_m / p.MaxAge) / p.rAge).powf(p.nAge))
+    })
 }
 
 /// Vapour-pressure-deficit modifier `exp(−CoeffCond · VPD)`.
@@ -64,8 +65,9 @@ pub fn soil_water<R: Real>(asw: R, asw_max: R, sw_const: R, sw_power: R) -> R {
 
 /// Nutrition modifier `1 − (1 − fN0)(1 − FR)^fNn`, 1 when fNn = 0.
 pub fn nutrition<R: Real>(fertility: R, fn0: R, fnn: R) -> R {
-    let v = R::cst(1.0) - (R::cst(1.0) - fn0) * (R::cst(1.0) - fertility).powf(fnn);
-    R::select(fnn.eq(R::cst(0.0)), R::cst(1.0), v)
+    R::select_with(fnn.eq(R::cst(0.0)), || R::cst(1.0), || {
+        R::cst(1.0) - (R::cst(1.0) - fn0) * (R::cst(1.0) - fertility).powf(fnn)
+    })
 }
 
 /// SWconst and SWpower of the site's soil class: the texture classes 1..4 use

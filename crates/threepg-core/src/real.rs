@@ -86,6 +86,19 @@ pub trait Real:
     /// whatever they hold (NaN, Inf).
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
 
+    /// Lane-wise `if m { a() } else { b() }`, evaluating a branch only when some lane takes it
+    /// (Fortran's `if`/`where` skip the work too). Same result as [`Real::select`].
+    #[inline(always)]
+    fn select_with(m: Self::Mask, a: impl FnOnce() -> Self, b: impl FnOnce() -> Self) -> Self {
+        if m.all() {
+            a()
+        } else if !m.any() {
+            b()
+        } else {
+            Self::select(m, a(), b())
+        }
+    }
+
     /// `x * x`: what gfortran emits for `x ** 2.d0`.
     #[inline(always)]
     fn sq(self) -> Self {
@@ -213,6 +226,7 @@ mod tests {
         assert_eq!(2.0_f64.or_zero(false), 0.0);
         assert_eq!(Real::min(3.0_f64, 2.0), 2.0);
         assert_eq!(Real::max(3.0_f64, 2.0), 3.0);
+        assert_eq!(<f64 as Real>::select_with(false, || unreachable!(), || 4.0), 4.0);
     }
 
     #[test]

@@ -28,17 +28,18 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
 }
 
 /// Canopy conductance of each cohort: the stand's gC (MaxCond, reduced linearly below LAIgcx),
-/// shared by LAI proportion and scaled by f_phys, f_tmp_gc and f_cg. Returns ΣLAI and the LAI
-/// shares.
+/// shared by LAI proportion and scaled by f_phys, f_tmp_gc and f_cg. Returns ΣLAI; the LAI
+/// shares go into `shares`.
 pub fn canopy_conductance<R: Real>(
     sp: &mut [Cohort<R>],
     pars: &[&Parameters<R>],
     f_tmp_gc: &[R],
     f_cg: &[R],
-) -> (R, Vec<R>) {
+    shares: &mut Vec<R>,
+) -> R {
     let zero = R::cst(0.0);
     let lai_total = sp.iter().fold(zero, |a, s| a + s.lai);
-    let mut shares = Vec::with_capacity(sp.len());
+    shares.clear();
     for (i, (s, p)) in sp.iter_mut().zip(pars).enumerate() {
         let share = (s.lai / lai_total).set_where(lai_total.eq(zero), zero);
         let g_low = p.MinCond + (p.MaxCond - p.MinCond) * lai_total / p.LAIgcx;
@@ -46,7 +47,7 @@ pub fn canopy_conductance<R: Real>(
         s.conduct_canopy = gc * share * s.f_phys * f_tmp_gc[i] * f_cg[i];
         shares.push(share);
     }
-    (lai_total, shares)
+    lai_total
 }
 
 /// Daytime net radiation (W/m²) from solar radiation `srad` (MJ m⁻² d⁻¹) and day length `dl` (s).
