@@ -2,6 +2,7 @@
 //!
 //! Some are deliberately not the exact mathematical constants: r3PG's π and ln 2 are truncated
 //! to 10 and 9 digits, and its results depend on that in the last digits.
+#![allow(clippy::approx_constant)]
 
 /// π as r3PG writes it (relative error 1.3e-10).
 pub const PI: f64 = 3.141592654;
@@ -26,3 +27,9 @@ pub const DAYS_IN_MONTH: [f64; 12] = [31.0, 28.0, 31.0, 30.0, 31.0, 30.0, 31.0, 
 pub fn days_in_month(m: usize) -> f64 {
     DAYS_IN_MONTH[m - 1]
 }
+
+/// e as r3PG's 3-PGmix light model writes it, as the base of a `pow` (4.9e-15 above the double
+/// nearest e).
+pub const E_LIGHT: f64 = 2.71828182845905;
+/// e as r3PG's Stirling series for Γ writes it.
+pub const E_GAMMA: f64 = 2.718282;

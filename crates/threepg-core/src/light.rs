@@ -215,7 +215,7 @@ pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zeni
         let mut absorbed = c(-f64::MAX);
         for i in 0..n {
             let in_layer = layer[i].eq(lf);
-            let a = rad * (c(1.0) - c(2.71828182845905).powf(-kl_l[i]));
+            let a = rad * (c(1.0) - c(crate::constants::E_LIGHT).powf(-kl_l[i]));
             apar_l[i] = R::select(in_layer, a, apar_l[i]);
             absorbed = R::select(in_layer & apar_l[i].gt(absorbed), apar_l[i], absorbed);
         }

@@ -11,7 +11,7 @@ fn remove_trees<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, dead: R) {
     s.biom_foliage = s.biom_foliage - p.mF * dead * (s.biom_foliage / s.stems_n);
     s.biom_root = s.biom_root - p.mR * dead * (s.biom_root / s.stems_n);
     s.biom_stem = s.biom_stem - p.mS * dead * (s.biom_stem / s.stems_n);
-    s.stems_n = s.stems_n - dead;
+    s.stems_n -= dead;
 }
 
 /// Stress mortality of a cohort in a leafy month with gammaN > 0 (%/year):

@@ -12,7 +12,7 @@ use crate::state::{Bias, Cohort};
 /// −5e−4 near x = 1). Kept as it is because the bias correction depends on it.
 pub fn gamma_stirling<R: Real>(x: R) -> R {
     let c = R::cst;
-    x.powf(x - c(0.5)) * c(2.718282).powf(-x) * c(2.0 * PI).powf(c(0.5))
+    x.powf(x - c(0.5)) * c(crate::constants::E_GAMMA).powf(-x) * c(2.0 * PI).powf(c(0.5))
         * (c(1.0) + c(1.0) / (c(12.0) * x) + c(1.0) / (c(288.0) * x.sq())
             - c(139.0) / (c(51840.0) * x.powf(c(3.0)))
             - c(571.0) / (c(2488320.0) * x.powf(c(4.0))))
