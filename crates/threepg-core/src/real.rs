@@ -70,6 +70,17 @@ pub trait Real:
     fn cos(self) -> Self;
     fn acos(self) -> Self;
     fn atan(self) -> Self;
+    /// acos as glibc's vector math library (libmvec) computes it. gfortran vectorises r3PG's
+    /// 12-month solar tables and calls libmvec there; using the same function makes the day
+    /// lengths bitwise equal to r3PG's. Same value as [`Real::acos`] to within an ulp or two
+    /// (and the same derivative).
+    fn acos_vector_libm(self) -> Self {
+        self.acos()
+    }
+    /// atan as glibc's vector math library computes it (see [`Real::acos_vector_libm`]).
+    fn atan_vector_libm(self) -> Self {
+        self.atan()
+    }
     fn abs(self) -> Self;
     /// Truncation toward zero, Fortran `int()` (piecewise constant: zero derivative).
     fn trunc(self) -> Self;
@@ -169,6 +180,12 @@ impl Real for f64 {
     fn atan(self) -> Self {
         f64::atan(self)
     }
+    fn acos_vector_libm(self) -> Self {
+        libm_vector::acos(self)
+    }
+    fn atan_vector_libm(self) -> Self {
+        libm_vector::atan(self)
+    }
     #[inline(always)]
     fn abs(self) -> Self {
         f64::abs(self)
@@ -215,6 +232,37 @@ impl Real for f64 {
     }
 }
 
+/// glibc's libmvec where the build found it (see `build.rs`), else the scalar C library.
+mod libm_vector {
+    #[cfg(threepg_libmvec)]
+    extern "C" {
+        fn threepg_libmvec_acos(x: f64) -> f64;
+        fn threepg_libmvec_atan(x: f64) -> f64;
+    }
+
+    #[cfg(threepg_libmvec)]
+    pub fn acos(x: f64) -> f64 {
+        // SAFETY: a pure function of one double, defined in csrc/libmvec_shim.c
+        unsafe { threepg_libmvec_acos(x) }
+    }
+
+    #[cfg(threepg_libmvec)]
+    pub fn atan(x: f64) -> f64 {
+        // SAFETY: as above
+        unsafe { threepg_libmvec_atan(x) }
+    }
+
+    #[cfg(not(threepg_libmvec))]
+    pub fn acos(x: f64) -> f64 {
+        x.acos()
+    }
+
+    #[cfg(not(threepg_libmvec))]
+    pub fn atan(x: f64) -> f64 {
+        x.atan()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,6 +275,19 @@ mod tests {
         assert_eq!(Real::min(3.0_f64, 2.0), 2.0);
         assert_eq!(Real::max(3.0_f64, 2.0), 3.0);
         assert_eq!(<f64 as Real>::select_with(false, || unreachable!(), || 4.0), 4.0);
+    }
+
+    #[test]
+    fn vector_libm_agrees_with_scalar_libm_to_an_ulp() {
+        for i in 0..2000 {
+            let x = -1.0 + i as f64 / 1000.0;
+            let (a, b) = (x.acos_vector_libm(), x.acos());
+            assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1e-300), "acos({x}): {a} vs {b}");
+            let y = (x * 50.0).atan_vector_libm();
+            assert!((y - (x * 50.0).atan()).abs() <= 4.0 * f64::EPSILON, "atan");
+        }
+        assert!(f64::NAN.acos_vector_libm().is_nan());
+        assert!(2.0_f64.acos_vector_libm().is_nan());
     }
 
     #[test]

@@ -1,6 +1,9 @@
 //! Latitude-dependent monthly tables: day length (3-PGpjs, Sands & Landsberg 2002) and the
 //! solar zenith angle used by the 3-PGmix light model (Forrester et al. 2014, with r3PG's
 //! hemisphere convention, see `docs/r3pg-differences.md`).
+//!
+//! r3PG's gfortran build vectorises these 12-element tables and takes acos and atan from
+//! glibc's vector math library; so do we ([`Real::acos_vector_libm`]).
 
 use crate::constants::{DAY_OF_YEAR, PI};
 use crate::real::Real;
@@ -15,7 +18,7 @@ pub fn day_length_fraction<R: Real>(lat: R) -> [R; 12] {
     std::array::from_fn(|m| {
         let sin_dec = R::cst(0.4) * R::cst(0.0172 * (DAY_OF_YEAR[m] - 80.0)).sin();
         let cos_h0 = -sin_dec * s_lat / (c_lat * (R::cst(1.0) - sin_dec.sq()).sqrt());
-        let dl = cos_h0.acos() / R::cst(PI);
+        let dl = cos_h0.acos_vector_libm() / R::cst(PI);
         let dl = dl.set_where(cos_h0.gt(R::cst(1.0)), R::cst(0.0));
         dl.set_where(cos_h0.lt(R::cst(-1.0)), R::cst(1.0))
     })
@@ -43,7 +46,7 @@ pub fn solar_zenith_angle<R: Real>(lat: R) -> [R; 12] {
         let decl = R::cst(decl);
         let sza_prep = rad.sin() * decl.sin() + rad.cos() * decl.cos();
         let zenith = R::cst(180.0) / R::cst(PI)
-            * ((-sza_prep / (-sza_prep * sza_prep + R::cst(1.0)).powf(R::cst(0.5))).atan() + R::cst(2.0 * 1f64.atan()));
+            * ((-sza_prep / (-sza_prep * sza_prep + R::cst(1.0)).powf(R::cst(0.5))).atan_vector_libm() + R::cst(2.0 * 1f64.atan()));
         let flip_n = north_tropic & (doy.gt(second) | doy.lt(first));
         let flip_s = south_tropic & (doy.gt(first) & doy.lt(second));
         zenith.set_where(flip_n | flip_s, -zenith)

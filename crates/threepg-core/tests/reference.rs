@@ -18,10 +18,11 @@ struct Worst {
 
 /// Compares a run with an r3PG output table; returns the failures (at most a few) and the worst
 /// relative difference.
-fn compare(out: &FullOutput, names: &[String], table: &Path) -> (Vec<String>, Worst, usize) {
+fn compare(out: &FullOutput, names: &[String], table: &Path) -> (Vec<String>, Worst, usize, usize) {
     let mut failures = Vec::new();
     let mut worst = Worst { rel: 0.0, what: "-".into() };
     let mut n = 0;
+    let mut not_bitwise = 0;
     let mut rdr = csv::Reader::from_path(table).unwrap();
     for rec in rdr.records() {
         let rec = rec.unwrap();
@@ -43,6 +44,9 @@ fn compare(out: &FullOutput, names: &[String], table: &Path) -> (Vec<String>, Wo
                 } else if e.is_infinite() || v.is_infinite() {
                     (e != v).then(|| format!("{place}: r3PG {e}, ours {v}"))
                 } else {
+                    if v.to_bits() != e.to_bits() {
+                        not_bitwise += 1;
+                    }
                     let scale = v.abs().max(e.abs());
                     let rel = if scale > 0.0 { (v - e).abs() / scale } else { 0.0 };
                     if rel > worst.rel {
@@ -60,7 +64,7 @@ fn compare(out: &FullOutput, names: &[String], table: &Path) -> (Vec<String>, Wo
             }
         }
     }
-    (failures, worst, n)
+    (failures, worst, n, not_bitwise)
 }
 
 #[test]
@@ -69,6 +73,7 @@ fn every_reference_case_matches_r3pg() {
     let cases = cases(&shared);
     assert!(cases.len() >= 22, "expected the 22 reference cases, found {}", cases.len());
     let mut all_failures = Vec::new();
+    let mut total_not_bitwise = 0;
     for case in &cases {
         let name = case.file_name().unwrap().to_string_lossy().to_string();
         let inputs = resolved_inputs(case);
@@ -80,9 +85,10 @@ fn every_reference_case_matches_r3pg() {
             }
             let mut out = FullOutput::new();
             run(&inputs, &RunOptions { first_call }, &mut out);
-            let (failures, worst, n) = compare(&out, &names, &table);
+            let (failures, worst, n, not_bitwise) = compare(&out, &names, &table);
+            total_not_bitwise += not_bitwise;
             println!(
-                "{name:<40} {file:<22} {n:>6} values  max rel diff {:.3e}  at {}{}",
+                "{name:<34} {file:<22} {n:>6} values, {not_bitwise:>4} not bitwise  max rel diff {:.3e}  at {}{}",
                 worst.rel,
                 worst.what,
                 if failures.is_empty() { "" } else { "  FAILED" }
@@ -91,4 +97,10 @@ fn every_reference_case_matches_r3pg() {
         }
     }
     assert!(all_failures.is_empty(), "differences from r3PG:\n{}", all_failures.join("\n"));
+    // With glibc's vector math library (x86-64 GNU/Linux), every value is bitwise r3PG's but for
+    // 4 cells of mixture_height2_bias (see docs/r3pg-differences.md).
+    if cfg!(threepg_libmvec) {
+        assert!(total_not_bitwise <= 4, "{total_not_bitwise} values are not bitwise equal to r3PG's");
+    }
+    println!("values not bitwise equal to r3PG's: {total_not_bitwise}");
 }
