@@ -1,5 +1,6 @@
-//! The `threepg` binary as a user runs it: reference cases from their r3PG input tables
-//! (`inputs/`, through threepg's own input preparation) compared with r3PG's output; bad input
+//! The `threepg` binary as a user runs it: every reference case from its r3PG input tables
+//! (`inputs/`, through threepg's own input preparation) compared with r3PG's output (and the
+//! first-call output with `--first-call`) to 1e-10 relative; bad input
 //! gives exit code 2, a message naming the place, and no output file.
 
 use std::collections::HashMap;
@@ -19,14 +20,19 @@ fn threepg() -> Command {
 fn run_reproduces_r3pg_from_its_input_tables() {
     let Some(shared) = shared_dir() else { return };
     let tmp = tempfile::tempdir().unwrap();
-    for name in ["vba_mixture_mix", "solling_vignette_s1", "mixture_cohort_enters_jun", "evergreen_pjs_climate12"] {
-        let case = shared.join("reference").join(name);
-        let out = tmp.path().join(format!("{name}.csv"));
-        let status = threepg()
-            .args(["run", case.join("inputs").to_str().unwrap(), "--settings", &settings_arg(&case), "--output"])
-            .arg(&out)
-            .status()
-            .unwrap();
+    for (case, file) in common::cases(&shared)
+        .into_iter()
+        .flat_map(|c| [(c.clone(), "output.csv"), (c, "output_first_call.csv")])
+        .filter(|(c, f)| c.join(f).exists())
+    {
+        let name = format!("{}/{file}", case.file_name().unwrap().to_string_lossy());
+        let out = tmp.path().join("out.csv");
+        let mut cmd = threepg();
+        cmd.args(["run", case.join("inputs").to_str().unwrap(), "--settings", &settings_arg(&case), "--output"]).arg(&out);
+        if file == "output_first_call.csv" {
+            cmd.arg("--first-call");
+        }
+        let status = cmd.stderr(std::process::Stdio::null()).status().unwrap();
         assert!(status.success(), "{name}: threepg run failed");
         // ours: (YYYY-MM, species, variable) -> value
         let ours: HashMap<(String, String, String), String> = std::fs::read_to_string(&out)
@@ -38,7 +44,7 @@ fn run_reproduces_r3pg_from_its_input_tables() {
                 ((f[0][..7].to_string(), f[1].to_string(), f[3].to_string()), f[4].to_string())
             })
             .collect();
-        let reference = std::fs::read_to_string(case.join("output.csv")).unwrap();
+        let reference = std::fs::read_to_string(case.join(file)).unwrap();
         let mut compared = 0;
         for line in reference.lines().skip(1) {
             let f: Vec<&str> = line.split(',').collect();
@@ -57,6 +63,7 @@ fn run_reproduces_r3pg_from_its_input_tables() {
             }
         }
         assert!(compared > 10_000, "{name}: only {compared} values compared");
+        println!("{name:<50} {compared} values match r3PG");
     }
 }
 

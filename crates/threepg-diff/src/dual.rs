@@ -191,6 +191,14 @@ impl<const N: usize> Real for Dual<N> {
         Self::chain1(self.v.atan(), pd::atan(self.v), &self.d)
     }
     #[inline(always)]
+    fn acos_vector_libm(self) -> Self {
+        Self::chain1(self.v.acos_vector_libm(), pd::acos(self.v), &self.d)
+    }
+    #[inline(always)]
+    fn atan_vector_libm(self) -> Self {
+        Self::chain1(self.v.atan_vector_libm(), pd::atan(self.v), &self.d)
+    }
+    #[inline(always)]
     fn abs(self) -> Self {
         Self::chain1(self.v.abs(), pd::abs(self.v), &self.d)
     }

@@ -41,14 +41,33 @@ pub fn ln(x: f64) -> f64 {
     1.0 / x
 }
 
-/// `x^e` = r: (e·x^(e−1), r·ln x). The first is computed as `e·r/x` where `x ≠ 0` and as
-/// `e·0^(e−1)` (0 for e > 1, ∞ for e < 1, 1 for e = 1) at `x = 0`; the second is 0 where r = 0
-/// (the limit of `x^e ln x` as x → 0⁺ for e > 0).
+/// `x^e` = r: (e·x^(e−1), r·ln x), i.e. ([`powf_x`], [`powf_e`]).
 #[inline(always)]
 pub fn powf(x: f64, e: f64, r: f64) -> (f64, f64) {
-    let dx = if x != 0.0 { e * r / x } else { e * x.powf(e - 1.0) };
-    let de = if r != 0.0 { r * x.ln() } else { 0.0 };
-    (dx, de)
+    (powf_x(x, e, r), powf_e(x, r))
+}
+
+/// `∂(x^e)/∂x`: computed as `e·r/x` where `x ≠ 0` and as `e·0^(e−1)` (0 for e > 1, ∞ for
+/// e < 1, 1 for e = 1) at `x = 0`.
+#[inline(always)]
+pub fn powf_x(x: f64, e: f64, r: f64) -> f64 {
+    if x != 0.0 {
+        e * r / x
+    } else {
+        e * x.powf(e - 1.0)
+    }
+}
+
+/// `∂(x^e)/∂e` = `r·ln x`, taken as 0 where r = 0 (the limit of `x^e ln x` as x → 0⁺ for
+/// e > 0). Separate from [`powf_x`] so that reverse mode can skip the logarithm for a constant
+/// exponent.
+#[inline(always)]
+pub fn powf_e(x: f64, r: f64) -> f64 {
+    if r != 0.0 {
+        r * x.ln()
+    } else {
+        0.0
+    }
 }
 
 /// `sqrt(x)` = r: 1/(2r) (∞ at 0).

@@ -1,19 +1,20 @@
 //! Reverse mode: a thread-local tape of elementary operations.
 //!
 //! A [`Var`] is a value and the index of the tape node that computed it, or no index for a
-//! constant. Operations on constants only produce constants and record nothing; every other
-//! operation records one node with at most two parents and the local partials
-//! ([`crate::partials`]). `select` records nothing: it hands on the chosen operand, index and
-//! all, so the adjoint flows only into the branch taken. `trunc`/`round` return constants
-//! (zero derivative). The value of every `Var` is computed by exactly the `f64` operations of
-//! the `f64` model (bitwise the `f64` run).
+//! constant. Operations on constants only produce constants and record nothing; adding or
+//! subtracting a constant records nothing either (partial 1: the result keeps the index of its
+//! active operand); every other operation records one node with at most two parents and the
+//! local partials ([`crate::partials`]). `select` records nothing: it hands on the chosen
+//! operand, index and all, so the adjoint flows only into the branch taken. `trunc`/`round`
+//! return constants (zero derivative). The value of every `Var` is computed by exactly the
+//! `f64` operations of the `f64` model (bitwise the `f64` run).
 //!
 //! Use: [`Tape::start`] a recording (clears the thread's tape), create inputs with
 //! [`Var::input`], run the model, then [`Tape::gradient`] of the objective. `Var`s of an earlier
 //! recording must not be mixed with a later one.
 
 use crate::partials as pd;
-use std::cell::RefCell;
+use std::cell::UnsafeCell;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use threepg_core::Real;
 
@@ -28,7 +29,23 @@ struct Node {
 }
 
 thread_local! {
-    static TAPE: RefCell<Vec<Node>> = const { RefCell::new(Vec::new()) };
+    /// This thread's nodes, in recording order. Reached only through [`with_tape`].
+    static TAPE: UnsafeCell<Vec<Node>> = const { UnsafeCell::new(Vec::new()) };
+}
+
+/// Runs `f` on this thread's tape.
+#[inline(always)]
+fn with_tape<T>(f: impl FnOnce(&mut Vec<Node>) -> T) -> T {
+    TAPE.with(
+        #[inline(always)]
+        |t| {
+            // SAFETY: `TAPE` is private to this module and only reached here. The closures
+            // passed to `with_tape` (in `push` and `Tape`) neither call `with_tape` again nor
+            // let the reference escape, so this is the only reference to the thread's tape
+            // while it lives (a plain `RefCell` without the borrow flag).
+            f(unsafe { &mut *t.get() })
+        },
+    )
 }
 
 /// A value recorded on the thread's tape (or a constant).
@@ -46,8 +63,7 @@ impl PartialEq for Var {
 
 #[inline(always)]
 fn push(a: u32, pa: f64, b: u32, pb: f64) -> u32 {
-    TAPE.with(|t| {
-        let mut t = t.borrow_mut();
+    with_tape(|t| {
         let i = t.len();
         if i >= NONE as usize {
             tape_full();
@@ -76,6 +92,7 @@ impl Var {
     }
 
     /// Whether this value is on the tape (depends on an input).
+    #[inline(always)]
     pub fn is_active(&self) -> bool {
         self.idx != NONE
     }
@@ -91,6 +108,13 @@ impl Var {
             return Self::constant(v);
         }
         Self { v, idx: push(a.idx, pa, NONE, 0.0) }
+    }
+
+    /// `a ± constant`, `constant + a`: partial 1, so the result shares `a`'s node (or constness)
+    /// instead of recording one; the adjoints of the result's uses then add up in `a`'s node.
+    #[inline(always)]
+    fn alias(v: f64, a: Self) -> Self {
+        Self { v, idx: a.idx }
     }
 
     #[inline(always)]
@@ -110,12 +134,12 @@ pub struct Tape;
 impl Tape {
     /// Starts a new recording on this thread (drops the previous tape's nodes, keeps its memory).
     pub fn start() {
-        TAPE.with(|t| t.borrow_mut().clear());
+        with_tape(|t| t.clear());
     }
 
     /// Number of nodes recorded so far.
     pub fn len() -> usize {
-        TAPE.with(|t| t.borrow().len())
+        with_tape(|t| t.len())
     }
 
     /// Bytes of the recorded nodes.
@@ -125,31 +149,31 @@ impl Tape {
 
     /// Releases the thread's tape memory.
     pub fn free() {
-        TAPE.with(|t| *t.borrow_mut() = Vec::new());
+        with_tape(|t| *t = Vec::new());
     }
 
     /// The adjoints of every tape node for the objective `y` (dy/dnode), by one reverse sweep.
     /// Read an input's derivative with [`Adjoints::of`]. Strong zeros: a zero adjoint or a
     /// zero partial contributes nothing (0 · ∞ = 0), as in forward mode.
     pub fn gradient(y: Var) -> Adjoints {
-        TAPE.with(|t| {
-            let t = t.borrow();
+        with_tape(|t| {
             let mut adj = vec![0.0; t.len()];
             if y.idx == NONE {
                 return Adjoints(adj);
             }
-            adj[y.idx as usize] = 1.0;
-            for i in (0..=y.idx as usize).rev() {
+            let y = y.idx as usize;
+            adj[y] = 1.0;
+            for (i, n) in t[..=y].iter().enumerate().rev() {
                 let g = adj[i];
                 if g == 0.0 {
                     continue;
                 }
-                let n = t[i];
-                if n.a != NONE {
-                    adj[n.a as usize] += pd::mul(n.pa, g);
+                // a parent `NONE` (≥ the tape length) is out of range: `get_mut` skips it
+                if let Some(x) = adj.get_mut(n.a as usize) {
+                    *x += pd::mul(n.pa, g);
                 }
-                if n.b != NONE {
-                    adj[n.b as usize] += pd::mul(n.pb, g);
+                if let Some(x) = adj.get_mut(n.b as usize) {
+                    *x += pd::mul(n.pb, g);
                 }
             }
             Adjoints(adj)
@@ -161,7 +185,8 @@ impl Tape {
 pub struct Adjoints(Vec<f64>);
 
 impl Adjoints {
-    /// d objective / d `x` (0 for a constant).
+    /// d objective / d `x` (0 for a constant) for an input `x`. (A value that shares its node
+    /// with another — `select`, `± constant` — reads that node's adjoint.)
     pub fn of(&self, x: Var) -> f64 {
         if x.idx == NONE {
             0.0
@@ -175,7 +200,12 @@ impl Add for Var {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        Self::binary(self.v + o.v, self, 1.0, o, 1.0)
+        let v = self.v + o.v;
+        match (self.idx == NONE, o.idx == NONE) {
+            (false, true) => Self::alias(v, self),
+            (true, false) => Self::alias(v, o),
+            _ => Self::binary(v, self, 1.0, o, 1.0),
+        }
     }
 }
 
@@ -183,7 +213,11 @@ impl Sub for Var {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        Self::binary(self.v - o.v, self, 1.0, o, -1.0)
+        let v = self.v - o.v;
+        if o.idx == NONE {
+            return Self::alias(v, self);
+        }
+        Self::binary(v, self, 1.0, o, -1.0)
     }
 }
 
@@ -254,7 +288,9 @@ impl Real for Var {
         if self.idx == NONE && e.idx == NONE {
             return Self::constant(r);
         }
-        let (px, pe) = pd::powf(self.v, e.v, r);
+        // only the partials of active operands are recorded: no logarithm for a constant exponent
+        let px = if self.is_active() { pd::powf_x(self.v, e.v, r) } else { 0.0 };
+        let pe = if e.is_active() { pd::powf_e(self.v, r) } else { 0.0 };
         Self::binary(r, self, px, e, pe)
     }
     #[inline(always)]
@@ -277,6 +313,14 @@ impl Real for Var {
     #[inline(always)]
     fn atan(self) -> Self {
         Self::unary(self.v.atan(), self, pd::atan(self.v))
+    }
+    #[inline(always)]
+    fn acos_vector_libm(self) -> Self {
+        Self::unary(self.v.acos_vector_libm(), self, pd::acos(self.v))
+    }
+    #[inline(always)]
+    fn atan_vector_libm(self) -> Self {
+        Self::unary(self.v.atan_vector_libm(), self, pd::atan(self.v))
     }
     #[inline(always)]
     fn abs(self) -> Self {
