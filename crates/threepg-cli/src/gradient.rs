@@ -62,7 +62,7 @@ pub fn parse_likelihood(obs_path: &std::path::Path, sigma: Option<&str>, inputs:
     let text = std::fs::read_to_string(obs_path).map_err(|e| format!("{}: {e}", obs_path.display()))?;
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
     let observations =
-        LogLikelihood::observations_from_csv(&text, &names).map_err(|e| format!("{}: {e}", obs_path.display()))?;
+        LogLikelihood::observations_from_csv(&text, &names).map_err(|e| format!("{}, {e}", obs_path.display()))?;
     let mut sigmas = Vec::new();
     for pair in sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) = pair.split_once('=').ok_or_else(|| format!("--sigma: `{pair}` is not VARIABLE=VALUE"))?;

@@ -254,7 +254,10 @@ fn parse_size(text: Option<&str>, panels: usize) -> Result<(u32, u32), Failure> 
 
 fn draw(path: &Path, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args: &PlotArgs) -> Result<(), Failure> {
     let obs = match &args.observations {
-        Some(p) => plot::Observations::read(p).map_err(Failure::input)?,
+        Some(p) => {
+            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+            plot::Observations::read(p, &names).map_err(Failure::input)?
+        }
         None => plot::Observations::default(),
     };
     let size = parse_size(args.size.as_deref(), vars.len())?;

@@ -7,60 +7,26 @@ use plotters::style::{register_font, FontStyle};
 use std::path::Path;
 use std::sync::Once;
 use threepg_core::{FullOutput, Var, YearMonth};
+use threepg_diff::{LogLikelihood, Observation};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-/// Observed values: (species, or None for every species; date; variable; value).
+/// Observed values to draw as points.
 #[derive(Debug, Clone, Default)]
 pub struct Observations {
-    pub points: Vec<(Option<String>, YearMonth, Var, f64)>,
+    pub points: Vec<Observation>,
 }
 
 impl Observations {
-    /// Reads a table with a `date` column (YYYY-MM or YYYY-MM-DD), optionally `species`, and
-    /// one column per output variable (as `observ_solling.csv`); empty cells are skipped.
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let place = path.display();
-        let mut rdr = csv::Reader::from_path(path).map_err(|e| format!("{place}: {e}"))?;
-        let headers = rdr.headers().map_err(|e| format!("{place}: {e}"))?.clone();
-        let date_col = headers.iter().position(|h| h == "date").ok_or_else(|| format!("{place}: no `date` column"))?;
-        let species_col = headers.iter().position(|h| h == "species");
-        let mut vars = Vec::new();
-        for (i, h) in headers.iter().enumerate() {
-            if i == date_col || Some(i) == species_col {
-                continue;
-            }
-            let v = Var::from_name(h).ok_or_else(|| format!("{place}, column \"{h}\": not an output variable of the model"))?;
-            vars.push((i, v));
-        }
-        let mut points = Vec::new();
-        for (r, rec) in rdr.records().enumerate() {
-            let row = r + 2;
-            let rec = rec.map_err(|e| format!("{place}, row {row}: {e}"))?;
-            let d = &rec[date_col];
-            let date = parse_month(d).ok_or_else(|| format!("{place}, row {row}, column \"date\": `{d}` is not YYYY-MM"))?;
-            let sp = species_col.map(|c| rec[c].to_string());
-            for &(i, v) in &vars {
-                let cell = rec[i].trim();
-                if cell.is_empty() || cell == "NA" {
-                    continue;
-                }
-                let x: f64 = cell
-                    .parse()
-                    .map_err(|_| format!("{place}, row {row}, column \"{}\": `{cell}` is not a number", v.name()))?;
-                points.push((sp.clone(), date, v, x));
-            }
-        }
+    /// Reads a table with a `date` column (YYYY-MM), optionally `species`, and one column per
+    /// output variable (as `observ_solling.csv`); empty cells are skipped. Without a `species`
+    /// column the observations belong to the first species.
+    pub fn read(path: &Path, species: &[String]) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let points = LogLikelihood::observations_from_csv(&text, species).map_err(|e| format!("{}, {e}", path.display()))?;
         Ok(Observations { points })
     }
-}
-
-fn parse_month(s: &str) -> Option<YearMonth> {
-    let mut it = s.trim().split('-');
-    let y = it.next()?.parse().ok()?;
-    let m = it.next()?.parse().ok().filter(|m| (1..=12).contains(m))?;
-    Some(YearMonth::new(y, m))
 }
 
 /// Decimal year of the middle of a month (for the time axis).
@@ -128,18 +94,8 @@ fn panels<DB: DrawingBackend>(
                     .collect()
             })
             .collect();
-        let points: Vec<(usize, f64, f64)> = obs
-            .points
-            .iter()
-            .filter(|p| p.2 == v)
-            .flat_map(|p| {
-                let idx: Vec<usize> = match &p.0 {
-                    Some(name) => species.iter().position(|s| s == name).into_iter().collect(),
-                    None => (0..species.len()).collect(),
-                };
-                idx.into_iter().map(move |s| (s, year_of(p.1), p.3))
-            })
-            .collect();
+        let points: Vec<(usize, f64, f64)> =
+            obs.points.iter().filter(|p| p.variable == v).map(|p| (p.species, year_of(p.date), p.value)).collect();
         let ys = series.iter().flatten().map(|p| p.1).chain(points.iter().map(|p| p.2));
         let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };

@@ -21,6 +21,47 @@
 //! let (value, grad) = gradient(&inputs, &wrt, &objective, Mode::Reverse).unwrap();
 //! ```
 
+
+/// The comparisons and `select` of a number type that carries derivatives: branches are decided
+/// on the value alone, and `select` passes the chosen operand through with its derivatives (the
+/// one-sided derivative policy of `docs/gradients.md`).
+macro_rules! compare_by_value {
+    () => {
+        #[inline(always)]
+        fn lt(self, o: Self) -> bool {
+            self.v < o.v
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> bool {
+            self.v <= o.v
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> bool {
+            self.v > o.v
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> bool {
+            self.v >= o.v
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> bool {
+            self.v == o.v
+        }
+        #[inline(always)]
+        fn ne(self, o: Self) -> bool {
+            self.v != o.v
+        }
+        #[inline(always)]
+        fn select(m: bool, a: Self, b: Self) -> Self {
+            if m {
+                a
+            } else {
+                b
+            }
+        }
+    };
+}
+
 pub mod dual;
 pub mod objective;
 pub mod partials;

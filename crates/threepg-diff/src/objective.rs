@@ -71,7 +71,8 @@ impl LogLikelihood {
     /// Reads an observation table: a `date` column (`YYYY-MM`), an optional `species` column
     /// (name; without it every row is species 0), then one column per output variable (r3PG
     /// names). Empty or `NA` cells are missing. Columns that are not output variables are an
-    /// error. Plain comma-separated text, no quoted commas.
+    /// error. Plain comma-separated text, no quoted commas. Rows are numbered as a spreadsheet
+    /// shows them (the header is row 1).
     pub fn observations_from_csv(text: &str, species_names: &[String]) -> Result<Vec<Observation>, String> {
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
         let header = split_line(lines.next().ok_or("empty observation table")?);
@@ -86,23 +87,25 @@ impl LogLikelihood {
             vars.push((i, v));
         }
         let mut out = Vec::new();
-        for (row, line) in lines.enumerate() {
+        for (i, line) in lines.enumerate() {
+            let row = i + 2;
             let f = split_line(line);
             let field = |i: usize| f.get(i).map(String::as_str).unwrap_or("");
-            let date = parse_date(field(date_col)).ok_or_else(|| format!("observation table row {}: bad date `{}`", row + 1, field(date_col)))?;
+            let date = parse_date(field(date_col)).ok_or_else(|| format!("row {row}, column \"date\": `{}` is not YYYY-MM", field(date_col)))?;
             let species = match species_col {
                 None => 0,
                 Some(c) => species_names
                     .iter()
                     .position(|n| n == field(c))
-                    .ok_or_else(|| format!("observation table row {}: unknown species `{}`", row + 1, field(c)))?,
+                    .ok_or_else(|| format!("row {row}, column \"species\": unknown species `{}`", field(c)))?,
             };
             for &(i, variable) in &vars {
                 let s = field(i);
                 if s.is_empty() || s == "NA" {
                     continue;
                 }
-                let value: f64 = s.parse().map_err(|_| format!("observation table row {}: `{s}` is not a number", row + 1))?;
+                let value: f64 =
+                    s.parse().map_err(|_| format!("row {row}, column \"{}\": `{s}` is not a number", variable.name()))?;
                 out.push(Observation { date, species, variable, value });
             }
         }

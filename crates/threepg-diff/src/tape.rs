@@ -334,36 +334,5 @@ impl Real for Var {
     fn round(self) -> Self {
         Self::constant(self.v.round())
     }
-    #[inline(always)]
-    fn lt(self, o: Self) -> bool {
-        self.v < o.v
-    }
-    #[inline(always)]
-    fn le(self, o: Self) -> bool {
-        self.v <= o.v
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> bool {
-        self.v > o.v
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> bool {
-        self.v >= o.v
-    }
-    #[inline(always)]
-    fn eq(self, o: Self) -> bool {
-        self.v == o.v
-    }
-    #[inline(always)]
-    fn ne(self, o: Self) -> bool {
-        self.v != o.v
-    }
-    #[inline(always)]
-    fn select(m: bool, a: Self, b: Self) -> Self {
-        if m {
-            a
-        } else {
-            b
-        }
-    }
+    compare_by_value!();
 }
