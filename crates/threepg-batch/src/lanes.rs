@@ -5,29 +5,91 @@
 //! default x86-64 target, AVX2/AVX-512 with `-C target-cpu=...`). They are IEEE-exact, so the
 //! result of a lane does not depend on the width the compiler picked.
 //!
-//! The elementary functions (`exp`, `ln`, `powf`, `sin`, `cos`, `acos`, `atan`) call the
-//! scalar C library per lane: the same kernel as the `f64` path, for every lane and the tail.
-//! A lane of a batch therefore computes bit for bit what a scalar run computes.
+//! The elementary functions (`exp`, `ln`, `powf`, `sin`, `cos`, `acos`, `atan`) come from the
+//! [`MathKernel`] `K` of the type:
+//!
+//! * [`Libm`] (the default type parameter): the scalar C library per lane, the same kernel as
+//!   the `f64` path, so a lane of a batch computes bit for bit what a scalar `f64` run computes.
+//! * [`Vector`]: the branch-free vector kernels of [`crate::kernels`] for `exp`, `ln`, `powf`
+//!   (≤ 1 ulp from glibc; `sin`, `cos`, `acos`, `atan` stay per-lane C library calls). A lane's
+//!   result does not depend on `N` or on the lane (use `Lanes<1, Vector>` for a one-run path
+//!   with the same results), but differs from the `f64` path in the last bits.
 
 #![allow(clippy::needless_range_loop)] // indexed lane loops are what LLVM vectorises best
 
+use std::marker::PhantomData;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub, SubAssign};
 use threepg_core::{Mask, Real};
 
-/// `N` values of `f64`, one per run.
+/// The elementary functions of [`Lanes`]: which implementation computes `exp`, `ln`, `powf`, ...
+pub trait MathKernel: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static {
+    fn exp<const N: usize>(x: &[f64; N]) -> [f64; N];
+    fn ln<const N: usize>(x: &[f64; N]) -> [f64; N];
+    fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N];
+    /// `sin`, `cos`, `acos`, `atan`: the C library per lane in both kernels.
+    #[inline]
+    fn map<const N: usize>(x: &[f64; N], f: fn(f64) -> f64) -> [f64; N] {
+        x.map(f)
+    }
+}
+
+/// The C library per lane: bitwise the kernel of the scalar `f64` path (and of r3PG).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Libm;
+
+/// The branch-free vector kernels of [`crate::kernels`] (≤ 1 ulp from glibc, one kernel for every
+/// lane, width and CPU).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Vector;
+
+impl MathKernel for Libm {
+    #[inline]
+    fn exp<const N: usize>(x: &[f64; N]) -> [f64; N] {
+        x.map(f64::exp)
+    }
+    #[inline]
+    fn ln<const N: usize>(x: &[f64; N]) -> [f64; N] {
+        x.map(f64::ln)
+    }
+    #[inline]
+    fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
+        std::array::from_fn(|i| x[i].powf(y[i]))
+    }
+}
+
+impl MathKernel for Vector {
+    #[inline]
+    fn exp<const N: usize>(x: &[f64; N]) -> [f64; N] {
+        crate::kernels::exp(x)
+    }
+    #[inline]
+    fn ln<const N: usize>(x: &[f64; N]) -> [f64; N] {
+        crate::kernels::ln(x)
+    }
+    #[inline]
+    fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
+        crate::kernels::pow(x, y)
+    }
+}
+
+/// `N` values of `f64`, one per run; elementary functions from the kernel `K`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
-pub struct Lanes<const N: usize>(pub [f64; N]);
+pub struct Lanes<const N: usize, K = Libm>(pub [f64; N], pub PhantomData<K>);
 
 /// `N` truth values: all bits set (true) or clear (false) per lane, as SIMD compares produce.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(C, align(32))]
 pub struct LaneMask<const N: usize>(pub [u64; N]);
 
-impl<const N: usize> Lanes<N> {
+impl<const N: usize, K> Lanes<N, K> {
+    #[inline(always)]
+    pub fn new(x: [f64; N]) -> Self {
+        Lanes(x, PhantomData)
+    }
     #[inline(always)]
     pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        Lanes(std::array::from_fn(f))
+        Lanes::new(std::array::from_fn(f))
     }
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -35,7 +97,7 @@ impl<const N: usize> Lanes<N> {
         for x in r.iter_mut() {
             *x = f(*x);
         }
-        Lanes(r)
+        Lanes::new(r)
     }
     #[inline(always)]
     fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
@@ -43,7 +105,7 @@ impl<const N: usize> Lanes<N> {
         for i in 0..N {
             r[i] = f(self.0[i], o.0[i]);
         }
-        Lanes(r)
+        Lanes::new(r)
     }
     #[inline(always)]
     fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask<N> {
@@ -114,14 +176,14 @@ impl<const N: usize> Mask for LaneMask<N> {
 
 macro_rules! binop {
     ($Tr:ident, $f:ident, $TrA:ident, $fa:ident, $op:tt) => {
-        impl<const N: usize> $Tr for Lanes<N> {
+        impl<const N: usize, K: MathKernel> $Tr for Lanes<N, K> {
             type Output = Self;
             #[inline(always)]
             fn $f(self, o: Self) -> Self {
                 self.zip(o, |a, b| a $op b)
             }
         }
-        impl<const N: usize> $TrA for Lanes<N> {
+        impl<const N: usize, K: MathKernel> $TrA for Lanes<N, K> {
             #[inline(always)]
             fn $fa(&mut self, o: Self) {
                 *self = self.zip(o, |a, b| a $op b);
@@ -131,21 +193,21 @@ macro_rules! binop {
 }
 binop!(Add, add, AddAssign, add_assign, +);
 binop!(Sub, sub, SubAssign, sub_assign, -);
-impl<const N: usize> Mul for Lanes<N> {
+impl<const N: usize, K: MathKernel> Mul for Lanes<N, K> {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
         self.zip(o, |a, b| a * b)
     }
 }
-impl<const N: usize> Div for Lanes<N> {
+impl<const N: usize, K: MathKernel> Div for Lanes<N, K> {
     type Output = Self;
     #[inline(always)]
     fn div(self, o: Self) -> Self {
         self.zip(o, |a, b| a / b)
     }
 }
-impl<const N: usize> Neg for Lanes<N> {
+impl<const N: usize, K: MathKernel> Neg for Lanes<N, K> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
@@ -153,29 +215,28 @@ impl<const N: usize> Neg for Lanes<N> {
     }
 }
 
-impl<const N: usize> Real for Lanes<N> {
+impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     type Mask = LaneMask<N>;
 
     #[inline(always)]
     fn cst(x: f64) -> Self {
-        Lanes([x; N])
+        Lanes::new([x; N])
     }
     #[inline(always)]
     fn first(self) -> f64 {
         self.0[0]
     }
-    // One scalar libm call per lane: the kernel of the f64 path.
     #[inline]
     fn exp(self) -> Self {
-        self.map(f64::exp)
+        Lanes::new(K::exp(&self.0))
     }
     #[inline]
     fn ln(self) -> Self {
-        self.map(f64::ln)
+        Lanes::new(K::ln(&self.0))
     }
     #[inline]
     fn powf(self, e: Self) -> Self {
-        self.zip(e, f64::powf)
+        Lanes::new(K::powf(&self.0, &e.0))
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -183,19 +244,28 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline]
     fn sin(self) -> Self {
-        self.map(f64::sin)
+        Lanes::new(K::map(&self.0, f64::sin))
     }
     #[inline]
     fn cos(self) -> Self {
-        self.map(f64::cos)
+        Lanes::new(K::map(&self.0, f64::cos))
     }
     #[inline]
     fn acos(self) -> Self {
-        self.map(f64::acos)
+        Lanes::new(K::map(&self.0, f64::acos))
     }
     #[inline]
     fn atan(self) -> Self {
-        self.map(f64::atan)
+        Lanes::new(K::map(&self.0, f64::atan))
+    }
+    // the f64 path's libmvec functions per lane, in both kernels
+    #[inline]
+    fn acos_vector_libm(self) -> Self {
+        Lanes::new(self.0.map(<f64 as Real>::acos_vector_libm))
+    }
+    #[inline]
+    fn atan_vector_libm(self) -> Self {
+        Lanes::new(self.0.map(<f64 as Real>::atan_vector_libm))
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -239,7 +309,7 @@ impl<const N: usize> Real for Lanes<N> {
         for i in 0..N {
             r[i] = f64::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i]));
         }
-        Lanes(r)
+        Lanes::new(r)
     }
 }
 
@@ -271,7 +341,7 @@ impl Pack for f64 {
     }
 }
 
-impl<const N: usize> Pack for Lanes<N> {
+impl<const N: usize, K: MathKernel> Pack for Lanes<N, K> {
     const N: usize = N;
     #[inline(always)]
     fn gather(f: impl FnMut(usize) -> f64) -> Self {
@@ -293,8 +363,8 @@ mod tests {
 
     #[test]
     fn select_takes_lanes_bitwise_and_discards_nan() {
-        let a = Lanes([1.0, f64::NAN, -0.0, 4.0]);
-        let b = Lanes([f64::NAN, 2.0, 3.0, f64::INFINITY]);
+        let a = Lanes::<4>::new([1.0, f64::NAN, -0.0, 4.0]);
+        let b = Lanes::<4>::new([f64::NAN, 2.0, 3.0, f64::INFINITY]);
         let m = LaneMask([!0, 0, !0, 0]);
         let r = <Lanes<4> as Real>::select(m, a, b);
         assert_eq!(r.0[0], 1.0);
@@ -305,7 +375,7 @@ mod tests {
 
     #[test]
     fn masks_and_comparisons() {
-        let a = Lanes([1.0, 2.0, f64::NAN, 4.0]);
+        let a = Lanes::<4>::new([1.0, 2.0, f64::NAN, 4.0]);
         let b = Lanes::<4>::cst(2.0);
         let lt = a.lt(b);
         assert_eq!([lt.lane(0), lt.lane(1), lt.lane(2), lt.lane(3)], [true, false, false, false]);
@@ -318,8 +388,8 @@ mod tests {
     #[test]
     fn lanes_equal_the_scalar_functions_bitwise() {
         let xs = [0.3, 1.7, 1e-8, 123.456, 0.999999, 2.5, -2.5, 7.0];
-        let a = Lanes::<8>(xs);
-        let e = Lanes::<8>(xs.map(|x| x * 0.37 - 0.1));
+        let a = Lanes::<8>::new(xs);
+        let e = Lanes::<8>::new(xs.map(|x| x * 0.37 - 0.1));
         for i in 0..8 {
             let x = xs[i];
             assert_eq!(a.exp().0[i].to_bits(), x.exp().to_bits());

@@ -10,8 +10,16 @@
 //! * [`run_parameter_sets`]: runs from a base input and a [`ParameterTable`] of overrides.
 //!
 //! Results are deterministic: a run's values do not depend on its lane, the batch size, the
-//! lane width or the thread count, and equal the scalar `f64` path bit for bit (every lane
-//! calls the same scalar C-library kernels as the `f64` path; arithmetic is IEEE-exact).
+//! lane width or the thread count (arithmetic is IEEE-exact and every lane of every width uses
+//! one kernel for the elementary functions). The kernel is chosen by [`BatchOptions::kernel`]:
+//!
+//! * [`Kernel::Libm`] (default): the C library per lane, bit for bit the scalar `f64` path
+//!   (`threepg_core::run::<f64>`, r3PG-exact).
+//! * [`Kernel::Vector`]: the branch-free vectorised `exp`/`ln`/`pow` of [`kernels`] (≤ 2 ulp
+//!   from glibc, ≤ 1 ulp over the model's ranges). Results agree with the scalar `f64` path to
+//!   1e-12 (relative, +1e-12 absolute) on every output of the 22 reference cases, not bit for
+//!   bit; the `Scalar` width then runs `Lanes<1, Vector>`. Not yet faster than `Libm` on the
+//!   model (see BENCHMARKS.md), hence not the default.
 //!
 //! ```
 //! use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
@@ -28,11 +36,12 @@
 //! println!("{:?}", out.get(3, 0));
 //! ```
 
+pub mod kernels;
 pub mod lanes;
 pub mod pack;
 pub mod table;
 
-pub use lanes::{LaneMask, Lanes, Pack};
+pub use lanes::{LaneMask, Lanes, Libm, MathKernel, Pack, Vector};
 pub use table::ParameterTable;
 
 use rayon::prelude::*;
@@ -63,6 +72,20 @@ impl LaneWidth {
     }
 }
 
+/// Which implementation of `exp`, `ln`, `pow` the runs of a batch use (the same for every lane,
+/// lane width, batch size and thread count).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// The C library per lane ([`Libm`]): bit for bit the scalar `f64` path (r3PG-exact runs).
+    #[default]
+    Libm,
+    /// The branch-free vector kernels of [`kernels`] ([`Vector`]): every output within 1e-12
+    /// of the scalar glibc path, not bitwise; the same bits for every lane, width, batch size
+    /// and thread count, and on every x86-64 CPU (the AVX2 variant picked at run time computes
+    /// the same bits as the portable one).
+    Vector,
+}
+
 /// Progress of a batch: called from the worker threads after each task with
 /// `(runs finished, total runs)`; it must be cheap (or throttle itself).
 pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
@@ -71,6 +94,8 @@ pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
 #[derive(Clone, Copy)]
 pub struct BatchOptions<'a> {
     pub lanes: LaneWidth,
+    /// The elementary-function kernel ([`Kernel::Libm`] by default).
+    pub kernel: Kernel,
     /// Worker threads; 0 = rayon's global pool (all cores, or `RAYON_NUM_THREADS`).
     pub threads: usize,
     /// Runs per task handed to a thread (rounded up to a multiple of the lane count).
@@ -81,7 +106,7 @@ pub struct BatchOptions<'a> {
 
 impl Default for BatchOptions<'_> {
     fn default() -> Self {
-        Self { lanes: LaneWidth::X4, threads: 0, task_runs: 64, run_options: RunOptions::default(), progress: None }
+        Self { lanes: LaneWidth::X4, kernel: Kernel::Libm, threads: 0, task_runs: 64, run_options: RunOptions::default(), progress: None }
     }
 }
 
@@ -89,6 +114,7 @@ impl fmt::Debug for BatchOptions<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("BatchOptions")
             .field("lanes", &self.lanes)
+            .field("kernel", &self.kernel)
             .field("threads", &self.threads)
             .field("task_runs", &self.task_runs)
             .field("run_options", &self.run_options)
@@ -371,10 +397,13 @@ pub fn run_reduced<F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptio
 where
     F: Fn(usize) -> Inputs<f64> + Sync,
 {
-    match opts.lanes {
-        LaneWidth::Scalar => reduced_with::<f64, F>(n_runs, runs, cells, opts),
-        LaneWidth::X4 => reduced_with::<Lanes<4>, F>(n_runs, runs, cells, opts),
-        LaneWidth::X8 => reduced_with::<Lanes<8>, F>(n_runs, runs, cells, opts),
+    match (opts.kernel, opts.lanes) {
+        (Kernel::Libm, LaneWidth::Scalar) => reduced_with::<f64, F>(n_runs, runs, cells, opts),
+        (Kernel::Libm, LaneWidth::X4) => reduced_with::<Lanes<4, Libm>, F>(n_runs, runs, cells, opts),
+        (Kernel::Libm, LaneWidth::X8) => reduced_with::<Lanes<8, Libm>, F>(n_runs, runs, cells, opts),
+        (Kernel::Vector, LaneWidth::Scalar) => reduced_with::<Lanes<1, Vector>, F>(n_runs, runs, cells, opts),
+        (Kernel::Vector, LaneWidth::X4) => reduced_with::<Lanes<4, Vector>, F>(n_runs, runs, cells, opts),
+        (Kernel::Vector, LaneWidth::X8) => reduced_with::<Lanes<8, Vector>, F>(n_runs, runs, cells, opts),
     }
 }
 
@@ -410,10 +439,13 @@ pub fn run_full<F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<R
 where
     F: Fn(usize) -> Inputs<f64> + Sync,
 {
-    match opts.lanes {
-        LaneWidth::Scalar => full_with::<f64, F>(n_runs, runs, opts),
-        LaneWidth::X4 => full_with::<Lanes<4>, F>(n_runs, runs, opts),
-        LaneWidth::X8 => full_with::<Lanes<8>, F>(n_runs, runs, opts),
+    match (opts.kernel, opts.lanes) {
+        (Kernel::Libm, LaneWidth::Scalar) => full_with::<f64, F>(n_runs, runs, opts),
+        (Kernel::Libm, LaneWidth::X4) => full_with::<Lanes<4, Libm>, F>(n_runs, runs, opts),
+        (Kernel::Libm, LaneWidth::X8) => full_with::<Lanes<8, Libm>, F>(n_runs, runs, opts),
+        (Kernel::Vector, LaneWidth::Scalar) => full_with::<Lanes<1, Vector>, F>(n_runs, runs, opts),
+        (Kernel::Vector, LaneWidth::X4) => full_with::<Lanes<4, Vector>, F>(n_runs, runs, opts),
+        (Kernel::Vector, LaneWidth::X8) => full_with::<Lanes<8, Vector>, F>(n_runs, runs, opts),
     }
 }
 

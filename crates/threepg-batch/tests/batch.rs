@@ -40,14 +40,49 @@ fn same(a: Option<f64>, b: Option<f64>) -> bool {
     }
 }
 
-fn assert_same_as_scalar(name: &str, got: &RunOutput, want: &FullOutput) {
+fn bitwise_equal(a: &RunOutput, b: &RunOutput) -> bool {
+    a.n_months() == b.n_months()
+        && a.n_species == b.n_species
+        && (0..a.n_months()).all(|m| (0..a.n_species).all(|s| Var::ALL.iter().all(|&v| same(a.get(m, s, v), b.get(m, s, v)))))
+}
+
+/// Within 1e-12 relative (+1e-12 absolute), NaN where NaN, masked where masked.
+fn close(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(x), Some(y)) => same(a, b) || (x - y).abs() <= 1e-12 * x.abs().max(y.abs()) + 1e-12,
+        _ => false,
+    }
+}
+
+/// Relative difference (0 where equal, ∞ where masking or NaN-ness differ).
+fn rel_diff(a: Option<f64>, b: Option<f64>) -> f64 {
+    match (a, b) {
+        _ if same(a, b) => 0.0,
+        (Some(x), Some(y)) if !x.is_nan() && !y.is_nan() => (x - y).abs() / x.abs().max(y.abs()),
+        _ => f64::INFINITY,
+    }
+}
+
+/// Every output of `got` equals `want` bitwise ([`Kernel::Libm`]) or within 1e-12
+/// ([`Kernel::Vector`]); returns the largest relative difference.
+fn assert_matches_scalar(name: &str, kernel: Kernel, got: &RunOutput, want: &FullOutput) -> (f64, String) {
     assert_eq!(got.n_months(), want.n_months(), "{name}");
     let mut bad = 0;
+    let mut worst = (0.0f64, String::new());
     for m in 0..want.n_months() {
         for s in 0..want.n_species {
             for &v in Var::ALL {
                 let (g, w) = (got.get(m, s, v), want.get(m, s, v));
-                if !same(g, w) {
+                let d = rel_diff(g, w);
+                if d > worst.0 {
+                    worst = (d, format!("{} of species {s} in row {m}: {g:?} vs {w:?}", v.name()));
+                }
+                let ok = match kernel {
+                    Kernel::Libm => same(g, w),
+                    Kernel::Vector => close(g, w),
+                };
+                if !ok {
                     if bad < 5 {
                         eprintln!("{name}: {} of species {s} in row {m}: batch {g:?}, scalar {w:?}", v.name());
                     }
@@ -57,13 +92,16 @@ fn assert_same_as_scalar(name: &str, got: &RunOutput, want: &FullOutput) {
         }
     }
     assert_eq!(bad, 0, "{name}: {bad} values differ from the scalar run");
+    worst
 }
 
+/// Libm: bitwise the scalar run; Vector: within 1e-12 of it on every output.
 #[test]
-fn every_reference_case_in_a_perturbed_batch_equals_the_scalar_run_bitwise() {
+fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
     let Some(shared) = common::shared_dir() else { return };
     let cases = common::cases(&shared);
     assert!(cases.len() >= 22);
+    let mut worst = Vec::new();
     for case in &cases {
         let name = case.file_name().unwrap().to_string_lossy().to_string();
         let base = common::resolved_inputs(case);
@@ -75,14 +113,28 @@ fn every_reference_case_in_a_perturbed_batch_equals_the_scalar_run_bitwise() {
             // a 4-wide chunk, lane 5 of an 8-wide one, lane 2 of the 4-wide tail chunk)
             let at = [0usize, 5, 10];
             let runs = |i: usize| if at.contains(&i) { base.clone() } else { perturbed(&base, i) };
-            for lanes in [LaneWidth::X4, LaneWidth::X8] {
-                let opts = BatchOptions { lanes, threads: 1, run_options: ro, ..Default::default() };
-                let out = run_full(11, &runs, &opts).unwrap();
-                for &i in &at {
-                    assert_same_as_scalar(&format!("{name} (first_call {first_call}, {lanes:?}, run {i})"), &out[i], &want);
+            for kernel in [Kernel::Libm, Kernel::Vector] {
+                let mut first: Option<RunOutput> = None;
+                for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8] {
+                    let opts = BatchOptions { lanes, kernel, threads: 1, run_options: ro, ..Default::default() };
+                    let out = run_full(11, &runs, &opts).unwrap();
+                    for &i in &at {
+                        let d = assert_matches_scalar(&format!("{name} (first_call {first_call}, {kernel:?}, {lanes:?}, run {i})"), kernel, &out[i], &want);
+                        if kernel == Kernel::Vector && !first_call {
+                            worst.push((d.0, name.clone(), d.1));
+                        }
+                        // the same bits at every position and width
+                        assert!(bitwise_equal(&out[i], first.get_or_insert_with(|| out[i].clone())), "{name} {kernel:?} {lanes:?} run {i}");
+                    }
                 }
             }
         }
+    }
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    worst.dedup_by(|a, b| a.1 == b.1);
+    eprintln!("largest relative difference Vector vs scalar glibc, per case:");
+    for (d, n, at) in &worst {
+        eprintln!("  {d:.3e}  {n}  ({at})");
     }
 }
 
@@ -106,35 +158,39 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         let n = 37;
-        let reference = run_reduced(n, &runs, &cells, &BatchOptions { lanes: LaneWidth::Scalar, threads: 1, ..Default::default() }).unwrap();
-        for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8] {
-            for threads in [1, 2] {
-                for task_runs in [1, 8, 64] {
-                    let opts = BatchOptions { lanes, threads, task_runs, ..Default::default() };
-                    let out = run_reduced(n, &runs, &cells, &opts).unwrap();
-                    for r in 0..n {
-                        for k in 0..cells.len() {
-                            assert!(same(out.get(r, k), reference.get(r, k)), "{case} {opts:?} run {r} cell {k}");
+        for kernel in [Kernel::Libm, Kernel::Vector] {
+            let reference = run_reduced(n, &runs, &cells, &BatchOptions { lanes: LaneWidth::Scalar, kernel, threads: 1, ..Default::default() }).unwrap();
+            for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8] {
+                for threads in [1, 2] {
+                    for task_runs in [1, 8, 64] {
+                        let opts = BatchOptions { lanes, kernel, threads, task_runs, ..Default::default() };
+                        let out = run_reduced(n, &runs, &cells, &opts).unwrap();
+                        for r in 0..n {
+                            for k in 0..cells.len() {
+                                assert!(same(out.get(r, k), reference.get(r, k)), "{case} {opts:?} run {r} cell {k}");
+                            }
                         }
                     }
                 }
             }
-        }
-        // a sub-batch (runs 20..37 as a batch of their own) gives the same values
-        let shifted = |i: usize| runs(i + 20);
-        let out = run_reduced(n - 20, &shifted, &cells, &BatchOptions::default()).unwrap();
-        for r in 0..n - 20 {
-            for k in 0..cells.len() {
-                assert!(same(out.get(r, k), reference.get(r + 20, k)), "{case} sub-batch run {r} cell {k}");
+            // a sub-batch (runs 20..37 as a batch of their own) gives the same values
+            let shifted = |i: usize| runs(i + 20);
+            let out = run_reduced(n - 20, &shifted, &cells, &BatchOptions { kernel, ..Default::default() }).unwrap();
+            for r in 0..n - 20 {
+                for k in 0..cells.len() {
+                    assert!(same(out.get(r, k), reference.get(r + 20, k)), "{case} {kernel:?} sub-batch run {r} cell {k}");
+                }
             }
-        }
-        // and each equals the scalar core run
-        for r in [0, 13, 36] {
-            let mut full = FullOutput::new();
-            threepg_core::run(&runs(r), &RunOptions::default(), &mut full);
-            for (k, c) in reference.cells.iter().enumerate() {
-                let Month::Index(m) = c.month else { panic!() };
-                assert!(same(reference.get(r, k), full.get(m, c.species, c.var)), "{case} run {r} cell {k}");
+            // and each equals the scalar core run (Libm bitwise, Vector to 1e-12)
+            for r in [0, 13, 36] {
+                let mut full = FullOutput::new();
+                threepg_core::run(&runs(r), &RunOptions::default(), &mut full);
+                for (k, c) in reference.cells.iter().enumerate() {
+                    let Month::Index(m) = c.month else { panic!() };
+                    let (g, w) = (reference.get(r, k), full.get(m, c.species, c.var));
+                    let ok = if kernel == Kernel::Libm { same(g, w) } else { close(g, w) };
+                    assert!(ok, "{case} {kernel:?} run {r} cell {k}: {g:?} vs {w:?}");
+                }
             }
         }
     }
@@ -199,7 +255,7 @@ fn parameter_table_overrides_per_run_and_species() {
     assert_eq!(table.apply(&base, 2), base);
 
     let cells = [Cell { species: 1, var: Var::biom_stem, month: Month::Last }, Cell { species: 0, var: Var::lai, month: Month::Index(10) }];
-    let out = run_parameter_sets(&base, &table, &cells, &BatchOptions::default()).unwrap();
+    let out = run_parameter_sets(&base, &table, &cells, &BatchOptions { kernel: Kernel::Libm, ..Default::default() }).unwrap();
     for r in 0..3 {
         let mut full = FullOutput::new();
         threepg_core::run(&table.apply(&base, r), &RunOptions::default(), &mut full);
@@ -241,7 +297,7 @@ fn a_million_reduced_runs_stay_small() {
     for r in [0, n / 2, n - 1] {
         let mut full = FullOutput::new();
         threepg_core::run(&runs(r), &RunOptions::default(), &mut full);
-        assert!(same(out.get(r, 0), full.get(23, 0, Var::biom_stem)));
+        assert!(close(out.get(r, 0), full.get(23, 0, Var::biom_stem)));
     }
     if let Some(kib) = vm_hwm_kib() {
         eprintln!("peak RSS {} MiB for {n} runs", kib / 1024);

@@ -2,8 +2,10 @@
 //!
 //! ```text
 //! cargo run -p threepg-batch --release --bin bench -- [--runs 1000,100000] [--threads 1,2]
-//!     [--lanes scalar,x4,x8] [--full 16] [--case solling_vignette_s1]
+//!     [--lanes scalar,x4,x8] [--kernels libm,vector] [--full 16] [--case solling_vignette_s1]
 //! ```
+//! `--kernels`: the elementary-function kernels to compare ([`Kernel::Libm`]: C library per lane,
+//! bitwise the core loop; [`Kernel::Vector`]: the vector kernels, checked to 1e-12 relative).
 //! Reduced outputs: biom_stem in the last month of every run (alphaCx of each run scaled by a
 //! factor in [0.95, 1.05]). `core-loop` is the plain `threepg_core::run` on `f64` in a loop on
 //! one thread (no batch machinery); `batch` rows go through `run_reduced`.
@@ -44,6 +46,15 @@ fn main() {
             _ => panic!("lanes: scalar, x4 or x8"),
         })
         .collect();
+    let kernels: Vec<Kernel> = arg(&args, "--kernels")
+        .unwrap_or("libm,vector".into())
+        .split(',')
+        .map(|k| match k {
+            "libm" => Kernel::Libm,
+            "vector" => Kernel::Vector,
+            _ => panic!("kernels: libm or vector"),
+        })
+        .collect();
     let n_full: usize = arg(&args, "--full").map(|s| s.parse().unwrap()).unwrap_or(16);
     let case = arg(&args, "--case").unwrap_or("solling_vignette_s1".into());
     let shared = common::shared_dir().expect("reference data (set THREEPG_SHARED)");
@@ -54,6 +65,7 @@ fn main() {
         x
     };
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+    println!("vector kernels use AVX2: {}", kernels::uses_avx2());
     println!("case {case}: {} months, {} species; {} hardware threads", base.n_months(), base.species.len(), std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     println!("{:<28} {:>8} {:>8} {:>10} {:>14} {:>16}", "path", "threads", "runs", "seconds", "runs/s", "runs/s/thread");
     let row = |path: &str, threads: usize, n: usize, secs: f64| {
@@ -63,25 +75,30 @@ fn main() {
     // the plain core path, one thread
     let n0 = runs_list[0].min(2000);
     let t = Instant::now();
-    let mut check = 0.0;
+    let mut check = Vec::with_capacity(n0);
     for i in 0..n0 {
         let mut o = Last(0.0);
         threepg_core::run(&runs(i), &RunOptions::default(), &mut o);
-        check += o.0;
+        check.push(o.0);
     }
     row("core-loop f64 (reduced)", 1, n0, t.elapsed().as_secs_f64());
 
     for &n in &runs_list {
         for &threads in &threads_list {
             for &lanes in &lanes_list {
-                let opts = BatchOptions { lanes, threads, task_runs: 64, ..Default::default() };
-                let t = Instant::now();
-                let out = run_reduced(n, &runs, &cells, &opts).unwrap();
-                let secs = t.elapsed().as_secs_f64();
-                row(&format!("batch {lanes:?} (reduced)"), threads, n, secs);
-                if n >= n0 {
-                    let s: f64 = (0..n0).map(|r| out.get(r, 0).unwrap()).sum();
-                    assert_eq!(s.to_bits(), check.to_bits(), "batch differs from the core loop");
+                for &kernel in &kernels {
+                    let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, ..Default::default() };
+                    let t = Instant::now();
+                    let out = run_reduced(n, &runs, &cells, &opts).unwrap();
+                    let secs = t.elapsed().as_secs_f64();
+                    row(&format!("batch {lanes:?} {kernel:?} (reduced)"), threads, n, secs);
+                    for (r, &want) in check.iter().enumerate().take(n) {
+                        let got = out.get(r, 0).unwrap();
+                        match kernel {
+                            Kernel::Libm => assert_eq!(got.to_bits(), want.to_bits(), "batch differs from the core loop"),
+                            Kernel::Vector => assert!((got - want).abs() <= 1e-12 * got.abs().max(want.abs()) + 1e-12, "run {r}: {got} vs {want}"),
+                        }
+                    }
                 }
             }
         }
@@ -97,11 +114,13 @@ fn main() {
     row("core-loop f64 (full)", 1, n_full, t.elapsed().as_secs_f64());
     for &threads in &threads_list {
         for &lanes in &lanes_list {
-            let opts = BatchOptions { lanes, threads, task_runs: 8, ..Default::default() };
-            let t = Instant::now();
-            let out = run_full(n_full, &runs, &opts).unwrap();
-            std::hint::black_box(&out);
-            row(&format!("batch {lanes:?} (full)"), threads, n_full, t.elapsed().as_secs_f64());
+            for &kernel in &kernels {
+                let opts = BatchOptions { lanes, kernel, threads, task_runs: 8, ..Default::default() };
+                let t = Instant::now();
+                let out = run_full(n_full, &runs, &opts).unwrap();
+                std::hint::black_box(&out);
+                row(&format!("batch {lanes:?} {kernel:?} (full)"), threads, n_full, t.elapsed().as_secs_f64());
+            }
         }
     }
 }
