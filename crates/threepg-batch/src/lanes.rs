@@ -304,6 +304,10 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
         self.cmp(o, |a, b| a != b)
     }
     #[inline(always)]
+    fn identical(self, o: Self) -> bool {
+        self.0.iter().zip(&o.0).all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+    #[inline(always)]
     fn select(m: LaneMask<N>, a: Self, b: Self) -> Self {
         let mut r = [0.0; N];
         for i in 0..N {

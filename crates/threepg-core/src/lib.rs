@@ -40,4 +40,4 @@ pub use catalogue::{OutputInfo, ParameterInfo, Parameters, SizeDist, Var, OUTPUT
 pub use inputs::{Climate, HeightModel, Inputs, Settings, Site, Species, SubModel, Thinning, YearMonth};
 pub use model::{run, RunOptions};
 pub use output::{FullOutput, MonthView, Observer};
-pub use real::{Mask, Real};
+pub use real::{Mask, PowCache, Real};

@@ -199,6 +199,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         for (s, co) in sp.iter_mut().enumerate() {
             co.height = size::initial_height(settings.height_model, pars[s], co.dbh, competition);
         }
+        let mut powers = vec![size::SizePowers::default(); n];
         macro_rules! correct_sizes {
             ($mask:expr) => {{
                 let cx = SizeContext {
@@ -211,7 +212,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                     height_model: settings.height_model,
                     correct_bias: settings.correct_bias,
                 };
-                correct_sizes_masked(&mut sp, &cx, $mask);
+                correct_sizes_masked(&mut sp, &cx, $mask, &mut powers);
             }};
         }
         correct_sizes!(R::Mask::splat(true));
@@ -507,12 +508,17 @@ fn volume<R: Real>(co: &Cohort<R>, p: &Parameters<R>, t: &MonthTables<R>) -> R {
 /// r3PG's two consecutive calls of the size routine (competition recomputed before each),
 /// applied only to the lanes in `mask`: the calls are not idempotent, so lanes that did not
 /// trigger them keep their sizes.
-fn correct_sizes_masked<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, mask: R::Mask) {
+fn correct_sizes_masked<R: Real>(
+    sp: &mut [Cohort<R>],
+    cx: &SizeContext<R>,
+    mask: R::Mask,
+    powers: &mut [size::SizePowers<R>],
+) {
     let all = mask.all();
     let before: Vec<Cohort<R>> = if all { Vec::new() } else { sp.to_vec() };
     for _ in 0..2 {
         let competition = size::competition(sp, cx.wood_density);
-        size::correct(sp, cx, competition);
+        size::correct(sp, cx, competition, powers);
     }
     if !all {
         for (co, old) in sp.iter_mut().zip(before) {

@@ -110,6 +110,14 @@ pub trait Real:
         }
     }
 
+    /// Whether `self` and `o` are the same number in every lane, bit for bit, with the same
+    /// derivatives: then any function of them has the same result, and a cached one can be
+    /// reused (see [`PowCache`]). The default, `false`, never reuses.
+    #[inline(always)]
+    fn identical(self, _o: Self) -> bool {
+        false
+    }
+
     /// `x * x`: what gfortran emits for `x ** 2.d0`.
     #[inline(always)]
     fn sq(self) -> Self {
@@ -139,6 +147,11 @@ pub trait Real:
 
 impl Real for f64 {
     type Mask = bool;
+
+    #[inline(always)]
+    fn identical(self, o: Self) -> bool {
+        self.to_bits() == o.to_bits()
+    }
 
     #[inline(always)]
     fn cst(x: f64) -> Self {
@@ -232,6 +245,36 @@ impl Real for f64 {
     }
 }
 
+/// The last results of `pow` at a few call sites. r3PG calls its size routine twice in a row
+/// (and again after each mortality event), and the second call often repeats the first one's
+/// powers exactly; [`PowCache::pow`] then returns the remembered result, which is bitwise what
+/// the call would return.
+#[derive(Debug, Clone, Copy)]
+pub struct PowCache<R, const N: usize> {
+    entries: [Option<(R, R, R)>; N],
+}
+
+impl<R: Real, const N: usize> Default for PowCache<R, N> {
+    fn default() -> Self {
+        PowCache { entries: [None; N] }
+    }
+}
+
+impl<R: Real, const N: usize> PowCache<R, N> {
+    /// `base.powf(e)`, remembered at call site `site` (0..N).
+    #[inline]
+    pub fn pow(&mut self, site: usize, base: R, e: R) -> R {
+        if let Some((b, x, v)) = self.entries[site] {
+            if b.identical(base) && x.identical(e) {
+                return v;
+            }
+        }
+        let v = base.powf(e);
+        self.entries[site] = Some((base, e, v));
+        v
+    }
+}
+
 /// glibc's libmvec where the build found it (see `build.rs`), else the scalar C library.
 mod libm_vector {
     #[cfg(threepg_libmvec)]
@@ -288,6 +331,17 @@ mod tests {
         }
         assert!(f64::NAN.acos_vector_libm().is_nan());
         assert!(2.0_f64.acos_vector_libm().is_nan());
+    }
+
+    #[test]
+    fn pow_cache_returns_what_pow_returns() {
+        let mut c = PowCache::<f64, 2>::default();
+        assert_eq!(c.pow(0, 2.0, 0.5), 2f64.powf(0.5));
+        assert_eq!(c.pow(0, 2.0, 0.5), 2f64.powf(0.5));
+        assert_eq!(c.pow(0, 3.0, 0.5), 3f64.powf(0.5));
+        assert_eq!(c.pow(1, f64::NAN, 0.0), 1.0);
+        assert!(c.pow(1, 0.0, f64::NAN).is_nan());
+        assert!(!(-0.0f64).identical(0.0));
     }
 
     #[test]

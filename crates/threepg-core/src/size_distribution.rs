@@ -5,7 +5,7 @@
 use crate::catalogue::{Parameters, SizeDist};
 use crate::constants::PI;
 use crate::inputs::HeightModel;
-use crate::real::{Mask, Real};
+use crate::real::{Mask, PowCache, Real};
 use crate::state::{Bias, Cohort};
 
 /// Γ(x) by the truncated Stirling series r3PG uses (with e ≈ 2.718282; relative error up to
@@ -28,6 +28,25 @@ pub struct SizeContext<'a, R> {
     pub wood_density: &'a [R],
     pub height_model: HeightModel,
     pub correct_bias: bool,
+}
+
+/// The powers of one cohort's size routine that repeat from call to call (one site each).
+pub type SizePowers<R> = PowCache<R, 12>;
+
+/// Call sites of [`SizePowers`].
+mod site {
+    pub const DBH: usize = 0;
+    pub const CROWN_DBH: usize = 1;
+    pub const CROWN_H: usize = 2;
+    pub const CROWN_C: usize = 3;
+    pub const CROWN_RH: usize = 4;
+    pub const PFS: usize = 5;
+    pub const H_DBH: usize = 6;
+    pub const H_C: usize = 7;
+    pub const LCL_DBH: usize = 8;
+    pub const LCL_LAI: usize = 9;
+    pub const LCL_C: usize = 10;
+    pub const LCL_RH: usize = 11;
 }
 
 /// Stand competition index `Σ wood_density · basal_area` (t/m³ · m²/ha).
@@ -78,8 +97,9 @@ fn weibull<R: Real>(scale_co: [R; 5], shape_co: [R; 5], loc_co: [R; 5], logs: [R
 /// One call of r3PG's size routine for every cohort: relative height (from the heights before
 /// the call), bias terms, then dbh, basal area, height, crown length, crown width and pFS.
 ///
-/// `competition` is the stand competition index; `lai_total` is taken from the cohorts.
-pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: R) {
+/// `competition` is the stand competition index; `lai_total` is taken from the cohorts;
+/// `powers` remembers each cohort's powers between calls.
+pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: R, powers: &mut [SizePowers<R>]) {
     let c = R::cst;
     let zero = c(0.0);
     let lai_total = sp.iter().fold(zero, |a, s| a + s.lai);
@@ -137,14 +157,19 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
         }
 
         let one = c(1.0);
-        s.dbh = (s.biom_tree / p.aWS).powf(one / p.nWS) * (one + b.ws_rel);
+        let pw = &mut powers[i];
+        s.dbh = pw.pow(site::DBH, s.biom_tree / p.aWS, one / p.nWS) * (one + b.ws_rel);
         s.basal_area = (s.dbh.sq() / c(4.0) * c(PI) * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
-        let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, &b);
+        let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, &b, pw);
         s.height = height;
-        let width = (p.aK * s.dbh.powf(p.nKB) * s.height.powf(p.nKH) * competition.powf(p.nKC) * height_rel.powf(p.nKrh))
+        let width = (p.aK
+            * pw.pow(site::CROWN_DBH, s.dbh, p.nKB)
+            * pw.pow(site::CROWN_H, s.height, p.nKH)
+            * pw.pow(site::CROWN_C, competition, p.nKC)
+            * pw.pow(site::CROWN_RH, height_rel, p.nKrh))
             * (one + b.crown_rel);
         s.crown_width = width.set_where(s.lai.eq(zero), zero);
-        s.pfs = (cx.pfs_const[i] * s.dbh.powf(cx.pfs_power[i])) * (one + b.pfs_rel);
+        s.pfs = (cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, cx.pfs_power[i])) * (one + b.pfs_rel);
         s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
         s.bias = b;
     }
@@ -160,12 +185,17 @@ pub fn allometry<R: Real>(
     lai_total: R,
     height_rel: R,
     b: &Bias<R>,
+    pw: &mut SizePowers<R>,
 ) -> (R, R) {
     let one = R::cst(1.0);
     match model {
         HeightModel::Power => (
-            (p.aH * dbh.powf(p.nHB) * competition.powf(p.nHC)) * (one + b.height_rel_bias),
-            (p.aHL * dbh.powf(p.nHLB) * lai_total.powf(p.nHLL) * competition.powf(p.nHLC) * height_rel.powf(p.nHLrh))
+            (p.aH * pw.pow(site::H_DBH, dbh, p.nHB) * pw.pow(site::H_C, competition, p.nHC)) * (one + b.height_rel_bias),
+            (p.aHL
+                * pw.pow(site::LCL_DBH, dbh, p.nHLB)
+                * pw.pow(site::LCL_LAI, lai_total, p.nHLL)
+                * pw.pow(site::LCL_C, competition, p.nHLC)
+                * pw.pow(site::LCL_RH, height_rel, p.nHLrh))
                 * (one + b.lcl_rel),
         ),
         HeightModel::Exponential => (exponential_height(p.aH, p.nHB, p.nHC, dbh, competition), exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition)),

@@ -211,4 +211,8 @@ impl<const N: usize> Real for Dual<N> {
         Self::constant(self.v.round())
     }
     compare_by_value!();
+    #[inline(always)]
+    fn identical(self, o: Self) -> bool {
+        self.v.to_bits() == o.v.to_bits() && self.d.iter().zip(&o.d).all(|(a, b)| a.to_bits() == b.to_bits())
+    }
 }

@@ -335,4 +335,9 @@ impl Real for Var {
         Self::constant(self.v.round())
     }
     compare_by_value!();
+    /// The same tape node (or the same constant): same value and same derivatives.
+    #[inline(always)]
+    fn identical(self, o: Self) -> bool {
+        self.idx == o.idx && self.v.to_bits() == o.v.to_bits()
+    }
 }
