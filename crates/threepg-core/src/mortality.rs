@@ -5,13 +5,38 @@ use crate::catalogue::Parameters;
 use crate::real::{Mask, Real};
 use crate::state::Cohort;
 
-/// Removes `dead` trees (trees/ha) of a cohort, each taking the fractions mF, mR, mS of the mean
-/// tree's foliage, root and stem mass.
-fn remove_trees<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, dead: R) {
-    s.biom_foliage = s.biom_foliage - p.mF * dead * (s.biom_foliage / s.stems_n);
-    s.biom_root = s.biom_root - p.mR * dead * (s.biom_root / s.stems_n);
-    s.biom_stem = s.biom_stem - p.mS * dead * (s.biom_stem / s.stems_n);
-    s.stems_n -= dead;
+/// The stems and stocks that mortality changes.
+#[derive(Clone, Copy)]
+struct Stocks<R> {
+    stems_n: R,
+    foliage: R,
+    root: R,
+    stem: R,
+}
+
+impl<R: Real> Stocks<R> {
+    fn of(s: &Cohort<R>) -> Self {
+        Stocks { stems_n: s.stems_n, foliage: s.biom_foliage, root: s.biom_root, stem: s.biom_stem }
+    }
+
+    /// The stocks after `dead` trees (trees/ha) die, each taking the fractions mF, mR, mS of
+    /// the mean tree's foliage, root and stem mass.
+    fn without(self, p: &Parameters<R>, dead: R) -> Self {
+        Stocks {
+            foliage: self.foliage - p.mF * dead * (self.foliage / self.stems_n),
+            root: self.root - p.mR * dead * (self.root / self.stems_n),
+            stem: self.stem - p.mS * dead * (self.stem / self.stems_n),
+            stems_n: self.stems_n - dead,
+        }
+    }
+
+    /// Writes these stocks into `s` where `m`.
+    fn store(self, s: &mut Cohort<R>, m: R::Mask) {
+        s.stems_n = R::select(m, self.stems_n, s.stems_n);
+        s.biom_foliage = R::select(m, self.foliage, s.biom_foliage);
+        s.biom_root = R::select(m, self.root, s.biom_root);
+        s.biom_stem = R::select(m, self.stem, s.biom_stem);
+    }
 }
 
 /// Stress mortality of a cohort in a leafy month with gammaN > 0 (%/year):
@@ -21,23 +46,12 @@ pub fn stress<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, gamma_n: R, dormant
     let zero = R::cst(0.0);
     let active = !dormant & gamma_n.gt(zero);
     if active.any() {
-        let mut t = *s;
         let dead = (gamma_n * s.stems_n / R::cst(12.0) / R::cst(100.0)).min(s.stems_n);
-        t.mort_stress = dead;
-        remove_trees(&mut t, p, dead);
-        blend_stocks(s, &t, active);
+        Stocks::of(s).without(p, dead).store(s, active);
         s.mort_stress = R::select(active, dead, s.mort_stress);
     }
     s.mort_stress = s.mort_stress.set_where(dormant, zero);
     active
-}
-
-/// Copies stems and stocks of `t` into `s` where `m`.
-fn blend_stocks<R: Real>(s: &mut Cohort<R>, t: &Cohort<R>, m: R::Mask) {
-    s.stems_n = R::select(m, t.stems_n, s.stems_n);
-    s.biom_foliage = R::select(m, t.biom_foliage, s.biom_foliage);
-    s.biom_root = R::select(m, t.biom_root, s.biom_root);
-    s.biom_stem = R::select(m, t.biom_stem, s.biom_stem);
 }
 
 /// Self-thinning of the cohorts: where the mean stem mass exceeds the self-thinning limit
@@ -52,12 +66,10 @@ pub fn self_thinning<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, bap: R, dorm
     if active.any() {
         let dead = self_thinning_mortality(n_eq, s.biom_stem / bap, p.mS, p.wSx1000, p.thinPower) * bap;
         let all = !dead.lt(s.stems_n);
-        let mut t = *s;
-        remove_trees(&mut t, p, dead);
-        for v in [&mut t.biom_foliage, &mut t.biom_root, &mut t.biom_stem, &mut t.stems_n] {
-            *v = v.set_where(all, zero);
-        }
-        blend_stocks(s, &t, active);
+        let survivors = Stocks::of(s).without(p, dead);
+        let none = Stocks { stems_n: zero, foliage: zero, root: zero, stem: zero };
+        survivors.store(s, active & !all);
+        none.store(s, active & all);
         s.mort_thinn = R::select(active, dead, s.mort_thinn);
     }
     s.mort_thinn = s.mort_thinn.set_where(dormant, zero);
