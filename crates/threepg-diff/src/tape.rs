@@ -15,6 +15,7 @@
 
 use crate::partials as pd;
 use std::cell::UnsafeCell;
+use std::mem::ManuallyDrop;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use threepg_core::Real;
 
@@ -30,7 +31,10 @@ struct Node {
 
 thread_local! {
     /// This thread's nodes, in recording order. Reached only through [`with_tape`].
-    static TAPE: UnsafeCell<Vec<Node>> = const { UnsafeCell::new(Vec::new()) };
+    /// `ManuallyDrop`: a thread-local without a destructor is a plain thread-local slot, with no
+    /// "initialised/destroyed" check on every access (a tape is one per thread; [`Tape::free`]
+    /// releases its memory; otherwise it goes with the process).
+    static TAPE: UnsafeCell<ManuallyDrop<Vec<Node>>> = const { UnsafeCell::new(ManuallyDrop::new(Vec::new())) };
 }
 
 /// Runs `f` on this thread's tape.
