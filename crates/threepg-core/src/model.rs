@@ -138,7 +138,12 @@ impl<'a, R: Real> Simulation<'a, R> {
                     gamma_f: modifiers::litterfall_rate(am, p.gammaF1, p.gammaF0, p.tgammaF),
                     f_age: modifiers::age(am, p),
                     f_tmp: modifiers::temperature(cl.tmp_ave[r], p.Tmin, p.Topt, p.Tmax),
-                    f_tmp_gc: modifiers::temperature((cl.tmp_ave[r] + cl.tmp_max[r]) / c(2.0), p.Tmin, p.Topt, p.Tmax),
+                    // under phys_model 1 only the initial month's value is ever seen (then it is 1)
+                    f_tmp_gc: if r == 0 || self.inputs.settings.phys_model == SubModel::Mix {
+                        modifiers::temperature((cl.tmp_ave[r] + cl.tmp_max[r]) / c(2.0), p.Tmin, p.Topt, p.Tmax)
+                    } else {
+                        c(1.0)
+                    },
                     f_frost: modifiers::frost(p.kF, cl.frost_days[r], c(days_in_month(month))),
                     f_calpha,
                     f_cg,

@@ -169,9 +169,17 @@ impl Real for f64 {
     fn ln(self) -> Self {
         f64::ln(self)
     }
+    /// The C library's `pow`; for the exponents 1 and 0 its result is known exactly (`x`, and 1
+    /// even for NaN), so the call is skipped.
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        f64::powf(self, e)
+        if e == 1.0 {
+            self
+        } else if e == 0.0 {
+            1.0
+        } else {
+            f64::powf(self, e)
+        }
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -331,6 +339,21 @@ mod tests {
         }
         assert!(f64::NAN.acos_vector_libm().is_nan());
         assert!(2.0_f64.acos_vector_libm().is_nan());
+    }
+
+    #[test]
+    fn pow_shortcuts_are_what_the_c_library_returns() {
+        let mut x = 0x9E37_79B9_7F4A_7C15_u64;
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = f64::from_bits(x);
+            for e in [0.0, 1.0] {
+                let (ours, libm) = (Real::powf(v, e), f64::powf(v, e));
+                assert!(ours.to_bits() == libm.to_bits() || (ours.is_nan() && libm.is_nan()), "pow({v:e}, {e})");
+            }
+        }
     }
 
     #[test]
