@@ -47,8 +47,9 @@ impl Selection {
         if vars.is_empty() {
             vars = Var::ALL.to_vec();
         }
-        vars.sort();
-        vars.dedup();
+        // the order the user gave (groups in catalogue order), each variable once
+        let mut seen = std::collections::HashSet::new();
+        vars.retain(|v| seen.insert(*v));
         let months = match (every, months) {
             (Some(_), Some(_)) => return Err("--every and --months cannot be combined".into()),
             (Some("month"), None) | (None, None) => Months::All,
@@ -88,9 +89,11 @@ mod tests {
 
     #[test]
     fn groups_and_variables_combine() {
-        let s = Selection::parse(Some("dbh,biom_stem"), Some("water_use"), None, None).unwrap();
+        let s = Selection::parse(Some("dbh,biom_stem,asw"), Some("water_use"), None, None).unwrap();
         assert!(s.variables.contains(&Var::asw) && s.variables.contains(&Var::dbh));
         assert_eq!(s.variables.len(), 13 + 2);
+        let s = Selection::parse(Some("lai,dbh,lai"), None, None, None).unwrap();
+        assert_eq!(s.variables, vec![Var::lai, Var::dbh]);
         let e = Selection::parse(Some("biomstem"), None, None, None).unwrap_err();
         assert!(e.contains("unknown variable `biomstem`"), "{e}");
         assert!(Selection::parse(None, Some("stocks"), Some("year"), None).unwrap().keeps_month(12, YearMonth::new(2001, 1)));
