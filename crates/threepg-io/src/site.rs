@@ -39,6 +39,17 @@ pub(crate) fn prepare_site(table: &Table, warnings: &mut Vec<String>) -> Result<
     if !(-90.0..=90.0).contains(&latitude) {
         return Err(InputError::invalid(latitude_at, format!("latitude {latitude} is outside [-90, 90]")));
     }
+    let day_length = threepg_core::solar::day_length_fraction(latitude);
+    if let Some(m) = day_length.iter().position(|&d| d <= 0.0) {
+        return Err(InputError::invalid(
+            latitude_at,
+            format!(
+                "at latitude {latitude} month {} has no daylight (polar night); 3-PG's transpiration divides by \
+                 the day length, so such sites cannot be simulated",
+                m + 1
+            ),
+        ));
+    }
     if !(0.0..=4000.0).contains(&altitude) {
         return Err(InputError::invalid(altitude_at, format!("altitude {altitude} is outside [0, 4000] m")));
     }

@@ -226,6 +226,12 @@ fn site_text_in_number_cell() {
 }
 
 #[test]
+fn site_polar_night() {
+    // ours: transpiration divides by the day length, which is 0 in a polar night
+    Case::new().edit("site.csv", "47.5", "80").fails("site.csv", Some(2), Some("latitude"), None, &["polar night"]);
+}
+
+#[test]
 fn site_date_format() {
     // r3PG
     Case::new().edit("site.csv", "2001-01", "01/2001").fails("site.csv", Some(2), Some("from"), None, &["YYYY-MM"]);
