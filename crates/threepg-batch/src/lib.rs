@@ -15,7 +15,7 @@
 //!
 //! * [`Kernel::Libm`] (default): the C library per lane, bit for bit the scalar `f64` path
 //!   (`threepg_core::run::<f64>`, r3PG-exact).
-//! * [`Kernel::Vector`]: the branch-free vectorised `exp`/`ln`/`pow` of [`kernels`] (≤ 2 ulp
+//! * [`Kernel::Vector`]: the vectorised (FMA, same bits on every CPU) `exp`/`ln`/`pow` of [`kernels`] (≤ 2 ulp
 //!   from glibc, ≤ 1 ulp over the model's ranges). Results agree with the scalar `f64` path to
 //!   1e-12 (relative, +1e-12 absolute) on every output of the 22 reference cases, not bit for
 //!   bit; the `Scalar` width then runs `Lanes<1, Vector>`. Not yet faster than `Libm` on the

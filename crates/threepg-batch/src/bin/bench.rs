@@ -4,6 +4,10 @@
 //! cargo run -p threepg-batch --release --bin bench -- [--runs 1000,100000] [--threads 1,2]
 //!     [--lanes scalar,x4,x8] [--kernels libm,vector] [--full 16] [--case solling_vignette_s1]
 //! ```
+//! `--repeat R`: run every batch row R times and report the fastest (for a loaded machine).
+//! `--kernel-only`: time `pow`/`exp`/`ln` alone (ns per lane, throughput over independent
+//! arguments and latency along a dependency chain) for glibc per lane and every vector variant the
+//! CPU has, then exit.
 //! `--kernels`: the elementary-function kernels to compare ([`Kernel::Libm`]: C library per lane,
 //! bitwise the core loop; [`Kernel::Vector`]: the vector kernels, checked to 1e-12 relative).
 //! Reduced outputs: biom_stem in the last month of every run (alphaCx of each run scaled by a
@@ -32,8 +36,72 @@ impl Observer<f64> for Last {
     }
 }
 
+fn black_box<T>(x: T) -> T {
+    std::hint::black_box(x)
+}
+
+/// ns per lane of `f` over `N`-lane arrays: throughput (independent arguments) and latency (each
+/// call's argument depends on the previous result).
+#[allow(clippy::needless_range_loop)]
+fn time_kernel<const N: usize>(name: &str, f: impl Fn(&[f64; N], &[f64; N]) -> [f64; N]) {
+    let m = 4096 / N;
+    let xs: Vec<[f64; N]> = (0..m).map(|i| std::array::from_fn(|l| 0.01 + 37.0 * (((i * N + l) as f64 * 0.618034) % 1.0))).collect();
+    let ys: Vec<[f64; N]> = (0..m).map(|i| std::array::from_fn(|l| -3.0 + 6.0 * (((i * N + l) as f64 * 0.414214) % 1.0))).collect();
+    let reps = 200;
+    let mut best_t = f64::INFINITY;
+    let mut best_l = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        let mut acc = [0.0; N];
+        for _ in 0..reps {
+            for i in 0..m {
+                let r = f(black_box(&xs[i]), &ys[i]);
+                for l in 0..N {
+                    acc[l] += r[l];
+                }
+            }
+        }
+        black_box(acc);
+        best_t = best_t.min(t.elapsed().as_secs_f64() / (reps * m * N) as f64 * 1e9);
+        let t = Instant::now();
+        let mut x = [1.7; N];
+        for _ in 0..reps {
+            for i in 0..m {
+                let r = f(&x, &ys[i]);
+                x = std::array::from_fn(|l| 0.5 + 0.25 * r[l].min(64.0)); // stays in [0.5, 16.5]
+            }
+        }
+        black_box(x);
+        best_l = best_l.min(t.elapsed().as_secs_f64() / (reps * m * N) as f64 * 1e9);
+    }
+    println!("{name:<34} {best_t:>12.2} {best_l:>12.2}");
+}
+
+fn kernel_only() {
+    println!("vector kernel variant on this CPU: {:?}", kernels::isa());
+    println!("{:<34} {:>12} {:>12}", "kernel (x ∈ (0, 37], y ∈ [-3, 3])", "ns/lane tput", "ns/lane lat");
+    fn all<const N: usize>() {
+        time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| std::array::from_fn(|i| x[i].powf(y[i])));
+        for isa in [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512] {
+            if kernels::by_isa::pow(isa, &[1.0; N], &[1.0; N]).is_some() {
+                time_kernel::<N>(&format!("pow vector {isa:?}, N = {N}"), |x, y| kernels::by_isa::pow(isa, x, y).unwrap());
+            }
+        }
+        time_kernel::<N>(&format!("exp glibc per lane, N = {N}"), |x, _| x.map(f64::exp));
+        time_kernel::<N>(&format!("exp vector (dispatched), N = {N}"), |x, _| kernels::exp(x));
+        time_kernel::<N>(&format!("ln glibc per lane, N = {N}"), |x, _| x.map(f64::ln));
+        time_kernel::<N>(&format!("ln vector (dispatched), N = {N}"), |x, _| kernels::ln(x));
+    }
+    all::<4>();
+    all::<8>();
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--kernel-only") {
+        kernel_only();
+        return;
+    }
     let runs_list = list(&arg(&args, "--runs").unwrap_or("1000,100000".into()));
     let threads_list = list(&arg(&args, "--threads").unwrap_or("1,2".into()));
     let lanes_list: Vec<LaneWidth> = arg(&args, "--lanes")
@@ -57,6 +125,7 @@ fn main() {
         .collect();
     let n_full: usize = arg(&args, "--full").map(|s| s.parse().unwrap()).unwrap_or(16);
     let case = arg(&args, "--case").unwrap_or("solling_vignette_s1".into());
+    let repeat: usize = arg(&args, "--repeat").map(|s| s.parse().unwrap()).unwrap_or(1).max(1);
     let shared = common::shared_dir().expect("reference data (set THREEPG_SHARED)");
     let base = common::resolved_inputs(&shared.join("reference").join(&case));
     let runs = |i: usize| -> Inputs<f64> {
@@ -88,9 +157,13 @@ fn main() {
             for &lanes in &lanes_list {
                 for &kernel in &kernels {
                     let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, ..Default::default() };
-                    let t = Instant::now();
-                    let out = run_reduced(n, &runs, &cells, &opts).unwrap();
-                    let secs = t.elapsed().as_secs_f64();
+                    let (mut out, mut secs) = (None, f64::INFINITY);
+                    for _ in 0..repeat {
+                        let t = Instant::now();
+                        out = Some(run_reduced(n, &runs, &cells, &opts).unwrap());
+                        secs = secs.min(t.elapsed().as_secs_f64());
+                    }
+                    let out = out.unwrap();
                     row(&format!("batch {lanes:?} {kernel:?} (reduced)"), threads, n, secs);
                     for (r, &want) in check.iter().enumerate().take(n) {
                         let got = out.get(r, 0).unwrap();
