@@ -1,7 +1,7 @@
 //! Solling runs per second: the scalar path against the batched path, side by side.
 //!
 //! ```text
-//! cargo run -p threepg-batch --release --bin bench -- [--runs 1000,100000] [--threads 1,2]
+//! cargo run -p threepg-batch --release --bin bench_batch -- [--runs 1000,100000] [--threads 1,2]
 //!     [--lanes scalar,x4,x8] [--kernels libm,vector] [--full 16] [--case solling_vignette_s1]
 //! ```
 //! `--repeat R`: run every batch row R times and report the fastest (for a loaded machine).

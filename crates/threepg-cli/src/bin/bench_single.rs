@@ -2,7 +2,7 @@
 //! in one process.
 //!
 //! ```text
-//! cargo run --release -p threepg-cli --bin bench [-- SHARED_DIR]
+//! cargo run --release -p threepg-cli --bin bench_single [-- SHARED_DIR]
 //! ```
 
 use std::path::PathBuf;
