@@ -111,6 +111,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
+    /// Whether species `s` is leafless in calendar month `m` (see [`dormant`]).
+    fn dormant(&self, s: usize, m: usize) -> R::Mask {
+        dormant::<R>(m, self.consts[s].leaf_grow, self.consts[s].leaf_fall)
+    }
+
     /// Age (years) of species `s` in output row `r` (0-based).
     fn age(&self, s: usize, r: usize) -> f64 {
         (self.consts[s].age_offset + (r + 1) as f64) / 12.0
@@ -152,325 +157,418 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 
     fn run<O: Observer<R>>(&self, options: &RunOptions, observer: &mut O) {
+        let mut stand = Stand::initial(self);
+        observer.month(&stand.view(0));
+        stand.b_cor = R::Mask::splat(options.first_call);
+        for r in 1..self.inputs.n_months() {
+            stand.step(r);
+            observer.month(&stand.view(r));
+        }
+    }
+}
+
+/// The state of a run between months, with the per-run constants it needs and buffers reused
+/// from month to month. Each method is one process of r3PG's monthly step, in its order.
+struct Stand<'s, 'a, R: Real> {
+    sim: &'s Simulation<'a, R>,
+    pars: Vec<&'s Parameters<R>>,
+    size_dist: Vec<&'a SizeDist<R>>,
+    pfs_power: Vec<R>,
+    pfs_const: Vec<R>,
+    asw_min: R,
+    cohorts: Vec<Cohort<R>>,
+    water: Water<R>,
+    /// Calendar month of the current row.
+    month: usize,
+    tables: Vec<MonthTables<R>>,
+    wood_density: Vec<R>,
+    age: Vec<f64>,
+    powers: Vec<size::SizePowers<R>>,
+    /// Lanes whose sizes must be corrected (r3PG's `b_cor`).
+    b_cor: R::Mask,
+    dormant_now: Vec<R::Mask>,
+    dormant_before: Vec<R::Mask>,
+    npp: Vec<R>,
+    /// Basal-area shares before self-thinning.
+    bap: Vec<R>,
+    shares: Vec<R>,
+}
+
+impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
+    /// The initial state (output row 0).
+    fn initial(sim: &'s Simulation<'a, R>) -> Self {
         let c = R::cst;
         let zero = c(0.0);
-        let inputs = self.inputs;
-        let settings = inputs.settings;
+        let inputs = sim.inputs;
         let site = &inputs.site;
-        let cl = &inputs.climate;
         let n = inputs.species.len();
-        let n_m = cl.len();
-        let pars: Vec<&Parameters<R>> = self.consts.iter().map(|k| &k.pars).collect();
-        let size_dist: Vec<&SizeDist<R>> = inputs.species.iter().map(|s| &s.size_dist).collect();
-        let pfs_power: Vec<R> = self.consts.iter().map(|k| k.pfs_power).collect();
-        let pfs_const: Vec<R> = self.consts.iter().map(|k| k.pfs_const).collect();
-        let is_dormant = |s: usize, m: usize| dormant::<R>(m, self.consts[s].leaf_grow, self.consts[s].leaf_fall);
-
-        let asw_min = R::select(site.asw_min.gt(site.asw_max), site.asw_max, site.asw_min);
-        let mut w = Water {
-            asw: site.asw_i.min(site.asw_max).max(asw_min),
-            conduct_soil: zero,
-            evapotra_soil: zero,
-            prcp_runoff: zero,
-            irrig_supl: zero,
-            evapo_transp: zero,
-            f_transp_scale: zero,
-            water_runoff_polled: zero,
+        let month = site.from.month as usize;
+        let mut stand = Stand {
+            sim,
+            pars: sim.consts.iter().map(|k| &k.pars).collect(),
+            size_dist: inputs.species.iter().map(|s| &s.size_dist).collect(),
+            pfs_power: sim.consts.iter().map(|k| k.pfs_power).collect(),
+            pfs_const: sim.consts.iter().map(|k| k.pfs_const).collect(),
+            asw_min: R::select(site.asw_min.gt(site.asw_max), site.asw_max, site.asw_min),
+            cohorts: vec![Cohort::zero(); n],
+            water: Water {
+                asw: zero,
+                conduct_soil: zero,
+                evapotra_soil: zero,
+                prcp_runoff: zero,
+                irrig_supl: zero,
+                evapo_transp: zero,
+                f_transp_scale: zero,
+                water_runoff_polled: zero,
+            },
+            month,
+            tables: Vec::with_capacity(n),
+            wood_density: vec![zero; n],
+            age: vec![0.0; n],
+            powers: vec![size::SizePowers::default(); n],
+            b_cor: R::Mask::splat(false),
+            dormant_now: Vec::with_capacity(n),
+            dormant_before: Vec::with_capacity(n),
+            npp: Vec::with_capacity(n),
+            bap: Vec::with_capacity(n),
+            shares: Vec::with_capacity(n),
         };
-
-        // ---- initial state (row 0) ----
-        let mut month = site.from.month as usize;
-        let mut t = Vec::with_capacity(n);
-        self.tables_into(&mut t, 0, month);
-        let mut sp: Vec<Cohort<R>> = vec![Cohort::zero(); n];
-        for (s, (co, input)) in sp.iter_mut().zip(&inputs.species).enumerate() {
-            if t[s].age >= 0.0 {
-                set_stocks(co, input);
+        stand.water.asw = site.asw_i.min(site.asw_max).max(stand.asw_min);
+        stand.load_tables(0);
+        for s in 0..n {
+            let (co, t, p) = (&mut stand.cohorts[s], &stand.tables[s], stand.pars[s]);
+            if t.age >= 0.0 {
+                set_stocks(co, &inputs.species[s]);
             }
-            let d = is_dormant(s, month);
+            let d = stand.sim.dormant(s, month);
             co.biom_foliage_debt = R::select(d, co.biom_foliage, co.biom_foliage_debt);
             co.biom_foliage = co.biom_foliage.set_where(d, zero);
-            if t[s].age >= 0.0 {
-                let p = pars[s];
+            if t.age >= 0.0 {
                 co.biom_tree = co.biom_stem * c(1000.0) / co.stems_n;
                 co.dbh = (co.biom_tree / p.aWS).powf(c(1.0) / p.nWS);
                 co.basal_area = co.dbh.sq() / c(4.0) * c(crate::constants::PI) * co.stems_n / c(10000.0);
-                co.lai = co.biom_foliage * t[s].sla * c(0.1);
+                co.lai = co.biom_foliage * t.sla * c(0.1);
             }
         }
-        let mut rho: Vec<R> = t.iter().map(|x| x.wood_density).collect();
-        let mut age_now: Vec<f64> = t.iter().map(|x| x.age).collect();
-        let competition = size::competition(&sp, &rho);
-        for (s, co) in sp.iter_mut().enumerate() {
-            co.height = size::initial_height(settings.height_model, pars[s], co.dbh, competition);
+        let competition = size::competition(&stand.cohorts, &stand.wood_density);
+        for (co, p) in stand.cohorts.iter_mut().zip(&stand.pars) {
+            co.height = size::initial_height(inputs.settings.height_model, p, co.dbh, competition);
         }
-        let mut powers = vec![size::SizePowers::default(); n];
-        macro_rules! correct_sizes {
-            ($mask:expr) => {{
-                let cx = SizeContext {
-                    pars: &pars,
-                    size_dist: &size_dist,
-                    pfs_power: &pfs_power,
-                    pfs_const: &pfs_const,
-                    age: &age_now,
-                    wood_density: &rho,
-                    height_model: settings.height_model,
-                    correct_bias: settings.correct_bias,
-                };
-                correct_sizes_masked(&mut sp, &cx, $mask, &mut powers);
-            }};
-        }
-        correct_sizes!(R::Mask::splat(true));
-        for (s, co) in sp.iter_mut().enumerate() {
-            co.volume = volume(co, pars[s], &t[s]);
+        stand.correct_sizes(R::Mask::splat(true));
+        for ((co, p), t) in stand.cohorts.iter_mut().zip(&stand.pars).zip(&stand.tables) {
+            co.volume = volume(co, p, t);
             co.volume_cum = co.volume;
             co.volume_old = co.volume;
-            co.volume_mai = co.volume_cum / c(t[s].age);
+            co.volume_mai = co.volume_cum / c(t.age);
         }
-        set_basal_area_prop(&mut sp);
-        let weibull_defined = settings.correct_bias;
-        let climate_row = |r: usize, month: usize| ClimateRow {
-            tmp_min: cl.tmp_min[r],
-            tmp_max: cl.tmp_max[r],
+        set_basal_area_prop(&mut stand.cohorts);
+        stand
+    }
+
+    /// The state-independent values of output row `r` (and their copies the size routine reads).
+    fn load_tables(&mut self, r: usize) {
+        self.sim.tables_into(&mut self.tables, r, self.month);
+        for (s, x) in self.tables.iter().enumerate() {
+            self.wood_density[s] = x.wood_density;
+            self.age[s] = x.age;
+        }
+    }
+
+    /// One month, row `r` ≥ 1, in r3PG's order.
+    fn step(&mut self, r: usize) {
+        self.month = self.month % 12 + 1;
+        self.load_tables(r);
+        self.new_cohorts();
+        self.dormancy();
+        self.correct_sizes_if_needed();
+        self.light(r);
+        self.production();
+        self.water_balance(r);
+        if self.sim.inputs.settings.calculate_d13c {
+            self.isotopes(r);
+        }
+        self.growth();
+        self.update_tree_mass_and_lai();
+        self.correct_sizes(R::Mask::splat(true));
+        self.volume();
+        self.management();
+        self.stress_mortality();
+        self.self_thinning();
+        set_basal_area_prop(&mut self.cohorts);
+        self.efficiencies();
+    }
+
+    /// The state as the output of row `r`.
+    fn view(&self, r: usize) -> MonthView<'_, R> {
+        let cl = &self.sim.inputs.climate;
+        MonthView {
+            index: r,
+            date: self.sim.inputs.date(r),
+            cohorts: &self.cohorts,
+            tables: &self.tables,
+            water: &self.water,
+            climate: ClimateRow {
+                tmp_min: cl.tmp_min[r],
+                tmp_max: cl.tmp_max[r],
+                tmp_ave: cl.tmp_ave[r],
+                frost_days: cl.frost_days[r],
+                solar_rad: cl.srad[r],
+                day_length: self.sim.day_length[self.month - 1],
+                prcp: cl.prcp[r],
+                vpd_day: cl.vpd_day[r],
+                co2: cl.co2[r],
+                d13catm: cl.d13catm[r],
+            },
+            weibull_defined: self.sim.inputs.settings.correct_bias,
+        }
+    }
+
+    /// r3PG's two calls of the size routine, for the lanes of `mask`.
+    fn correct_sizes(&mut self, mask: R::Mask) {
+        let settings = self.sim.inputs.settings;
+        let cx = SizeContext {
+            pars: &self.pars,
+            size_dist: &self.size_dist,
+            pfs_power: &self.pfs_power,
+            pfs_const: &self.pfs_const,
+            age: &self.age,
+            wood_density: &self.wood_density,
+            height_model: settings.height_model,
+            correct_bias: settings.correct_bias,
+        };
+        correct_sizes_masked(&mut self.cohorts, &cx, mask, &mut self.powers);
+    }
+
+    /// The size correction where something changed the stand (`b_cor`), then clears the flag.
+    fn correct_sizes_if_needed(&mut self) {
+        if self.b_cor.any() {
+            self.correct_sizes(self.b_cor);
+            self.b_cor = R::Mask::splat(false);
+        }
+    }
+
+    fn update_tree_mass_and_lai(&mut self) {
+        update_tree_mass_and_lai(&mut self.cohorts, &self.tables);
+    }
+
+    /// Cohorts whose age is exactly 0 this month get their tabled stems and stocks.
+    fn new_cohorts(&mut self) {
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            if self.tables[s].age == 0.0 {
+                set_stocks(co, &self.sim.inputs.species[s]);
+                self.b_cor = R::Mask::splat(true);
+            }
+        }
+    }
+
+    /// Leaf-out (potential LAI from the foliage debt) and leaf fall (foliage into the debt).
+    fn dormancy(&mut self) {
+        let (c, zero) = (R::cst, R::cst(0.0));
+        let n = self.cohorts.len();
+        self.dormant_now.clear();
+        self.dormant_now.extend((0..n).map(|s| self.sim.dormant(s, self.month)));
+        self.dormant_before.clear();
+        self.dormant_before.extend((0..n).map(|s| self.sim.dormant(s, self.month - 1)));
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            let leaf_out = !self.dormant_now[s] & self.dormant_before[s];
+            co.lai = R::select(leaf_out, co.biom_foliage_debt * self.tables[s].sla * c(0.1), co.lai);
+            let leaf_fall = self.dormant_now[s] & !self.dormant_before[s];
+            co.biom_foliage_debt = R::select(leaf_fall, co.biom_foliage, co.biom_foliage_debt);
+            co.biom_foliage = co.biom_foliage.set_where(leaf_fall, zero);
+            co.lai = co.lai.set_where(leaf_fall, zero);
+            self.b_cor = self.b_cor | leaf_out | leaf_fall;
+        }
+    }
+
+    /// Absorbed radiation and the VPD each cohort sees.
+    fn light(&mut self, r: usize) {
+        let (c, zero) = (R::cst, R::cst(0.0));
+        let cl = &self.sim.inputs.climate;
+        let month = self.month;
+        match self.sim.inputs.settings.light_model {
+            SubModel::Pjs => {
+                for (s, co) in self.cohorts.iter_mut().enumerate() {
+                    // r3PG passes one month's radiation and days where arrays over species
+                    // are expected: species s reads the values s rows (months) later, and
+                    // past the end of the tables (which hold 0 in its build).
+                    let srad = cl.srad.get(r + s).copied().unwrap_or(zero);
+                    let d = if month + s <= 12 { c(days_in_month(month + s)) } else { zero };
+                    let (cover, apar) = light::pjs(self.tables[s].age_m, self.pars[s], co.lai, srad, d);
+                    co.canopy_cover = cover;
+                    co.apar = apar;
+                    co.vpd_sp = cl.vpd_day[r];
+                }
+            }
+            SubModel::Mix => {
+                let days = c(days_in_month(month));
+                light::mix(&mut self.cohorts, &self.pars, cl.srad[r], self.sim.zenith[month - 1], days);
+                let ln2 = c(2.0f64.ln());
+                for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
+                    co.vpd_sp = cl.vpd_day[r] * (co.lai_above * (-ln2) / p.cVPD).exp();
+                }
+            }
+        }
+    }
+
+    /// Aerodynamic resistance, the modifiers that depend on the state, and GPP.
+    fn production(&mut self) {
+        let (c, zero) = (R::cst, R::cst(0.0));
+        let inputs = self.sim.inputs;
+        water::aero_resistance(&mut self.cohorts, &self.pars);
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            let (k, p, t) = (&self.sim.consts[s], self.pars[s], &mut self.tables[s]);
+            co.f_vpd = modifiers::vpd(p.CoeffCond, co.vpd_sp);
+            co.f_sw = modifiers::soil_water(self.water.asw, inputs.site.asw_max, k.sw_const, k.sw_power);
+            co.f_nutr = modifiers::nutrition(inputs.species[s].fertility, p.fN0, p.fNn);
+            match inputs.settings.phys_model {
+                SubModel::Pjs => {
+                    co.f_phys = co.f_vpd.min(co.f_sw) * t.f_age;
+                    t.f_tmp_gc = c(1.0);
+                }
+                SubModel::Mix => co.f_phys = co.f_vpd * co.f_sw * t.f_age,
+            }
+            let alpha = p.alphaCx * co.f_nutr * t.f_tmp * t.f_frost * t.f_calpha * co.f_phys;
+            co.alpha_c = alpha.set_where(co.lai.eq(zero), zero);
+            let epsilon = p.gDM_mol * p.molPAR_MJ * co.alpha_c;
+            co.gpp = epsilon * co.apar / c(100.0);
+        }
+    }
+
+    /// Conductance, transpiration, interception, the soil-water bucket, and the scaling of
+    /// production to the water actually used (NPP into `self.npp`).
+    fn water_balance(&mut self, r: usize) {
+        let (c, zero) = (R::cst, R::cst(0.0));
+        let inputs = self.sim.inputs;
+        let (cl, site) = (&inputs.climate, &inputs.site);
+        let days = c(days_in_month(self.month));
+        let dl = self.sim.day_length[self.month - 1];
+        let lai_total = water::canopy_conductance(&mut self.cohorts, &self.pars, &self.tables, &mut self.shares);
+        let w = &mut self.water;
+        w.conduct_soil = water::soil_conductance(w.asw, site.asw_max);
+        w.evapotra_soil = match inputs.settings.transp_model {
+            SubModel::Pjs => {
+                water::transpiration_pjs(&mut self.cohorts, &self.pars, cl.srad[r], dl, days);
+                zero
+            }
+            SubModel::Mix => {
+                water::transpiration_mix(&mut self.cohorts, &self.pars, cl.srad[r], cl.vpd_day[r], dl, days, w.conduct_soil)
+            }
+        };
+        let transp_total = self.cohorts.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
+        let interc_total = water::interception(&mut self.cohorts, &self.pars, cl.prcp[r], lai_total, &self.shares);
+        water::bucket(w, cl.prcp[r], transp_total, interc_total, self.asw_min, site.asw_max);
+        let scale = w.f_transp_scale;
+        let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
+        let factor = (w.evapo_transp - interc_total) / transp_total;
+        let single = self.cohorts.len() == 1;
+        self.npp.clear();
+        for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
+            let npp_s = co.gpp * p.Y * scale;
+            co.gpp = co.gpp * scale;
+            co.npp_f = npp_s;
+            co.transp_veg = R::select(rescale, factor * co.transp_veg, co.transp_veg);
+            let wue = c(100.0) * npp_s / w.evapo_transp;
+            co.wue = if single { wue.or_zero(w.evapo_transp.ne(zero)) } else { zero };
+            co.wue_transp = (c(100.0) * npp_s / co.transp_veg).or_zero(co.transp_veg.gt(zero));
+            self.npp.push(npp_s);
+        }
+        w.evapotra_soil = R::select(rescale, factor * w.evapotra_soil, w.evapotra_soil);
+    }
+
+    /// δ13C diagnostics.
+    fn isotopes(&mut self, r: usize) {
+        let cl = &self.sim.inputs.climate;
+        let icl = IsotopeClimate {
+            days: R::cst(days_in_month(self.month)),
             tmp_ave: cl.tmp_ave[r],
-            frost_days: cl.frost_days[r],
-            solar_rad: cl.srad[r],
-            day_length: self.day_length[month - 1],
-            prcp: cl.prcp[r],
-            vpd_day: cl.vpd_day[r],
             co2: cl.co2[r],
             d13catm: cl.d13catm[r],
+            air_pressure: self.sim.air_pressure,
         };
-        observer.month(&MonthView {
-            index: 0,
-            date: site.from,
-            cohorts: &sp,
-            tables: &t,
-            water: &w,
-            climate: climate_row(0, month),
-            weibull_defined,
-        });
+        for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
+            isotopes::discrimination(co, p, &icl);
+        }
+    }
 
-        let mut b_cor = R::Mask::splat(options.first_call);
-        // buffers reused from month to month
-        let mut dormant_now: Vec<R::Mask> = Vec::with_capacity(n);
-        let mut dormant_before: Vec<R::Mask> = Vec::with_capacity(n);
-        let mut f_tmp_gc: Vec<R> = Vec::with_capacity(n);
-        let mut f_cg: Vec<R> = Vec::with_capacity(n);
-        let mut shares: Vec<R> = Vec::with_capacity(n);
-        let mut npp: Vec<R> = Vec::with_capacity(n);
-        let mut bap: Vec<R> = Vec::with_capacity(n);
-        for r in 1..n_m {
-            month = month % 12 + 1;
-            self.tables_into(&mut t, r, month);
-            for (s, x) in t.iter().enumerate() {
-                rho[s] = x.wood_density;
-                age_now[s] = x.age;
-            }
-            let days = c(days_in_month(month));
-            let dl = self.day_length[month - 1];
+    /// Partitioning of NPP, litterfall, root turnover and the foliage debt.
+    fn growth(&mut self) {
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            let p = self.pars[s];
+            let (root, stem, foliage) =
+                allocation::partitioning(p, self.sim.inputs.species[s].fertility, co.f_phys, co.pfs);
+            co.npp_fract_root = root;
+            co.npp_fract_stem = stem;
+            co.npp_fract_foliage = foliage;
+            let first_dormant = !self.dormant_before[s];
+            allocation::grow(co, p, self.npp[s], self.tables[s].gamma_f, self.dormant_now[s], first_dormant);
+        }
+    }
 
-            // new cohorts
-            for (s, co) in sp.iter_mut().enumerate() {
-                if t[s].age == 0.0 {
-                    set_stocks(co, &inputs.species[s]);
-                    b_cor = R::Mask::splat(true);
-                }
-            }
+    /// Stand volume and its increment (before thinning and mortality, as r3PG).
+    fn volume(&mut self) {
+        let (c, zero) = (R::cst, R::cst(0.0));
+        for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
+            co.volume = volume(co, p, t);
+            let change = (co.volume - co.volume_old).set_where(co.lai.eq(zero), zero);
+            co.volume_change = change.set_where(change.le(zero), zero);
+            co.volume_cum += co.volume_change;
+            co.volume_old = co.volume;
+            co.volume_mai = co.volume_cum / c(t.age);
+        }
+    }
 
-            // dormancy transitions
-            dormant_now.clear();
-            dormant_now.extend((0..n).map(|s| is_dormant(s, month)));
-            dormant_before.clear();
-            dormant_before.extend((0..n).map(|s| is_dormant(s, month - 1)));
-            for (s, co) in sp.iter_mut().enumerate() {
-                let leaf_out = !dormant_now[s] & dormant_before[s];
-                co.lai = R::select(leaf_out, co.biom_foliage_debt * t[s].sla * c(0.1), co.lai);
-                let leaf_fall = dormant_now[s] & !dormant_before[s];
-                co.biom_foliage_debt = R::select(leaf_fall, co.biom_foliage, co.biom_foliage_debt);
-                co.biom_foliage = co.biom_foliage.set_where(leaf_fall, zero);
-                co.lai = co.lai.set_where(leaf_fall, zero);
-                b_cor = b_cor | leaf_out | leaf_fall;
+    /// The due thinning events; then sizes and the volume bookkeeping point where trees went.
+    fn management(&mut self) {
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            let events = &self.sim.inputs.species[s].thinning;
+            if !events.is_empty() {
+                self.b_cor = self.b_cor | thinning::apply(co, events, self.tables[s].age, self.dormant_now[s]);
             }
-            if b_cor.any() {
-                correct_sizes!(b_cor);
-                b_cor = R::Mask::splat(false);
-            }
-
-            // light
-            match settings.light_model {
-                SubModel::Pjs => {
-                    for (s, co) in sp.iter_mut().enumerate() {
-                        // r3PG passes one month's radiation and days where arrays over species
-                        // are expected: species s reads the values s rows (months) later, and
-                        // past the end of the tables (which hold 0 in its build).
-                        let srad = cl.srad.get(r + s).copied().unwrap_or(zero);
-                        let d = if month + s <= 12 { c(days_in_month(month + s)) } else { zero };
-                        let (cover, apar) = light::pjs(t[s].age_m, pars[s], co.lai, srad, d);
-                        co.canopy_cover = cover;
-                        co.apar = apar;
-                        co.vpd_sp = cl.vpd_day[r];
-                    }
-                }
-                SubModel::Mix => {
-                    light::mix(&mut sp, &pars, cl.srad[r], self.zenith[month - 1], days);
-                    let ln2 = c(2.0f64.ln());
-                    for (s, co) in sp.iter_mut().enumerate() {
-                        co.vpd_sp = cl.vpd_day[r] * (co.lai_above * (-ln2) / pars[s].cVPD).exp();
-                    }
-                }
-            }
-
-            // modifiers and production
-            water::aero_resistance(&mut sp, &pars);
-            for (s, co) in sp.iter_mut().enumerate() {
-                let k = &self.consts[s];
-                let p = pars[s];
-                co.f_vpd = modifiers::vpd(p.CoeffCond, co.vpd_sp);
-                co.f_sw = modifiers::soil_water(w.asw, site.asw_max, k.sw_const, k.sw_power);
-                co.f_nutr = modifiers::nutrition(inputs.species[s].fertility, p.fN0, p.fNn);
-                match settings.phys_model {
-                    SubModel::Pjs => {
-                        co.f_phys = co.f_vpd.min(co.f_sw) * t[s].f_age;
-                        t[s].f_tmp_gc = c(1.0);
-                    }
-                    SubModel::Mix => co.f_phys = co.f_vpd * co.f_sw * t[s].f_age,
-                }
-                let alpha = p.alphaCx * co.f_nutr * t[s].f_tmp * t[s].f_frost * t[s].f_calpha * co.f_phys;
-                co.alpha_c = alpha.set_where(co.lai.eq(zero), zero);
-                let epsilon = p.gDM_mol * p.molPAR_MJ * co.alpha_c;
-                co.gpp = epsilon * co.apar / c(100.0);
-            }
-
-            // water balance
-            f_tmp_gc.clear();
-            f_tmp_gc.extend(t.iter().map(|x| x.f_tmp_gc));
-            f_cg.clear();
-            f_cg.extend(t.iter().map(|x| x.f_cg));
-            let lai_total = water::canopy_conductance(&mut sp, &pars, &f_tmp_gc, &f_cg, &mut shares);
-            w.conduct_soil = water::soil_conductance(w.asw, site.asw_max);
-            w.evapotra_soil = match settings.transp_model {
-                SubModel::Pjs => {
-                    water::transpiration_pjs(&mut sp, &pars, cl.srad[r], dl, days);
-                    zero
-                }
-                SubModel::Mix => {
-                    water::transpiration_mix(&mut sp, &pars, cl.srad[r], cl.vpd_day[r], dl, days, w.conduct_soil)
-                }
-            };
-            let transp_total = sp.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
-            let interc_total = water::interception(&mut sp, &pars, cl.prcp[r], lai_total, &shares);
-            water::bucket(&mut w, cl.prcp[r], transp_total, interc_total, asw_min, site.asw_max);
-            let scale = w.f_transp_scale;
-            let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
-            let factor = (w.evapo_transp - interc_total) / transp_total;
-            let single = n == 1;
-            npp.clear();
-            for (s, co) in sp.iter_mut().enumerate() {
-                let npp_s = co.gpp * pars[s].Y * scale;
-                co.gpp = co.gpp * scale;
-                co.npp_f = npp_s;
-                co.transp_veg = R::select(rescale, factor * co.transp_veg, co.transp_veg);
-                let wue = c(100.0) * npp_s / w.evapo_transp;
-                co.wue = if single { wue.or_zero(w.evapo_transp.ne(zero)) } else { zero };
-                co.wue_transp = (c(100.0) * npp_s / co.transp_veg).or_zero(co.transp_veg.gt(zero));
-                npp.push(npp_s);
-            }
-            w.evapotra_soil = R::select(rescale, factor * w.evapotra_soil, w.evapotra_soil);
-
-            if settings.calculate_d13c {
-                let icl = IsotopeClimate {
-                    days,
-                    tmp_ave: cl.tmp_ave[r],
-                    co2: cl.co2[r],
-                    d13catm: cl.d13catm[r],
-                    air_pressure: self.air_pressure,
-                };
-                for (s, co) in sp.iter_mut().enumerate() {
-                    isotopes::discrimination(co, pars[s], &icl);
-                }
-            }
-
-            // allocation and growth
-            for (s, co) in sp.iter_mut().enumerate() {
-                let (root, stem, foliage) =
-                    allocation::partitioning(pars[s], inputs.species[s].fertility, co.f_phys, co.pfs);
-                co.npp_fract_root = root;
-                co.npp_fract_stem = stem;
-                co.npp_fract_foliage = foliage;
-                let first_dormant = !dormant_before[s];
-                allocation::grow(co, pars[s], npp[s], t[s].gamma_f, dormant_now[s], first_dormant);
-            }
-            update_tree_mass_and_lai(&mut sp, &t);
-            correct_sizes!(R::Mask::splat(true));
-
-            // volume
-            for (s, co) in sp.iter_mut().enumerate() {
-                co.volume = volume(co, pars[s], &t[s]);
-                let change = (co.volume - co.volume_old).set_where(co.lai.eq(zero), zero);
-                co.volume_change = change.set_where(change.le(zero), zero);
-                co.volume_cum += co.volume_change;
+        }
+        if self.b_cor.any() {
+            self.update_tree_mass_and_lai();
+            self.correct_sizes_if_needed();
+            for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
+                co.volume = volume(co, p, t);
                 co.volume_old = co.volume;
-                co.volume_mai = co.volume_cum / c(t[s].age);
             }
+        }
+    }
 
-            // management thinning
-            for (s, co) in sp.iter_mut().enumerate() {
-                let events = &inputs.species[s].thinning;
-                if !events.is_empty() {
-                    b_cor = b_cor | thinning::apply(co, events, t[s].age, dormant_now[s]);
-                }
-            }
-            if b_cor.any() {
-                update_tree_mass_and_lai(&mut sp, &t);
-                correct_sizes!(b_cor);
-                for (s, co) in sp.iter_mut().enumerate() {
-                    co.volume = volume(co, pars[s], &t[s]);
-                    co.volume_old = co.volume;
-                }
-                b_cor = R::Mask::splat(false);
-            }
+    /// Density-independent mortality, then sizes where trees died.
+    fn stress_mortality(&mut self) {
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], self.tables[s].gamma_n, self.dormant_now[s]);
+        }
+        if self.b_cor.any() {
+            self.update_tree_mass_and_lai();
+            self.correct_sizes_if_needed();
+        }
+    }
 
-            // stress mortality
-            for (s, co) in sp.iter_mut().enumerate() {
-                b_cor = b_cor | mortality::stress(co, pars[s], t[s].gamma_n, dormant_now[s]);
-            }
-            if b_cor.any() {
-                update_tree_mass_and_lai(&mut sp, &t);
-                correct_sizes!(b_cor);
-                b_cor = R::Mask::splat(false);
-            }
+    /// Self-thinning, then sizes where trees died.
+    fn self_thinning(&mut self) {
+        let ba_total = self.cohorts.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
+        self.bap.clear();
+        self.bap.extend(self.cohorts.iter().map(|s| s.basal_area / ba_total));
+        for (s, co) in self.cohorts.iter_mut().enumerate() {
+            co.basal_area_prop = self.bap[s];
+            self.b_cor = self.b_cor | mortality::self_thinning(co, self.pars[s], self.bap[s], self.dormant_now[s]);
+        }
+        if self.b_cor.any() {
+            self.update_tree_mass_and_lai();
+            self.correct_sizes_if_needed();
+        }
+    }
 
-            // self-thinning
-            let ba_total = sp.iter().fold(zero, |a, s| a + s.basal_area);
-            bap.clear();
-            bap.extend(sp.iter().map(|s| s.basal_area / ba_total));
-            for (s, co) in sp.iter_mut().enumerate() {
-                co.basal_area_prop = bap[s];
-                b_cor = b_cor | mortality::self_thinning(co, pars[s], bap[s], dormant_now[s]);
-            }
-            if b_cor.any() {
-                update_tree_mass_and_lai(&mut sp, &t);
-                correct_sizes!(b_cor);
-                b_cor = R::Mask::splat(false);
-            }
-
-            set_basal_area_prop(&mut sp);
-            for co in sp.iter_mut() {
-                let no_light = co.apar.eq(zero);
-                co.epsilon_gpp = (c(100.0) * co.gpp / co.apar).set_where(no_light, zero);
-                co.epsilon_npp = (c(100.0) * co.npp_f / co.apar).set_where(no_light, zero);
-                co.epsilon_biom_stem = (c(100.0) * co.biom_incr_stem / co.apar).set_where(no_light, zero);
-            }
-            observer.month(&MonthView {
-                index: r,
-                date: inputs.date(r),
-                cohorts: &sp,
-                tables: &t,
-                water: &w,
-                climate: climate_row(r, month),
-                weibull_defined,
-            });
+    /// Light-use efficiencies (0 without absorbed light).
+    fn efficiencies(&mut self) {
+        let (c, zero) = (R::cst, R::cst(0.0));
+        for co in self.cohorts.iter_mut() {
+            let no_light = co.apar.eq(zero);
+            co.epsilon_gpp = (c(100.0) * co.gpp / co.apar).set_where(no_light, zero);
+            co.epsilon_npp = (c(100.0) * co.npp_f / co.apar).set_where(no_light, zero);
+            co.epsilon_biom_stem = (c(100.0) * co.biom_incr_stem / co.apar).set_where(no_light, zero);
         }
     }
 }

@@ -7,7 +7,7 @@
 use crate::catalogue::Parameters;
 use crate::constants::{E20, LAMBDA, LN2, MAX_SOIL_COND, RHO_AIR, VPD_CONV};
 use crate::real::Real;
-use crate::state::{Cohort, Water};
+use crate::state::{Cohort, MonthTables, Water};
 
 /// Within-canopy aerodynamic resistance (s/m) of each cohort (3-PGmix):
 /// `1/BL + (5 ΣLAI − 1/BL) exp(−ln2 (H/(Hmax/2))²)`, `1/BL` for the tallest, 0 without leaves.
@@ -28,13 +28,12 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
 }
 
 /// Canopy conductance of each cohort: the stand's gC (MaxCond, reduced linearly below LAIgcx),
-/// shared by LAI proportion and scaled by f_phys, f_tmp_gc and f_cg. Returns ΣLAI; the LAI
-/// shares go into `shares`.
+/// shared by LAI proportion and scaled by f_phys and the month's f_tmp_gc and f_cg. Returns
+/// ΣLAI; the LAI shares go into `shares`.
 pub fn canopy_conductance<R: Real>(
     sp: &mut [Cohort<R>],
     pars: &[&Parameters<R>],
-    f_tmp_gc: &[R],
-    f_cg: &[R],
+    tables: &[MonthTables<R>],
     shares: &mut Vec<R>,
 ) -> R {
     let zero = R::cst(0.0);
@@ -44,7 +43,7 @@ pub fn canopy_conductance<R: Real>(
         let share = (s.lai / lai_total).set_where(lai_total.eq(zero), zero);
         let g_low = p.MinCond + (p.MaxCond - p.MinCond) * lai_total / p.LAIgcx;
         let gc = R::select(lai_total.le(p.LAIgcx), g_low, p.MaxCond);
-        s.conduct_canopy = gc * share * s.f_phys * f_tmp_gc[i] * f_cg[i];
+        s.conduct_canopy = gc * share * s.f_phys * tables[i].f_tmp_gc * tables[i].f_cg;
         shares.push(share);
     }
     lai_total
