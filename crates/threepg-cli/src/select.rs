@@ -73,7 +73,7 @@ impl Selection {
     pub fn keeps_month(&self, index: usize, date: YearMonth) -> bool {
         match &self.months {
             Months::All => true,
-            Months::Yearly => index % 12 == 0,
+            Months::Yearly => index.is_multiple_of(12),
             Months::Calendar(ms) => ms.contains(&date.month),
         }
     }

@@ -79,8 +79,8 @@ impl<const N: usize> Add for Dual<N> {
     #[inline(always)]
     fn add(self, o: Self) -> Self {
         let mut d = self.d;
-        for i in 0..N {
-            d[i] += o.d[i];
+        for (x, y) in d.iter_mut().zip(&o.d) {
+            *x += y;
         }
         Self { v: self.v + o.v, d }
     }
@@ -91,8 +91,8 @@ impl<const N: usize> Sub for Dual<N> {
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
         let mut d = self.d;
-        for i in 0..N {
-            d[i] -= o.d[i];
+        for (x, y) in d.iter_mut().zip(&o.d) {
+            *x -= y;
         }
         Self { v: self.v - o.v, d }
     }
