@@ -8,32 +8,15 @@ use std::io::IsTerminal;
 use std::path::Path;
 use std::time::{Duration, Instant};
 use threepg_batch::{run_parameter_sets, BatchOptions, Cell, Month, ParameterTable};
-use threepg_core::{Inputs, RunOptions, Var, YearMonth};
+use crate::select::output_row;
+use threepg_core::{Inputs, RunOptions, Var};
 
 /// Parses `--at`: `last`, `first` or `YYYY-MM`, comma-separated.
 fn parse_months(text: &str, inputs: &Inputs<f64>) -> Result<Vec<Month>, Failure> {
-    let n = inputs.n_months();
     text.split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .map(|s| match s {
-            "last" => Ok(Month::Last),
-            "first" => Ok(Month::Index(0)),
-            date => {
-                let bad = || Failure::input(format!("--at: `{date}` is not last, first or YYYY-MM"));
-                let (y, m) = date.split_once('-').ok_or_else(bad)?;
-                let d = YearMonth::new(y.parse().map_err(|_| bad())?, m.parse().map_err(|_| bad())?);
-                let i = d.index() - inputs.site.from.index();
-                if d.month == 0 || d.month > 12 || i < 0 || i >= n as i64 {
-                    return Err(Failure::input(format!(
-                        "--at: {date} is not a simulated month ({}..{})",
-                        inputs.date(0),
-                        inputs.date(n - 1)
-                    )));
-                }
-                Ok(Month::Index(i as usize))
-            }
-        })
+        .map(|s| output_row(s, inputs).map(Month::Index).map_err(|e| Failure::input(format!("--at: {e}"))))
         .collect()
 }
 

@@ -2,7 +2,7 @@
 //! or the Gaussian log-likelihood of observations) with respect to parameters, initial state,
 //! site values and climate inputs.
 
-use threepg_core::{Inputs, Var, YearMonth, PARAMETERS};
+use threepg_core::{Inputs, Var, PARAMETERS};
 use threepg_diff::{LogLikelihood, Objective, Wrt};
 
 /// Parses `--wrt`: comma-separated parameter names (`alphaCx`, or `alphaCx:SPECIES` for another
@@ -40,20 +40,7 @@ pub fn parse_output_objective(text: &str, inputs: &Inputs<f64>) -> Result<Object
     } else {
         inputs.species.iter().position(|s| s.name == species).ok_or_else(|| format!("--objective: unknown species `{species}`"))?
     };
-    let n = inputs.n_months();
-    let month = match when {
-        "last" => n - 1,
-        "first" => 0,
-        date => {
-            let (y, m) = date.split_once('-').ok_or_else(bad)?;
-            let d = YearMonth::new(y.parse().map_err(|_| bad())?, m.parse().map_err(|_| bad())?);
-            let i = d.index() - inputs.site.from.index();
-            if i < 0 || i >= n as i64 {
-                return Err(format!("--objective: {date} is outside the simulated months {}..{}", inputs.date(0), inputs.date(n - 1)));
-            }
-            i as usize
-        }
-    };
+    let month = crate::select::output_row(when, inputs).map_err(|e| format!("--objective: {e}"))?;
     Ok(Objective::Output { species, variable, month })
 }
 

@@ -1,7 +1,7 @@
 //! Which outputs to keep: variables and groups by r3PG name, and which months.
 
 use threepg_core::catalogue::GROUPS;
-use threepg_core::{Var, YearMonth};
+use threepg_core::{Inputs, Var, YearMonth};
 
 /// The time axis to keep.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -79,6 +79,25 @@ impl Selection {
     }
 }
 
+/// The output row (0 = initial state) of `last`, `first` or a simulated month `YYYY-MM`.
+pub fn output_row(text: &str, inputs: &Inputs<f64>) -> Result<usize, String> {
+    let n = inputs.n_months();
+    let date = match text {
+        "last" => return Ok(n - 1),
+        "first" => return Ok(0),
+        date => date,
+    };
+    let month = date
+        .split_once('-')
+        .and_then(|(y, m)| Some(YearMonth::new(y.parse().ok()?, m.parse().ok().filter(|m| (1..=12).contains(m))?)))
+        .ok_or_else(|| format!("`{date}` is not last, first or YYYY-MM"))?;
+    let row = month.index() - inputs.site.from.index();
+    if row < 0 || row >= n as i64 {
+        return Err(format!("{date} is not a simulated month ({}..{})", inputs.date(0), inputs.date(n - 1)));
+    }
+    Ok(row as usize)
+}
+
 fn list(s: Option<&str>) -> impl Iterator<Item = &str> {
     s.unwrap_or("").split(',').map(str::trim).filter(|x| !x.is_empty())
 }
@@ -98,5 +117,10 @@ mod tests {
         assert!(e.contains("unknown variable `biomstem`"), "{e}");
         assert!(Selection::parse(None, Some("stocks"), Some("year"), None).unwrap().keeps_month(12, YearMonth::new(2001, 1)));
         assert!(Selection::parse(None, None, None, Some("13")).is_err());
+        let ex = threepg_core::example::inputs();
+        assert_eq!(output_row("last", &ex), Ok(ex.n_months() - 1));
+        assert_eq!(output_row("2001-03", &ex), Ok(14));
+        assert!(output_row("2001-13", &ex).is_err());
+        assert!(output_row("1999-12", &ex).unwrap_err().contains("not a simulated month"));
     }
 }
