@@ -33,6 +33,7 @@
 //!   over the model's ranges (`x ∈ (0, 10^4]`, `y ∈ [−3, 3]`), negative `x` with integer `y`,
 //!   and `|y ln x| ≤ 745`. The special cases follow C99 Annex F / glibc exactly (tested against
 //!   `f64::powf` for every pair of special values): `pow(x, ±0) = 1` for every `x` (NaN too),
+//!   `pow(x, 1) = x` exactly,
 //!   `pow(1, y) = 1` for every `y` (NaN too), NaN otherwise propagates, `pow(±0, y)` = ±0 / ±∞
 //!   (sign for odd integer `y`), `pow(x<0, non-integer y) = NaN`, `pow(x<0, integer y) =
 //!   ±|x|^y`, `pow(−1, ±∞) = 1`, `pow(x, ±∞)` and `pow(±∞, y)` as IEEE, overflow to ±∞ and
@@ -442,6 +443,10 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
         for i in 0..N {
             r[i] = pow_1(x[i], y[i]);
         }
+    }
+    // x^1 = x exactly, as in the C library (and as `Lanes::powf`'s shortcut for y ≡ 1)
+    for i in 0..N {
+        r[i] = sel(y[i] == 1.0, x[i], r[i]);
     }
     r
 }

@@ -53,7 +53,7 @@ impl MathKernel for Libm {
     }
     #[inline]
     fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-        std::array::from_fn(|i| x[i].powf(y[i]))
+        std::array::from_fn(|i| threepg_core::real::libm_pow(x[i], y[i]))
     }
 }
 
@@ -234,8 +234,21 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     fn ln(self) -> Self {
         Lanes::new(K::ln(&self.0))
     }
+    /// Exponents that are 0, 1 or NaN in every lane (parameters that switch a power law off,
+    /// make it linear, or are not given: r3PG's missing allometries) skip the kernel with the
+    /// C library's exact results, which both kernels also give lane by lane: `x^0 = 1`,
+    /// `x^1 = x`, `1^NaN = 1` and `x^NaN = x + NaN` (a NaN) otherwise.
     #[inline]
     fn powf(self, e: Self) -> Self {
+        if e.0.iter().all(|&y| y == 0.0) {
+            return Self::cst(1.0);
+        }
+        if e.0.iter().all(|&y| y == 1.0) {
+            return self;
+        }
+        if e.0.iter().all(|y| y.is_nan()) {
+            return self.zip(e, |x, y| if x == 1.0 { 1.0 } else { x + y });
+        }
         Lanes::new(K::powf(&self.0, &e.0))
     }
     #[inline(always)]

@@ -60,6 +60,10 @@ pub enum LaneWidth {
     X4,
     /// 8 runs per pass.
     X8,
+    /// 16 runs per pass.
+    X16,
+    /// 32 runs per pass.
+    X32,
 }
 
 impl LaneWidth {
@@ -68,6 +72,8 @@ impl LaneWidth {
             LaneWidth::Scalar => 1,
             LaneWidth::X4 => 4,
             LaneWidth::X8 => 8,
+            LaneWidth::X16 => 16,
+            LaneWidth::X32 => 32,
         }
     }
 }
@@ -401,9 +407,13 @@ where
         (Kernel::Libm, LaneWidth::Scalar) => reduced_with::<f64, F>(n_runs, runs, cells, opts),
         (Kernel::Libm, LaneWidth::X4) => reduced_with::<Lanes<4, Libm>, F>(n_runs, runs, cells, opts),
         (Kernel::Libm, LaneWidth::X8) => reduced_with::<Lanes<8, Libm>, F>(n_runs, runs, cells, opts),
+        (Kernel::Libm, LaneWidth::X16) => reduced_with::<Lanes<16, Libm>, F>(n_runs, runs, cells, opts),
+        (Kernel::Libm, LaneWidth::X32) => reduced_with::<Lanes<32, Libm>, F>(n_runs, runs, cells, opts),
         (Kernel::Vector, LaneWidth::Scalar) => reduced_with::<Lanes<1, Vector>, F>(n_runs, runs, cells, opts),
         (Kernel::Vector, LaneWidth::X4) => reduced_with::<Lanes<4, Vector>, F>(n_runs, runs, cells, opts),
         (Kernel::Vector, LaneWidth::X8) => reduced_with::<Lanes<8, Vector>, F>(n_runs, runs, cells, opts),
+        (Kernel::Vector, LaneWidth::X16) => reduced_with::<Lanes<16, Vector>, F>(n_runs, runs, cells, opts),
+        (Kernel::Vector, LaneWidth::X32) => reduced_with::<Lanes<32, Vector>, F>(n_runs, runs, cells, opts),
     }
 }
 
@@ -443,9 +453,13 @@ where
         (Kernel::Libm, LaneWidth::Scalar) => full_with::<f64, F>(n_runs, runs, opts),
         (Kernel::Libm, LaneWidth::X4) => full_with::<Lanes<4, Libm>, F>(n_runs, runs, opts),
         (Kernel::Libm, LaneWidth::X8) => full_with::<Lanes<8, Libm>, F>(n_runs, runs, opts),
+        (Kernel::Libm, LaneWidth::X16) => full_with::<Lanes<16, Libm>, F>(n_runs, runs, opts),
+        (Kernel::Libm, LaneWidth::X32) => full_with::<Lanes<32, Libm>, F>(n_runs, runs, opts),
         (Kernel::Vector, LaneWidth::Scalar) => full_with::<Lanes<1, Vector>, F>(n_runs, runs, opts),
         (Kernel::Vector, LaneWidth::X4) => full_with::<Lanes<4, Vector>, F>(n_runs, runs, opts),
         (Kernel::Vector, LaneWidth::X8) => full_with::<Lanes<8, Vector>, F>(n_runs, runs, opts),
+        (Kernel::Vector, LaneWidth::X16) => full_with::<Lanes<16, Vector>, F>(n_runs, runs, opts),
+        (Kernel::Vector, LaneWidth::X32) => full_with::<Lanes<32, Vector>, F>(n_runs, runs, opts),
     }
 }
 

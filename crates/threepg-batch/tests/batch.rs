@@ -115,7 +115,7 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
             let runs = |i: usize| if at.contains(&i) { base.clone() } else { perturbed(&base, i) };
             for kernel in [Kernel::Libm, Kernel::Vector] {
                 let mut first: Option<RunOutput> = None;
-                for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8] {
+                for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8, LaneWidth::X16, LaneWidth::X32] {
                     let opts = BatchOptions { lanes, kernel, threads: 1, run_options: ro, ..Default::default() };
                     let out = run_full(11, &runs, &opts).unwrap();
                     for &i in &at {
@@ -160,7 +160,7 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
         let n = 37;
         for kernel in [Kernel::Libm, Kernel::Vector] {
             let reference = run_reduced(n, &runs, &cells, &BatchOptions { lanes: LaneWidth::Scalar, kernel, threads: 1, ..Default::default() }).unwrap();
-            for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8] {
+            for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8, LaneWidth::X16, LaneWidth::X32] {
                 for threads in [1, 2] {
                     for task_runs in [1, 8, 64] {
                         let opts = BatchOptions { lanes, kernel, threads, task_runs, ..Default::default() };

@@ -178,7 +178,7 @@ impl Real for f64 {
         } else if e == 0.0 {
             1.0
         } else {
-            f64::powf(self, e)
+            libm_pow(self, e)
         }
     }
     #[inline(always)]
@@ -281,6 +281,21 @@ impl<R: Real, const N: usize> PowCache<R, N> {
         self.entries[site] = Some((base, e, v));
         v
     }
+}
+
+/// The C library's `pow`, with arguments the optimiser cannot see. Where inlining shows LLVM a
+/// constant operand it rewrites `pow` calls (`pow(x, 0.5)` as `sqrt(x)`, `pow(2, x)` as
+/// `exp2(x)`), which differ from `pow` in the last bit now and then, so that the same model
+/// code would give different bits depending on what the compiler inlined. r3PG calls `pow`,
+/// and so does every number type here, wherever it is inlined.
+#[inline(always)]
+pub fn libm_pow(x: f64, y: f64) -> f64 {
+    extern "C" {
+        fn pow(x: f64, y: f64) -> f64;
+    }
+    let (x, y) = std::hint::black_box((x, y));
+    // SAFETY: C99 `pow` of the platform's C library: a function of two doubles
+    unsafe { pow(x, y) }
 }
 
 /// glibc's libmvec where the build found it (see `build.rs`), else the scalar C library.

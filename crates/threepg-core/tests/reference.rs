@@ -97,10 +97,10 @@ fn every_reference_case_matches_r3pg() {
         }
     }
     assert!(all_failures.is_empty(), "differences from r3PG:\n{}", all_failures.join("\n"));
-    // With glibc's vector math library (x86-64 GNU/Linux), every value is bitwise r3PG's but for
-    // 4 cells of mixture_height2_bias (see docs/r3pg-differences.md).
+    // With glibc's vector math library (x86-64 GNU/Linux), every value is bitwise r3PG's (see
+    // docs/r3pg-differences.md).
     if cfg!(threepg_libmvec) {
-        assert!(total_not_bitwise <= 4, "{total_not_bitwise} values are not bitwise equal to r3PG's");
+        assert_eq!(total_not_bitwise, 0, "values not bitwise equal to r3PG's");
     }
     println!("values not bitwise equal to r3PG's: {total_not_bitwise}");
 }

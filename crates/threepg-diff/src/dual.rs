@@ -165,7 +165,7 @@ impl<const N: usize> Real for Dual<N> {
     }
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        let r = self.v.powf(e.v);
+        let r = Real::powf(self.v, e.v);
         let (px, pe) = pd::powf(self.v, e.v, r);
         Self::chain2(r, px, &self.d, pe, &e.d)
     }

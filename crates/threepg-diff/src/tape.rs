@@ -288,7 +288,7 @@ impl Real for Var {
     }
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        let r = self.v.powf(e.v);
+        let r = Real::powf(self.v, e.v);
         if self.idx == NONE && e.idx == NONE {
             return Self::constant(r);
         }

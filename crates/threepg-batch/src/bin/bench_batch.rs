@@ -111,6 +111,8 @@ fn main() {
             "scalar" => LaneWidth::Scalar,
             "x4" => LaneWidth::X4,
             "x8" => LaneWidth::X8,
+            "x16" => LaneWidth::X16,
+            "x32" => LaneWidth::X32,
             _ => panic!("lanes: scalar, x4 or x8"),
         })
         .collect();
