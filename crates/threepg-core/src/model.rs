@@ -184,6 +184,8 @@ struct Stand<'s, 'a, R: Real> {
     wood_density: Vec<R>,
     age: Vec<f64>,
     powers: Vec<size::SizePowers<R>>,
+    /// The cohorts before a size correction of some lanes only.
+    sizes_before: Vec<Cohort<R>>,
     /// Lanes whose sizes must be corrected (r3PG's `b_cor`).
     b_cor: R::Mask,
     dormant_now: Vec<R::Mask>,
@@ -226,6 +228,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             wood_density: vec![zero; n],
             age: vec![0.0; n],
             powers: vec![size::SizePowers::default(); n],
+            sizes_before: Vec::with_capacity(n),
             b_cor: R::Mask::splat(false),
             dormant_now: Vec::with_capacity(n),
             dormant_before: Vec::with_capacity(n),
@@ -336,7 +339,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             height_model: settings.height_model,
             correct_bias: settings.correct_bias,
         };
-        correct_sizes_masked(&mut self.cohorts, &cx, mask, &mut self.powers);
+        correct_sizes_masked(&mut self.cohorts, &cx, mask, &mut self.powers, &mut self.sizes_before);
     }
 
     /// The size correction where something changed the stand (`b_cor`), then clears the flag.
@@ -616,22 +619,26 @@ fn correct_sizes_masked<R: Real>(
     cx: &SizeContext<R>,
     mask: R::Mask,
     powers: &mut [size::SizePowers<R>],
+    before: &mut Vec<Cohort<R>>,
 ) {
     let all = mask.all();
-    let before: Vec<Cohort<R>> = if all { Vec::new() } else { sp.to_vec() };
+    if !all {
+        before.clear();
+        before.extend_from_slice(sp);
+    }
     for _ in 0..2 {
         let competition = size::competition(sp, cx.wood_density);
         size::correct(sp, cx, competition, powers);
     }
     if !all {
-        for (co, old) in sp.iter_mut().zip(before) {
+        for (co, old) in sp.iter_mut().zip(before.iter()) {
             co.dbh = R::select(mask, co.dbh, old.dbh);
             co.basal_area = R::select(mask, co.basal_area, old.basal_area);
             co.height = R::select(mask, co.height, old.height);
             co.crown_length = R::select(mask, co.crown_length, old.crown_length);
             co.crown_width = R::select(mask, co.crown_width, old.crown_width);
             co.pfs = R::select(mask, co.pfs, old.pfs);
-            let (b, ob) = (&mut co.bias, old.bias);
+            let (b, ob) = (&mut co.bias, &old.bias);
             for (x, y) in [
                 (&mut b.d_scale, ob.d_scale),
                 (&mut b.d_shape, ob.d_shape),

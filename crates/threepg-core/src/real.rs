@@ -257,14 +257,22 @@ impl Real for f64 {
 /// (and again after each mortality event), and the second call often repeats the first one's
 /// powers exactly; [`PowCache::pow`] then returns the remembered result, which is bitwise what
 /// the call would return.
+///
+/// Bases, exponents and results are kept in separate arrays, so that a hit compares and
+/// returns values in place and a miss stores three plain values (for wide lane types these
+/// copies cost as much as the arithmetic).
 #[derive(Debug, Clone, Copy)]
 pub struct PowCache<R, const N: usize> {
-    entries: [Option<(R, R, R)>; N],
+    known: [bool; N],
+    base: [R; N],
+    exp: [R; N],
+    value: [R; N],
 }
 
 impl<R: Real, const N: usize> Default for PowCache<R, N> {
     fn default() -> Self {
-        PowCache { entries: [None; N] }
+        let zero = [R::cst(0.0); N];
+        PowCache { known: [false; N], base: zero, exp: zero, value: zero }
     }
 }
 
@@ -272,13 +280,14 @@ impl<R: Real, const N: usize> PowCache<R, N> {
     /// `base.powf(e)`, remembered at call site `site` (0..N).
     #[inline]
     pub fn pow(&mut self, site: usize, base: R, e: R) -> R {
-        if let Some((b, x, v)) = self.entries[site] {
-            if b.identical(base) && x.identical(e) {
-                return v;
-            }
+        if self.known[site] && self.base[site].identical(base) && self.exp[site].identical(e) {
+            return self.value[site];
         }
         let v = base.powf(e);
-        self.entries[site] = Some((base, e, v));
+        self.known[site] = true;
+        self.base[site] = base;
+        self.exp[site] = e;
+        self.value[site] = v;
         v
     }
 }

@@ -110,7 +110,10 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
         let p = cx.pars[i];
         let d = cx.size_dist[i];
         let height_rel = s.height / mean_h;
-        let mut b = Bias { height_rel, ..s.bias };
+        // the bias terms are updated in place (a copy of them costs more than their arithmetic
+        // for wide lanes)
+        let b = &mut s.bias;
+        b.height_rel = height_rel;
         if cx.correct_bias {
             let logs = [s.dbh.ln(), height_rel.ln(), c(cx.age[i]).ln(), competition.ln()];
             let dw = weibull(
@@ -158,9 +161,10 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
 
         let one = c(1.0);
         let pw = &mut powers[i];
+        let b = &s.bias;
         s.dbh = pw.pow(site::DBH, s.biom_tree / p.aWS, one / p.nWS) * (one + b.ws_rel);
         s.basal_area = (s.dbh.sq() / c(4.0) * c(PI) * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
-        let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, &b, pw);
+        let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, b, pw);
         s.height = height;
         let width = (p.aK
             * pw.pow(site::CROWN_DBH, s.dbh, p.nKB)
@@ -171,7 +175,6 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
         s.crown_width = width.set_where(s.lai.eq(zero), zero);
         s.pfs = (cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, cx.pfs_power[i])) * (one + b.pfs_rel);
         s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
-        s.bias = b;
     }
 }
 
