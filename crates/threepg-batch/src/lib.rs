@@ -53,10 +53,14 @@ use threepg_core::{run, Inputs, MonthView, Observer, RunOptions, Var, YearMonth}
 /// How many runs advance together in one pass of the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LaneWidth {
+    /// The width that is fastest for the kernel on x86-64 (measured in BENCHMARKS.md): 8 lanes
+    /// with [`Kernel::Libm`], whose per-lane C library calls gain nothing from more, and 16 with
+    /// [`Kernel::Vector`], whose kernels then work on two independent vectors at a time.
+    #[default]
+    Auto,
     /// One run per pass: the plain `f64` path (the baseline).
     Scalar,
     /// 4 runs per pass.
-    #[default]
     X4,
     /// 8 runs per pass.
     X8,
@@ -67,11 +71,21 @@ pub enum LaneWidth {
 }
 
 impl LaneWidth {
-    pub fn lanes(self) -> usize {
-        match self {
+    /// [`LaneWidth::Auto`] made concrete for `kernel`; other widths as they are.
+    pub fn resolve(self, kernel: Kernel) -> LaneWidth {
+        match (self, kernel) {
+            (LaneWidth::Auto, Kernel::Libm) => LaneWidth::X8,
+            (LaneWidth::Auto, Kernel::Vector) => LaneWidth::X16,
+            (w, _) => w,
+        }
+    }
+
+    /// Runs per pass with `kernel`.
+    pub fn lanes(self, kernel: Kernel) -> usize {
+        match self.resolve(kernel) {
             LaneWidth::Scalar => 1,
             LaneWidth::X4 => 4,
-            LaneWidth::X8 => 8,
+            LaneWidth::Auto | LaneWidth::X8 => 8,
             LaneWidth::X16 => 16,
             LaneWidth::X32 => 32,
         }
@@ -112,7 +126,7 @@ pub struct BatchOptions<'a> {
 
 impl Default for BatchOptions<'_> {
     fn default() -> Self {
-        Self { lanes: LaneWidth::X4, kernel: Kernel::Libm, threads: 0, task_runs: 64, run_options: RunOptions::default(), progress: None }
+        Self { lanes: LaneWidth::Auto, kernel: Kernel::Libm, threads: 0, task_runs: 64, run_options: RunOptions::default(), progress: None }
     }
 }
 
@@ -394,6 +408,24 @@ where
     Ok(Reduced { cells, values, masked })
 }
 
+/// Calls `$f::<P, _>($args)` with the number type `P` of `$opts`' kernel and lane width.
+macro_rules! with_pack {
+    ($opts:expr, $f:ident, $($args:expr),*) => {
+        match ($opts.kernel, $opts.lanes.resolve($opts.kernel)) {
+            (Kernel::Libm, LaneWidth::Scalar) => $f::<f64, _>($($args),*),
+            (Kernel::Libm, LaneWidth::X4) => $f::<Lanes<4, Libm>, _>($($args),*),
+            (Kernel::Libm, LaneWidth::Auto | LaneWidth::X8) => $f::<Lanes<8, Libm>, _>($($args),*),
+            (Kernel::Libm, LaneWidth::X16) => $f::<Lanes<16, Libm>, _>($($args),*),
+            (Kernel::Libm, LaneWidth::X32) => $f::<Lanes<32, Libm>, _>($($args),*),
+            (Kernel::Vector, LaneWidth::Scalar) => $f::<Lanes<1, Vector>, _>($($args),*),
+            (Kernel::Vector, LaneWidth::X4) => $f::<Lanes<4, Vector>, _>($($args),*),
+            (Kernel::Vector, LaneWidth::X8) => $f::<Lanes<8, Vector>, _>($($args),*),
+            (Kernel::Vector, LaneWidth::Auto | LaneWidth::X16) => $f::<Lanes<16, Vector>, _>($($args),*),
+            (Kernel::Vector, LaneWidth::X32) => $f::<Lanes<32, Vector>, _>($($args),*),
+        }
+    };
+}
+
 /// Runs `n_runs` runs, run `i` with the inputs `runs(i)` (called once per run, from the
 /// worker threads; padding lanes call it again for the chunk's first run), and keeps the
 /// requested `cells` of each. All runs must be compatible with run 0
@@ -403,18 +435,7 @@ pub fn run_reduced<F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptio
 where
     F: Fn(usize) -> Inputs<f64> + Sync,
 {
-    match (opts.kernel, opts.lanes) {
-        (Kernel::Libm, LaneWidth::Scalar) => reduced_with::<f64, F>(n_runs, runs, cells, opts),
-        (Kernel::Libm, LaneWidth::X4) => reduced_with::<Lanes<4, Libm>, F>(n_runs, runs, cells, opts),
-        (Kernel::Libm, LaneWidth::X8) => reduced_with::<Lanes<8, Libm>, F>(n_runs, runs, cells, opts),
-        (Kernel::Libm, LaneWidth::X16) => reduced_with::<Lanes<16, Libm>, F>(n_runs, runs, cells, opts),
-        (Kernel::Libm, LaneWidth::X32) => reduced_with::<Lanes<32, Libm>, F>(n_runs, runs, cells, opts),
-        (Kernel::Vector, LaneWidth::Scalar) => reduced_with::<Lanes<1, Vector>, F>(n_runs, runs, cells, opts),
-        (Kernel::Vector, LaneWidth::X4) => reduced_with::<Lanes<4, Vector>, F>(n_runs, runs, cells, opts),
-        (Kernel::Vector, LaneWidth::X8) => reduced_with::<Lanes<8, Vector>, F>(n_runs, runs, cells, opts),
-        (Kernel::Vector, LaneWidth::X16) => reduced_with::<Lanes<16, Vector>, F>(n_runs, runs, cells, opts),
-        (Kernel::Vector, LaneWidth::X32) => reduced_with::<Lanes<32, Vector>, F>(n_runs, runs, cells, opts),
-    }
+    with_pack!(opts, reduced_with, n_runs, runs, cells, opts)
 }
 
 fn full_with<P: Pack, F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError>
@@ -449,18 +470,7 @@ pub fn run_full<F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<R
 where
     F: Fn(usize) -> Inputs<f64> + Sync,
 {
-    match (opts.kernel, opts.lanes) {
-        (Kernel::Libm, LaneWidth::Scalar) => full_with::<f64, F>(n_runs, runs, opts),
-        (Kernel::Libm, LaneWidth::X4) => full_with::<Lanes<4, Libm>, F>(n_runs, runs, opts),
-        (Kernel::Libm, LaneWidth::X8) => full_with::<Lanes<8, Libm>, F>(n_runs, runs, opts),
-        (Kernel::Libm, LaneWidth::X16) => full_with::<Lanes<16, Libm>, F>(n_runs, runs, opts),
-        (Kernel::Libm, LaneWidth::X32) => full_with::<Lanes<32, Libm>, F>(n_runs, runs, opts),
-        (Kernel::Vector, LaneWidth::Scalar) => full_with::<Lanes<1, Vector>, F>(n_runs, runs, opts),
-        (Kernel::Vector, LaneWidth::X4) => full_with::<Lanes<4, Vector>, F>(n_runs, runs, opts),
-        (Kernel::Vector, LaneWidth::X8) => full_with::<Lanes<8, Vector>, F>(n_runs, runs, opts),
-        (Kernel::Vector, LaneWidth::X16) => full_with::<Lanes<16, Vector>, F>(n_runs, runs, opts),
-        (Kernel::Vector, LaneWidth::X32) => full_with::<Lanes<32, Vector>, F>(n_runs, runs, opts),
-    }
+    with_pack!(opts, full_with, n_runs, runs, opts)
 }
 
 /// The runs of `table` applied to `base` (one run per row), with the requested `cells` kept:

@@ -207,7 +207,7 @@ fn progress_reaches_the_total() {
         calls.fetch_add(1, Ordering::Relaxed);
         last.fetch_max(done, Ordering::Relaxed);
     };
-    let opts = BatchOptions { task_runs: 4, progress: Some(&p), ..Default::default() };
+    let opts = BatchOptions { lanes: LaneWidth::X4, task_runs: 4, progress: Some(&p), ..Default::default() };
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
     run_reduced(21, &runs, &cells, &opts).unwrap();
     assert_eq!(calls.load(Ordering::Relaxed), 6);

@@ -7,7 +7,16 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::{Duration, Instant};
-use threepg_batch::{run_parameter_sets, BatchOptions, Cell, Month, ParameterTable};
+use threepg_batch::{run_parameter_sets, BatchOptions, Cell, Kernel, Month, ParameterTable};
+
+/// The elementary functions of a batch of parameter sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Math {
+    /// The C library per run: every run bit for bit as r3PG.
+    Exact,
+    /// Vector kernels: faster, within 1e-12 of exact.
+    Fast,
+}
 use crate::select::output_row;
 use threepg_core::{Inputs, RunOptions, Var};
 
@@ -53,6 +62,7 @@ pub fn run_sets(
     vars: &[Var],
     at: &str,
     first_call: bool,
+    math: Math,
     out: Option<&Path>,
 ) -> Result<(), Failure> {
     let table = ParameterTable::from_csv_path(sets).map_err(Failure::input)?;
@@ -64,7 +74,11 @@ pub fn run_sets(
         .collect();
     let progress = Progress::new(table.n_runs());
     let report = |done: usize, _total: usize| progress.update(done);
-    let opts = BatchOptions { run_options: RunOptions { first_call }, progress: Some(&report), ..BatchOptions::default() };
+    let kernel = match math {
+        Math::Exact => Kernel::Libm,
+        Math::Fast => Kernel::Vector,
+    };
+    let opts = BatchOptions { kernel, run_options: RunOptions { first_call }, progress: Some(&report), ..BatchOptions::default() };
     let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
     progress.bar.finish_and_clear();
     write_to(out, |w| {

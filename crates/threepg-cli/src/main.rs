@@ -12,6 +12,7 @@ mod plot;
 mod select;
 
 use clap::{Args, Parser, Subcommand};
+use batch::Math;
 use output::Format;
 use select::Selection;
 use std::path::{Path, PathBuf};
@@ -62,6 +63,11 @@ enum Command {
         /// With --parameter-sets: the months to keep, `last`, `first` or YYYY-MM, comma-separated.
         #[arg(long, value_name = "last|YYYY-MM,...", default_value = "last", requires = "parameter_sets")]
         at: String,
+        /// With --parameter-sets: `exact` computes every run bit for bit as r3PG (the C
+        /// library's exp/log/pow per run); `fast` uses vector exp/log/pow (about 1.5x faster,
+        /// results within 1e-12 of exact).
+        #[arg(long, value_enum, default_value = "exact", requires = "parameter_sets")]
+        math: Math,
         #[command(flatten)]
         plot_args: PlotArgs,
     },
@@ -271,16 +277,16 @@ fn draw(path: &Path, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args:
 
 fn execute(command: &Command) -> Result<(), Failure> {
     match command {
-        Command::Run { input, selection, output, format: _, plot: _, plot_args: _, parameter_sets: Some(sets), at } => {
+        Command::Run { input, selection, output, format: _, plot: _, plot_args: _, parameter_sets: Some(sets), at, math } => {
             let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
                 .map_err(Failure::input)?;
             if selection.variables.is_none() && selection.groups.is_none() {
                 return Err(Failure::input("--parameter-sets: choose the outputs to keep with --variables or --groups"));
             }
             let inputs = load(input)?;
-            batch::run_sets(&inputs, sets, &sel.variables, at, input.first_call, output.as_deref())
+            batch::run_sets(&inputs, sets, &sel.variables, at, input.first_call, *math, output.as_deref())
         }
-        Command::Run { input, selection, output, format, plot, plot_args, parameter_sets: None, at: _ } => {
+        Command::Run { input, selection, output, format, plot, plot_args, parameter_sets: None, at: _, math: _ } => {
             let sel = Selection::parse(
                 selection.variables.as_deref(),
                 selection.groups.as_deref(),

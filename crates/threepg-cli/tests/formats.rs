@@ -233,7 +233,15 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
     let body = std::fs::read_to_string(&out).unwrap();
     let rows: Vec<Vec<&str>> = body.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 11 * 2 * 2);
-    // run set7 agrees with a direct run to 1e-12 (the batch may use its own math kernels)
+    // run set7 is bitwise a direct run (`--math exact`, the default), and within 1e-12 of it
+    // with `--math fast`
+    let fast = tmp.path().join("fast.csv");
+    let r = threepg(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem,dbh", "--at", "last,2010-06", "--math", "fast", "-o", s(&fast)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let fast_body = std::fs::read_to_string(&fast).unwrap();
+    let value_of = |body: &str| -> f64 {
+        body.lines().map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[0] == "set7" && r[2] == "biom_stem" && r[3] == "2029-12-31").unwrap()[4].parse().unwrap()
+    };
     let mut inputs = threepg_core::example::inputs();
     inputs.species[0].parameters.alphaCx = 0.06 + 0.002 * 7.0;
     inputs.species[0].parameters.nWS = 2.3 + 0.01 * 7.0;
@@ -241,8 +249,10 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
     run(&inputs, &RunOptions::default(), &mut full);
     let last = full.n_months() - 1;
     let want = full.get(last, 0, Var::biom_stem).unwrap();
-    let got: f64 = rows.iter().find(|r| r[0] == "set7" && r[2] == "biom_stem" && r[3] == "2029-12-31").unwrap()[4].parse().unwrap();
+    assert_eq!(value_of(&body).to_bits(), want.to_bits());
+    let got = value_of(&fast_body);
     assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+    assert_eq!(fast_body.lines().count(), body.lines().count());
     // a bad parameter name is an input error naming the column
     std::fs::write(&sets, "run,alphaCxx\n1,0.05\n").unwrap();
     fails(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&out.with_extension("x"))], &out.with_extension("x"), &["alphaCxx"]);

@@ -51,6 +51,8 @@ struct SpeciesConstants<R> {
     sw_power: R,
     leaf_grow: R,
     leaf_fall: R,
+    /// The nutrition modifier (fertility does not change within a run).
+    f_nutr: R,
     /// 12·(start year − planted year) + start month − planted month − 1: age in months at row 0 is
     /// `age_offset + 1`.
     age_offset: f64,
@@ -92,6 +94,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                     f_cg0: pars.fCg700 / (c(2.0) * pars.fCg700 - c(1.0)),
                     sw_const,
                     sw_power,
+                    f_nutr: modifiers::nutrition(sp.fertility, pars.fN0, pars.fNn),
                     leaf_grow: pars.leafgrow.trunc(),
                     leaf_fall: pars.leaffall.trunc(),
                     age_offset: 12.0 * (site.from.year - sp.planted.year) as f64 + site.from.month as f64
@@ -422,7 +425,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             let (k, p, t) = (&self.sim.consts[s], self.pars[s], &mut self.tables[s]);
             co.f_vpd = modifiers::vpd(p.CoeffCond, co.vpd_sp);
             co.f_sw = modifiers::soil_water(self.water.asw, inputs.site.asw_max, k.sw_const, k.sw_power);
-            co.f_nutr = modifiers::nutrition(inputs.species[s].fertility, p.fN0, p.fNn);
+            co.f_nutr = k.f_nutr;
             match inputs.settings.phys_model {
                 SubModel::Pjs => {
                     co.f_phys = co.f_vpd.min(co.f_sw) * t.f_age;

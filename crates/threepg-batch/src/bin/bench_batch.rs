@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run -p threepg-batch --release --bin bench_batch -- [--runs 1000,100000] [--threads 1,2]
-//!     [--lanes scalar,x4,x8] [--kernels libm,vector] [--full 16] [--case solling_vignette_s1]
+//!     [--lanes scalar,x4,x8,x16,x32] [--kernels libm,vector] [--full 16] [--case solling_vignette_s1]
 //! ```
 //! `--repeat R`: run every batch row R times and report the fastest (for a loaded machine).
 //! `--kernel-only`: time `pow`/`exp`/`ln` alone (ns per lane, throughput over independent
@@ -105,7 +105,7 @@ fn main() {
     let runs_list = list(&arg(&args, "--runs").unwrap_or("1000,100000".into()));
     let threads_list = list(&arg(&args, "--threads").unwrap_or("1,2".into()));
     let lanes_list: Vec<LaneWidth> = arg(&args, "--lanes")
-        .unwrap_or("scalar,x4,x8".into())
+        .unwrap_or("scalar,x4,x8,x16".into())
         .split(',')
         .map(|l| match l {
             "scalar" => LaneWidth::Scalar,
@@ -113,7 +113,7 @@ fn main() {
             "x8" => LaneWidth::X8,
             "x16" => LaneWidth::X16,
             "x32" => LaneWidth::X32,
-            _ => panic!("lanes: scalar, x4 or x8"),
+            _ => panic!("lanes: scalar, x4, x8, x16 or x32"),
         })
         .collect();
     let kernels: Vec<Kernel> = arg(&args, "--kernels")
