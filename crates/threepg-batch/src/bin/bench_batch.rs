@@ -81,7 +81,7 @@ fn kernel_only() {
     println!("vector kernel variant on this CPU: {:?}", kernels::isa());
     println!("{:<34} {:>12} {:>12}", "kernel (x ∈ (0, 37], y ∈ [-3, 3])", "ns/lane tput", "ns/lane lat");
     fn all<const N: usize>() {
-        time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| std::array::from_fn(|i| x[i].powf(y[i])));
+        time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| std::array::from_fn(|i| threepg_core::real::libm_pow(x[i], y[i])));
         for isa in [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512] {
             if kernels::by_isa::pow(isa, &[1.0; N], &[1.0; N]).is_some() {
                 time_kernel::<N>(&format!("pow vector {isa:?}, N = {N}"), |x, y| kernels::by_isa::pow(isa, x, y).unwrap());
@@ -94,6 +94,7 @@ fn kernel_only() {
     }
     all::<4>();
     all::<8>();
+    all::<16>();
 }
 
 fn main() {
