@@ -226,11 +226,11 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     fn first(self) -> f64 {
         self.0[0]
     }
-    #[inline]
+    #[inline(always)]
     fn exp(self) -> Self {
         Lanes::new(K::exp(&self.0))
     }
-    #[inline]
+    #[inline(always)]
     fn ln(self) -> Self {
         Lanes::new(K::ln(&self.0))
     }
@@ -238,7 +238,7 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     /// make it linear, or are not given: r3PG's missing allometries) skip the kernel with the
     /// C library's exact results, which both kernels also give lane by lane: `x^0 = 1`,
     /// `x^1 = x`, `1^NaN = 1` and `x^NaN = x + NaN` (a NaN) otherwise.
-    #[inline]
+    #[inline(always)]
     fn powf(self, e: Self) -> Self {
         if e.0.iter().all(|&y| y == 0.0) {
             return Self::cst(1.0);

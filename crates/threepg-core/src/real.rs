@@ -278,7 +278,7 @@ impl<R: Real, const N: usize> Default for PowCache<R, N> {
 
 impl<R: Real, const N: usize> PowCache<R, N> {
     /// `base.powf(e)`, remembered at call site `site` (0..N).
-    #[inline]
+    #[inline(always)]
     pub fn pow(&mut self, site: usize, base: R, e: R) -> R {
         if self.known[site] && self.base[site].identical(base) && self.exp[site].identical(e) {
             return self.value[site];

@@ -21,8 +21,10 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
     let lai_sum = sp.iter().fold(zero, |a, s| a + s.lai);
     for (s, p) in sp.iter_mut().zip(pars) {
         let inv_bl = c(1.0) / p.BLcond;
-        let r = inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(c(LN2) * (s.height / (h_max / c(2.0))).sq())).exp();
-        let r = r.set_where(s.height.eq(h_max), inv_bl);
+        // the tallest cohort (every cohort of a one-species stand) skips the exponential
+        let r = R::select_with(s.height.eq(h_max), || inv_bl, || {
+            inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(c(LN2) * (s.height / (h_max / c(2.0))).sq())).exp()
+        });
         s.aero_resist = r.set_where(s.lai.eq(zero), zero);
     }
 }
