@@ -18,8 +18,12 @@
 //! * [`Kernel::Vector`]: the vectorised (FMA, same bits on every CPU) `exp`/`ln`/`pow` of [`kernels`] (≤ 2 ulp
 //!   from glibc, ≤ 1 ulp over the model's ranges). Results agree with the scalar `f64` path to
 //!   1e-12 (relative, +1e-12 absolute) on every output of the 22 reference cases, not bit for
-//!   bit; the `Scalar` width then runs `Lanes<1, Vector>`. Not yet faster than `Libm` on the
-//!   model (see BENCHMARKS.md), hence not the default.
+//!   bit; the `Scalar` width then runs `Lanes<1, Vector>`. About 1.5× faster than `Libm` on
+//!   the model at 16 lanes (see BENCHMARKS.md); `Libm` stays the default because it is r3PG's
+//!   arithmetic exactly.
+//!
+//! [`BatchOptions::lanes`] is [`LaneWidth::Auto`] by default: 8 lanes with `Libm`, 16 with
+//! `Vector` (whose kernels then work on two independent vectors per call).
 //!
 //! ```
 //! use threepg_batch::{run_reduced, BatchOptions, Cell, Month};

@@ -31,7 +31,7 @@ fn check(name: &str, inputs: &Inputs<f64>) {
             let Some(stems) = out.get(m, s, Var::stems_n) else {
                 // masked: not planted yet, or no trees left
                 assert!(
-                    (m as i64) < planted || m == 0 || out.get(m - 1, s, Var::stems_n).map_or(true, |n| n >= 0.0),
+                    (m as i64) < planted || m == 0 || out.get(m - 1, s, Var::stems_n).into_iter().all(|n| n >= 0.0),
                     "{name}: species {s} masked in month {m}"
                 );
                 continue;

@@ -43,7 +43,7 @@ fn d1_pjs_light_of_later_species_reads_the_next_month() {
     for m in 1..out.n_months() {
         if out.dates[m].month == 12 && out.get(m, 1, Var::apar).is_some() {
             assert_eq!(out.get(m, 1, Var::apar), Some(0.0));
-            assert!(out.get(m, 0, Var::apar).map_or(true, |a| a > 0.0));
+            assert!(out.get(m, 0, Var::apar).into_iter().all(|a| a > 0.0));
             decembers += 1;
         }
     }

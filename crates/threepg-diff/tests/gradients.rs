@@ -63,6 +63,7 @@ fn check(label: &str, inputs: &Inputs<f64>, objective: &Objective, wrt: &[Wrt], 
         let scale = x.abs().max(1e-3);
         let fr_floor = 1e-15 * (f0.abs() + 1.0) / scale;
         let fr = (gf - gr).abs() / gf.abs().max(gr.abs()).max(1e-300);
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN gradient must fail
         if !((gf - gr).abs() <= 1e-10 * gf.abs().max(gr.abs()) + fr_floor) {
             failures.push(format!("{w}: forward {gf:e} vs reverse {gr:e}"));
         }
