@@ -348,7 +348,8 @@ fn pow_fast(x: f64, y: f64) -> (f64, bool) {
     let (lh, ll) = ln_core(x, true);
     let p = y * lh;
     let pe = fma(y, lh, -p) + y * ll;
-    (exp_core(p, pe, true), ln_normal(x) & exp_normal(p))
+    // x^1 = x exactly, as in the C library (and as `Lanes::powf`'s shortcut for y ≡ 1)
+    (sel(y == 1.0, x, exp_core(p, pe, true)), ln_normal(x) & exp_normal(p))
 }
 
 /// `e^x` on one lane (see the module docs).
@@ -391,6 +392,7 @@ pub fn pow_1(x: f64, y: f64) -> f64 {
     let r = sel(neg & odd, -r, r);
     let r = sel((x < 0.0) & (x > f64::NEG_INFINITY) & !is_int, f64::NAN, r);
     let r = sel(x.is_nan() | y.is_nan(), x + y, r);
+    let r = sel(y == 1.0, x, r);
     sel((y == 0.0) | (x == 1.0), 1.0, r)
 }
 
@@ -444,64 +446,7 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
             r[i] = pow_1(x[i], y[i]);
         }
     }
-    // x^1 = x exactly, as in the C library (and as `Lanes::powf`'s shortcut for y ≡ 1)
-    for i in 0..N {
-        r[i] = sel(y[i] == 1.0, x[i], r[i]);
-    }
     r
-}
-
-/// Compiled variants of the lane loops: the portable one (the default target's instruction set;
-/// `mul_add` is then the C library's correctly rounded `fma`) and, on x86-64, one for AVX2 + FMA
-/// and one for AVX-512F (+ VL/DQ) chosen at run time. All compute the same bits: every operation
-/// is a correctly rounded IEEE operation (`+ − × fma`, explicit; Rust never contracts `a * b + c`).
-mod variants {
-    use super::*;
-
-    #[inline(never)]
-    pub fn exp_portable<const N: usize>(x: &[f64; N]) -> [f64; N] {
-        exp_n(x)
-    }
-    #[inline(never)]
-    pub fn ln_portable<const N: usize>(x: &[f64; N]) -> [f64; N] {
-        ln_n(x)
-    }
-    #[inline(never)]
-    pub fn pow_portable<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-        pow_n(x, y)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn exp_avx2<const N: usize>(x: &[f64; N]) -> [f64; N] {
-        exp_n(x)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn ln_avx2<const N: usize>(x: &[f64; N]) -> [f64; N] {
-        ln_n(x)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn pow_avx2<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-        pow_n(x, y)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-    pub unsafe fn exp_avx512<const N: usize>(x: &[f64; N]) -> [f64; N] {
-        exp_n(x)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-    pub unsafe fn ln_avx512<const N: usize>(x: &[f64; N]) -> [f64; N] {
-        ln_n(x)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-    pub unsafe fn pow_avx512<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-        pow_n(x, y)
-    }
 }
 
 /// The instruction-set variant of the vector kernels chosen at run time (the results are the same).
@@ -537,89 +482,73 @@ pub fn uses_avx2() -> bool {
     isa() != Isa::Portable
 }
 
-/// `e^x` lane-wise.
-#[inline]
-pub fn exp<const N: usize>(x: &[f64; N]) -> [f64; N] {
-    // SAFETY (all three): the CPU has the features of the variant (checked by `isa`).
-    #[cfg(target_arch = "x86_64")]
-    match isa() {
-        Isa::Avx512 => return unsafe { variants::exp_avx512(x) },
-        Isa::Avx2 => return unsafe { variants::exp_avx2(x) },
-        Isa::Portable => {}
-    }
-    variants::exp_portable(x)
-}
-
-/// `ln x` lane-wise.
-#[inline]
-pub fn ln<const N: usize>(x: &[f64; N]) -> [f64; N] {
-    #[cfg(target_arch = "x86_64")]
-    match isa() {
-        Isa::Avx512 => return unsafe { variants::ln_avx512(x) },
-        Isa::Avx2 => return unsafe { variants::ln_avx2(x) },
-        Isa::Portable => {}
-    }
-    variants::ln_portable(x)
-}
-
-/// `x^y` lane-wise, C `pow` semantics.
-#[inline]
-pub fn pow<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-    #[cfg(target_arch = "x86_64")]
-    match isa() {
-        Isa::Avx512 => return unsafe { variants::pow_avx512(x, y) },
-        Isa::Avx2 => return unsafe { variants::pow_avx2(x, y) },
-        Isa::Portable => {}
-    }
-    variants::pow_portable(x, y)
-}
-
-/// Each compiled variant explicitly (for tests and benchmarks of the dispatch): `None` where the
-/// CPU lacks its features.
-pub mod by_isa {
-    use super::*;
-
-    /// `pow` lane-wise with the variant `isa`.
-    pub fn pow<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N]) -> Option<[f64; N]> {
-        let have = super::isa();
-        match isa {
-            Isa::Portable => Some(variants::pow_portable(x, y)),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if have != Isa::Portable => Some(unsafe { variants::pow_avx2(x, y) }),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if have == Isa::Avx512 => Some(unsafe { variants::pow_avx512(x, y) }),
-            _ => None,
+/// The compiled variants of each lane loop, its run-time dispatch and its by-variant entry point.
+///
+/// Variants: the portable one (the default target's instruction set; `mul_add` is then the C
+/// library's correctly rounded `fma`) and, on x86-64, one for AVX2 + FMA and one for AVX-512F
+/// (+ VL/DQ) chosen at run time. All compute the same bits: every operation is a correctly
+/// rounded IEEE operation (`+ − × fma`, explicit; Rust never contracts `a * b + c`).
+macro_rules! kernels {
+    ($($(#[$doc:meta])* $name:ident = $lanes:ident($($a:ident),+);)+) => {
+        mod variants {
+            $(pub mod $name {
+                use crate::kernels::*;
+                #[inline(never)]
+                pub fn portable<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+                    $lanes($($a),+)
+                }
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx2,fma")]
+                pub unsafe fn avx2<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+                    $lanes($($a),+)
+                }
+                #[cfg(target_arch = "x86_64")]
+                #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+                pub unsafe fn avx512<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+                    $lanes($($a),+)
+                }
+            })+
         }
-    }
-    /// `exp` lane-wise with the variant `isa`.
-    pub fn exp<const N: usize>(isa: Isa, x: &[f64; N]) -> Option<[f64; N]> {
-        let have = super::isa();
-        match isa {
-            Isa::Portable => Some(variants::exp_portable(x)),
+
+        $($(#[$doc])*
+        #[inline]
+        pub fn $name<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+            // SAFETY: the CPU has the features of the variant (checked by `isa`)
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if have != Isa::Portable => Some(unsafe { variants::exp_avx2(x) }),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if have == Isa::Avx512 => Some(unsafe { variants::exp_avx512(x) }),
-            _ => None,
+            match isa() {
+                Isa::Avx512 => return unsafe { variants::$name::avx512($($a),+) },
+                Isa::Avx2 => return unsafe { variants::$name::avx2($($a),+) },
+                Isa::Portable => {}
+            }
+            variants::$name::portable($($a),+)
+        })+
+
+        /// Each compiled variant explicitly (for tests and benchmarks of the dispatch): `None`
+        /// where the CPU lacks its features.
+        pub mod by_isa {
+            use super::{isa, variants, Isa};
+            $(pub fn $name<const N: usize>(variant: Isa, $($a: &[f64; N]),+) -> Option<[f64; N]> {
+                // SAFETY: the CPU has the features of the variant (checked against `isa`)
+                match (variant, isa()) {
+                    (Isa::Portable, _) => Some(variants::$name::portable($($a),+)),
+                    #[cfg(target_arch = "x86_64")]
+                    (Isa::Avx2, Isa::Avx2 | Isa::Avx512) => Some(unsafe { variants::$name::avx2($($a),+) }),
+                    #[cfg(target_arch = "x86_64")]
+                    (Isa::Avx512, Isa::Avx512) => Some(unsafe { variants::$name::avx512($($a),+) }),
+                    _ => None,
+                }
+            })+
         }
-    }
-    /// `ln` lane-wise with the variant `isa`.
-    pub fn ln<const N: usize>(isa: Isa, x: &[f64; N]) -> Option<[f64; N]> {
-        let have = super::isa();
-        match isa {
-            Isa::Portable => Some(variants::ln_portable(x)),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if have != Isa::Portable => Some(unsafe { variants::ln_avx2(x) }),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if have == Isa::Avx512 => Some(unsafe { variants::ln_avx512(x) }),
-            _ => None,
-        }
-    }
+    };
 }
 
-/// The portable variants only (for tests and benchmarks of the dispatch).
-pub mod portable {
-    pub use super::variants::{exp_portable as exp, ln_portable as ln, pow_portable as pow};
+kernels! {
+    /// `e^x` lane-wise.
+    exp = exp_n(x);
+    /// `ln x` lane-wise.
+    ln = ln_n(x);
+    /// `x^y` lane-wise, C `pow` semantics.
+    pow = pow_n(x, y);
 }
 
 #[cfg(test)]
@@ -794,7 +723,8 @@ mod tests {
         let x8: [f64; 8] = std::array::from_fn(|i| xs[i]);
         let y8: [f64; 8] = std::array::from_fn(|i| ys[i]);
         let (p8, e8, l8) = (pow(&x8, &y8), exp(&y8), ln(&x8));
-        let (pp, ep, lp) = (portable::pow(&x8, &y8), portable::exp(&y8), portable::ln(&x8));
+        let portable = Isa::Portable;
+        let (pp, ep, lp) = (by_isa::pow(portable, &x8, &y8).unwrap(), by_isa::exp(portable, &y8).unwrap(), by_isa::ln(portable, &x8).unwrap());
         // every compiled variant this CPU has (portable with software fma, AVX2 + FMA, AVX-512)
         for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
             if let (Some(p), Some(e), Some(l)) = (by_isa::pow(isa, &x8, &y8), by_isa::exp(isa, &y8), by_isa::ln(isa, &x8)) {
