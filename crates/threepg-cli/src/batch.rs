@@ -1,7 +1,7 @@
 //! `threepg run INPUT --parameter-sets SETS.csv`: one run per parameter set on all cores, keeping
 //! only the chosen variables at the chosen months; a progress bar on long batches.
 
-use crate::output::{month_end, number, write_to};
+use crate::output::{check_folder, month_end, number, write_to};
 use crate::Failure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -65,6 +65,7 @@ pub fn run_sets(
     math: Math,
     out: Option<&Path>,
 ) -> Result<(), Failure> {
+    check_folder(out).map_err(Failure::input)?;
     let table = ParameterTable::from_csv_path(sets).map_err(Failure::input)?;
     table.check(base).map_err(|e| Failure::input(format!("{}: {e}", sets.display())))?;
     let months = parse_months(at, base)?;

@@ -184,6 +184,22 @@ pub fn write(format: Format, w: &mut dyn Write, out: &FullOutput, species: &[&st
 }
 
 /// Runs `write` into `path` (atomically: temporary file, then rename) or into stdout.
+/// The folder `path` will be written into (the working folder for a bare file name).
+fn folder_of(path: &Path) -> &Path {
+    path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
+}
+
+/// Fails unless the folder of `path` exists: checked before long work, so that a batch is not
+/// computed only to be thrown away.
+pub fn check_folder(path: Option<&Path>) -> Result<(), String> {
+    match path {
+        Some(path) if !folder_of(path).is_dir() => {
+            Err(format!("writing {}: the folder {} does not exist", path.display(), folder_of(path).display()))
+        }
+        _ => Ok(()),
+    }
+}
+
 pub fn write_to(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<(), String> {
     match path {
         None => {
@@ -192,8 +208,7 @@ pub fn write_to(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> io::R
             write(&mut w).and_then(|_| w.flush()).map_err(|e| format!("writing to standard output: {e}"))
         }
         Some(path) => {
-            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            let tmp = dir.join(format!(".{}.tmp", path.file_name().and_then(|n| n.to_str()).unwrap_or("threepg-output")));
+            let tmp = folder_of(path).join(format!(".{}.tmp", path.file_name().and_then(|n| n.to_str()).unwrap_or("threepg-output")));
             let result = (|| {
                 let mut w = BufWriter::new(fs::File::create(&tmp)?);
                 write(&mut w)?;

@@ -253,6 +253,9 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
     let got = value_of(&fast_body);
     assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
     assert_eq!(fast_body.lines().count(), body.lines().count());
+    // an output folder that does not exist is an input error before any run
+    let missing = tmp.path().join("no-such-folder").join("runs.csv");
+    fails(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&missing)], &missing, &["no-such-folder", "does not exist"]);
     // a bad parameter name is an input error naming the column
     std::fs::write(&sets, "run,alphaCxx\n1,0.05\n").unwrap();
     fails(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&out.with_extension("x"))], &out.with_extension("x"), &["alphaCxx"]);
