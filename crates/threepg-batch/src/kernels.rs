@@ -449,8 +449,12 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     r
 }
 
-/// The instruction-set variant of the vector kernels chosen at run time (the results are the same).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+use std::sync::atomic::{AtomicU8, Ordering};
+use threepg_core::real::Block;
+
+/// The instruction-set variant of the vector kernels and of the model's hot blocks, chosen at
+/// run time (the results are the same), narrowest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Isa {
     /// The default target's instruction set (SSE2 on x86-64), software `fma`.
     Portable,
@@ -460,9 +464,36 @@ pub enum Isa {
     Avx512,
 }
 
-/// The variant [`exp`], [`ln`] and [`pow`] use on this CPU.
+/// The variant set by [`use_isa`]: 0 for none (the CPU's widest), else 1 + its position.
+static CHOSEN: AtomicU8 = AtomicU8::new(0);
+
+/// The variant in use: the widest this CPU has ([`detected`]) unless [`use_isa`] chose another.
 #[inline(always)]
 pub fn isa() -> Isa {
+    match CHOSEN.load(Ordering::Relaxed) {
+        0 => detected(),
+        1 => Isa::Portable,
+        2 => Isa::Avx2,
+        _ => Isa::Avx512,
+    }
+}
+
+/// Makes every later batch, in every thread, use `variant` (`None`: the CPU's widest again),
+/// to compare the variants side by side; they compute the same bits. Fails, changing nothing,
+/// where the CPU lacks the variant's instructions.
+pub fn use_isa(variant: Option<Isa>) -> Result<(), String> {
+    let code = match variant {
+        None => 0,
+        Some(v) if v > detected() => return Err(format!("this CPU has no {v:?} instructions (widest: {:?})", detected())),
+        Some(v) => 1 + v as u8,
+    };
+    CHOSEN.store(code, Ordering::Relaxed);
+    Ok(())
+}
+
+/// The widest variant this CPU runs.
+#[inline(always)]
+pub fn detected() -> Isa {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::is_x86_feature_detected as has;
@@ -476,7 +507,31 @@ pub fn isa() -> Isa {
     Isa::Portable
 }
 
-/// Whether an AVX2 (or AVX-512) variant is used (x86-64 CPUs with AVX2 and FMA; same results).
+/// Runs `block` in a function compiled for the variant [`isa`] picks, so that what it inlines
+/// (the model's hot blocks, see `Real::vectorized`) is compiled for it too.
+#[inline(always)]
+pub fn with_isa<B: Block>(block: B) -> B::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+        unsafe fn avx512<B: Block>(block: B) -> B::Output {
+            block.run()
+        }
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn avx2<B: Block>(block: B) -> B::Output {
+            block.run()
+        }
+        // SAFETY: the CPU has the features of the variant (checked by `isa`)
+        match isa() {
+            Isa::Avx512 => return unsafe { avx512(block) },
+            Isa::Avx2 => return unsafe { avx2(block) },
+            Isa::Portable => {}
+        }
+    }
+    block.run()
+}
+
+/// Whether an AVX2 (or AVX-512) variant is in use (x86-64 CPUs with AVX2 and FMA; same results).
 #[inline(always)]
 pub fn uses_avx2() -> bool {
     isa() != Isa::Portable
@@ -526,10 +581,10 @@ macro_rules! kernels {
         /// Each compiled variant explicitly (for tests and benchmarks of the dispatch): `None`
         /// where the CPU lacks its features.
         pub mod by_isa {
-            use super::{isa, variants, Isa};
+            use super::{detected, variants, Isa};
             $(pub fn $name<const N: usize>(variant: Isa, $($a: &[f64; N]),+) -> Option<[f64; N]> {
-                // SAFETY: the CPU has the features of the variant (checked against `isa`)
-                match (variant, isa()) {
+                // SAFETY: the CPU has the features of the variant (checked against `detected`)
+                match (variant, detected()) {
                     (Isa::Portable, _) => Some(variants::$name::portable($($a),+)),
                     #[cfg(target_arch = "x86_64")]
                     (Isa::Avx2, Isa::Avx2 | Isa::Avx512) => Some(unsafe { variants::$name::avx2($($a),+) }),

@@ -1,9 +1,11 @@
 //! [`Lanes<N>`]: `N` runs in lockstep, one per lane of a vector of `f64`.
 //!
 //! Arithmetic, comparisons, selection, `sqrt`, `abs` are written as plain loops over the lanes,
-//! which LLVM turns into SIMD instructions of whatever width the target has (SSE2 on the
-//! default x86-64 target, AVX2/AVX-512 with `-C target-cpu=...`). They are IEEE-exact, so the
-//! result of a lane does not depend on the width the compiler picked.
+//! which LLVM turns into SIMD instructions of whatever width the code is compiled for: SSE2 on
+//! the default x86-64 target, AVX2 or AVX-512 with `-C target-cpu=...`, and, with the
+//! [`Vector`] kernel in any build, AVX2 + FMA or AVX-512 chosen at run time for the whole month
+//! step ([`Real::vectorized`], [`crate::kernels::with_isa`]). They are IEEE-exact, so the
+//! result of a lane does not depend on the width or the instruction set.
 //!
 //! The elementary functions (`exp`, `ln`, `powf`, `sin`, `cos`, `acos`, `atan`) come from the
 //! [`MathKernel`] `K` of the type:
@@ -19,6 +21,7 @@
 
 use std::marker::PhantomData;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub, SubAssign};
+use threepg_core::real::Block;
 use threepg_core::{Mask, Real};
 
 /// The elementary functions of [`Lanes`]: which implementation computes `exp`, `ln`, `powf`, ...
@@ -26,6 +29,13 @@ pub trait MathKernel: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static
     fn exp<const N: usize>(x: &[f64; N]) -> [f64; N];
     fn ln<const N: usize>(x: &[f64; N]) -> [f64; N];
     fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N];
+    /// Runs a hot block of the model ([`Real::vectorized`]): as it is for [`Libm`], whose
+    /// per-lane C library calls gain nothing from wider instructions; compiled for AVX-512 or
+    /// AVX2 + FMA where the CPU has them for [`Vector`] ([`crate::kernels::with_isa`]).
+    #[inline(always)]
+    fn vectorized<B: Block>(block: B) -> B::Output {
+        block.run()
+    }
     /// `sin`, `cos`, `acos`, `atan`: the C library per lane in both kernels.
     #[inline]
     fn map<const N: usize>(x: &[f64; N], f: fn(f64) -> f64) -> [f64; N] {
@@ -58,6 +68,10 @@ impl MathKernel for Libm {
 }
 
 impl MathKernel for Vector {
+    #[inline(always)]
+    fn vectorized<B: Block>(block: B) -> B::Output {
+        crate::kernels::with_isa(block)
+    }
     #[inline]
     fn exp<const N: usize>(x: &[f64; N]) -> [f64; N] {
         crate::kernels::exp(x)
@@ -250,6 +264,11 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
             return self.zip(e, |x, y| if x == 1.0 { 1.0 } else { x + y });
         }
         Lanes::new(K::powf(&self.0, &e.0))
+    }
+    /// As the kernel `K` runs it ([`MathKernel::vectorized`]).
+    #[inline(always)]
+    fn vectorized<B: Block>(block: B) -> B::Output {
+        K::vectorized(block)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {

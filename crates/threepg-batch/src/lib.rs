@@ -339,16 +339,18 @@ impl<P: Pack> Observer<P> for FullObserver<'_> {
 
 /// The inputs of runs `first .. first + used`, padded to `P::N` lanes with copies of the
 /// first (the padding lanes compute a real run and are discarded), packed.
-fn chunk_inputs<P: Pack, F>(runs: &F, first: usize, used: usize) -> Result<Inputs<P>, BatchError>
-where
-    F: Fn(usize) -> Inputs<f64> + Sync,
-{
+fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs<P>, BatchError> {
     let mut v: Vec<Inputs<f64>> = (first..first + used).map(runs).collect();
     while v.len() < P::N {
         v.push(v[0].clone());
     }
     pack::pack::<P>(&v, first)
 }
+
+/// The runs of a batch as the model code sees them: behind a reference to a trait object, so
+/// that the model is compiled once, in this crate, for every lane type (not again for every
+/// caller's closure).
+type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
     if threads == 0 {
@@ -366,10 +368,7 @@ fn task_size(opts: &BatchOptions, n: usize) -> usize {
     opts.task_runs.max(1).div_ceil(n) * n
 }
 
-fn reduced_with<P: Pack, F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError>
-where
-    F: Fn(usize) -> Inputs<f64> + Sync,
-{
+fn reduced_with<P: Pack>(n_runs: usize, runs: Runs, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError> {
     if n_runs == 0 || cells.is_empty() {
         return Ok(Reduced { cells: cells.to_vec(), values: vec![], masked: vec![] });
     }
@@ -396,7 +395,7 @@ where
                 for (c, (vals, mask)) in vals.chunks_mut(P::N * n_cells).zip(mask.chunks_mut(P::N * n_cells)).enumerate() {
                     let start = first + c * P::N;
                     let used = vals.len() / n_cells;
-                    let inputs = chunk_inputs::<P, F>(runs, start, used)?;
+                    let inputs = chunk_inputs::<P>(runs, start, used)?;
                     let mut obs = CellObserver { by_row, n_cells, used, values: vals, masked: mask };
                     run(&inputs, &opts.run_options, &mut obs);
                 }
@@ -412,20 +411,20 @@ where
     Ok(Reduced { cells, values, masked })
 }
 
-/// Calls `$f::<P, _>($args)` with the number type `P` of `$opts`' kernel and lane width.
+/// Calls `$f::<P>($args)` with the number type `P` of `$opts`' kernel and lane width.
 macro_rules! with_pack {
     ($opts:expr, $f:ident, $($args:expr),*) => {
         match ($opts.kernel, $opts.lanes.resolve($opts.kernel)) {
-            (Kernel::Libm, LaneWidth::Scalar) => $f::<f64, _>($($args),*),
-            (Kernel::Libm, LaneWidth::X4) => $f::<Lanes<4, Libm>, _>($($args),*),
-            (Kernel::Libm, LaneWidth::Auto | LaneWidth::X8) => $f::<Lanes<8, Libm>, _>($($args),*),
-            (Kernel::Libm, LaneWidth::X16) => $f::<Lanes<16, Libm>, _>($($args),*),
-            (Kernel::Libm, LaneWidth::X32) => $f::<Lanes<32, Libm>, _>($($args),*),
-            (Kernel::Vector, LaneWidth::Scalar) => $f::<Lanes<1, Vector>, _>($($args),*),
-            (Kernel::Vector, LaneWidth::X4) => $f::<Lanes<4, Vector>, _>($($args),*),
-            (Kernel::Vector, LaneWidth::X8) => $f::<Lanes<8, Vector>, _>($($args),*),
-            (Kernel::Vector, LaneWidth::Auto | LaneWidth::X16) => $f::<Lanes<16, Vector>, _>($($args),*),
-            (Kernel::Vector, LaneWidth::X32) => $f::<Lanes<32, Vector>, _>($($args),*),
+            (Kernel::Libm, LaneWidth::Scalar) => $f::<f64>($($args),*),
+            (Kernel::Libm, LaneWidth::X4) => $f::<Lanes<4, Libm>>($($args),*),
+            (Kernel::Libm, LaneWidth::Auto | LaneWidth::X8) => $f::<Lanes<8, Libm>>($($args),*),
+            (Kernel::Libm, LaneWidth::X16) => $f::<Lanes<16, Libm>>($($args),*),
+            (Kernel::Libm, LaneWidth::X32) => $f::<Lanes<32, Libm>>($($args),*),
+            (Kernel::Vector, LaneWidth::Scalar) => $f::<Lanes<1, Vector>>($($args),*),
+            (Kernel::Vector, LaneWidth::X4) => $f::<Lanes<4, Vector>>($($args),*),
+            (Kernel::Vector, LaneWidth::X8) => $f::<Lanes<8, Vector>>($($args),*),
+            (Kernel::Vector, LaneWidth::Auto | LaneWidth::X16) => $f::<Lanes<16, Vector>>($($args),*),
+            (Kernel::Vector, LaneWidth::X32) => $f::<Lanes<32, Vector>>($($args),*),
         }
     };
 }
@@ -439,13 +438,15 @@ pub fn run_reduced<F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptio
 where
     F: Fn(usize) -> Inputs<f64> + Sync,
 {
+    reduced_dyn(n_runs, runs, cells, opts)
+}
+
+/// [`run_reduced`] for every caller (not generic: the model's instantiations stay here).
+fn reduced_dyn(n_runs: usize, runs: Runs, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError> {
     with_pack!(opts, reduced_with, n_runs, runs, cells, opts)
 }
 
-fn full_with<P: Pack, F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError>
-where
-    F: Fn(usize) -> Inputs<f64> + Sync,
-{
+fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError> {
     let mut outs = vec![RunOutput::default(); n_runs];
     let task = task_size(opts, P::N);
     let done = AtomicUsize::new(0);
@@ -454,7 +455,7 @@ where
             let in_task = outs.len();
             for (c, outs) in outs.chunks_mut(P::N).enumerate() {
                 let start = t * task + c * P::N;
-                let inputs = chunk_inputs::<P, F>(runs, start, outs.len())?;
+                let inputs = chunk_inputs::<P>(runs, start, outs.len())?;
                 run(&inputs, &opts.run_options, &mut FullObserver { outs });
             }
             let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;
@@ -474,6 +475,11 @@ pub fn run_full<F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<R
 where
     F: Fn(usize) -> Inputs<f64> + Sync,
 {
+    full_dyn(n_runs, runs, opts)
+}
+
+/// [`run_full`] for every caller (not generic: the model's instantiations stay here).
+fn full_dyn(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError> {
     with_pack!(opts, full_with, n_runs, runs, opts)
 }
 

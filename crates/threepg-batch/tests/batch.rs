@@ -196,6 +196,41 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
     }
 }
 
+/// The vector kernels and the model's hot blocks compiled for AVX2 or AVX-512 (picked at run
+/// time) compute the bits of the portable build, on every reference case. (The variant is a
+/// process-wide setting; other tests running meanwhile compute the same bits whichever is set.)
+#[test]
+fn results_do_not_depend_on_the_instruction_set() {
+    let Some(shared) = common::shared_dir() else { return };
+    let variants: Vec<kernels::Isa> =
+        [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512].into_iter().filter(|&v| v <= kernels::detected()).collect();
+    eprintln!("instruction-set variants compared on this CPU: {variants:?}");
+    assert!(kernels::use_isa(Some(kernels::Isa::Avx512)).is_ok() == (kernels::detected() == kernels::Isa::Avx512));
+    for case in common::cases(&shared) {
+        let base = common::resolved_inputs(&case);
+        let runs = |i: usize| perturbed(&base, i);
+        let cells = every_cell(&base);
+        for lanes in [LaneWidth::X4, LaneWidth::X16] {
+            let opts = BatchOptions { lanes, kernel: Kernel::Vector, ..Default::default() };
+            let out: Vec<Reduced> = variants
+                .iter()
+                .map(|&v| {
+                    kernels::use_isa(Some(v)).unwrap();
+                    run_reduced(19, &runs, &cells, &opts).unwrap()
+                })
+                .collect();
+            kernels::use_isa(None).unwrap();
+            for (v, o) in variants.iter().zip(&out).skip(1) {
+                for r in 0..19 {
+                    for k in 0..cells.len() {
+                        assert!(same(o.get(r, k), out[0].get(r, k)), "{case:?} {lanes:?} {v:?} run {r} cell {k}");
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn progress_reaches_the_total() {
     let base = threepg_core::example::inputs();

@@ -8,6 +8,7 @@ use crate::state::Cohort;
 /// NPP partitioning fractions (root, stem, foliage) of a cohort:
 /// `ηR = pRx pRn / (pRn + (pRx − pRn) f_phys m)` with `m = m0 + (1 − m0) FR`,
 /// `ηS = (1 − ηR)/(1 + pFS)`, `ηF = 1 − ηR − ηS`.
+#[inline(always)]
 pub fn partitioning<R: Real>(p: &Parameters<R>, fertility: R, f_phys: R, pfs: R) -> (R, R, R) {
     let one = R::cst(1.0);
     let m = p.m0 + (one - p.m0) * fertility;
@@ -23,6 +24,7 @@ pub fn partitioning<R: Real>(p: &Parameters<R>, fertility: R, f_phys: R, pfs: R)
 /// when it is 0, NPP first repays the debt, the rest is partitioned; litterfall `gammaF · WF`
 /// and root turnover `gammaR · WR` are removed. `npp` is the water-scaled NPP (t DM/ha).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn grow<R: Real>(
     s: &mut Cohort<R>,
     p: &Parameters<R>,

@@ -18,6 +18,7 @@ pub struct IsotopeClimate<R> {
 
 /// Sets canopy_cover, Gw_mol, Gc_mol (mol m⁻² s⁻¹), InterCi (mol/mol), D13CNewPS and
 /// D13CTissue (‰) of a cohort from its GPP and canopy conductance.
+#[inline(always)]
 pub fn discrimination<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, cl: &IsotopeClimate<R>) {
     let c = R::cst;
     let zero = c(0.0);

@@ -17,6 +17,11 @@
 //! The processes live in modules named as forest scientists name them: [`light`],
 //! [`modifiers`], [`water`], [`allocation`], [`size_distribution`], [`mortality`],
 //! [`thinning`], [`isotopes`]; [`model`] runs them month by month in r3PG's order.
+//!
+//! The month step runs as one [`real::Block`] through [`Real::vectorized`], which a number
+//! type of many runs may compile for the CPU's widest SIMD instructions (`threepg-batch` does,
+//! chosen at run time). For that the process functions are `#[inline(always)]`: all of the
+//! step is then compiled into the caller's instruction set.
 
 pub mod allocation;
 pub mod catalogue;

@@ -10,6 +10,7 @@ use crate::state::Cohort;
 ///
 /// cover = (age + 0.01)/fullCanAge before canopy closure, else 1;
 /// APAR = R · days · (1 − exp(−k · LAI / cover)) · cover.
+#[inline(always)]
 pub fn pjs<R: Real>(age_m: f64, p: &Parameters<R>, lai: R, srad: R, days: R) -> (R, R) {
     let age_m = R::cst(age_m);
     let open = p.fullCanAge.gt(R::cst(0.0)) & age_m.lt(p.fullCanAge);
@@ -22,6 +23,7 @@ pub fn pjs<R: Real>(age_m: f64, p: &Parameters<R>, lai: R, srad: R, days: R) -> 
 /// Crown surface area (m²) and volume (m³) of a crown of width `w` and length `l` for r3PG's
 /// crown shapes (1 cone, 2 ellipsoid, 3 half-ellipsoid, 4 rectangular; other codes: 0).
 /// The ellipsoid surfaces use Thomsen's approximation with p = 1.6075.
+#[inline(always)]
 pub fn crown_geometry<R: Real>(shape: R, w: R, l: R) -> (R, R) {
     let c = R::cst;
     let pi = c(PI);
@@ -61,6 +63,7 @@ pub fn crown_geometry<R: Real>(shape: R, w: R, l: R) -> (R, R) {
 ///
 /// Reproduces r3PG's selection sort (first minimum, with swaps) so that ties between a crown
 /// base and a crown top resolve as r3PG resolves them.
+#[inline(always)]
 pub fn layers<R: Real>(h: &[R], hb: &[R]) -> Vec<R> {
     let n = h.len();
     let c = R::cst;
@@ -115,6 +118,7 @@ pub fn layers<R: Real>(h: &[R], hb: &[R]) -> Vec<R> {
 }
 
 /// Sum of `x` over the species of each species' layer (r3PG's `f_get_layer_sum`).
+#[inline(always)]
 fn layer_sum<R: Real>(x: &[R], layer: &[R]) -> Vec<R> {
     layer
         .iter()
@@ -129,6 +133,7 @@ fn layer_sum<R: Real>(x: &[R], layer: &[R]) -> Vec<R> {
 ///
 /// `zenith` is the month's solar zenith angle in degrees, `srad` the radiation
 /// (MJ m⁻² d⁻¹) and `days` the days of the month.
+#[inline(always)]
 pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zenith: R, days: R) {
     let n = sp.len();
     let c = R::cst;

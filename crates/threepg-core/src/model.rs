@@ -12,7 +12,7 @@ use crate::light;
 use crate::modifiers;
 use crate::mortality;
 use crate::output::{ClimateRow, MonthView, Observer};
-use crate::real::{Mask, Real};
+use crate::real::{Block, Mask, Real};
 use crate::size_distribution::{self as size, SizeContext};
 use crate::solar;
 use crate::state::{Cohort, MonthTables, Water};
@@ -32,6 +32,7 @@ pub struct RunOptions {
 /// is in the leafless season of a species with leaf growth month `lg` and leaf fall month `lf`
 /// (both already truncated to integers): `lf ≤ m ≤ lg` when `lg > lf` (southern seasons),
 /// `m < lg or m ≥ lf` when `lg < lf`; never when they are equal (evergreen).
+#[inline(always)]
 pub fn dormant<R: Real>(m: usize, lg: R, lf: R) -> R::Mask {
     let m = R::cst(m as f64);
     let south = lg.gt(lf) & m.ge(lf) & m.le(lg);
@@ -115,17 +116,20 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 
     /// Whether species `s` is leafless in calendar month `m` (see [`dormant`]).
+    #[inline(always)]
     fn dormant(&self, s: usize, m: usize) -> R::Mask {
         dormant::<R>(m, self.consts[s].leaf_grow, self.consts[s].leaf_fall)
     }
 
     /// Age (years) of species `s` in output row `r` (0-based).
+    #[inline(always)]
     fn age(&self, s: usize, r: usize) -> f64 {
         (self.consts[s].age_offset + (r + 1) as f64) / 12.0
     }
 
     /// The state-independent values of every species in row `r`, calendar month `month`, into
     /// `out` (reused from month to month).
+    #[inline(always)]
     fn tables_into(&self, out: &mut Vec<MonthTables<R>>, r: usize, month: usize) {
         let cl = &self.inputs.climate;
         let c = R::cst;
@@ -272,6 +276,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// The state-independent values of output row `r` (and their copies the size routine reads).
+    #[inline(always)]
     fn load_tables(&mut self, r: usize) {
         self.sim.tables_into(&mut self.tables, r, self.month);
         for (s, x) in self.tables.iter().enumerate() {
@@ -280,8 +285,14 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         }
     }
 
-    /// One month, row `r` ≥ 1, in r3PG's order.
+    /// One month, row `r` ≥ 1 (compiled for the CPU's widest SIMD where `R` holds many runs).
     fn step(&mut self, r: usize) {
+        R::vectorized(MonthStep { stand: self, r });
+    }
+
+    /// One month, row `r` ≥ 1, in r3PG's order.
+    #[inline(always)]
+    fn step_body(&mut self, r: usize) {
         self.month = self.month % 12 + 1;
         self.load_tables(r);
         self.new_cohorts();
@@ -346,6 +357,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// The size correction where something changed the stand (`b_cor`), then clears the flag.
+    #[inline(always)]
     fn correct_sizes_if_needed(&mut self) {
         if self.b_cor.any() {
             self.correct_sizes(self.b_cor);
@@ -353,11 +365,13 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         }
     }
 
+    #[inline(always)]
     fn update_tree_mass_and_lai(&mut self) {
         update_tree_mass_and_lai(&mut self.cohorts, &self.tables);
     }
 
     /// Cohorts whose age is exactly 0 this month get their tabled stems and stocks.
+    #[inline(always)]
     fn new_cohorts(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             if self.tables[s].age == 0.0 {
@@ -368,6 +382,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Leaf-out (potential LAI from the foliage debt) and leaf fall (foliage into the debt).
+    #[inline(always)]
     fn dormancy(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let n = self.cohorts.len();
@@ -387,6 +402,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Absorbed radiation and the VPD each cohort sees.
+    #[inline(always)]
     fn light(&mut self, r: usize) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let cl = &self.sim.inputs.climate;
@@ -417,6 +433,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Aerodynamic resistance, the modifiers that depend on the state, and GPP.
+    #[inline(always)]
     fn production(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let inputs = self.sim.inputs;
@@ -442,6 +459,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
 
     /// Conductance, transpiration, interception, the soil-water bucket, and the scaling of
     /// production to the water actually used (NPP into `self.npp`).
+    #[inline(always)]
     fn water_balance(&mut self, r: usize) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let inputs = self.sim.inputs;
@@ -482,6 +500,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// δ13C diagnostics.
+    #[inline(always)]
     fn isotopes(&mut self, r: usize) {
         let cl = &self.sim.inputs.climate;
         let icl = IsotopeClimate {
@@ -497,6 +516,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Partitioning of NPP, litterfall, root turnover and the foliage debt.
+    #[inline(always)]
     fn growth(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             let p = self.pars[s];
@@ -511,6 +531,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Stand volume and its increment (before thinning and mortality, as r3PG).
+    #[inline(always)]
     fn volume(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
@@ -524,6 +545,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// The due thinning events; then sizes and the volume bookkeeping point where trees went.
+    #[inline(always)]
     fn management(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             let events = &self.sim.inputs.species[s].thinning;
@@ -542,6 +564,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Density-independent mortality, then sizes where trees died.
+    #[inline(always)]
     fn stress_mortality(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], self.tables[s].gamma_n, self.dormant_now[s]);
@@ -553,6 +576,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Self-thinning, then sizes where trees died.
+    #[inline(always)]
     fn self_thinning(&mut self) {
         let ba_total = self.cohorts.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
         self.bap.clear();
@@ -568,6 +592,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Light-use efficiencies (0 without absorbed light).
+    #[inline(always)]
     fn efficiencies(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         for co in self.cohorts.iter_mut() {
@@ -576,6 +601,20 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             co.epsilon_npp = (c(100.0) * co.npp_f / co.apar).set_where(no_light, zero);
             co.epsilon_biom_stem = (c(100.0) * co.biom_incr_stem / co.apar).set_where(no_light, zero);
         }
+    }
+}
+
+/// [`Stand::step`] as a [`Block`] (the size routine inside is a block of its own).
+struct MonthStep<'x, 's, 'a, R: Real> {
+    stand: &'x mut Stand<'s, 'a, R>,
+    r: usize,
+}
+
+impl<R: Real> Block for MonthStep<'_, '_, '_, R> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        self.stand.step_body(self.r)
     }
 }
 
@@ -588,6 +627,7 @@ fn set_stocks<R: Real>(co: &mut Cohort<R>, input: &crate::inputs::Species<R>) {
 }
 
 /// Mean stem mass per tree (kg; 0 without trees) and LAI from the current stocks.
+#[inline(always)]
 fn update_tree_mass_and_lai<R: Real>(sp: &mut [Cohort<R>], t: &[MonthTables<R>]) {
     let c = R::cst;
     for (co, t) in sp.iter_mut().zip(t) {
@@ -597,6 +637,7 @@ fn update_tree_mass_and_lai<R: Real>(sp: &mut [Cohort<R>], t: &[MonthTables<R>])
 }
 
 /// Basal area share of every cohort.
+#[inline(always)]
 fn set_basal_area_prop<R: Real>(sp: &mut [Cohort<R>]) {
     let total = sp.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
     for co in sp.iter_mut() {
@@ -606,6 +647,7 @@ fn set_basal_area_prop<R: Real>(sp: &mut [Cohort<R>]) {
 
 /// Stand stem volume (m³/ha): `WS (1 − fracBB)/ρ`, or the allometry
 /// `aV D^nVB H^nVH (D² H)^nVBH N` when aV > 0.
+#[inline(always)]
 fn volume<R: Real>(co: &Cohort<R>, p: &Parameters<R>, t: &MonthTables<R>) -> R {
     R::select_with(
         p.aV.gt(R::cst(0.0)),
@@ -629,10 +671,7 @@ fn correct_sizes_masked<R: Real>(
         before.clear();
         before.extend_from_slice(sp);
     }
-    for _ in 0..2 {
-        let competition = size::competition(sp, cx.wood_density);
-        size::correct(sp, cx, competition, powers);
-    }
+    R::vectorized(size::TwoCalls { sp, cx, powers });
     if !all {
         for (co, old) in sp.iter_mut().zip(before.iter()) {
             co.dbh = R::select(mask, co.dbh, old.dbh);

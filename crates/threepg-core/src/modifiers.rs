@@ -11,6 +11,7 @@ use crate::real::Real;
 ///
 /// Used for SLA (n = 2), branch+bark fraction and wood density (n = 1) and the stress
 /// mortality rate gammaN (n = ngammaN).
+#[inline(always)]
 pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R) -> R {
     R::select_with(tg.ne(R::cst(0.0)), || gx + (g0 - gx) * (-(R::cst(LN2) * (x / tg).powf(n))).exp(), || gx)
 }
@@ -18,6 +19,7 @@ pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R) -> R {
 /// Monthly litterfall rate gammaF (1/month) at age `x` (years):
 /// `γ1 γ0 / (γ0 + (γ1 − γ0) e^(−k x))` with `k = 12 ln(1 + γ1/γ0)/tgammaF`; constant γ1 when
 /// `tgammaF · γ1 = 0`.
+#[inline(always)]
 pub fn litterfall_rate<R: Real>(x: R, f1: R, f0: R, tg: R) -> R {
     R::select_with((tg * f1).eq(R::cst(0.0)), || f1, || {
         let kg = R::cst(12.0) * (R::cst(1.0) + f1 / f0).ln() / tg;
@@ -27,12 +29,14 @@ pub fn litterfall_rate<R: Real>(x: R, f1: R, f0: R, tg: R) -> R {
 
 /// Cardinal-temperature response `((T−Tmin)/(Topt−Tmin)) ((Tmax−T)/(Tmax−Topt))^((Tmax−Topt)/(Topt−Tmin))`,
 /// 0 outside (Tmin, Tmax). Used for f_tmp (T = mean temperature) and f_tmp_gc (T = (Tav+Tmax)/2).
+#[inline(always)]
 pub fn temperature<R: Real>(t: R, tmin: R, topt: R, tmax: R) -> R {
     let v = ((t - tmin) / (topt - tmin)) * ((tmax - t) / (tmax - topt)).powf((tmax - topt) / (topt - tmin));
     v.set_where(t.le(tmin) | t.ge(tmax), R::cst(0.0))
 }
 
 /// Frost modifier `1 − kF · frost_days / days_in_month` (no floor: kF > 1 can make it negative).
+#[inline(always)]
 pub fn frost<R: Real>(kf: R, frost_days: R, days: R) -> R {
     R::cst(1.0) - kf * (frost_days / days)
 }
@@ -40,6 +44,7 @@ pub fn frost<R: Real>(kf: R, frost_days: R, days: R) -> R {
 /// CO2 modifiers of canopy quantum efficiency and of conductance (Almeida et al. 2007), with
 /// `fCalphax = fCalpha700/(2 − fCalpha700)` and `fCg0 = fCg700/(2 fCg700 − 1)`.
 /// Both are 1 at 350 ppm.
+#[inline(always)]
 pub fn co2<R: Real>(co2: R, f_calphax: R, f_cg0: R) -> (R, R) {
     let f_calpha = f_calphax * co2 / (R::cst(350.0) * (f_calphax - R::cst(1.0)) + co2);
     let f_cg = f_cg0 / (R::cst(1.0) + (f_cg0 - R::cst(1.0)) * co2 / R::cst(350.0));
@@ -47,6 +52,7 @@ pub fn co2<R: Real>(co2: R, f_calphax: R, f_cg0: R) -> (R, R) {
 }
 
 /// Age modifier `1/(1 + ((age/MaxAge)/rAge)^nAge)`, 1 when nAge = 0.
+#[inline(always)]
 pub fn age<R: Real>(age_m: R, p: &Parameters<R>) -> R {
     R::select_with(p.nAge.eq(R::cst(0.0)), || R::cst(1.0), || {
         R::cst(1.0) / (R::cst(1.0) + ((age_m / p.MaxAge) / p.rAge).powf(p.nAge))
@@ -54,16 +60,19 @@ pub fn age<R: Real>(age_m: R, p: &Parameters<R>) -> R {
 }
 
 /// Vapour-pressure-deficit modifier `exp(−CoeffCond · VPD)`.
+#[inline(always)]
 pub fn vpd<R: Real>(coeff_cond: R, vpd: R) -> R {
     (-coeff_cond * vpd).exp()
 }
 
 /// Soil-water modifier `1/(1 + ((1 − ASW/ASWmax)/SWconst)^SWpower)`.
+#[inline(always)]
 pub fn soil_water<R: Real>(asw: R, asw_max: R, sw_const: R, sw_power: R) -> R {
     R::cst(1.0) / (R::cst(1.0) + ((R::cst(1.0) - asw / asw_max) / sw_const).powf(sw_power))
 }
 
 /// Nutrition modifier `1 − (1 − fN0)(1 − FR)^fNn`, 1 when fNn = 0.
+#[inline(always)]
 pub fn nutrition<R: Real>(fertility: R, fn0: R, fnn: R) -> R {
     R::select_with(fnn.eq(R::cst(0.0)), || R::cst(1.0), || {
         R::cst(1.0) - (R::cst(1.0) - fn0) * (R::cst(1.0) - fertility).powf(fnn)
@@ -73,6 +82,7 @@ pub fn nutrition<R: Real>(fertility: R, fn0: R, fnn: R) -> R {
 /// SWconst and SWpower of the site's soil class: the texture classes 1..4 use
 /// 0.8 − 0.1·class and 11 − 2·class; class −1 the species parameters; class 0 switches the
 /// modifier (almost) off with SWconst = 999.
+#[inline(always)]
 pub fn soil_class_constants<R: Real>(soil_class: i32, p: &Parameters<R>) -> (R, R) {
     let c = soil_class as f64;
     if soil_class > 0 {

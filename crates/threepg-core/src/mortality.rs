@@ -15,12 +15,14 @@ struct Stocks<R> {
 }
 
 impl<R: Real> Stocks<R> {
+    #[inline(always)]
     fn of(s: &Cohort<R>) -> Self {
         Stocks { stems_n: s.stems_n, foliage: s.biom_foliage, root: s.biom_root, stem: s.biom_stem }
     }
 
     /// The stocks after `dead` trees (trees/ha) die, each taking the fractions mF, mR, mS of
     /// the mean tree's foliage, root and stem mass.
+    #[inline(always)]
     fn without(self, p: &Parameters<R>, dead: R) -> Self {
         Stocks {
             foliage: self.foliage - p.mF * dead * (self.foliage / self.stems_n),
@@ -31,6 +33,7 @@ impl<R: Real> Stocks<R> {
     }
 
     /// Writes these stocks into `s` where `m`.
+    #[inline(always)]
     fn store(self, s: &mut Cohort<R>, m: R::Mask) {
         s.stems_n = R::select(m, self.stems_n, s.stems_n);
         s.biom_foliage = R::select(m, self.foliage, s.biom_foliage);
@@ -42,6 +45,7 @@ impl<R: Real> Stocks<R> {
 /// Stress mortality of a cohort in a leafy month with gammaN > 0 (%/year):
 /// `min(gammaN · N / 12 / 100, N)` trees die. Returns the lanes where trees were removed.
 /// In dormant months the output is 0; otherwise r3PG keeps the last value.
+#[inline(always)]
 pub fn stress<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, gamma_n: R, dormant: R::Mask) -> R::Mask {
     let zero = R::cst(0.0);
     let active = !dormant & gamma_n.gt(zero);
@@ -58,6 +62,7 @@ pub fn stress<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, gamma_n: R, dormant
 /// `wSx1000 (1000/N')^thinPower` (N' = stems as if the species filled the stand by its basal
 /// area share `bap`), trees die until the limit holds again ([`self_thinning_mortality`]). A
 /// mortality of all trees or more removes the cohort. Returns the lanes where trees died.
+#[inline(always)]
 pub fn self_thinning<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, bap: R, dormant: R::Mask) -> R::Mask {
     let zero = R::cst(0.0);
     let n_eq = s.stems_n / bap;
@@ -80,6 +85,7 @@ pub fn self_thinning<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, bap: R, dorm
 /// trees meets the self-thinning line, by r3PG's Newton iteration on n (thousands of trees):
 /// `wSx1000 n^(1−p) − x1 n − (1 − mS) ws = 0` with `x1 = 1000 mS ws / N`, at most 5 steps,
 /// stopping when |Δn| ≤ 0.001 or n ≤ 0; each lane stops at its own step.
+#[inline(always)]
 pub fn self_thinning_mortality<R: Real>(stems_n: R, ws: R, ms: R, wsx1000: R, thin_power: R) -> R {
     let c = R::cst;
     let one = c(1.0);

@@ -118,6 +118,15 @@ pub trait Real:
         false
     }
 
+    /// Runs `block`, a hot part of the model, compiled for the
+    /// widest SIMD instructions of the CPU where the number type holds many runs (see
+    /// `threepg-batch`); the default just calls it. The results are the same: the model's
+    /// arithmetic is IEEE-exact on every instruction set.
+    #[inline(always)]
+    fn vectorized<B: Block>(block: B) -> B::Output {
+        block.run()
+    }
+
     /// `x * x`: what gfortran emits for `x ** 2.d0`.
     #[inline(always)]
     fn sq(self) -> Self {
@@ -290,6 +299,13 @@ impl<R: Real, const N: usize> PowCache<R, N> {
         self.value[site] = v;
         v
     }
+}
+
+/// A hot part of the model for [`Real::vectorized`]: `run` and what it calls are
+/// `#[inline(always)]`, so that all of it is compiled into the caller's instruction set.
+pub trait Block {
+    type Output;
+    fn run(self) -> Self::Output;
 }
 
 /// The C library's `pow`, with arguments the optimiser cannot see. Where inlining shows LLVM a

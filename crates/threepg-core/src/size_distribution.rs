@@ -5,11 +5,12 @@
 use crate::catalogue::{Parameters, SizeDist};
 use crate::constants::PI;
 use crate::inputs::HeightModel;
-use crate::real::{Mask, PowCache, Real};
+use crate::real::{Block, Mask, PowCache, Real};
 use crate::state::{Bias, Cohort};
 
 /// Γ(x) by the truncated Stirling series r3PG uses (with e ≈ 2.718282; relative error up to
 /// −5e−4 near x = 1). Kept as it is because the bias correction depends on it.
+#[inline(always)]
 pub fn gamma_stirling<R: Real>(x: R) -> R {
     let c = R::cst;
     x.powf(x - c(0.5)) * c(crate::constants::E_GAMMA).powf(-x) * c(2.0 * PI).powf(c(0.5))
@@ -50,21 +51,25 @@ mod site {
 }
 
 /// Stand competition index `Σ wood_density · basal_area` (t/m³ · m²/ha).
+#[inline(always)]
 pub fn competition<R: Real>(sp: &[Cohort<R>], wood_density: &[R]) -> R {
     sp.iter().zip(wood_density).fold(R::cst(0.0), |a, (s, &rho)| a + rho * s.basal_area)
 }
 
 /// `exp(a0 + aB ln D + arh ln rh + at ln age + aC ln C)`: one Weibull quantity's regression.
+#[inline(always)]
 fn weibull_regression<R: Real>(co: [R; 5], ln_d: R, ln_rh: R, ln_age: R, ln_c: R) -> R {
     (co[0] + co[1] * ln_d + co[2] * ln_rh + co[3] * ln_age + co[4] * ln_c).exp()
 }
 
 /// Relative bias `½ n (n − 1) CV²` of a power law with exponent `n`.
+#[inline(always)]
 fn power_bias<R: Real>(n: R, cv: R) -> R {
     R::cst(0.5) * (n * (n - R::cst(1.0))) * cv.sq()
 }
 
 /// Clamps into [−0.5, 0.5], letting NaN through (r3PG's `p_min_max`).
+#[inline(always)]
 fn clamp_half<R: Real>(x: R) -> R {
     let x = x.set_where(x.gt(R::cst(0.5)), R::cst(0.5));
     x.set_where(x.lt(R::cst(-0.5)), R::cst(-0.5))
@@ -79,6 +84,7 @@ struct Weibull<R> {
     cv: R,
 }
 
+#[inline(always)]
 fn weibull<R: Real>(scale_co: [R; 5], shape_co: [R; 5], loc_co: [R; 5], logs: [R; 4], fallback_centre: R) -> Weibull<R> {
     let c = R::cst;
     let [ln_d, ln_rh, ln_age, ln_c] = logs;
@@ -99,6 +105,7 @@ fn weibull<R: Real>(scale_co: [R; 5], shape_co: [R; 5], loc_co: [R; 5], logs: [R
 ///
 /// `competition` is the stand competition index; `lai_total` is taken from the cohorts;
 /// `powers` remembers each cohort's powers between calls.
+#[inline(always)]
 pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: R, powers: &mut [SizePowers<R>]) {
     let c = R::cst;
     let zero = c(0.0);
@@ -178,8 +185,27 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
     }
 }
 
+/// r3PG's two consecutive calls of the size routine (competition recomputed before each).
+pub struct TwoCalls<'a, 'c, R: Real> {
+    pub sp: &'a mut [Cohort<R>],
+    pub cx: &'a SizeContext<'c, R>,
+    pub powers: &'a mut [SizePowers<R>],
+}
+
+impl<R: Real> Block for TwoCalls<'_, '_, R> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        for _ in 0..2 {
+            let competition = competition(self.sp, self.cx.wood_density);
+            correct(self.sp, self.cx, competition, self.powers);
+        }
+    }
+}
+
 /// Height and live-crown length (m) of a cohort by the chosen height model.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn allometry<R: Real>(
     model: HeightModel,
     p: &Parameters<R>,
@@ -206,6 +232,7 @@ pub fn allometry<R: Real>(
 }
 
 /// `1.3 + a · e^(−nB/D) + nC · C · D` (height model 2), with `e^x` as r3PG's `pow(e, x)`.
+#[inline(always)]
 pub fn exponential_height<R: Real>(a: R, nb: R, nc: R, dbh: R, competition: R) -> R {
     R::cst(1.3) + a * R::cst(std::f64::consts::E).powf(-nb / dbh) + nc * competition * dbh
 }

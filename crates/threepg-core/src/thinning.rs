@@ -6,10 +6,16 @@ use crate::inputs::Thinning;
 use crate::real::{Mask, Real};
 use crate::state::Cohort;
 
-/// The event with index `idx` (a number, so that lanes may be at different events), or `None`
-/// when no lane has events left.
+/// The event with index `idx` (a number, so that lanes may be at different events; the first
+/// event where `idx` is past the end), or `None` when there are no events.
+#[inline(always)]
 fn event_at<R: Real>(events: &[Thinning<R>], idx: R) -> Option<Thinning<R>> {
     let first = events.first()?;
+    // every lane at the same event (runs that share a schedule): no selects
+    let k = idx.first();
+    if idx.identical(R::cst(k)) {
+        return Some(*events.get(k as usize).unwrap_or(first));
+    }
     let mut e = *first;
     for (k, ev) in events.iter().enumerate().skip(1) {
         let here = idx.eq(R::cst(k as f64));
@@ -28,6 +34,7 @@ fn event_at<R: Real>(events: &[Thinning<R>], idx: R) -> Option<Thinning<R>> {
 /// removed (which triggers the size correction). At most one event is consumed per month,
 /// whether or not the cohort had more trees than the target. In a dormant month the foliage
 /// debt takes the foliage ratio instead of the (zero) foliage.
+#[inline(always)]
 pub fn apply<R: Real>(s: &mut Cohort<R>, events: &[Thinning<R>], age: f64, dormant: R::Mask) -> R::Mask {
     let c = R::cst;
     let zero = c(0.0);

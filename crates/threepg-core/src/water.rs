@@ -11,6 +11,7 @@ use crate::state::{Cohort, MonthTables, Water};
 
 /// Within-canopy aerodynamic resistance (s/m) of each cohort (3-PGmix):
 /// `1/BL + (5 ΣLAI − 1/BL) exp(−ln2 (H/(Hmax/2))²)`, `1/BL` for the tallest, 0 without leaves.
+#[inline(always)]
 pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
     let c = R::cst;
     let zero = c(0.0);
@@ -32,6 +33,7 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
 /// Canopy conductance of each cohort: the stand's gC (MaxCond, reduced linearly below LAIgcx),
 /// shared by LAI proportion and scaled by f_phys and the month's f_tmp_gc and f_cg. Returns
 /// ΣLAI; the LAI shares go into `shares`.
+#[inline(always)]
 pub fn canopy_conductance<R: Real>(
     sp: &mut [Cohort<R>],
     pars: &[&Parameters<R>],
@@ -52,17 +54,20 @@ pub fn canopy_conductance<R: Real>(
 }
 
 /// Daytime net radiation (W/m²) from solar radiation `srad` (MJ m⁻² d⁻¹) and day length `dl` (s).
+#[inline(always)]
 fn net_radiation<R: Real>(qa: R, qb: R, srad: R, dl: R) -> R {
     qa + qb * (srad * R::cst(1e6) / dl)
 }
 
 /// Penman–Monteith in r3PG's form: `days · g · (e20 Rn + defterm) / div / λ · DL`.
+#[inline(always)]
 fn penman_monteith<R: Real>(days: R, g: R, rn: R, def_term: R, div: R, dl: R) -> R {
     days * g * (R::cst(E20) * rn + def_term) / div / R::cst(LAMBDA) * dl
 }
 
 /// 3-PGpjs transpiration with boundary-layer conductance BLcond, clamped at 0; 0 for every
 /// cohort when ΣVPD = 0.
+#[inline(always)]
 pub fn transpiration_pjs<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, dl: R, days: R) {
     let zero = R::cst(0.0);
     let vpd_sum = sp.iter().fold(zero, |a, s| a + s.vpd_sp);
@@ -80,6 +85,7 @@ pub fn transpiration_pjs<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>],
 /// clamp) and soil evaporation (resistance 5 ΣLAI; r3PG uses the first species' Qa and Qb).
 /// Returns the soil evaporation.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn transpiration_mix<R: Real>(
     sp: &mut [Cohort<R>],
     pars: &[&Parameters<R>],
@@ -112,6 +118,7 @@ pub fn transpiration_mix<R: Real>(
 
 /// Rainfall interception of each cohort: MaxIntcptn · min(1, ΣLAI/LAImaxIntcptn) · LAI share
 /// when LAImaxIntcptn > 0, else the constant fraction MaxIntcptn. Returns the total (mm).
+#[inline(always)]
 pub fn interception<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], prcp: R, lai_total: R, shares: &[R]) -> R {
     let zero = R::cst(0.0);
     let mut total = zero;
@@ -127,6 +134,7 @@ pub fn interception<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], prcp
 /// The soil-water bucket: adds rain, removes evapotranspiration (at most what is there) and
 /// drainage above ASWmax, refills to ASWmin ("supplemental irrigation"). Sets ASW,
 /// evapo_transp, prcp_runoff, irrig_supl and f_transp_scale (ET / demand, 1 without demand).
+#[inline(always)]
 pub fn bucket<R: Real>(w: &mut Water<R>, prcp: R, transp_total: R, interc_total: R, asw_min: R, asw_max: R) {
     let zero = R::cst(0.0);
     let demand = transp_total + interc_total;
@@ -143,6 +151,7 @@ pub fn bucket<R: Real>(w: &mut Water<R>, prcp: R, transp_total: R, interc_total:
 }
 
 /// Soil conductance `MaxSoilCond · ASW/ASWmax`.
+#[inline(always)]
 pub fn soil_conductance<R: Real>(asw: R, asw_max: R) -> R {
     R::cst(MAX_SOIL_COND) * asw / asw_max
 }

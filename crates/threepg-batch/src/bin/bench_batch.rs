@@ -2,8 +2,11 @@
 //!
 //! ```text
 //! cargo run -p threepg-batch --release --bin bench_batch -- [--runs 1000,100000] [--threads 1,2]
-//!     [--lanes scalar,x4,x8,x16,x32] [--kernels libm,vector] [--full 16] [--case solling_vignette_s1]
+//!     [--lanes scalar,x4,x8,x16,x32] [--kernels libm,vector] [--isa portable,avx2,avx512]
+//!     [--full 16] [--case solling_vignette_s1]
 //! ```
+//! `--isa`: the instruction-set variants the `Vector` rows are run with (the kernels and the
+//! model's hot blocks; default: the CPU's widest), side by side; those the CPU lacks are left out.
 //! `--repeat R`: run every batch row R times and report the fastest (for a loaded machine).
 //! `--kernel-only`: time `pow`/`exp`/`ln` alone (ns per lane, throughput over independent
 //! arguments and latency along a dependency chain) for glibc per lane and every vector variant the
@@ -78,7 +81,7 @@ fn time_kernel<const N: usize>(name: &str, f: impl Fn(&[f64; N], &[f64; N]) -> [
 }
 
 fn kernel_only() {
-    println!("vector kernel variant on this CPU: {:?}", kernels::isa());
+    println!("widest vector variant on this CPU: {:?}", kernels::detected());
     println!("{:<34} {:>12} {:>12}", "kernel (x ∈ (0, 37], y ∈ [-3, 3])", "ns/lane tput", "ns/lane lat");
     fn all<const N: usize>() {
         time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| std::array::from_fn(|i| threepg_core::real::libm_pow(x[i], y[i])));
@@ -95,6 +98,26 @@ fn kernel_only() {
     all::<4>();
     all::<8>();
     all::<16>();
+}
+
+/// The (kernel, variant) rows of `kernel`: one per variant for [`Kernel::Vector`], whose
+/// kernels and hot blocks they compile; one for [`Kernel::Libm`], which uses none.
+fn variants(kernel: Kernel, isas: &[kernels::Isa]) -> Vec<(Kernel, Option<kernels::Isa>)> {
+    match kernel {
+        Kernel::Libm => vec![(kernel, None)],
+        Kernel::Vector => isas.iter().map(|&v| (kernel, Some(v))).collect(),
+    }
+}
+
+fn use_variant(isa: Option<kernels::Isa>) {
+    kernels::use_isa(isa).expect("a variant this CPU has");
+}
+
+fn label(kernel: Kernel, isa: Option<kernels::Isa>) -> String {
+    match isa {
+        Some(v) => format!("{kernel:?} {v:?} "),
+        None => format!("{kernel:?} "),
+    }
 }
 
 fn main() {
@@ -126,6 +149,19 @@ fn main() {
             _ => panic!("kernels: libm or vector"),
         })
         .collect();
+    let isas: Vec<kernels::Isa> = match arg(&args, "--isa") {
+        None => vec![kernels::isa()],
+        Some(l) => l
+            .split(',')
+            .map(|v| match v {
+                "portable" => kernels::Isa::Portable,
+                "avx2" => kernels::Isa::Avx2,
+                "avx512" => kernels::Isa::Avx512,
+                _ => panic!("isa: portable, avx2 or avx512"),
+            })
+            .filter(|&v| v <= kernels::detected())
+            .collect(),
+    };
     let n_full: usize = arg(&args, "--full").map(|s| s.parse().unwrap()).unwrap_or(16);
     let case = arg(&args, "--case").unwrap_or("solling_vignette_s1".into());
     let repeat: usize = arg(&args, "--repeat").map(|s| s.parse().unwrap()).unwrap_or(1).max(1);
@@ -137,7 +173,7 @@ fn main() {
         x
     };
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
-    println!("vector kernels use AVX2: {}", kernels::uses_avx2());
+    println!("widest vector variant on this CPU: {:?}", kernels::detected());
     println!("case {case}: {} months, {} species; {} hardware threads", base.n_months(), base.species.len(), std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     println!("{:<28} {:>8} {:>8} {:>10} {:>14} {:>16}", "path", "threads", "runs", "seconds", "runs/s", "runs/s/thread");
     let row = |path: &str, threads: usize, n: usize, secs: f64| {
@@ -158,7 +194,8 @@ fn main() {
     for &n in &runs_list {
         for &threads in &threads_list {
             for &lanes in &lanes_list {
-                for &kernel in &kernels {
+                for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
+                    use_variant(isa);
                     let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, ..Default::default() };
                     let (mut out, mut secs) = (None, f64::INFINITY);
                     for _ in 0..repeat {
@@ -167,7 +204,7 @@ fn main() {
                         secs = secs.min(t.elapsed().as_secs_f64());
                     }
                     let out = out.unwrap();
-                    row(&format!("batch {lanes:?} {kernel:?} (reduced)"), threads, n, secs);
+                    row(&format!("batch {lanes:?} {}(reduced)", label(kernel, isa)), threads, n, secs);
                     for (r, &want) in check.iter().enumerate().take(n) {
                         let got = out.get(r, 0).unwrap();
                         match kernel {
@@ -190,12 +227,13 @@ fn main() {
     row("core-loop f64 (full)", 1, n_full, t.elapsed().as_secs_f64());
     for &threads in &threads_list {
         for &lanes in &lanes_list {
-            for &kernel in &kernels {
+            for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
+                use_variant(isa);
                 let opts = BatchOptions { lanes, kernel, threads, task_runs: 8, ..Default::default() };
                 let t = Instant::now();
                 let out = run_full(n_full, &runs, &opts).unwrap();
                 std::hint::black_box(&out);
-                row(&format!("batch {lanes:?} {kernel:?} (full)"), threads, n_full, t.elapsed().as_secs_f64());
+                row(&format!("batch {lanes:?} {}(full)", label(kernel, isa)), threads, n_full, t.elapsed().as_secs_f64());
             }
         }
     }
