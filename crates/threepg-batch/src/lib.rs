@@ -15,12 +15,14 @@
 //!
 //! * [`Kernel::Libm`] (default): the C library per lane, bit for bit the scalar `f64` path
 //!   (`threepg_core::run::<f64>`, r3PG-exact).
-//! * [`Kernel::Vector`]: the vectorised (FMA, same bits on every CPU) `exp`/`ln`/`pow` of [`kernels`] (≤ 2 ulp
-//!   from glibc, ≤ 1 ulp over the model's ranges). Results agree with the scalar `f64` path to
-//!   1e-12 (relative, +1e-12 absolute) on every output of the 22 reference cases, not bit for
-//!   bit; the `Scalar` width then runs `Lanes<1, Vector>`. About 1.5× faster than `Libm` on
-//!   the model at 16 lanes (see BENCHMARKS.md); `Libm` stays the default because it is r3PG's
-//!   arithmetic exactly.
+//! * [`Kernel::Vector`]: the vectorised (FMA, same bits on every CPU) `exp`/`ln`/`pow` of
+//!   [`kernels`] (≤ 2 ulp from glibc, ≤ 1 ulp over the model's ranges), and the whole month
+//!   step compiled for AVX-512 or AVX2 + FMA, picked at run time ([`kernels::with_isa`]; the
+//!   same bits as the portable build, [`kernels::use_isa`] compares them). Results agree with
+//!   the scalar `f64` path to 1e-12 (relative, +1e-12 absolute) on every output of the 22
+//!   reference cases, not bit for bit; the `Scalar` width then runs `Lanes<1, Vector>`. About
+//!   2.3× faster than `Libm` at 16 lanes on AVX-512 (see BENCHMARKS.md); `Libm` stays the
+//!   default because it is r3PG's arithmetic exactly.
 //!
 //! [`BatchOptions::lanes`] is [`LaneWidth::Auto`] by default: 8 lanes with `Libm`, 16 with
 //! `Vector` (whose kernels then work on two independent vectors per call).

@@ -64,8 +64,8 @@ enum Command {
         #[arg(long, value_name = "last|YYYY-MM,...", default_value = "last", requires = "parameter_sets")]
         at: String,
         /// With --parameter-sets: `exact` computes every run bit for bit as r3PG (the C
-        /// library's exp/log/pow per run); `fast` uses vector exp/log/pow (about 1.5x faster,
-        /// results within 1e-12 of exact).
+        /// library's exp/log/pow per run); `fast` uses vector exp/log/pow and the CPU's widest
+        /// SIMD instructions (about 2x faster, results within 1e-12 of exact).
         #[arg(long, value_enum, default_value = "exact", requires = "parameter_sets")]
         math: Math,
         #[command(flatten)]

@@ -175,9 +175,9 @@ fn main() {
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
     println!("widest vector variant on this CPU: {:?}", kernels::detected());
     println!("case {case}: {} months, {} species; {} hardware threads", base.n_months(), base.species.len(), std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    println!("{:<28} {:>8} {:>8} {:>10} {:>14} {:>16}", "path", "threads", "runs", "seconds", "runs/s", "runs/s/thread");
+    println!("{:<40} {:>8} {:>8} {:>10} {:>14} {:>16}", "path", "threads", "runs", "seconds", "runs/s", "runs/s/thread");
     let row = |path: &str, threads: usize, n: usize, secs: f64| {
-        println!("{path:<28} {threads:>8} {n:>8} {secs:>10.3} {:>14.0} {:>16.0}", n as f64 / secs, n as f64 / secs / threads as f64);
+        println!("{path:<40} {threads:>8} {n:>8} {secs:>10.3} {:>14.0} {:>16.0}", n as f64 / secs, n as f64 / secs / threads as f64);
     };
 
     // the plain core path, one thread
