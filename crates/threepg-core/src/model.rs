@@ -134,33 +134,35 @@ impl<'a, R: Real> Simulation<'a, R> {
         let cl = &self.inputs.climate;
         let c = R::cst;
         out.clear();
-        out.extend(self.consts.iter().enumerate().map(|(s, k)| {
-                let p = &k.pars;
-                let age = self.age(s, r);
-                let age_m = if r == 0 { age } else { age - 1.0 / 12.0 };
-                let am = c(age_m);
-                let (f_calpha, f_cg) = modifiers::co2(cl.co2[r], k.f_calphax, k.f_cg0);
-                MonthTables {
-                    age,
-                    age_m,
-                    sla: modifiers::age_curve(am, p.SLA0, p.SLA1, p.tSLA, c(2.0)),
-                    frac_bb: modifiers::age_curve(am, p.fracBB0, p.fracBB1, p.tBB, c(1.0)),
-                    wood_density: modifiers::age_curve(am, p.rhoMin, p.rhoMax, p.tRho, c(1.0)),
-                    gamma_n: modifiers::age_curve(c(age), p.gammaN0, p.gammaN1, p.tgammaN, p.ngammaN),
-                    gamma_f: modifiers::litterfall_rate(am, p.gammaF1, p.gammaF0, p.tgammaF),
-                    f_age: modifiers::age(am, p),
-                    f_tmp: modifiers::temperature(cl.tmp_ave[r], p.Tmin, p.Topt, p.Tmax),
-                    // under phys_model 1 only the initial month's value is ever seen (then it is 1)
-                    f_tmp_gc: if r == 0 || self.inputs.settings.phys_model == SubModel::Mix {
-                        modifiers::temperature((cl.tmp_ave[r] + cl.tmp_max[r]) / c(2.0), p.Tmin, p.Topt, p.Tmax)
-                    } else {
-                        c(1.0)
-                    },
-                    f_frost: modifiers::frost(p.kF, cl.frost_days[r], c(days_in_month(month))),
-                    f_calpha,
-                    f_cg,
-                }
-            }));
+        // a plain loop, not an iterator adapter, so that the whole of it is inlined into the
+        // month step (see `Real::vectorized`)
+        for (s, k) in self.consts.iter().enumerate() {
+            let p = &k.pars;
+            let age = self.age(s, r);
+            let age_m = if r == 0 { age } else { age - 1.0 / 12.0 };
+            let am = c(age_m);
+            let (f_calpha, f_cg) = modifiers::co2(cl.co2[r], k.f_calphax, k.f_cg0);
+            out.push(MonthTables {
+                age,
+                age_m,
+                sla: modifiers::age_curve(am, p.SLA0, p.SLA1, p.tSLA, c(2.0)),
+                frac_bb: modifiers::age_curve(am, p.fracBB0, p.fracBB1, p.tBB, c(1.0)),
+                wood_density: modifiers::age_curve(am, p.rhoMin, p.rhoMax, p.tRho, c(1.0)),
+                gamma_n: modifiers::age_curve(c(age), p.gammaN0, p.gammaN1, p.tgammaN, p.ngammaN),
+                gamma_f: modifiers::litterfall_rate(am, p.gammaF1, p.gammaF0, p.tgammaF),
+                f_age: modifiers::age(am, p),
+                f_tmp: modifiers::temperature(cl.tmp_ave[r], p.Tmin, p.Topt, p.Tmax),
+                // under phys_model 1 only the initial month's value is ever seen (then it is 1)
+                f_tmp_gc: if r == 0 || self.inputs.settings.phys_model == SubModel::Mix {
+                    modifiers::temperature((cl.tmp_ave[r] + cl.tmp_max[r]) / c(2.0), p.Tmin, p.Topt, p.Tmax)
+                } else {
+                    c(1.0)
+                },
+                f_frost: modifiers::frost(p.kF, cl.frost_days[r], c(days_in_month(month))),
+                f_calpha,
+                f_cg,
+            });
+        }
     }
 
     fn run<O: Observer<R>>(&self, options: &RunOptions, observer: &mut O) {
