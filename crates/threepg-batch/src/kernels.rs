@@ -48,6 +48,9 @@
 #![allow(clippy::needless_range_loop, clippy::excessive_precision, clippy::approx_constant)] // tables are data
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_range_contains)] // `!(a <= b)` is true for NaN on purpose
 
+use std::sync::atomic::{AtomicU8, Ordering};
+use threepg_core::real::Block;
+
 const SHIFT: f64 = 6755399441055744.0; // 1.5 · 2^52: adding it rounds to an integer
 const TWO52: f64 = 4503599627370496.0;
 const TWO53: f64 = 9007199254740992.0;
@@ -449,9 +452,6 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     r
 }
 
-use std::sync::atomic::{AtomicU8, Ordering};
-use threepg_core::real::Block;
-
 /// The instruction-set variant of the vector kernels and of the model's hot blocks, chosen at
 /// run time (the results are the same), narrowest first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -529,12 +529,6 @@ pub fn with_isa<B: Block>(block: B) -> B::Output {
         }
     }
     block.run()
-}
-
-/// Whether an AVX2 (or AVX-512) variant is in use (x86-64 CPUs with AVX2 and FMA; same results).
-#[inline(always)]
-pub fn uses_avx2() -> bool {
-    isa() != Isa::Portable
 }
 
 /// The compiled variants of each lane loop, its run-time dispatch and its by-variant entry point.

@@ -349,10 +349,10 @@ fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs
     pack::pack::<P>(&v, first)
 }
 
-/// The runs of a batch as the model code sees them: behind a reference to a trait object, so
-/// that the model is compiled once, in this crate, for every lane type (not again for every
-/// caller's closure).
-type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
+/// The runs of a batch: run `i` has the inputs `runs(i)` (any `&closure` coerces to it). A
+/// trait object, not a type parameter, so that the model is compiled once, in this crate, for
+/// every lane type, not again for every caller's closure.
+pub type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
     if threads == 0 {
@@ -436,15 +436,7 @@ macro_rules! with_pack {
 /// requested `cells` of each. All runs must be compatible with run 0
 /// ([`pack::incompatibility`]). Memory: `9 · n_runs · cells.len()` bytes plus one chunk of
 /// inputs and model state per thread.
-pub fn run_reduced<F>(n_runs: usize, runs: &F, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError>
-where
-    F: Fn(usize) -> Inputs<f64> + Sync,
-{
-    reduced_dyn(n_runs, runs, cells, opts)
-}
-
-/// [`run_reduced`] for every caller (not generic: the model's instantiations stay here).
-fn reduced_dyn(n_runs: usize, runs: Runs, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError> {
+pub fn run_reduced(n_runs: usize, runs: Runs, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError> {
     with_pack!(opts, reduced_with, n_runs, runs, cells, opts)
 }
 
@@ -473,15 +465,7 @@ fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<
 
 /// Runs `n_runs` runs as [`run_reduced`] and keeps every output of each (106 variables × species ×
 /// months: for few runs).
-pub fn run_full<F>(n_runs: usize, runs: &F, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError>
-where
-    F: Fn(usize) -> Inputs<f64> + Sync,
-{
-    full_dyn(n_runs, runs, opts)
-}
-
-/// [`run_full`] for every caller (not generic: the model's instantiations stay here).
-fn full_dyn(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError> {
+pub fn run_full(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError> {
     with_pack!(opts, full_with, n_runs, runs, opts)
 }
 
