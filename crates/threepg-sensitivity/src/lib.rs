@@ -25,7 +25,7 @@
 //! let y = x.evaluate(1, |x| vec![testfns::ishigami(x, 7.0, 0.1)])?;
 //! let result = morris::analyze(&problem, &x, &y, &BootstrapOptions::default())?;
 //! let mu_star = &result.objectives[0].stats.mu_star;
-//! assert!(mu_star[1] > mu_star[2]);
+//! assert!(mu_star[0] > mu_star[1]); // x1 matters most, x2 (additive, periodic) least
 //! # Ok::<(), threepg_sensitivity::Error>(())
 //! ```
 #![warn(missing_docs)]
