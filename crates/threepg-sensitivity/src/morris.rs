@@ -253,7 +253,7 @@ fn select_dispersed(trajectories: &[Vec<f64>], k: usize, r: usize) -> Vec<usize>
         for (pos, &s) in chosen.iter().enumerate() {
             for c in (0..m).filter(|&c| !in_set[c]) {
                 let gain = contribution[c] - at(c, s) - contribution[s];
-                if gain > tolerance && best.is_none_or(|(g, _, _)| gain > g) {
+                if gain > tolerance && best.map_or(true, |(g, _, _)| gain > g) {
                     best = Some((gain, pos, c));
                 }
             }
