@@ -19,7 +19,8 @@
 //! distant pair, add the trajectory that adds most) followed by exchange steps (swap one selected
 //! trajectory for one of the pool while the best swap increases the objective). The result is a
 //! local optimum under single exchanges: no swap of one trajectory improves it. Cost: `M (M-1)/2`
-//! trajectory distances of `(k+1)^2` point distances each (in parallel, deterministic), then
+//! trajectory distances of `(k+1)^2` point distances each (`O(k^2)` work per pair; in parallel,
+//! deterministic), then
 //! `O(r M)` per exchange step; memory `M^2` numbers. SALib's default local variant (Ruano et al.
 //! 2012) is another heuristic for the same objective.
 //!
@@ -133,71 +134,108 @@ pub fn sample(problem: &Problem, options: &MorrisOptions) -> Result<Matrix, Erro
         return Err(Error::PoolTooSmall { pool, select: r });
     }
     let mut rng = stream(options.seed, Purpose::MorrisTrajectories);
-    let candidates: Vec<Vec<f64>> = (0..pool).map(|_| trajectory(k, p, jump, &mut rng)).collect();
-    let chosen: Vec<usize> = if options.pool.is_some() { select_dispersed(&candidates, k, r) } else { (0..r).collect() };
-    let rows: Vec<&[f64]> = chosen.iter().flat_map(|&t| candidates[t].chunks_exact(k)).collect();
+    let candidates: Vec<Trajectory> = (0..pool).map(|_| Trajectory::random(k, p, jump, &mut rng)).collect();
+    let chosen: Vec<usize> = if options.pool.is_some() { select_dispersed(&candidates, r) } else { (0..r).collect() };
+    let rows: Vec<&[f64]> = chosen.iter().flat_map(|&t| candidates[t].points.chunks_exact(k)).collect();
     Ok(problem.scale_design(&Matrix::from_rows(&rows)?))
 }
 
-/// One random trajectory in unit-cube coordinates, `(k + 1) k` values row by row.
-fn trajectory(k: usize, p: usize, jump: usize, rng: &mut ChaCha20Rng) -> Vec<f64> {
-    let mut order: Vec<usize> = (0..k).collect();
-    for i in (1..k).rev() {
-        order.swap(i, rng.random_range(0..=i));
-    }
-    let up: Vec<bool> = (0..k).map(|_| rng.random()).collect();
-    let mut level: Vec<usize> = (0..k)
-        .map(|i| {
-            let base = rng.random_range(0..p - jump);
-            if up[i] {
-                base
-            } else {
-                base + jump
-            }
-        })
-        .collect();
-    let grid = (p - 1) as f64;
-    let mut points = Vec::with_capacity((k + 1) * k);
-    points.extend(level.iter().map(|&l| l as f64 / grid));
-    for &i in &order {
-        level[i] = if up[i] { level[i] + jump } else { level[i] - jump };
-        points.extend(level.iter().map(|&l| l as f64 / grid));
-    }
-    points
+/// A trajectory in unit-cube coordinates.
+struct Trajectory {
+    /// `k + 1` points of `k` values, row by row.
+    points: Vec<f64>,
+    /// The factor that step `s` (from point `s` to `s + 1`) moves.
+    moved: Vec<usize>,
 }
 
-/// Campolongo's distance between two trajectories (unit-cube rows of `k` values): the sum of
-/// the distances between all their points; 0 for identical trajectories.
-fn distance(m: &[f64], l: &[f64], k: usize) -> f64 {
-    if m == l {
-        return 0.0;
+impl Trajectory {
+    /// A random trajectory on the `p`-level grid with a jump of `jump` steps.
+    fn random(k: usize, p: usize, jump: usize, rng: &mut ChaCha20Rng) -> Self {
+        let mut order: Vec<usize> = (0..k).collect();
+        for i in (1..k).rev() {
+            order.swap(i, rng.random_range(0..=i));
+        }
+        let up: Vec<bool> = (0..k).map(|_| rng.random()).collect();
+        let mut level: Vec<usize> = (0..k)
+            .map(|i| {
+                let base = rng.random_range(0..p - jump);
+                if up[i] {
+                    base
+                } else {
+                    base + jump
+                }
+            })
+            .collect();
+        let grid = (p - 1) as f64;
+        let mut points = Vec::with_capacity((k + 1) * k);
+        points.extend(level.iter().map(|&l| l as f64 / grid));
+        for &i in &order {
+            level[i] = if up[i] { level[i] + jump } else { level[i] - jump };
+            points.extend(level.iter().map(|&l| l as f64 / grid));
+        }
+        Self { points, moved: order }
     }
-    m.chunks_exact(k)
-        .map(|a| l.chunks_exact(k).map(|b| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()).sum::<f64>())
-        .sum()
+
+    fn point(&self, i: usize) -> &[f64] {
+        let k = self.moved.len();
+        &self.points[i * k..(i + 1) * k]
+    }
+
+    /// Campolongo's distance to `other`: the sum of the distances between all their points; 0
+    /// for identical trajectories. The squared distances are updated along each trajectory one
+    /// coordinate at a time (consecutive points differ in one factor), `O(k^2)` instead of
+    /// `O(k^3)`.
+    fn distance(&self, other: &Trajectory) -> f64 {
+        if self.points == other.points {
+            return 0.0;
+        }
+        let k = self.moved.len();
+        let sq = |a: f64, b: f64| (a - b) * (a - b);
+        // d2_i0 = |self_i - other_0|^2
+        let mut d2_i0: f64 = self.point(0).iter().zip(other.point(0)).map(|(a, b)| sq(*a, *b)).sum();
+        let mut total = 0.0;
+        for i in 0..=k {
+            if i > 0 {
+                let c = self.moved[i - 1];
+                d2_i0 += sq(self.point(i)[c], other.point(0)[c]) - sq(self.point(i - 1)[c], other.point(0)[c]);
+            }
+            let a = self.point(i);
+            let mut d2 = d2_i0;
+            total += d2.max(0.0).sqrt();
+            for j in 1..=k {
+                let c = other.moved[j - 1];
+                d2 += sq(a[c], other.point(j)[c]) - sq(a[c], other.point(j - 1)[c]);
+                total += d2.max(0.0).sqrt();
+            }
+        }
+        total
+    }
 }
 
 /// The spread `sqrt(Σ_{pairs} d^2)` of the trajectories of a Morris `design` (in the factors'
 /// units; distances are taken in unit-cube coordinates), Campolongo et al.'s (2007) measure of
 /// how well a design covers the box.
 pub fn spread(problem: &Problem, design: &Matrix) -> Result<f64, Error> {
-    let (k, _) = trajectory_shape(problem, design)?;
-    let unit: Vec<Vec<f64>> = design
-        .iter_rows()
-        .collect::<Vec<_>>()
-        .chunks(k + 1)
-        .map(|t| t.iter().flat_map(|row| row.iter().zip(problem.factors()).map(|(x, f)| (x - f.min) / f.width())).collect())
+    let (k, r) = trajectory_shape(problem, design)?;
+    let steps = steps(design, k, r)?;
+    let trajectories: Vec<Trajectory> = (0..r)
+        .map(|t| Trajectory {
+            points: (t * (k + 1)..(t + 1) * (k + 1))
+                .flat_map(|i| design.row(i).iter().zip(problem.factors()).map(|(x, f)| (x - f.min) / f.width()))
+                .collect(),
+            moved: steps[t].iter().map(|s| s.factor).collect(),
+        })
         .collect();
-    let d2 = squared_distances(&unit, k);
+    let d2 = squared_distances(&trajectories);
     Ok((d2.iter().sum::<f64>() / 2.0).sqrt())
 }
 
 /// `d(m, l)^2` for all pairs, as a full `M x M` row-major matrix.
-fn squared_distances(trajectories: &[Vec<f64>], k: usize) -> Vec<f64> {
+fn squared_distances(trajectories: &[Trajectory]) -> Vec<f64> {
     let m = trajectories.len();
     let upper: Vec<Vec<f64>> = (0..m)
         .into_par_iter()
-        .map(|a| (a + 1..m).map(|b| distance(&trajectories[a], &trajectories[b], k).powi(2)).collect())
+        .map(|a| (a + 1..m).map(|b| trajectories[a].distance(&trajectories[b]).powi(2)).collect())
         .collect();
     let mut d2 = vec![0.0; m * m];
     for (a, row) in upper.iter().enumerate() {
@@ -212,9 +250,9 @@ fn squared_distances(trajectories: &[Vec<f64>], k: usize) -> Vec<f64> {
 
 /// The indices (ascending) of `r` of the `trajectories` with a large `Σ_{pairs} d^2`: greedy
 /// construction, then single exchanges until none improves (see the module documentation).
-fn select_dispersed(trajectories: &[Vec<f64>], k: usize, r: usize) -> Vec<usize> {
+fn select_dispersed(trajectories: &[Trajectory], r: usize) -> Vec<usize> {
     let m = trajectories.len();
-    let d2 = squared_distances(trajectories, k);
+    let d2 = squared_distances(trajectories);
     let at = |a: usize, b: usize| d2[a * m + b];
     // The most distant pair.
     let (mut first, mut second) = (0, 1);
@@ -389,5 +427,27 @@ fn stats(effects: &Matrix) -> MorrisStats {
             .map(|(e, m)| (e.iter().fold(0.0, |s, v| s + (v - m) * (v - m)) / (n - 1) as f64).sqrt())
             .collect(),
         mu,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn incremental_distance_equals_the_sum_of_point_distances() {
+        let mut rng = stream(1, Purpose::MorrisTrajectories);
+        let k = 7;
+        let ts: Vec<Trajectory> = (0..6).map(|_| Trajectory::random(k, 6, 3, &mut rng)).collect();
+        for m in &ts {
+            for l in &ts {
+                let direct: f64 = (0..=k)
+                    .flat_map(|i| (0..=k).map(move |j| (i, j)))
+                    .map(|(i, j)| m.point(i).iter().zip(l.point(j)).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt())
+                    .sum();
+                let expected = if m.points == l.points { 0.0 } else { direct };
+                assert!((m.distance(l) - expected).abs() <= 1e-12 * direct, "{} vs {expected}", m.distance(l));
+            }
+        }
     }
 }
