@@ -13,6 +13,10 @@ SALib, and writes to OUT_DIR:
 - CASE_sobol.csv: objective, factor, S1, ST
 - CASE_s2.csv: objective, i, j, S2 (i < j; second-order cases only)
 
+If OUT_DIR already holds threepg_cases.csv (case, method, second_order, levels) with CASE_X.csv
+and CASE_Y.csv written by threepg, SALib analyses those designs too (the other direction of the
+exchange: threepg's designs in SALib's analysers) and they are listed in cases.csv as well.
+
 Only point estimates are compared: the bootstrap intervals depend on NumPy's random numbers.
 """
 
@@ -60,6 +64,10 @@ def morris_case(out, cases, name, problem, outputs, n, levels, seed, optimal=Non
     y = outputs(x)
     write_matrix(os.path.join(out, f"{name}_X.csv"), x)
     write_matrix(os.path.join(out, f"{name}_Y.csv"), y)
+    morris_results(out, cases, name, problem, x, y, levels, seed)
+
+
+def morris_results(out, cases, name, problem, x, y, levels, seed):
     with open(os.path.join(out, f"{name}_morris.csv"), "w") as f:
         f.write("objective,factor,mu,mu_star,sigma\n")
         for o in range(y.shape[1]):
@@ -74,6 +82,10 @@ def sobol_case(out, cases, name, problem, outputs, n, second_order, seed):
     y = outputs(x)
     write_matrix(os.path.join(out, f"{name}_X.csv"), x)
     write_matrix(os.path.join(out, f"{name}_Y.csv"), y)
+    sobol_results(out, cases, name, problem, y, second_order, seed)
+
+
+def sobol_results(out, cases, name, problem, y, second_order, seed):
     first = open(os.path.join(out, f"{name}_sobol.csv"), "w")
     first.write("objective,factor,S1,ST\n")
     second = open(os.path.join(out, f"{name}_s2.csv"), "w") if second_order else None
@@ -107,6 +119,19 @@ def main():
     sobol_case(out, cases, "sobol_ishigami", ishigami_problem(), ishigami_outputs, 1024, True, 7)
     sobol_case(out, cases, "sobol_sobol_g", sobol_g_problem(), sobol_g_outputs, 512, False, 9)
     sobol_case(out, cases, "sobol_sobol_g_s2", sobol_g_problem(), sobol_g_outputs, 256, True, 13)
+    threepg = os.path.join(out, "threepg_cases.csv")
+    if os.path.exists(threepg):
+        for line in open(threepg).read().split("\n")[1:]:
+            if not line:
+                continue
+            name, method, second_order, levels = line.split(",")
+            problem = ishigami_problem() if "ishigami" in name else sobol_g_problem()
+            x = np.loadtxt(os.path.join(out, f"{name}_X.csv"), delimiter=",", ndmin=2)
+            y = np.loadtxt(os.path.join(out, f"{name}_Y.csv"), delimiter=",", ndmin=2)
+            if method == "morris":
+                morris_results(out, cases, name, problem, x, y, int(levels), 1)
+            else:
+                sobol_results(out, cases, name, problem, y, second_order == "1", 1)
     with open(os.path.join(out, "cases.csv"), "w") as f:
         f.write("case,method,second_order\n")
         for c in cases:
