@@ -5,16 +5,19 @@
 //! the half-width of the interval is `z_{(1+c)/2} · sd(resampled estimates)` (sample standard
 //! deviation, `ddof = 1`), a normal-approximation interval around the point estimate.
 //!
-//! Every random draw comes from its own ChaCha20 stream, [`stream`]`(seed, purpose)`, so that a
-//! design and the bootstrap of its analysis never share random numbers and no result depends on
-//! the order or the threads in which anything else ran.
+//! Every random draw comes from its own ChaCha20 stream: the generator seeded with the `u64` seed
+//! (`seed_from_u64`) on a stream number fixed per purpose (Morris trajectories, Morris bootstrap,
+//! Sobol scrambling, Sobol bootstrap, DGSM points, DGSM bootstrap), so that a design and the
+//! bootstrap of its analysis never share random numbers and no result depends on the order or
+//! the threads in which anything else ran.
 
 use crate::Error;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use statrs::distribution::{ContinuousCDF, Normal};
 
-/// Options of a bootstrap: SALib's `num_resamples`, `conf_level` and `seed`.
+/// Options of a bootstrap: SALib's `num_resamples`, `conf_level` and `seed`. The default of 1000
+/// resamples is that of SALib's command line (its Python functions default to 100).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BootstrapOptions {
     /// Number of resamples (at least 2; default 1000).

@@ -66,7 +66,8 @@ pub struct MorrisOptions {
     /// Number of trajectories `r` in the design (at least 2; default 1000).
     pub trajectories: usize,
     /// Draw this many candidate trajectories and keep the `trajectories` most dispersed ones
-    /// (Campolongo et al. 2007); `None`: no selection.
+    /// (Campolongo et al. 2007); `None`: no selection. The selection holds the `pool^2` squared
+    /// distances (8 bytes each: 200 MB for a pool of 5000).
     pub pool: Option<usize>,
     /// Seed of the trajectories.
     pub seed: u64,

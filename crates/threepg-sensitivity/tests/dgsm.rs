@@ -22,7 +22,9 @@ fn ishigami_nu_matches_the_analytic_values() {
         for i in 0..3 {
             let error = (d.nu[i] - exact[i]).abs();
             assert!(error <= d.nu_conf[i], "{sampling:?} nu[{i}] = {} vs {} (CI {})", d.nu[i], exact[i], d.nu_conf[i]);
-            assert!(error <= 0.03 * exact[i], "{sampling:?} nu[{i}] = {} vs {}", d.nu[i], exact[i]);
+            // Quasi-random points integrate these smooth functions far better than random ones.
+            let close = if sampling == DgsmSampling::Sobol { 1e-4 } else { 0.03 };
+            assert!(error <= close * exact[i], "{sampling:?} nu[{i}] = {} vs {}", d.nu[i], exact[i]);
             assert!((d.nu_scaled[i] - 4.0 * d.nu[i]).abs() < 1e-12 * d.nu[i], "(2π)²/π² = 4");
             // The bound holds for the true total indices.
             assert!(d.st_upper[i] >= st[i], "{sampling:?} ST_upper[{i}] = {} < ST = {}", d.st_upper[i], st[i]);
