@@ -2,8 +2,7 @@
 //! determinism over lane widths, positions, batch sizes and thread counts, the parameter table,
 //! and the memory of a million reduced runs.
 
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use threepg_batch::*;
@@ -98,13 +97,13 @@ fn assert_matches_scalar(name: &str, kernel: Kernel, got: &RunOutput, want: &Ful
 /// Libm: bitwise the scalar run; Vector: within 1e-12 of it on every output.
 #[test]
 fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
-    let Some(shared) = common::shared_dir() else { return };
-    let cases = common::cases(&shared);
+    let Some(shared) = shared::dir() else { return };
+    let cases = shared::cases(&shared);
     assert!(cases.len() >= 22);
     let mut worst = Vec::new();
     for case in &cases {
         let name = case.file_name().unwrap().to_string_lossy().to_string();
-        let base = common::resolved_inputs(case);
+        let base = shared::resolved_inputs(case);
         for first_call in [false, true] {
             let ro = RunOptions { first_call };
             let mut want = FullOutput::new();
@@ -152,9 +151,9 @@ fn every_cell(inputs: &Inputs<f64>) -> Vec<Cell> {
 
 #[test]
 fn results_do_not_depend_on_lanes_threads_or_batch_size() {
-    let Some(shared) = common::shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     for case in ["solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"] {
-        let base = common::resolved_inputs(&shared.join("reference").join(case));
+        let base = shared::resolved_inputs(&shared.join("reference").join(case));
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         let n = 37;
@@ -201,13 +200,13 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
 /// process-wide setting; other tests running meanwhile compute the same bits whichever is set.)
 #[test]
 fn results_do_not_depend_on_the_instruction_set() {
-    let Some(shared) = common::shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let variants: Vec<kernels::Isa> =
         [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512].into_iter().filter(|&v| v <= kernels::detected()).collect();
     eprintln!("instruction-set variants compared on this CPU: {variants:?}");
     assert!(kernels::use_isa(Some(kernels::Isa::Avx512)).is_ok() == (kernels::detected() == kernels::Isa::Avx512));
-    for case in common::cases(&shared) {
-        let base = common::resolved_inputs(&case);
+    for case in shared::cases(&shared) {
+        let base = shared::resolved_inputs(&case);
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         for lanes in [LaneWidth::X4, LaneWidth::X16] {
@@ -270,8 +269,8 @@ fn incompatible_runs_and_bad_requests_are_reported() {
 
 #[test]
 fn parameter_table_overrides_per_run_and_species() {
-    let Some(shared) = common::shared_dir() else { return };
-    let base = common::resolved_inputs(&shared.join("reference/mixture_pjs"));
+    let Some(shared) = shared::dir() else { return };
+    let base = shared::resolved_inputs(&shared.join("reference/mixture_pjs"));
     let names: Vec<String> = base.species.iter().map(|s| s.name.clone()).collect();
     let csv = format!(
         "alphaCx,species,pFS20:{n1}\n0.05,,\n0.04,{n0},0.3\n,,\n",
@@ -313,8 +312,8 @@ fn vm_hwm_kib() -> Option<usize> {
 /// memory of the process stays far below 1 GiB. (Run in release mode: ~10 s on 2 cores.)
 #[test]
 fn a_million_reduced_runs_stay_small() {
-    let Some(shared) = common::shared_dir() else { return };
-    let mut base = common::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
+    let Some(shared) = shared::dir() else { return };
+    let mut base = shared::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
     let cl = &mut base.climate;
     for v in [&mut cl.tmp_min, &mut cl.tmp_max, &mut cl.tmp_ave, &mut cl.prcp, &mut cl.srad, &mut cl.frost_days, &mut cl.vpd_day, &mut cl.co2, &mut cl.d13catm] {
         v.truncate(24);

@@ -4,10 +4,9 @@
 //! gives exit code 2, a message naming the place, and no output file.
 
 use std::collections::HashMap;
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
-use common::{settings_arg, shared_dir};
+use threepg_testkit::shared::settings_arg;
 use std::process::Command;
 
 
@@ -18,9 +17,9 @@ fn threepg() -> Command {
 
 #[test]
 fn run_reproduces_r3pg_from_its_input_tables() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let tmp = tempfile::tempdir().unwrap();
-    for (case, file) in common::cases(&shared)
+    for (case, file) in shared::cases(&shared)
         .into_iter()
         .flat_map(|c| [(c.clone(), "output.csv"), (c, "output_first_call.csv")])
         .filter(|(c, f)| c.join(f).exists())
@@ -69,7 +68,7 @@ fn run_reproduces_r3pg_from_its_input_tables() {
 
 #[test]
 fn bad_settings_and_bad_tables_exit_with_2_and_write_nothing() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out.csv");
     let inputs = shared.join("reference/vba_evergreen_pjs/inputs");

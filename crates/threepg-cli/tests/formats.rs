@@ -2,10 +2,9 @@
 //! the plot is a valid picture with something drawn in every panel; bad workbooks and tables
 //! fail with exit code 2, a message naming the place, and no output file.
 
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
-use common::{settings_arg, shared_dir};
+use threepg_testkit::shared::settings_arg;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -52,7 +51,7 @@ fn workbook_from_csv(dir: &Path, book: &Path, skip: &[&str]) {
 
 #[test]
 fn workbook_inputs_give_the_same_output_as_csv_folders() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let tmp = tempfile::tempdir().unwrap();
     for name in ["vba_mixture_mix", "solling_vignette_s1", "evergreen_pjs_climate12"] {
         let case = shared.join("reference").join(name);
@@ -129,7 +128,7 @@ fn fails(args: &[&str], out: &Path, words: &[&str]) {
 
 #[test]
 fn bad_inputs_exit_2_name_the_place_and_write_nothing() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out.csv");
     let o = s(&out);

@@ -5,31 +5,30 @@
 //! cargo run --release -p threepg-core --example reference_diff -- mixture_height2_bias
 //! ```
 
-#[path = "../tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
 use threepg_core::*;
 
 fn main() {
-    let Some(shared) = common::shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let Some(name) = std::env::args().nth(1) else {
         eprintln!("usage: reference_diff CASE   (a folder of {}/reference)", shared.display());
         return;
     };
     let case = shared.join("reference").join(&name);
-    let inputs = common::resolved_inputs(&case);
+    let inputs = shared::resolved_inputs(&case);
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
     let mut out = FullOutput::new();
     run(&inputs, &RunOptions::default(), &mut out);
     let mut diffs = Vec::new();
-    for r in common::read(&case.join("output.csv")) {
+    for r in shared::read(&case.join("output.csv")) {
         if r["value"].is_empty() {
             continue;
         }
         let m: usize = r["month_index"].parse().expect("month index");
         let s = names.iter().position(|x| x == &r["species"]).expect("species of the case");
         let v = Var::from_name(&r["variable"]).expect("output variable");
-        let (theirs, ours) = (common::num(&r["value"]), out.get(m - 1, s, v).unwrap_or(f64::NAN));
+        let (theirs, ours) = (shared::num(&r["value"]), out.get(m - 1, s, v).unwrap_or(f64::NAN));
         if theirs.to_bits() != ours.to_bits() && !(theirs.is_nan() && ours.is_nan()) {
             diffs.push((m, r["variable"].clone(), r["species"].clone(), theirs, ours));
         }

@@ -2,9 +2,9 @@
 //! never negative, stems never increase except when a cohort is planted, masked cohorts stay
 //! masked until planted, the soil-water balance closes, and runs are deterministic.
 
-mod common;
+use threepg_testkit::shared;
 
-use common::*;
+use threepg_testkit::shared::*;
 use threepg_core::*;
 
 /// A small deterministic generator (xorshift64*), so that failures can be replayed.
@@ -65,7 +65,7 @@ fn check(name: &str, inputs: &Inputs<f64>) {
 
 #[test]
 fn invariants_hold_on_reference_cases_and_perturbations() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let mut rng = Rng(0x9E3779B97F4A7C15);
     for case in cases(&shared) {
         let name = case.file_name().unwrap().to_string_lossy().to_string();

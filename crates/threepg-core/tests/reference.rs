@@ -5,9 +5,9 @@
 //!
 //! The location of the data is `THREEPG_SHARED` (default: `../shared` beside the project).
 
-mod common;
+use threepg_testkit::shared;
 
-use common::*;
+use threepg_testkit::shared::*;
 use std::path::Path;
 use threepg_core::*;
 
@@ -69,7 +69,7 @@ fn compare(out: &FullOutput, names: &[String], table: &Path) -> (Vec<String>, Wo
 
 #[test]
 fn every_reference_case_matches_r3pg() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let cases = cases(&shared);
     assert!(cases.len() >= 22, "expected the 22 reference cases, found {}", cases.len());
     let mut all_failures = Vec::new();

@@ -5,8 +5,7 @@
 //!
 //! `CARGO_TARGET_DIR=/tmp/target-diff cargo run --release -p threepg-diff --example bench_gradient`
 
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
 use std::time::Instant;
 use threepg_core::{RunOptions, PARAMETERS};
@@ -35,8 +34,8 @@ fn time(budget: f64, mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    let Some(shared) = common::shared_dir() else { return };
-    let inputs = common::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
+    let Some(shared) = shared::dir() else { return };
+    let inputs = shared::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
     let obs = std::fs::read_to_string(shared.join("data/solling/observ_solling.csv")).unwrap();
     let err = std::fs::read_to_string(shared.join("data/solling/error_solling.csv")).unwrap();

@@ -10,17 +10,16 @@
 //!
 //! Heavy: run in release (`cargo test -p threepg-diff --release`).
 
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
 use std::path::PathBuf;
 use threepg_core::{run, Inputs, MonthView, Observer, Real, RunOptions, Var as Out, PARAMETERS};
 use threepg_diff::*;
 
 fn case(name: &str) -> Option<(PathBuf, Inputs<f64>)> {
-    let shared = common::shared_dir()?;
+    let shared = shared::dir()?;
     let dir = shared.join("reference").join(name);
-    let inputs = common::resolved_inputs(&dir);
+    let inputs = shared::resolved_inputs(&dir);
     Some((shared, inputs))
 }
 
@@ -261,7 +260,7 @@ fn evergreen_pjs_d13c_isotopes() {
 /// tangents flowing) and of a taped run are bitwise the f64 run's.
 #[test]
 fn primal_of_dual_and_tape_runs_is_bitwise_f64_on_every_case() {
-    let Some(shared) = common::shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     struct Collect(Vec<u64>);
     impl<R: Real> Observer<R> for Collect {
         fn month(&mut self, view: &MonthView<'_, R>) {
@@ -271,10 +270,10 @@ fn primal_of_dual_and_tape_runs_is_bitwise_f64_on_every_case() {
             }
         }
     }
-    let cases = common::cases(&shared);
+    let cases = shared::cases(&shared);
     assert!(cases.len() >= 22);
     for dir in &cases {
-        let inputs = common::resolved_inputs(dir);
+        let inputs = shared::resolved_inputs(dir);
         let opt = RunOptions::default();
         let mut a = Collect(vec![]);
         run(&inputs, &opt, &mut a);

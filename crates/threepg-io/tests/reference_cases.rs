@@ -1,10 +1,8 @@
 //! Every reference case of `shared/reference/`: preparing its `inputs/` must give, bit for bit,
 //! what r3PG's preparation handed to the Fortran core (`resolved/`).
 
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
-use common::shared_dir;
 use std::path::{Path, PathBuf};
 use threepg_core::{Inputs, Settings, PARAMETERS, SIZE_DIST};
 use threepg_io::{prepare, read_csv, read_dir, Cell, Table};
@@ -151,7 +149,7 @@ fn compare(case: &Path, inputs: &Inputs<f64>) -> Vec<String> {
 
 #[test]
 fn every_reference_case_prepares_to_its_resolved_inputs() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let mut cases: Vec<PathBuf> = std::fs::read_dir(shared.join("reference"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -197,7 +195,7 @@ fn every_reference_case_prepares_to_its_resolved_inputs() {
 
 #[test]
 fn missing_parameter_rows_take_r3pgs_defaults() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     let case = shared.join("reference/vba_evergreen_pjs");
     let mut tables = read_dir(&case.join("inputs")).unwrap();
     tables.parameters = None;

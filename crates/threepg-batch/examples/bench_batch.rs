@@ -1,7 +1,7 @@
 //! Solling runs per second: the scalar path against the batched path, side by side.
 //!
 //! ```text
-//! cargo run -p threepg-batch --release --bin bench_batch -- [--runs 1000,100000] [--threads 1,2]
+//! cargo run -p threepg-batch --release --example bench_batch -- [--runs 1000,100000] [--threads 1,2]
 //!     [--lanes scalar,x4,x8,x16,x32] [--kernels libm,vector] [--isa portable,avx2,avx512]
 //!     [--full 16] [--case solling_vignette_s1]
 //! ```
@@ -17,8 +17,7 @@
 //! factor in [0.95, 1.05]). `core-loop` is the plain `threepg_core::run` on `f64` in a loop on
 //! one thread (no batch machinery); `batch` rows go through `run_reduced`.
 
-#[path = "../../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
 use std::time::Instant;
 use threepg_batch::*;
@@ -165,8 +164,8 @@ fn main() {
     let n_full: usize = arg(&args, "--full").map(|s| s.parse().unwrap()).unwrap_or(16);
     let case = arg(&args, "--case").unwrap_or("solling_vignette_s1".into());
     let repeat: usize = arg(&args, "--repeat").map(|s| s.parse().unwrap()).unwrap_or(1).max(1);
-    let shared = common::shared_dir().expect("reference data (set THREEPG_SHARED)");
-    let base = common::resolved_inputs(&shared.join("reference").join(&case));
+    let shared = shared::dir().expect("reference data (set THREEPG_SHARED)");
+    let base = shared::resolved_inputs(&shared.join("reference").join(&case));
     let runs = |i: usize| -> Inputs<f64> {
         let mut x = base.clone();
         x.species[0].parameters.alphaCx *= 0.95 + 0.1 * ((i as f64 * 0.618034) % 1.0);

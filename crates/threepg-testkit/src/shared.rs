@@ -1,12 +1,14 @@
-//! Test support shared by the integration tests of threepg-core: where the r3PG reference
-//! data is, and how to load a case's resolved inputs.
-#![allow(dead_code)]
+//! r3PG's reference data (outside the project, at `THREEPG_SHARED` or `../shared`): where it
+//! is, and a case's resolved inputs (the inputs as r3PG's compiled core received them).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use threepg_core::*;
+use threepg_core::{Climate, Inputs, Parameters, Settings, Site, SizeDist, Species, Thinning, YearMonth};
 
-pub fn shared_dir() -> Option<PathBuf> {
+/// The folder of r3PG's reference data: `THREEPG_SHARED`, or `../shared` beside the workspace.
+/// `None` (with a `SKIPPED` line on standard error) where it has no `reference/` folder; a
+/// panic instead where `THREEPG_REQUIRE_SHARED` is set (CI).
+pub fn dir() -> Option<PathBuf> {
     let dir = std::env::var_os("THREEPG_SHARED")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
@@ -23,6 +25,8 @@ pub fn shared_dir() -> Option<PathBuf> {
     }
 }
 
+/// The rows of a CSV file as maps from column name to cell text (panics with the path on error:
+/// test data).
 pub fn read(path: &Path) -> Vec<HashMap<String, String>> {
     let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let headers = r.headers().unwrap().clone();
@@ -34,6 +38,7 @@ pub fn read(path: &Path) -> Vec<HashMap<String, String>> {
         .collect()
 }
 
+/// A cell as a number: empty or `NA` is NaN.
 pub fn num(s: &str) -> f64 {
     if s.is_empty() || s == "NA" {
         f64::NAN
@@ -113,7 +118,6 @@ pub fn resolved_inputs(case: &Path) -> Inputs<f64> {
         settings,
     }
 }
-
 
 /// Every reference case folder, sorted by name.
 pub fn cases(shared: &Path) -> Vec<PathBuf> {
