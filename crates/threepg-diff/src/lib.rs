@@ -92,7 +92,7 @@ pub const FORWARD_CHUNK: usize = 16;
 pub struct Gradient {
     /// The objective (bitwise the `f64` run's).
     pub value: f64,
-    /// d objective / d `wrt[i]`.
+    /// d objective / d `wrt[i]`; NaN in every entry where the objective is NaN.
     pub gradient: Vec<f64>,
     /// Model runs made (forward mode: one per chunk of inputs).
     pub runs: usize,
@@ -176,7 +176,17 @@ pub fn forward_gradient<const N: usize>(inputs: &Inputs<f64>, options: &RunOptio
             evaluate(inputs, options, objective, &sigmas)
         }
     };
-    Ok(Gradient { value, gradient: grad, runs, tape_nodes: 0, tape_bytes: 0 })
+    Ok(Gradient { value, gradient: nan_if_nan(value, grad), runs, tape_nodes: 0, tape_bytes: 0 })
+}
+
+/// The gradient of a NaN objective is NaN in every entry, never 0: a masked output (r3PG's NA)
+/// or a non-finite stand (r3PG's D4) is a constant NaN to the model's arithmetic, whose
+/// derivative would otherwise read as "no sensitivity".
+fn nan_if_nan(value: f64, mut grad: Vec<f64>) -> Vec<f64> {
+    if value.is_nan() {
+        grad.fill(f64::NAN);
+    }
+    grad
 }
 
 /// A Jacobian-vector product: the directional derivative of the objective along `direction`
@@ -190,7 +200,7 @@ pub fn jvp(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], direction: &
         wrt::slot(&mut i, &mut s, &vars, w)?.d[0] += d;
     }
     let y = evaluate(&i, options, objective, &s);
-    Ok((y.v, y.d[0]))
+    Ok((y.v, if y.v.is_nan() { f64::NAN } else { y.d[0] }))
 }
 
 /// Reverse mode: one taped run, one sweep. Clears this thread's tape before and after.
@@ -212,5 +222,6 @@ pub fn reverse_gradient(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt],
     let tape_bytes = Tape::bytes();
     let adj = Tape::gradient(y);
     Tape::start();
-    Ok(Gradient { value: y.v, gradient: leaves.iter().map(|&l| adj.of(l)).collect(), runs: 1, tape_nodes, tape_bytes })
+    let gradient = nan_if_nan(y.v, leaves.iter().map(|&l| adj.of(l)).collect());
+    Ok(Gradient { value: y.v, gradient, runs: 1, tape_nodes, tape_bytes })
 }

@@ -155,15 +155,16 @@ impl<R: Real> Observer<R> for Accumulate<'_, R> {
         }
         let Some(cells) = self.targets.get(view.index) else { return };
         for &(s, v, obs, k) in cells {
-            if view.masked(s).any() {
-                continue;
-            }
+            // per lane: a cell counts where the model neither masks it nor computes NaN
+            // (`m == m` is false exactly for NaN); the other lanes keep their sum
             let m = view.value(s, v);
-            if m.first().is_nan() {
+            let counted = !view.masked(s) & m.eq(m);
+            if !counted.any() {
                 continue;
             }
             let z = (R::cst(obs) - m) / self.sigmas[k];
-            self.sum += -(R::cst(LN_SQRT_2PI) + R::cst(0.5) * z * z + self.ln_sigmas[k]);
+            let term = -(R::cst(LN_SQRT_2PI) + R::cst(0.5) * z * z + self.ln_sigmas[k]);
+            self.sum = R::select(counted, self.sum + term, self.sum);
         }
     }
 }

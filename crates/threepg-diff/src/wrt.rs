@@ -47,7 +47,8 @@ impl Wrt {
     }
 
     /// Parses a textual specification (for command lines), with species given by name or index:
-    /// `parameter:NAME[:SPECIES]` (or just `NAME` of a parameter, species 0), `size_dist:NAME[:SPECIES]`,
+    /// `parameter:NAME[:SPECIES]` (or just `NAME[:SPECIES]` of a parameter, species 0 if not
+    /// given), `size_dist:NAME[:SPECIES]`,
     /// `site:NAME`, `initial:NAME[:SPECIES]`, `thinning:SPECIES:EVENT:FIELD`,
     /// `climate:VARIABLE:MONTH`, `sigma:VARIABLE`.
     pub fn parse<R: Real>(spec: &str, inputs: &Inputs<R>) -> Result<Self, String> {
@@ -76,11 +77,15 @@ impl Wrt {
             ["climate", v, m] => Wrt::Climate { variable: v.to_string(), month: index(m)? },
             ["sigma", v] => Wrt::Sigma { variable: OutVar::from_name(v).ok_or_else(|| format!("`{spec}`: unknown output variable `{v}`"))? },
             [name] => Wrt::Parameter { name: name.to_string(), species: 0 },
+            [name, s] if !KEYWORDS.contains(name) => Wrt::Parameter { name: name.to_string(), species: species(Some(s))? },
             _ => return Err(format!("cannot read `{spec}` as a differentiable input")),
         };
         Ok(w)
     }
 }
+
+/// The first words of the textual specifications of [`Wrt::parse`] other than a bare parameter.
+const KEYWORDS: [&str; 7] = ["parameter", "size_dist", "site", "initial", "thinning", "climate", "sigma"];
 
 impl fmt::Display for Wrt {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

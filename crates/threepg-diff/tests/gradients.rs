@@ -324,6 +324,8 @@ fn wrt_names_are_checked_and_parsed() {
     assert_eq!(Wrt::parse("climate:srad:5", &inputs).unwrap(), Wrt::climate("srad", 5));
     assert_eq!(Wrt::parse("sigma:dbh", &inputs).unwrap(), Wrt::sigma(Out::dbh));
     assert_eq!(Wrt::parse("pFS20", &inputs).unwrap(), Wrt::parameter("pFS20", 0));
+    assert_eq!(Wrt::parse(&format!("pFS20:{name}"), &inputs).unwrap(), Wrt::parameter("pFS20", 0));
+    assert!(Wrt::parse("pFS20:Fagus", &inputs).unwrap_err().contains("unknown species"));
     // duplicates: both entries get the full derivative
     let w = [Wrt::parameter("alphaCx", 0), Wrt::parameter("alphaCx", 0)];
     for mode in [Mode::Forward, Mode::Reverse] {
@@ -331,4 +333,26 @@ fn wrt_names_are_checked_and_parsed() {
         assert_eq!(g[0], g[1]);
         assert!(g[0] != 0.0);
     }
+}
+
+/// A NaN objective (here a Weibull output, undefined without the bias correction, as
+/// `threepg gradient --example --wrt alphaCx --objective variable:Dweibullscale@last` asks)
+/// has a NaN gradient in both modes and in a JVP, never 0.
+#[test]
+fn nan_objective_has_nan_gradient() {
+    let inputs = threepg_core::example::inputs();
+    let last = inputs.n_months() - 1;
+    let obj = Objective::Output { species: 0, variable: Out::Dweibullscale, month: last };
+    let wrt = [Wrt::parameter("alphaCx", 0), Wrt::initial("stems_n", 0)];
+    for mode in [Mode::Forward, Mode::Reverse] {
+        let (v, g) = gradient(&inputs, &wrt, &obj, mode).unwrap();
+        assert!(v.is_nan(), "{mode:?}: {v}");
+        assert!(g.iter().all(|d| d.is_nan()), "{mode:?}: {g:?}");
+    }
+    let (v, d) = jvp(&inputs, &RunOptions::default(), &wrt, &[1.0, 1.0], &obj).unwrap();
+    assert!(v.is_nan() && d.is_nan(), "{v} {d}");
+    // a finite objective of the same run keeps its finite gradient
+    let obj = Objective::Output { species: 0, variable: Out::biom_stem, month: last };
+    let (_, g) = gradient(&inputs, &wrt, &obj, Mode::Reverse).unwrap();
+    assert!(g.iter().all(|d| d.is_finite() && *d != 0.0), "{g:?}");
 }
