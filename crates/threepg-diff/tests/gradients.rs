@@ -10,17 +10,16 @@
 //!
 //! Heavy: run in release (`cargo test -p threepg-diff --release`).
 
-#[path = "../../threepg-core/tests/common/mod.rs"]
-mod common;
+use threepg_testkit::shared;
 
 use std::path::PathBuf;
 use threepg_core::{run, Inputs, MonthView, Observer, Real, RunOptions, Var as Out, PARAMETERS};
 use threepg_diff::*;
 
 fn case(name: &str) -> Option<(PathBuf, Inputs<f64>)> {
-    let shared = common::shared_dir()?;
+    let shared = shared::dir()?;
     let dir = shared.join("reference").join(name);
-    let inputs = common::resolved_inputs(&dir);
+    let inputs = shared::resolved_inputs(&dir);
     Some((shared, inputs))
 }
 
@@ -261,7 +260,7 @@ fn evergreen_pjs_d13c_isotopes() {
 /// tangents flowing) and of a taped run are bitwise the f64 run's.
 #[test]
 fn primal_of_dual_and_tape_runs_is_bitwise_f64_on_every_case() {
-    let Some(shared) = common::shared_dir() else { return };
+    let Some(shared) = shared::dir() else { return };
     struct Collect(Vec<u64>);
     impl<R: Real> Observer<R> for Collect {
         fn month(&mut self, view: &MonthView<'_, R>) {
@@ -271,10 +270,10 @@ fn primal_of_dual_and_tape_runs_is_bitwise_f64_on_every_case() {
             }
         }
     }
-    let cases = common::cases(&shared);
+    let cases = shared::cases(&shared);
     assert!(cases.len() >= 22);
     for dir in &cases {
-        let inputs = common::resolved_inputs(dir);
+        let inputs = shared::resolved_inputs(dir);
         let opt = RunOptions::default();
         let mut a = Collect(vec![]);
         run(&inputs, &opt, &mut a);
@@ -325,6 +324,8 @@ fn wrt_names_are_checked_and_parsed() {
     assert_eq!(Wrt::parse("climate:srad:5", &inputs).unwrap(), Wrt::climate("srad", 5));
     assert_eq!(Wrt::parse("sigma:dbh", &inputs).unwrap(), Wrt::sigma(Out::dbh));
     assert_eq!(Wrt::parse("pFS20", &inputs).unwrap(), Wrt::parameter("pFS20", 0));
+    assert_eq!(Wrt::parse(&format!("pFS20:{name}"), &inputs).unwrap(), Wrt::parameter("pFS20", 0));
+    assert!(Wrt::parse("pFS20:Fagus", &inputs).unwrap_err().contains("unknown species"));
     // duplicates: both entries get the full derivative
     let w = [Wrt::parameter("alphaCx", 0), Wrt::parameter("alphaCx", 0)];
     for mode in [Mode::Forward, Mode::Reverse] {
@@ -332,4 +333,26 @@ fn wrt_names_are_checked_and_parsed() {
         assert_eq!(g[0], g[1]);
         assert!(g[0] != 0.0);
     }
+}
+
+/// A NaN objective (here a Weibull output, undefined without the bias correction, as
+/// `threepg gradient --example --wrt alphaCx --objective variable:Dweibullscale@last` asks)
+/// has a NaN gradient in both modes and in a JVP, never 0.
+#[test]
+fn nan_objective_has_nan_gradient() {
+    let inputs = threepg_core::example::inputs();
+    let last = inputs.n_months() - 1;
+    let obj = Objective::Output { species: 0, variable: Out::Dweibullscale, month: last };
+    let wrt = [Wrt::parameter("alphaCx", 0), Wrt::initial("stems_n", 0)];
+    for mode in [Mode::Forward, Mode::Reverse] {
+        let (v, g) = gradient(&inputs, &wrt, &obj, mode).unwrap();
+        assert!(v.is_nan(), "{mode:?}: {v}");
+        assert!(g.iter().all(|d| d.is_nan()), "{mode:?}: {g:?}");
+    }
+    let (v, d) = jvp(&inputs, &RunOptions::default(), &wrt, &[1.0, 1.0], &obj).unwrap();
+    assert!(v.is_nan() && d.is_nan(), "{v} {d}");
+    // a finite objective of the same run keeps its finite gradient
+    let obj = Objective::Output { species: 0, variable: Out::biom_stem, month: last };
+    let (_, g) = gradient(&inputs, &wrt, &obj, Mode::Reverse).unwrap();
+    assert!(g.iter().all(|d| d.is_finite() && *d != 0.0), "{g:?}");
 }
