@@ -10,6 +10,7 @@
 
 use crate::BatchError;
 use threepg_core::Inputs;
+use threepg_core::catalogue::PLAUSIBLE_MAGNITUDE;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Table {
@@ -47,7 +48,11 @@ fn column(header: &str) -> Result<Column, BatchError> {
     } else if threepg_core::SIZE_DIST.iter().any(|p| p.name == name) {
         Table::SizeDist
     } else {
-        return Err(BatchError::Table(format!("unknown parameter `{name}` (column `{header}`)")));
+        let names = threepg_core::PARAMETERS.iter().chain(threepg_core::SIZE_DIST).map(|p| p.name);
+        let hint = threepg_core::catalogue::did_you_mean(name, names.chain(["run", "species"]));
+        return Err(BatchError::Table(format!(
+            "column `{header}`: unknown parameter `{name}`{hint} (see `threepg parameters`)"
+        )));
     };
     Ok(Column { name: name.to_string(), table, species })
 }
@@ -97,39 +102,102 @@ impl ParameterTable {
     }
 
     /// Reads a CSV table (header line, comma-separated; `run` and `species` columns are
-    /// optional). Rows are numbered as a spreadsheet shows them (the header is row 1).
+    /// optional; a leading UTF-8 byte-order mark is ignored). Rows are numbered as a spreadsheet
+    /// shows them (the header is row 1).
+    ///
+    /// Errors name the row and column: a column given twice, an unknown parameter (with the
+    /// closest names), a cell that is not a finite number of plausible size
+    /// ([`PLAUSIBLE_MAGNITUDE`]; `NaN`, `Inf` and numbers that overflow are errors, an empty cell
+    /// or `NA` keeps the base value), an empty run id, a run id given twice (with a `species`
+    /// column: a run and species given twice), and a table without any parameter set.
     pub fn from_csv<Rd: std::io::Read>(reader: Rd) -> Result<Self, BatchError> {
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(reader);
+        let mut text = String::new();
+        let mut reader = reader;
+        reader.read_to_string(&mut text).map_err(|e| BatchError::Table(format!("cannot read the table: {e}")))?;
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
         let headers = rdr.headers().map_err(|e| BatchError::Table(e.to_string()))?.clone();
+        if headers.is_empty() || (headers.len() == 1 && headers[0].is_empty()) {
+            return Err(BatchError::Table("the file is empty: a header row naming the columns is needed".into()));
+        }
+        for (i, h) in headers.iter().enumerate() {
+            if h.is_empty() {
+                return Err(BatchError::Table(format!("column {} has no name", i + 1)));
+            }
+            if let Some(j) = headers.iter().take(i).position(|g| g == h) {
+                return Err(BatchError::Table(format!("column `{h}` appears twice (columns {} and {})", j + 1, i + 1)));
+            }
+        }
         let species_col = headers.iter().position(|h| h == "species");
         let run_col = headers.iter().position(|h| h == "run");
         let is_value = |i: usize| Some(i) != species_col && Some(i) != run_col;
         let names: Vec<&str> = headers.iter().enumerate().filter(|(i, _)| is_value(*i)).map(|(_, h)| h).collect();
+        let columns = names.iter().map(|h| column(h)).collect::<Result<Vec<_>, _>>()?;
         let mut rows = Vec::new();
         let mut species = Vec::new();
         let mut ids = Vec::new();
-        for (line, rec) in rdr.records().enumerate() {
-            let rec = rec.map_err(|e| BatchError::Table(e.to_string()))?;
+        let mut seen: std::collections::HashMap<(String, Option<String>), usize> = std::collections::HashMap::new();
+        for rec in rdr.records() {
+            let rec = rec.map_err(|e| match e.kind() {
+                csv::ErrorKind::UnequalLengths { pos: Some(pos), len, .. } => BatchError::Table(format!(
+                    "row {} has {len} fields, but the header has {} columns",
+                    pos.line(),
+                    headers.len()
+                )),
+                _ => BatchError::Table(e.to_string()),
+            })?;
+            let line = rec.position().map_or(rows.len() + 2, |p| p.line() as usize);
             let mut row = Vec::with_capacity(names.len());
+            let mut row_species = None;
             for (i, cell) in rec.iter().enumerate() {
+                let at = || format!("row {line}, column `{}`", &headers[i]);
                 if Some(i) == species_col {
-                    species.push((!cell.is_empty()).then(|| cell.to_string()));
+                    row_species = (!cell.is_empty()).then(|| cell.to_string());
                 } else if Some(i) == run_col {
                     if cell.is_empty() {
-                        return Err(BatchError::Table(format!("row {}, column `run`: the run id is empty", line + 2)));
+                        return Err(BatchError::Table(format!("{}: the run id is empty", at())));
                     }
                     ids.push(cell.to_string());
                 } else if cell.is_empty() || cell == "NA" {
                     row.push(f64::NAN);
                 } else {
-                    row.push(cell.parse::<f64>().map_err(|_| {
-                        BatchError::Table(format!("row {}, column `{}`: `{cell}` is not a number", line + 2, &headers[i]))
-                    })?);
+                    let v = cell.parse::<f64>().map_err(|_| BatchError::Table(format!("{}: `{cell}` is not a number", at())))?;
+                    if !v.is_finite() {
+                        return Err(BatchError::Table(format!(
+                            "{}: `{cell}` is not a finite number (leave the cell empty or write NA to keep the stand's value)",
+                            at()
+                        )));
+                    }
+                    if v.abs() > PLAUSIBLE_MAGNITUDE {
+                        return Err(BatchError::Table(format!(
+                            "{}: `{cell}` is implausibly large for a 3-PG parameter (more than {PLAUSIBLE_MAGNITUDE:e} in magnitude)",
+                            at()
+                        )));
+                    }
+                    row.push(v);
                 }
             }
+            let id = run_col.map_or_else(|| (rows.len() + 1).to_string(), |_| ids[ids.len() - 1].clone());
+            let key = (id, row_species.clone());
+            if let Some(first) = seen.insert(key.clone(), line) {
+                let what = match (&key.1, species_col) {
+                    (Some(sp), _) => format!("run `{}` and species `{sp}`", key.0),
+                    (None, Some(_)) => format!("run `{}` for every species (empty species)", key.0),
+                    (None, None) => format!("run `{}`", key.0),
+                };
+                let hint = if species_col.is_none() { "; a run id may repeat only with a `species` column, one row per species" } else { "" };
+                return Err(BatchError::Table(format!(
+                    "row {line}, column `run`: {what} is given twice, in rows {first} and {line}{hint}"
+                )));
+            }
+            species.push(row_species);
             rows.push(row);
         }
-        let table = Self::new(&names, species_col.map(|_| species), rows)?;
+        if rows.is_empty() {
+            return Err(BatchError::Table("the table has a header but no parameter set (no data row)".into()));
+        }
+        let runs = (0..rows.len()).map(|i| ((i + 1).to_string(), vec![i])).collect();
+        let table = Self { columns, species: species_col.map(|_| species), rows, runs };
         if run_col.is_some() {
             table.with_run_ids(ids)
         } else {

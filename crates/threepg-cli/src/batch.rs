@@ -1,7 +1,9 @@
 //! `threepg run INPUT --parameter-sets SETS.csv`: one run per parameter set on all cores, keeping
 //! only the chosen variables at the chosen months; a progress bar on long batches.
 
-use crate::output::{check_folder, month_end, number, write_to};
+use crate::files::{write_stdout, Output, Outputs};
+use crate::output::{csv_field, month_end, number, Format, ParquetTable};
+use std::io::Write;
 use crate::Failure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -55,7 +57,9 @@ impl Progress {
     }
 }
 
-/// Runs every parameter set of `sets` on `base` and writes `run,species,variable,date,value`.
+/// Runs every parameter set of `sets` on `base` and writes `run,species,variable,date,value`
+/// into output `table` of `outs` (CSV or Parquet, as `format` says) or to standard output.
+#[allow(clippy::too_many_arguments)]
 pub fn run_sets(
     base: &Inputs<f64>,
     sets: &Path,
@@ -63,9 +67,10 @@ pub fn run_sets(
     at: &str,
     first_call: bool,
     math: Math,
-    out: Option<&Path>,
+    outs: &Outputs,
+    table_out: Option<Output>,
+    format: Format,
 ) -> Result<(), Failure> {
-    check_folder(out).map_err(Failure::input)?;
     let table = ParameterTable::from_csv_path(sets).map_err(Failure::input)?;
     table.check(base).map_err(|e| Failure::input(format!("{}: {e}", sets.display())))?;
     let months = parse_months(at, base)?;
@@ -82,17 +87,33 @@ pub fn run_sets(
     let opts = BatchOptions { kernel, run_options: RunOptions { first_call }, progress: Some(&report), ..BatchOptions::default() };
     let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
     progress.bar.finish_and_clear();
-    write_to(out, |w| {
-        writeln!(w, "run,species,variable,date,value")?;
-        for run in 0..reduced.n_runs() {
-            for (k, cell) in reduced.cells.iter().enumerate() {
-                let Some(v) = reduced.get(run, k) else { continue };
+    // each kept value as (run, species, variable, date, value)
+    let (reduced, table) = (&reduced, &table);
+    let rows = move || {
+        (0..reduced.n_runs()).flat_map(move |run| {
+            reduced.cells.iter().enumerate().filter_map(move |(k, cell)| {
+                let v = reduced.get(run, k)?;
                 let Month::Index(m) = cell.month else { unreachable!("months are resolved by the batch") };
-                let species = &base.species[cell.species].name;
-                writeln!(w, "{},{species},{},{},{}", table.run_id(run), cell.var.name(), month_end(base.date(m)), number(v))?;
-            }
+                Some((table.run_id(run), base.species[cell.species].name.as_str(), cell.var.name(), month_end(base.date(m)), v))
+            })
+        })
+    };
+    let text = |w: &mut dyn Write| -> std::io::Result<()> {
+        writeln!(w, "run,species,variable,date,value")?;
+        for (run, species, var, date, v) in rows() {
+            writeln!(w, "{},{},{var},{date},{}", csv_field(run), csv_field(species), number(v))?;
         }
         Ok(())
-    })
-    .map_err(Failure::internal)
+    };
+    match table_out {
+        Some(t) if format == Format::Parquet => outs.write(t, |w| {
+            let mut pq = ParquetTable::new(w, &["run", "species", "variable", "date"], "value")?;
+            for (run, species, var, date, v) in rows() {
+                pq.push(&[run, species, var, &date], v)?;
+            }
+            pq.finish()
+        }),
+        Some(t) => outs.write(t, |w| text(w)),
+        None => write_stdout(text),
+    }
 }

@@ -2,7 +2,7 @@
 //! or the Gaussian log-likelihood of observations) with respect to parameters, initial state,
 //! site values and climate inputs.
 
-use threepg_core::{Inputs, Var, PARAMETERS};
+use threepg_core::{Inputs, Observation, Var, PARAMETERS};
 use threepg_diff::{LogLikelihood, Objective, Wrt};
 
 /// Parses `--wrt`: comma-separated parameter names (`alphaCx`, or `alphaCx:SPECIES` for another
@@ -44,34 +44,73 @@ pub fn parse_output_objective(text: &str, inputs: &Inputs<f64>) -> Result<Object
     Ok(Objective::Output { species, variable, month })
 }
 
-/// The log-likelihood objective from an observation file and `--sigma var=value,...`.
-pub fn parse_likelihood(obs_path: &std::path::Path, sigma: Option<&str>, inputs: &Inputs<f64>) -> Result<Objective, String> {
-    let text = std::fs::read_to_string(obs_path).map_err(|e| format!("{}: {e}", obs_path.display()))?;
-    let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-    let observations =
-        LogLikelihood::observations_from_csv(&text, &names).map_err(|e| format!("{}, {e}", obs_path.display()))?;
+/// The log-likelihood objective of `observations` with `--sigma var=value,...`; observed
+/// variables without a sigma are named in a note on stderr (they are left out, as the r3PG
+/// vignette's `na.rm` leaves out what has no error term).
+pub fn likelihood(observations: Vec<Observation>, sigma: Option<&str>) -> Result<Objective, String> {
     let mut sigmas = Vec::new();
     for pair in sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) = pair.split_once('=').ok_or_else(|| format!("--sigma: `{pair}` is not VARIABLE=VALUE"))?;
         let var = Var::from_name(name.trim()).ok_or_else(|| format!("--sigma: unknown output variable `{name}`"))?;
-        let v: f64 = value.trim().parse().ok().filter(|v: &f64| *v > 0.0).ok_or_else(|| format!("--sigma: {name} = `{value}` is not a positive number"))?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| *v > 0.0 && v.is_finite())
+            .ok_or_else(|| format!("--sigma: {name} = `{value}` is not a positive number"))?;
+        if sigmas.iter().any(|(w, _)| *w == var) {
+            return Err(format!("--sigma: {} is given twice", var.name()));
+        }
         sigmas.push((var, v));
     }
     if sigmas.is_empty() {
         return Err("--sigma: give a standard deviation for each observed variable to use, e.g. --sigma biom_stem=3,dbh=0.5".into());
     }
+    let mut unused: Vec<&str> = Vec::new();
+    for o in &observations {
+        let name = o.variable.name();
+        if !sigmas.iter().any(|(v, _)| *v == o.variable) && !unused.contains(&name) {
+            unused.push(name);
+        }
+    }
+    if !unused.is_empty() {
+        eprintln!("note: observed variables without a --sigma are left out of the likelihood: {}", unused.join(", "));
+    }
     Ok(Objective::LogLikelihood(LogLikelihood { observations, sigmas }))
 }
 
-/// Human name of a differentiated input.
-pub fn describe(w: &Wrt, inputs: &Inputs<f64>) -> String {
+/// Why an objective is NaN, for the note beside its NaN derivatives.
+pub fn why_nan(objective: &Objective, inputs: &Inputs<f64>) -> String {
+    match objective {
+        Objective::Output { variable, month, .. } => {
+            let reason = if variable.info().group == "weibull" && !inputs.settings.correct_bias {
+                " (the Weibull outputs are computed only with correct_bias = 1)".to_string()
+            } else {
+                " (it is not defined under these settings or the stand has no trees then)".to_string()
+            };
+            format!(
+                "the output {} is NaN in {}{reason}; its derivatives are undefined and reported as NaN",
+                variable.name(),
+                inputs.date(*month)
+            )
+        }
+        _ => "the objective is NaN (the model gives NaN at an observed month); its derivatives are undefined and \
+              reported as NaN"
+            .to_string(),
+    }
+}
+
+/// A differentiated input as the gradient table names it: the input without its species, and
+/// the species' name (empty for inputs of no species).
+pub fn describe(w: &Wrt, inputs: &Inputs<f64>) -> (String, String) {
     let sp = |s: usize| inputs.species.get(s).map(|x| x.name.clone()).unwrap_or_else(|| s.to_string());
     match w {
-        Wrt::Parameter { name, species } | Wrt::SizeDist { name, species } => format!("{name}:{}", sp(*species)),
-        Wrt::Initial { name, species } => format!("initial:{name}:{}", sp(*species)),
-        Wrt::Site { name } => format!("site:{name}"),
-        Wrt::Thinning { species, event, field } => format!("thinning:{}:{event}:{field}", sp(*species)),
-        Wrt::Climate { variable, month } => format!("climate:{variable}:{}", inputs.date(*month)),
-        Wrt::Sigma { variable } => format!("sigma:{}", variable.name()),
+        Wrt::Parameter { name, species } => (name.clone(), sp(*species)),
+        Wrt::SizeDist { name, species } => (format!("size_dist:{name}"), sp(*species)),
+        Wrt::Initial { name, species } => (format!("initial:{name}"), sp(*species)),
+        Wrt::Site { name } => (format!("site:{name}"), String::new()),
+        Wrt::Thinning { species, event, field } => (format!("thinning:{event}:{field}"), sp(*species)),
+        Wrt::Climate { variable, month } => (format!("climate:{variable}:{}", inputs.date(*month)), String::new()),
+        Wrt::Sigma { variable } => (format!("sigma:{}", variable.name()), String::new()),
     }
 }

@@ -6,6 +6,7 @@
 
 mod batch;
 mod example;
+mod files;
 mod gradient;
 mod output;
 mod plot;
@@ -13,6 +14,7 @@ mod select;
 
 use clap::{Args, Parser, Subcommand};
 use batch::Math;
+use files::{is_stdout, write_stdout, Outputs};
 use output::Format;
 use select::Selection;
 use std::path::{Path, PathBuf};
@@ -46,7 +48,7 @@ enum Command {
         input: InputArgs,
         #[command(flatten)]
         selection: SelectionArgs,
-        /// Output file; standard output when absent.
+        /// Output file; standard output when absent or `-`.
         #[arg(long, short)]
         output: Option<PathBuf>,
         /// Table layout (default: parquet for a .parquet file, else long).
@@ -107,7 +109,7 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
         /// Inputs to differentiate with respect to, comma-separated.
         #[arg(long, value_name = "NAME,...")]
         wrt: String,
-        /// One output: variable:NAME[:SPECIES]@last, @first or @YYYY-MM.
+        /// One output: `variable:NAME[:SPECIES]@last`, `@first` or `@YYYY-MM`.
         #[arg(long, value_name = "SPEC", required_unless_present = "observations", conflicts_with = "observations")]
         objective: Option<String>,
         /// Observations for the Gaussian log-likelihood objective (date, optional species, one
@@ -121,7 +123,9 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
         /// sweep).
         #[arg(long, value_enum, default_value = "reverse")]
         mode: GradientMode,
-        /// Output file (CSV: input,value); standard output when absent.
+        /// Output file (`-` or absent: standard output). CSV with columns input,species,value:
+        /// the row `objective` holds the objective's value, then one row per --wrt input with
+        /// its derivative (`species` empty for inputs of no species, e.g. site:asw_i).
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -155,6 +159,11 @@ struct InputArgs {
     /// month 2, which matters with the bias correction or 3-PGmix).
     #[arg(long)]
     first_call: bool,
+    /// Accept thinnings at ages already passed at the start of the simulation (or two at one
+    /// age), which r3PG applies one a month from the first month (docs/r3pg-differences.md,
+    /// D15); without it such a thinning table is an error.
+    #[arg(long)]
+    replay_past_thinnings: bool,
 }
 
 #[derive(Args)]
@@ -200,20 +209,32 @@ pub(crate) struct Failure {
 }
 
 impl Failure {
+    /// Bad input, options or output paths (exit code 2).
     pub(crate) fn input(message: impl ToString) -> Self {
         Failure { code: 2, message: message.to_string() }
     }
+    /// Anything else (exit code 1).
     pub(crate) fn internal(message: impl ToString) -> Self {
         Failure { code: 1, message: message.to_string() }
+    }
+    /// The reader of standard output went away (`threepg variables | head -1`): stop quietly,
+    /// with the status a shell reports for a process ended by SIGPIPE (128 + 13), as Unix tools do.
+    pub(crate) fn closed_pipe() -> Self {
+        Failure { code: 141, message: String::new() }
     }
 }
 
 /// Parses `name=value,name=value` on top of `settings`.
 fn apply_settings(mut settings: Settings, text: Option<&str>) -> Result<Settings, Failure> {
+    let mut seen = Vec::new();
     for pair in text.unwrap_or("").split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (name, value) = pair
             .split_once('=')
             .ok_or_else(|| Failure::input(format!("--settings: `{pair}` is not of the form name=value")))?;
+        if seen.contains(&name.trim()) {
+            return Err(Failure::input(format!("--settings: {} is given twice; give each setting once", name.trim())));
+        }
+        seen.push(name.trim());
         let value: i64 = value
             .trim()
             .parse()
@@ -231,7 +252,8 @@ fn load(args: &InputArgs) -> Result<Inputs<f64>, Failure> {
     };
     let (tables, settings) = threepg_io::read_input(path).map_err(Failure::input)?;
     let settings = apply_settings(settings, args.settings.as_deref())?;
-    let prepared = threepg_io::prepare(&tables, settings).map_err(Failure::input)?;
+    let options = threepg_io::PrepareOptions { replay_past_thinnings: args.replay_past_thinnings };
+    let prepared = threepg_io::prepare_with(&tables, settings, options).map_err(Failure::input)?;
     for w in &prepared.warnings {
         eprintln!("warning: {w}");
     }
@@ -258,33 +280,96 @@ fn parse_size(text: Option<&str>, panels: usize) -> Result<(u32, u32), Failure> 
     }
 }
 
-fn draw(path: &Path, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args: &PlotArgs) -> Result<(), Failure> {
+/// Fails unless `path` names a picture threepg can draw (checked before any work).
+fn check_plot_path(path: &Path) -> Result<(), Failure> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext.eq_ignore_ascii_case("png") || ext.eq_ignore_ascii_case("svg") {
+        Ok(())
+    } else {
+        Err(Failure::input(format!("{}: plots are written as .png or .svg", path.display())))
+    }
+}
+
+/// The observations of `--observations`, with a note on stderr for rows outside the simulated
+/// period (they are not drawn nor compared).
+fn observations(path: &Path, inputs: &Inputs<f64>) -> Result<plot::Observations, Failure> {
+    let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+    let mut obs = plot::Observations::read(path, &names).map_err(Failure::input)?;
+    let (first, last) = (inputs.date(0), inputs.date(inputs.n_months() - 1));
+    let before = obs.points.len();
+    obs.points.retain(|p| first <= p.date && p.date <= last);
+    let outside = before - obs.points.len();
+    if outside > 0 {
+        eprintln!(
+            "note: {}: {outside} observed value{} outside the simulated period {first} to {last}, left out",
+            path.display(),
+            if outside == 1 { " is" } else { "s are" }
+        );
+    }
+    Ok(obs)
+}
+
+/// Draws `vars` into the temporary of output `pic`.
+fn draw(outs: &Outputs, pic: files::Output, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args: &PlotArgs) -> Result<(), Failure> {
     let obs = match &args.observations {
-        Some(p) => {
-            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-            plot::Observations::read(p, &names).map_err(Failure::input)?
-        }
+        Some(p) => observations(p, inputs)?,
         None => plot::Observations::default(),
     };
     let size = parse_size(args.size.as_deref(), vars.len())?;
     let names: Vec<&str> = inputs.species.iter().map(|s| s.name.as_str()).collect();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if !ext.eq_ignore_ascii_case("png") && !ext.eq_ignore_ascii_case("svg") {
-        return Err(Failure::input(format!("{}: plots are written as .png or .svg", path.display())));
+    plot::draw(outs.path(pic), outs.shown(pic), out, &names, vars, &obs, size).map_err(Failure::internal)
+}
+
+/// `--output`: `None` or `-` is standard output.
+fn file_output(output: &Option<PathBuf>) -> Option<&Path> {
+    output.as_deref().filter(|p| !is_stdout(p))
+}
+
+/// Writes the table of one run into `table` (a file) or to standard output.
+fn write_table(outs: &Outputs, table: Option<files::Output>, format: Format, result: &FullOutput, names: &[&str], sel: &Selection) -> Result<(), Failure> {
+    match table {
+        Some(t) if format == Format::Parquet => outs.write(t, |w| output::write_parquet(w, result, names, sel)),
+        Some(t) => outs.write(t, |w| output::write_text(format, w, result, names, sel)),
+        None => write_stdout(|w| output::write_text(format, w, result, names, sel)),
     }
-    plot::draw(path, out, &names, vars, &obs, size).map_err(Failure::internal)
+}
+
+/// The tidy gradient table: `input,species,value`, the objective's value in the row `objective`,
+/// then one row per input (`species` empty for inputs that belong to no species).
+fn write_gradient(w: &mut dyn std::io::Write, g: &threepg_diff::Gradient, wrt: &[threepg_diff::Wrt], inputs: &Inputs<f64>) -> std::io::Result<()> {
+    writeln!(w, "input,species,value")?;
+    writeln!(w, "objective,,{}", output::number(g.value))?;
+    for (x, d) in wrt.iter().zip(&g.gradient) {
+        let (input, species) = gradient::describe(x, inputs);
+        writeln!(w, "{},{},{}", output::csv_field(&input), output::csv_field(&species), output::number(*d))?;
+    }
+    Ok(())
 }
 
 fn execute(command: &Command) -> Result<(), Failure> {
     match command {
-        Command::Run { input, selection, output, format: _, plot: _, plot_args: _, parameter_sets: Some(sets), at, math } => {
+        Command::Run { input, selection, output, format, plot: _, plot_args, parameter_sets: Some(sets), at, math } => {
             let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
                 .map_err(Failure::input)?;
             if selection.variables.is_none() && selection.groups.is_none() {
                 return Err(Failure::input("--parameter-sets: choose the outputs to keep with --variables or --groups"));
             }
+            if selection.every.is_some() || selection.months.is_some() {
+                return Err(Failure::input("--parameter-sets keeps the months of --at (last, first or YYYY-MM,...); --every and --months apply to single runs"));
+            }
+            if plot_args.observations.is_some() {
+                return Err(Failure::input("--observations is for plots and gradients, not for --parameter-sets"));
+            }
+            let path = file_output(output);
+            let format = Format::for_path(*format, path).map_err(Failure::input)?;
+            if format == Format::Wide {
+                return Err(Failure::input("--parameter-sets writes the long table run,species,variable,date,value (CSV or Parquet); --format wide applies to single runs"));
+            }
+            let mut outs = Outputs::new();
+            let table = path.map(|p| outs.add(p)).transpose()?;
             let inputs = load(input)?;
-            batch::run_sets(&inputs, sets, &sel.variables, at, input.first_call, *math, output.as_deref())
+            batch::run_sets(&inputs, sets, &sel.variables, at, input.first_call, *math, &outs, table, format)?;
+            outs.commit()
         }
         Command::Run { input, selection, output, format, plot, plot_args, parameter_sets: None, at: _, math: _ } => {
             let sel = Selection::parse(
@@ -294,37 +379,52 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 selection.months.as_deref(),
             )
             .map_err(Failure::input)?;
-            let format = format.unwrap_or_else(|| Format::from_path(output.as_deref()));
-            if format == Format::Parquet && output.is_none() {
-                return Err(Failure::input("--format parquet needs --output FILE (Parquet is binary)"));
+            let path = file_output(output);
+            let format = Format::for_path(*format, path).map_err(Failure::input)?;
+            if let Some(p) = plot {
+                check_plot_path(p)?;
+            } else if plot_args.observations.is_some() {
+                eprintln!("note: --observations is only drawn with --plot; it is ignored here");
             }
+            let mut outs = Outputs::new();
+            let table = path.map(|p| outs.add(p)).transpose()?;
+            let pic = plot.as_deref().map(|p| outs.add(p)).transpose()?;
             let (inputs, result) = simulate(input)?;
             let names: Vec<&str> = inputs.species.iter().map(|s| s.name.as_str()).collect();
-            output::write_to(output.as_deref(), |w| output::write(format, w, &result, &names, &sel))
-                .map_err(Failure::internal)?;
-            if let Some(path) = plot {
+            if let Some(pic) = pic {
                 let vars = if selection.variables.is_none() && selection.groups.is_none() {
                     Selection::parse(Some(DEFAULT_PLOT), None, None, None).map_err(Failure::input)?.variables
                 } else {
                     sel.variables.clone()
                 };
-                draw(path, &inputs, &result, &vars, plot_args)?;
+                draw(&outs, pic, &inputs, &result, &vars, plot_args)?;
             }
-            Ok(())
+            write_table(&outs, table, format, &result, &names, &sel)?;
+            outs.commit()
         }
         Command::Plot { input, variables, output, plot_args } => {
             let vars = Selection::parse(Some(variables.as_deref().unwrap_or(DEFAULT_PLOT)), None, None, None)
                 .map_err(Failure::input)?
                 .variables;
+            check_plot_path(output)?;
+            let mut outs = Outputs::new();
+            let pic = outs.add(output)?;
             let (inputs, result) = simulate(input)?;
-            draw(output, &inputs, &result, &vars, plot_args)
+            draw(&outs, pic, &inputs, &result, &vars, plot_args)?;
+            outs.commit()
         }
-        Command::Gradient { input, wrt, objective, observations, sigma, mode, output } => {
+        Command::Gradient { input, wrt, objective, observations: obs_path, sigma, mode, output } => {
+            let path = file_output(output);
+            let mut outs = Outputs::new();
+            let table = path.map(|p| outs.add(p)).transpose()?;
             let inputs = load(input)?;
             let wrt = gradient::parse_wrt(wrt, &inputs).map_err(Failure::input)?;
-            let objective = match (objective, observations) {
+            let objective = match (objective, obs_path) {
                 (Some(o), _) => gradient::parse_output_objective(o, &inputs),
-                (None, Some(obs)) => gradient::parse_likelihood(obs, sigma.as_deref(), &inputs),
+                (None, Some(obs)) => {
+                    let points = observations(obs, &inputs)?.points;
+                    gradient::likelihood(points, sigma.as_deref())
+                }
                 (None, None) => Err("give --objective or --observations".to_string()),
             }
             .map_err(Failure::input)?;
@@ -333,34 +433,35 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 GradientMode::Reverse => threepg_diff::Mode::Reverse,
             };
             let options = RunOptions { first_call: input.first_call };
-            let g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
-            output::write_to(output.as_deref(), |w| {
-                writeln!(w, "input,value")?;
-                writeln!(w, "objective,{}", output::number(g.value))?;
-                for (x, d) in wrt.iter().zip(&g.gradient) {
-                    writeln!(w, "d/d {},{}", gradient::describe(x, &inputs), output::number(*d))?;
-                }
-                Ok(())
-            })
-            .map_err(Failure::internal)
+            let mut g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
+            if g.value.is_nan() {
+                // derivatives of an undefined value are undefined, whatever the sweep returned
+                g.gradient.iter_mut().for_each(|d| *d = f64::NAN);
+                eprintln!("note: {}", gradient::why_nan(&objective, &inputs));
+            }
+            match table {
+                Some(t) => outs.write(t, |w| write_gradient(w, &g, &wrt, &inputs))?,
+                None => write_stdout(|w| write_gradient(w, &g, &wrt, &inputs))?,
+            }
+            outs.commit()
         }
-        Command::Example { dir } => example::write(dir).map_err(Failure::input),
-        Command::Variables => {
-            println!("group\tvariable\tunit\tdescription");
+        Command::Example { dir } => example::write(dir),
+        Command::Variables => write_stdout(|w| {
+            writeln!(w, "group\tvariable\tunit\tdescription")?;
             for o in OUTPUTS {
-                println!("{}\t{}\t{}\t{}", o.group, o.name, o.unit, o.description);
+                writeln!(w, "{}\t{}\t{}\t{}", o.group, o.name, o.unit, o.description)?;
             }
             Ok(())
-        }
-        Command::Parameters => {
-            println!("table\tparameter\tdefault\tunit\tdescription");
+        }),
+        Command::Parameters => write_stdout(|w| {
+            writeln!(w, "table\tparameter\tdefault\tunit\tdescription")?;
             for (table, list) in [("parameters", PARAMETERS), ("size_dist", SIZE_DIST)] {
                 for p in list {
-                    println!("{table}\t{}\t{}\t{}\t{}", p.name, output::number(p.default), p.unit, p.description);
+                    writeln!(w, "{table}\t{}\t{}\t{}\t{}", p.name, output::number(p.default), p.unit, p.description)?;
                 }
             }
             Ok(())
-        }
+        }),
     }
 }
 
@@ -369,7 +470,9 @@ fn main() -> ExitCode {
     match execute(&cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            if !f.message.is_empty() {
+                eprintln!("error: {}", f.message);
+            }
             ExitCode::from(f.code)
         }
     }

@@ -1,15 +1,13 @@
 //! Writing model output: r3PG's long data-frame layout, a wide table (one row per month and
-//! species, one column per variable) or Parquet (long layout), to a file (written to a
-//! temporary file beside it and renamed, so that a failure never leaves a half-written file) or
-//! to stdout.
+//! species, one column per variable) or Parquet (long layout). Where it goes (a file, written
+//! as a transaction, or standard output) is `files`' job.
 
 use crate::select::Selection;
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
-use std::fs;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 use std::path::Path;
 use std::sync::Arc;
 use threepg_core::{FullOutput, YearMonth};
@@ -26,11 +24,40 @@ pub enum Format {
 }
 
 impl Format {
-    /// The format a file name implies (`.parquet` → Parquet), else `Long`.
-    pub fn from_path(path: Option<&Path>) -> Format {
-        match path.and_then(|p| p.extension()).and_then(|e| e.to_str()) {
-            Some("parquet") => Format::Parquet,
-            _ => Format::Long,
+    /// The format of the table written to `path` (standard output when `None`): `chosen`, or
+    /// the one the file name implies (`.parquet` → Parquet, else `Long`). A chosen format that
+    /// the name contradicts (`--format wide -o x.parquet`, `--format parquet -o x.csv`) and
+    /// Parquet on standard output are errors: one format is never written under another's name.
+    pub fn for_path(chosen: Option<Format>, path: Option<&Path>) -> Result<Format, String> {
+        let ext = path.and_then(|p| p.extension()).and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let implied = match ext.as_deref() {
+            Some("parquet") => Some(Format::Parquet),
+            Some("csv" | "txt" | "tsv") => Some(Format::Long),
+            _ => None,
+        };
+        let format = chosen.or(implied).unwrap_or(Format::Long);
+        let text = |f: Format| f != Format::Parquet;
+        if let (Some(implied), Some(p)) = (implied, path) {
+            if text(format) != text(implied) {
+                return Err(format!(
+                    "--format {}: {} is named as a {} file; give the file a matching extension or drop --format",
+                    format.name(),
+                    p.display(),
+                    if text(implied) { "text (CSV)" } else { "Parquet" }
+                ));
+            }
+        }
+        if format == Format::Parquet && path.is_none() {
+            return Err("--format parquet needs --output FILE (Parquet is binary)".into());
+        }
+        Ok(format)
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Format::Long => "long",
+            Format::Wide => "wide",
+            Format::Parquet => "parquet",
         }
     }
 }
@@ -61,7 +88,8 @@ pub fn number(x: f64) -> String {
     }
 }
 
-fn csv_field(s: &str) -> String {
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -132,94 +160,80 @@ pub fn write_wide(w: &mut dyn Write, out: &FullOutput, species: &[&str], sel: &S
     Ok(())
 }
 
-/// The long layout as Parquet: columns date, species, group, variable (UTF-8) and value
-/// (double).
-pub fn write_parquet(w: &mut dyn Write, out: &FullOutput, species: &[&str], sel: &Selection) -> io::Result<()> {
-    let schema = Arc::new(
-        parse_message_type(
-            "message threepg_output {
-                REQUIRED BYTE_ARRAY date (UTF8);
-                REQUIRED BYTE_ARRAY species (UTF8);
-                REQUIRED BYTE_ARRAY group (UTF8);
-                REQUIRED BYTE_ARRAY variable (UTF8);
-                REQUIRED DOUBLE value;
-            }",
-        )
-        .map_err(io::Error::other)?,
-    );
-    let mut cols: [Vec<ByteArray>; 4] = Default::default();
-    let mut values = Vec::new();
-    for_each_cell(out, species, sel, |c| {
-        for (col, s) in cols.iter_mut().zip([c.date, c.species, c.group, c.variable]) {
-            col.push(ByteArray::from(s));
+/// Rows per Parquet row group: a group is written out when it fills, so memory stays bounded
+/// (a few tens of MB) whatever the length of the table.
+const ROW_GROUP: usize = 1 << 17;
+
+/// A Parquet table of text columns and one double column, written row group by row group.
+pub struct ParquetTable<W: Write + Send> {
+    writer: SerializedFileWriter<W>,
+    text: Vec<Vec<ByteArray>>,
+    values: Vec<f64>,
+}
+
+impl<W: Write + Send> ParquetTable<W> {
+    /// A table with the UTF-8 columns `text` and the double column `value` (all required).
+    pub fn new(w: W, text: &[&str], value: &str) -> io::Result<Self> {
+        let fields: String = text.iter().map(|c| format!("REQUIRED BYTE_ARRAY {c} (UTF8); ")).collect();
+        let schema = parse_message_type(&format!("message threepg_output {{ {fields}REQUIRED DOUBLE {value}; }}"))
+            .map_err(io::Error::other)?;
+        let props = Arc::new(WriterProperties::builder().build());
+        let writer = SerializedFileWriter::new(w, Arc::new(schema), props).map_err(io::Error::other)?;
+        Ok(Self { writer, text: vec![Vec::new(); text.len()], values: Vec::new() })
+    }
+
+    /// Appends one row.
+    pub fn push(&mut self, text: &[&str], value: f64) -> io::Result<()> {
+        for (col, s) in self.text.iter_mut().zip(text) {
+            col.push(ByteArray::from(*s));
         }
-        values.push(c.value);
+        self.values.push(value);
+        if self.values.len() >= ROW_GROUP {
+            self.flush_group()?;
+        }
         Ok(())
-    })?;
-    let props = Arc::new(WriterProperties::builder().build());
-    let mut buffer = Vec::new();
-    let mut writer = SerializedFileWriter::new(&mut buffer, schema, props).map_err(io::Error::other)?;
-    let mut group = writer.next_row_group().map_err(io::Error::other)?;
-    let mut text = cols.iter();
-    while let Some(mut col) = group.next_column().map_err(io::Error::other)? {
-        match text.next() {
-            Some(strings) => col.typed::<ByteArrayType>().write_batch(strings, None, None),
-            None => col.typed::<DoubleType>().write_batch(&values, None, None),
-        }
-        .map_err(io::Error::other)?;
-        col.close().map_err(io::Error::other)?;
     }
-    group.close().map_err(io::Error::other)?;
-    writer.close().map_err(io::Error::other)?;
-    w.write_all(&buffer)
+
+    fn flush_group(&mut self) -> io::Result<()> {
+        let mut group = self.writer.next_row_group().map_err(io::Error::other)?;
+        let mut text = self.text.iter();
+        while let Some(mut col) = group.next_column().map_err(io::Error::other)? {
+            match text.next() {
+                Some(strings) => col.typed::<ByteArrayType>().write_batch(strings, None, None),
+                None => col.typed::<DoubleType>().write_batch(&self.values, None, None),
+            }
+            .map_err(io::Error::other)?;
+            col.close().map_err(io::Error::other)?;
+        }
+        group.close().map_err(io::Error::other)?;
+        self.text.iter_mut().for_each(Vec::clear);
+        self.values.clear();
+        Ok(())
+    }
+
+    /// Writes the last row group and the footer.
+    pub fn finish(mut self) -> io::Result<()> {
+        if !self.values.is_empty() {
+            self.flush_group()?;
+        }
+        self.writer.close().map_err(io::Error::other)?;
+        Ok(())
+    }
 }
 
-/// Writes `out` in `format`.
-pub fn write(format: Format, w: &mut dyn Write, out: &FullOutput, species: &[&str], sel: &Selection) -> io::Result<()> {
+/// The long layout as Parquet: columns date, species, group, variable (UTF-8) and value
+/// (double), written row group by row group.
+pub fn write_parquet<W: Write + Send>(w: W, out: &FullOutput, species: &[&str], sel: &Selection) -> io::Result<()> {
+    let mut table = ParquetTable::new(w, &["date", "species", "group", "variable"], "value")?;
+    for_each_cell(out, species, sel, |c| table.push(&[c.date, c.species, c.group, c.variable], c.value))?;
+    table.finish()
+}
+
+/// Writes `out` as a text table (`Long` or `Wide`).
+pub fn write_text(format: Format, w: &mut dyn Write, out: &FullOutput, species: &[&str], sel: &Selection) -> io::Result<()> {
     match format {
-        Format::Long => write_long(w, out, species, sel),
+        Format::Long | Format::Parquet => write_long(w, out, species, sel),
         Format::Wide => write_wide(w, out, species, sel),
-        Format::Parquet => write_parquet(w, out, species, sel),
-    }
-}
-
-/// Runs `write` into `path` (atomically: temporary file, then rename) or into stdout.
-/// The folder `path` will be written into (the working folder for a bare file name).
-fn folder_of(path: &Path) -> &Path {
-    path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
-}
-
-/// Fails unless the folder of `path` exists: checked before long work, so that a batch is not
-/// computed only to be thrown away.
-pub fn check_folder(path: Option<&Path>) -> Result<(), String> {
-    match path {
-        Some(path) if !folder_of(path).is_dir() => {
-            Err(format!("writing {}: the folder {} does not exist", path.display(), folder_of(path).display()))
-        }
-        _ => Ok(()),
-    }
-}
-
-pub fn write_to(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<(), String> {
-    match path {
-        None => {
-            let stdout = io::stdout();
-            let mut w = BufWriter::new(stdout.lock());
-            write(&mut w).and_then(|_| w.flush()).map_err(|e| format!("writing to standard output: {e}"))
-        }
-        Some(path) => {
-            let tmp = folder_of(path).join(format!(".{}.tmp", path.file_name().and_then(|n| n.to_str()).unwrap_or("threepg-output")));
-            let result = (|| {
-                let mut w = BufWriter::new(fs::File::create(&tmp)?);
-                write(&mut w)?;
-                w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-                fs::rename(&tmp, path)
-            })();
-            result.map_err(|e| {
-                let _ = fs::remove_file(&tmp);
-                format!("writing {}: {e}", path.display())
-            })
-        }
     }
 }
 

@@ -7,7 +7,7 @@ use plotters::style::{register_font, FontStyle};
 use std::path::Path;
 use std::sync::Once;
 use threepg_core::{FullOutput, Var, YearMonth};
-use threepg_diff::{LogLikelihood, Observation};
+use threepg_core::Observation;
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -20,11 +20,10 @@ pub struct Observations {
 
 impl Observations {
     /// Reads a table with a `date` column (YYYY-MM), optionally `species`, and one column per
-    /// output variable (as `observ_solling.csv`); empty cells are skipped. Without a `species`
-    /// column the observations belong to the first species.
+    /// output variable (as `observ_solling.csv`; `threepg_io::read_observations`); empty cells
+    /// are skipped. Without a `species` column the observations belong to the first species.
     pub fn read(path: &Path, species: &[String]) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let points = LogLikelihood::observations_from_csv(&text, species).map_err(|e| format!("{}, {e}", path.display()))?;
+        let points = threepg_io::read_observations(path, species).map_err(|e| e.to_string())?;
         Ok(Observations { points })
     }
 }
@@ -34,9 +33,11 @@ fn year_of(d: YearMonth) -> f64 {
     d.year as f64 + (d.month as f64 - 0.5) / 12.0
 }
 
-/// Draws the trajectories of `vars` to `path` (`.png` or `.svg`, `width` × `height` pixels).
+/// Draws the trajectories of `vars` to `path` (`.png` or `.svg`, `width` × `height` pixels);
+/// messages name `shown`.
 pub fn draw(
     path: &Path,
+    shown: &Path,
     out: &FullOutput,
     species: &[&str],
     vars: &[Var],
@@ -57,9 +58,10 @@ pub fn draw(
             let root = SVGBackend::new(path, size).into_drawing_area();
             panels(&root, out, species, vars, obs).and_then(|_| root.present().map_err(|e| e.to_string()))
         }
-        _ => return Err(format!("{}: plots are written as .png or .svg", path.display())),
+        _ => return Err(format!("{}: plots are written as .png or .svg", shown.display())),
     };
-    result.map_err(|e| format!("drawing {}: {e}", path.display()))
+    // the backends' errors are debug text (`ImageError(IoError(Os {..}))`): say it in words
+    result.map_err(|_| format!("drawing {}: the picture could not be written (is the disk full?)", shown.display()))
 }
 
 const COLOURS: [RGBColor; 6] = [
@@ -71,6 +73,9 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(86, 180, 233),
 ];
 
+/// Height of the legend strip above the panels (pixels).
+const LEGEND: u32 = 30;
+
 fn panels<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     out: &FullOutput,
@@ -80,11 +85,28 @@ fn panels<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
+    // one legend for the whole figure, above the panels, where it hides nothing
+    let (legend, body) = root.split_vertically(LEGEND);
+    let font = ("sans-serif", 14).into_font();
+    let mut x = 10;
+    for (s, name) in species.iter().enumerate() {
+        let colour = COLOURS[s % COLOURS.len()];
+        legend.draw(&PathElement::new(vec![(x, 15), (x + 24, 15)], colour.stroke_width(2))).map_err(err)?;
+        legend.draw(&Text::new(name.to_string(), (x + 30, 8), font.clone())).map_err(err)?;
+        x += 30 + 9 * name.chars().count() as i32 + 24;
+    }
+    if !obs.points.is_empty() {
+        legend.draw(&Circle::new((x + 4, 15), 4, BLACK.filled())).map_err(err)?;
+        legend.draw(&Text::new("observed", (x + 14, 8), font.clone())).map_err(err)?;
+    }
     let cols = (vars.len() as f64).sqrt().ceil().max(1.0) as usize;
     let rows = vars.len().div_ceil(cols);
-    let areas = root.split_evenly((rows, cols));
-    let x0 = year_of(out.dates[0]);
-    let x1 = year_of(*out.dates.last().unwrap_or(&out.dates[0])).max(x0 + 1.0 / 12.0);
+    let areas = body.split_evenly((rows, cols));
+    let first = year_of(out.dates[0]);
+    let last = year_of(*out.dates.last().unwrap_or(&out.dates[0])).max(first + 1.0 / 12.0);
+    // room for a point's full circle at either edge
+    let xpad = ((last - first) * 0.02).max(1.0 / 12.0);
+    let (x0, x1) = (first - xpad, last + xpad);
     for (area, &v) in areas.iter().zip(vars) {
         let info = v.info();
         let series: Vec<Vec<(f64, f64)>> = (0..species.len())
@@ -97,15 +119,14 @@ fn panels<DB: DrawingBackend>(
         let points: Vec<(usize, f64, f64)> =
             obs.points.iter().filter(|p| p.variable == v).map(|p| (p.species, year_of(p.date), p.value)).collect();
         let ys = series.iter().flatten().map(|p| p.1).chain(points.iter().map(|p| p.2));
-        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
-        let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+        let (lo, hi) = y_range(ys);
+        let step = tick_step(hi - lo);
         let mut chart = ChartBuilder::on(area)
             .caption(format!("{} ({})", info.name, info.group), ("sans-serif", 18))
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
+            .build_cartesian_2d(x0..x1, lo..hi)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -116,27 +137,81 @@ fn panels<DB: DrawingBackend>(
             .x_labels(6)
             .x_label_formatter(&|x| format!("{x:.0}"))
             .y_labels(6)
+            .y_label_formatter(&|y| tick_label(*y, step))
             .draw()
             .map_err(err)?;
         for (s, line) in series.into_iter().enumerate() {
             let colour = COLOURS[s % COLOURS.len()];
-            chart
-                .draw_series(LineSeries::new(line, colour.stroke_width(2)))
-                .map_err(err)?
-                .label(species[s].to_string())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            chart.draw_series(LineSeries::new(line, colour.stroke_width(2))).map_err(err)?;
         }
         for &(s, x, y) in &points {
             let colour = COLOURS[s % COLOURS.len()];
             chart.draw_series(std::iter::once(Circle::new((x, y), 4, colour.filled()))).map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(err)?;
     }
     Ok(())
+}
+
+/// The y axis of a panel: the values' range padded by 5 % on each side, so that points at the
+/// extremes show whole. A flat series (all values equal to within round-off, as `height_rel`
+/// of a single species) gets a range of ±10 % around its value (±1 around 0), so that its ticks
+/// differ.
+fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let scale = lo.abs().max(hi.abs());
+    if hi - lo <= 1e-9 * scale || scale == 0.0 {
+        let mid = 0.5 * (lo + hi);
+        let half = if mid == 0.0 { 1.0 } else { 0.1 * mid.abs() };
+        return (mid - half, mid + half);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+/// About the distance between two of six ticks over a span (a power of ten times 1, 2 or 5).
+fn tick_step(span: f64) -> f64 {
+    let raw = span / 6.0;
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|&s| s >= raw).unwrap_or(10.0 * p)
+}
+
+/// A tick value as people write it: as many decimals as the tick step needs, no `-0`, no `.0`.
+fn tick_label(y: f64, step: f64) -> String {
+    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    let y = if y.abs() < 1e-9 * step { 0.0 } else { y };
+    let s = format!("{y:.decimals$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_read_as_people_write_them() {
+        assert_eq!(tick_label(1400.0, tick_step(1000.0)), "1400");
+        assert_eq!(tick_label(-0.0, 0.2), "0.0");
+        assert_eq!(tick_label(-0.0, 1.0), "0");
+        assert_eq!(tick_label(-1e-13, 1.0), "0");
+        assert_eq!(tick_label(-1e-17, 0.05), "0.00");
+        assert_eq!(tick_label(0.3, tick_step(0.6)), "0.3");
+        assert_eq!(tick_label(0.25, tick_step(0.3)), "0.25");
+        assert_eq!(tick_label(3.0, tick_step(6.0)), "3");
+        // a flat series of round-off noise gets distinct ticks
+        let (lo, hi) = y_range([1.0, 1.0 + 2e-16, 1.0 - 1e-16].into_iter());
+        assert!((lo - 0.9).abs() < 1e-12 && (hi - 1.1).abs() < 1e-12, "{lo} {hi}");
+        let step = tick_step(hi - lo);
+        let labels: Vec<String> = (0..5).map(|k| tick_label(0.9 + k as f64 * step, step)).collect();
+        assert_eq!(labels, ["0.90", "0.95", "1.00", "1.05", "1.10"]);
+        assert_eq!(y_range([0.0, 0.0].into_iter()), (-1.0, 1.0));
+        let (lo, hi) = y_range([10.0, 20.0].into_iter());
+        assert!(lo < 10.0 && hi > 20.0);
+    }
 }

@@ -25,6 +25,11 @@ impl Selection {
     /// Parses `--variables`, `--groups`, `--every` and `--months`. Both lists empty: all 106
     /// variables.
     pub fn parse(variables: Option<&str>, groups: Option<&str>, every: Option<&str>, months: Option<&str>) -> Result<Self, String> {
+        for (option, text) in [("--variables", variables), ("--groups", groups)] {
+            if text.is_some_and(|t| list(Some(t)).next().is_none()) {
+                return Err(format!("{option} is empty: name at least one (or leave the option out for all variables)"));
+            }
+        }
         let mut vars = Vec::new();
         for name in list(groups) {
             if !GROUPS.contains(&name) {

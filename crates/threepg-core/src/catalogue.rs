@@ -187,8 +187,57 @@ pub fn lift<R: Real>(p: &Parameters<f64>) -> Parameters<R> {
     p.map(R::cst)
 }
 
+/// The largest magnitude that is plausible for a species parameter or size-distribution
+/// coefficient: none of 3-PG's comes near it, and values beyond it overflow the model's
+/// arithmetic into Inf and NaN. Input tables warn about larger values; tables of parameter sets
+/// reject them.
+pub const PLAUSIBLE_MAGNITUDE: f64 = 1e6;
+
+/// `" (did you mean `a` or `b`?)"` naming the `candidates` closest to `name`, or `""` when none
+/// is close (case-insensitive edit distance at most 1 for short names, 2 for names of 5 or more
+/// characters).
+pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    let lower = name.to_lowercase();
+    let limit = if lower.chars().count() >= 5 { 2 } else { 1 };
+    let mut close: Vec<(usize, &str)> = candidates
+        .into_iter()
+        .map(|c| (edit_distance(&lower, &c.to_lowercase()), c))
+        .filter(|&(d, _)| d <= limit)
+        .collect();
+    close.sort_by_key(|&(d, _)| d);
+    let names: Vec<String> = close.iter().take(3).map(|(_, c)| format!("`{c}`")).collect();
+    if names.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", names.join(" or "))
+    }
+}
+
+/// Levenshtein distance between two strings, counted in characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut current = vec![i + 1; b.len() + 1];
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = previous[j] + usize::from(ca != cb);
+            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
+        }
+        previous = current;
+    }
+    previous[b.len()]
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn edit_distances() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("aws", "aws"), 0);
+    }
+
+
     use super::*;
 
     #[test]

@@ -322,3 +322,15 @@ mod tests {
         assert_eq!(s.values(), [1, 1, 1, 2, 0, 0]);
     }
 }
+
+/// One observed value of an output variable (for plots and the log-likelihood of
+/// observations), matched to the output row of its calendar month.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    pub date: YearMonth,
+    /// Species index (0-based, in the order of the species table).
+    pub species: usize,
+    pub variable: crate::catalogue::Var,
+    /// In the variable's unit (`threepg variables`).
+    pub value: f64,
+}

@@ -42,7 +42,7 @@ pub mod thinning;
 pub mod water;
 
 pub use catalogue::{OutputInfo, ParameterInfo, Parameters, SizeDist, Var, OUTPUTS, PARAMETERS, SIZE_DIST};
-pub use inputs::{Climate, HeightModel, Inputs, Settings, Site, Species, SubModel, Thinning, YearMonth};
+pub use inputs::{Climate, HeightModel, Inputs, Observation, Settings, Site, Species, SubModel, Thinning, YearMonth};
 pub use model::{run, RunOptions};
 pub use output::{FullOutput, MonthView, Observer};
 pub use real::{Mask, PowCache, Real};

@@ -3,15 +3,7 @@
 
 use threepg_core::{run, Inputs, Mask, MonthView, Observer, Real, RunOptions, Var as OutVar, YearMonth};
 
-/// One observed value.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Observation {
-    pub date: YearMonth,
-    /// Species index (0-based).
-    pub species: usize,
-    pub variable: OutVar,
-    pub value: f64,
-}
+pub use threepg_core::Observation;
 
 /// The Gaussian log-likelihood `Σ log N(obs | model, σ_var)` over the observed cells, as the
 /// r3PG vignette computes it with `sum(dnorm(obs, sim, sd, log = TRUE), na.rm = TRUE)`:

@@ -134,7 +134,10 @@ pub(crate) fn slot<'a, R: Real>(
         Wrt::Thinning { species, event, field } => {
             let s = sp(*species)?;
             let n_ev = inputs.species[s].thinning.len();
-            let e = inputs.species[s].thinning.get_mut(*event).ok_or_else(|| format!("{wrt}: species {s} has {n_ev} thinning events"))?;
+            let name = inputs.species[s].name.clone();
+            let e = inputs.species[s].thinning.get_mut(*event).ok_or_else(|| {
+                format!("thinning:{name}:{event}:{field}: {name} has {n_ev} thinning events, numbered from 0 in order of age")
+            })?;
             match field.as_str() {
                 "age" => Ok(&mut e.age),
                 "stems_n" => Ok(&mut e.stems_n),

@@ -3,7 +3,7 @@
 //! The result has one entry per simulated month, `from` to `to` inclusive. Entry 0 is the
 //! initial-state month: the model never uses its climate, but r3PG checks it like the others.
 
-use crate::error::{InputError, Location};
+use crate::error::{Num, InputError, Location};
 use crate::table::Table;
 use threepg_core::{Climate, Settings, SubModel, YearMonth};
 
@@ -173,6 +173,20 @@ fn series_months(table: &Table, from: YearMonth, to: YearMonth) -> Result<Vec<Mo
             format!("the table covers {first} to {last}, but the simulation runs from {from} to {to}"),
         ));
     }
+    // A month given twice anywhere in the table is an error, also outside the simulated period
+    // (a repeated last row would otherwise add a month past `to`).
+    let mut seen = std::collections::HashMap::with_capacity(dates.len());
+    for (row, &date) in dates.iter().enumerate() {
+        if let Some(earlier) = seen.insert(date, row) {
+            return Err(InputError::invalid(
+                table.at(row, table.column("month")?),
+                format!(
+                    "month {date} appears twice, in rows {} and {}",
+                    table.rows[earlier].number, table.rows[row].number
+                ),
+            ));
+        }
+    }
     let selected: Vec<Month> = dates
         .iter()
         .enumerate()
@@ -199,13 +213,7 @@ fn series_months(table: &Table, from: YearMonth, to: YearMonth) -> Result<Vec<Mo
             continue;
         }
         let at = table.at(m.row, month_col);
-        let message = if m.date < expected {
-            let earlier = selected[(m.date.index() - from.index()) as usize].row;
-            format!(
-                "month {} appears twice, in rows {} and {}",
-                m.date, table.rows[earlier].number, table.rows[m.row].number
-            )
-        } else if let Some(later) = selected[k..].iter().find(|l| l.date == expected) {
+        let message = if let Some(later) = selected[k..].iter().find(|l| l.date == expected) {
             format!(
                 "the months are out of order: {} comes before {} (row {}); the rows must be in calendar order",
                 m.date, expected, table.rows[later.row].number
@@ -228,12 +236,12 @@ fn table_dates(table: &Table) -> Result<Option<Vec<YearMonth>>, InputError> {
             let year = table.required_number(r, year_col)?;
             let month = table.required_number(r, month_col)?;
             if year.fract() != 0.0 || !(1.0..=9999.0).contains(&year) {
-                return Err(InputError::invalid(table.at(r, year_col), format!("year {year} is not a year")));
+                return Err(InputError::invalid(table.at(r, year_col), format!("year {year} is not a year", year = Num(year))));
             }
             if !(1..=12).map(f64::from).any(|m| m == month) {
                 return Err(InputError::invalid(
                     table.at(r, month_col),
-                    format!("month {month} is not a month 1 to 12"),
+                    format!("month {month} is not a month 1 to 12", month = Num(month)),
                 ));
             }
             Ok(YearMonth::new(year as i32, month as u32))

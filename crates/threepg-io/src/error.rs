@@ -97,39 +97,18 @@ impl InputError {
     }
 }
 
-/// `" (did you mean `a` or `b`?)"` naming the `candidates` closest to `name`, or `""` when none
-/// is close (case-insensitive edit distance at most 1 for short names, 2 for names of 5 or more
-/// characters).
-pub(crate) fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
-    let lower = name.to_lowercase();
-    let limit = if lower.chars().count() >= 5 { 2 } else { 1 };
-    let mut close: Vec<(usize, &str)> = candidates
-        .into_iter()
-        .map(|c| (edit_distance(&lower, &c.to_lowercase()), c))
-        .filter(|&(d, _)| d <= limit)
-        .collect();
-    close.sort_by_key(|&(d, _)| d);
-    let names: Vec<String> = close.iter().take(3).map(|(_, c)| format!("`{c}`")).collect();
-    if names.is_empty() {
-        String::new()
-    } else {
-        format!(" (did you mean {}?)", names.join(" or "))
-    }
-}
+pub(crate) use threepg_core::catalogue::did_you_mean;
 
-/// Levenshtein distance between two strings, counted in characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut previous: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut current = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let substitution = previous[j] + usize::from(ca != cb);
-            current[j + 1] = substitution.min(previous[j + 1] + 1).min(current[j] + 1);
-        }
-        previous = current;
+/// A number in a message as a person writes it: the shortest decimal that reads back as the
+/// same value, with an exponent for very large or small ones (`1e308`, not 309 digits), and no
+/// `.0` on whole numbers.
+pub(crate) struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = format!("{:?}", self.0);
+        f.write_str(s.strip_suffix(".0").unwrap_or(&s))
     }
-    previous[b.len()]
 }
 
 #[cfg(test)]
@@ -137,18 +116,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn edit_distances() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("aws", "aws"), 0);
-    }
-
-    #[test]
     fn suggestions_are_close_and_case_insensitive() {
         let names = ["SWconst", "SWpower", "aWS", "nWS"];
         assert_eq!(did_you_mean("swconst", names), " (did you mean `SWconst`?)");
         assert_eq!(did_you_mean("SWconts", names), " (did you mean `SWconst`?)");
         assert_eq!(did_you_mean("xyz", names), "");
+    }
+
+    #[test]
+    fn numbers_in_messages_read_as_written() {
+        assert_eq!(Num(1e308).to_string(), "1e308");
+        assert_eq!(Num(800.0).to_string(), "800");
+        assert_eq!(Num(-0.25).to_string(), "-0.25");
+        assert_eq!(Num(1e-7).to_string(), "1e-7");
     }
 
     #[test]

@@ -19,6 +19,7 @@
 
 mod climate;
 mod error;
+mod observations;
 mod parameters;
 mod site;
 mod species;
@@ -28,6 +29,7 @@ mod settings;
 mod workbook;
 
 pub use error::{InputError, Location};
+pub use observations::{observations, read_observations};
 pub use settings::read_settings;
 pub use table::{read_csv, read_dir, Cell, Row, Table, Tables};
 pub use workbook::read_workbook;
@@ -44,9 +46,23 @@ pub struct Prepared {
     pub warnings: Vec<String>,
 }
 
+/// Choices in the preparation of the inputs that are not r3PG settings.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PrepareOptions {
+    /// Accept thinnings at ages already passed at the start (and several at one age), which r3PG
+    /// replays one a month from the first month (docs/r3pg-differences.md, D15). Off by default:
+    /// such events are errors naming their row.
+    pub replay_past_thinnings: bool,
+}
+
 /// Checks and prepares the tables of one run for the model under `settings`, as r3PG's
 /// `run_3PG(..., check_input = TRUE)` does before it calls the Fortran core.
 pub fn prepare(tables: &Tables, settings: Settings) -> Result<Prepared, InputError> {
+    prepare_with(tables, settings, PrepareOptions::default())
+}
+
+/// [`prepare`] with [`PrepareOptions`].
+pub fn prepare_with(tables: &Tables, settings: Settings, options: PrepareOptions) -> Result<Prepared, InputError> {
     let mut warnings = Vec::new();
     let (site, to) = site::prepare_site(&tables.site, &mut warnings)?;
     let mut species = species::prepare_species(&tables.species, to, &mut warnings)?;
@@ -54,7 +70,13 @@ pub fn prepare(tables: &Tables, settings: Settings) -> Result<Prepared, InputErr
     let names: Vec<String> = species.iter().map(|s| s.name.clone()).collect();
 
     if let Some(table) = &tables.thinning {
-        for (s, events) in species.iter_mut().zip(thinning::prepare_thinning(table, &names)?) {
+        // age (years) at the start, as the model counts it: 12·(years) + months since planting
+        let start_age: Vec<f64> = species
+            .iter()
+            .map(|s| (12.0 * (site.from.year - s.planted.year) as f64 + site.from.month as f64 - s.planted.month as f64) / 12.0)
+            .collect();
+        let events = thinning::prepare_thinning(table, &names, &start_age, options.replay_past_thinnings)?;
+        for (s, events) in species.iter_mut().zip(events) {
             s.thinning = events;
         }
     }

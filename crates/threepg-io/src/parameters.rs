@@ -6,7 +6,8 @@
 //! which r3PG passes on to the model as it is (we pass NaN), replacing the default. An NA is an
 //! error only where the chosen settings make the model use that parameter.
 
-use crate::error::{did_you_mean, InputError, Location};
+use threepg_core::catalogue::PLAUSIBLE_MAGNITUDE;
+use crate::error::{Num, did_you_mean, InputError, Location};
 use crate::table::Table;
 use threepg_core::{HeightModel, ParameterInfo, Parameters, Settings, Species, SubModel, PARAMETERS, SIZE_DIST};
 
@@ -121,7 +122,16 @@ impl SpeciesValues {
             }
             out.rows[j] = Some(table.rows[row].number);
             for &(c, s) in &columns {
-                out.values[s][j] = table.number(row, c).map_err(|e| e.with_parameter(&name))?.unwrap_or(f64::NAN);
+                let value = table.number(row, c).map_err(|e| e.with_parameter(&name))?.unwrap_or(f64::NAN);
+                if value.abs() > PLAUSIBLE_MAGNITUDE {
+                    warnings.push(format!(
+                        "{}: {name} = {} is implausibly large (more than {PLAUSIBLE_MAGNITUDE:e} in magnitude); the \
+                         model's arithmetic may overflow into Inf and NaN",
+                        table.at(row, c).parameter(&name),
+                        table.text(row, c)
+                    ));
+                }
+                out.values[s][j] = value;
             }
         }
         for (name, _) in species.iter().zip(&out.has_column).filter(|(_, &has)| !has) {
@@ -293,7 +303,7 @@ fn check_values(
         if v <= 0.0 {
             return fail(
                 name,
-                format!("{name} is {v}; it must be > 0 (the model divides by it or takes its logarithm)"),
+                format!("{name} is {v}; it must be > 0 (the model divides by it or takes its logarithm)", v = Num(v)),
             );
         }
     }

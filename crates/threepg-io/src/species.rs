@@ -1,10 +1,13 @@
 //! The species table (r3PG's `prepare_species`).
 
-use crate::error::{InputError, Location};
+use crate::error::{Num, InputError, Location};
 use crate::table::Table;
 use threepg_core::{Parameters, SizeDist, Species, YearMonth};
 
 /// The species columns, in r3PG's order (any order is accepted here, but all are required).
+/// More stems per hectare than any stand holds (a nursery bed has about 10^6 seedlings per ha).
+const MAX_PLAUSIBLE_STEMS: f64 = 1e6;
+
 const COLUMNS: [&str; 7] = ["species", "planted", "fertility", "stems_n", "biom_stem", "biom_root", "biom_foliage"];
 
 /// One species per row, with r3PG's default parameters and size distribution and no thinning
@@ -46,14 +49,14 @@ pub(crate) fn prepare_species(
         if !(0.0..=1.0).contains(&fertility) {
             return Err(InputError::invalid(
                 table.at(row, fertility_col),
-                format!("fertility {fertility} is outside [0, 1]"),
+                format!("fertility {fertility} is outside [0, 1]", fertility = Num(fertility)),
             ));
         }
         let stems_n = table.required_number(row, stems_col)?;
         if stems_n < 0.0 {
             return Err(InputError::invalid(
                 table.at(row, stems_col),
-                format!("stems_n is {stems_n}; it must be >= 0"),
+                format!("stems_n is {stems_n}; it must be >= 0", stems_n = Num(stems_n)),
             ));
         }
         let mut biomass = [0.0; 3];
@@ -62,7 +65,7 @@ pub(crate) fn prepare_species(
             if *value < 0.0 {
                 return Err(InputError::invalid(
                     table.at(row, c),
-                    format!("{} is {value}; it must be >= 0 t/ha", table.headers[c]),
+                    format!("{} is {value}; it must be >= 0 t/ha", table.headers[c], value = Num(*value)),
                 ));
             }
         }
@@ -73,11 +76,19 @@ pub(crate) fn prepare_species(
                  that spreads to every species through the stand's competition index; give the stems of the cohort",
             ));
         }
+        if stems_n > MAX_PLAUSIBLE_STEMS {
+            warnings.push(format!(
+                "{}: stems_n {} trees/ha is greater than {MAX_PLAUSIBLE_STEMS:e}, an implausible value",
+                table.at(row, stems_col),
+                table.text(row, stems_col)
+            ));
+        }
         let [biom_stem, biom_root, biom_foliage] = biomass;
         if biom_stem > 10000.0 {
             warnings.push(format!(
-                "{}: biom_stem {biom_stem} t/ha is greater than 10000, an implausible value",
-                table.at(row, biomass_cols[0])
+                "{}: biom_stem {} t/ha is greater than 10000, an implausible value",
+                table.at(row, biomass_cols[0]),
+                table.text(row, biomass_cols[0])
             ));
         }
         species.push(Species {

@@ -28,7 +28,6 @@ impl Cell {
             return Cell::Empty;
         }
         match field.parse::<f64>() {
-            Ok(x) if x.is_nan() => Cell::Empty,
             Ok(x) => Cell::Number(x),
             Err(_) => Cell::Text(field.to_string()),
         }
@@ -42,6 +41,8 @@ pub struct Row {
     /// where the record starts.
     pub number: usize,
     pub cells: Vec<Cell>,
+    /// The cells as written (for messages that quote what the user typed, e.g. `01.2000`).
+    pub texts: Vec<String>,
 }
 
 /// A table: named columns and data rows.
@@ -118,12 +119,14 @@ impl Table {
         if headers.is_empty() || headers == [""] {
             return Err(read_error("the file is empty: a header row naming the columns is needed".to_string()));
         }
-        if headers.len() == 1 && headers[0].contains(';') {
-            return Err(read_error(
-                "the header has a single column containing `;`: the file seems to be separated by semicolons, \
-                 but r3PG tables are comma-separated"
-                    .to_string(),
-            ));
+        for (separator, name) in [(';', "semicolons"), ('\t', "tabs")] {
+            if headers.len() == 1 && headers[0].contains(separator) {
+                return Err(read_error(format!(
+                    "the header has a single column containing {}: the file seems to be separated by {name}, \
+                     but r3PG tables are comma-separated",
+                    if separator == ';' { "`;`" } else { "tabs" }
+                )));
+            }
         }
         let mut lines = LineCounter::new(text);
         let mut rows = Vec::new();
@@ -137,7 +140,11 @@ impl Table {
                 _ => read_error(e.to_string()),
             })?;
             let byte = record.position().map_or(0, |p| p.byte() as usize);
-            rows.push(Row { number: lines.line_at(byte), cells: record.iter().map(Cell::from_field).collect() });
+            rows.push(Row {
+                number: lines.line_at(byte),
+                cells: record.iter().map(Cell::from_field).collect(),
+                texts: record.iter().map(str::to_string).collect(),
+            });
         }
         Ok(Table { source, headers, rows })
     }
@@ -208,13 +215,21 @@ impl Table {
         self.rows[row].cells.get(col).unwrap_or(&Cell::Empty)
     }
 
+    /// Cell (`row`, `col`) as the user wrote it.
+    pub(crate) fn text(&self, row: usize, col: usize) -> &str {
+        self.rows[row].texts.get(col).map_or("", String::as_str)
+    }
+
     /// The number in cell (`row`, `col`), `None` if the cell is empty; an error for text or a
     /// non-finite number.
     pub(crate) fn number(&self, row: usize, col: usize) -> Result<Option<f64>, InputError> {
         match self.cell(row, col) {
             Cell::Empty => Ok(None),
             Cell::Number(x) if x.is_finite() => Ok(Some(*x)),
-            Cell::Number(x) => Err(InputError::invalid(self.at(row, col), format!("{x} is not a finite number"))),
+            Cell::Number(_) => Err(InputError::invalid(
+                self.at(row, col),
+                format!("{} is not a finite number (leave the cell empty or write NA for a missing value)", self.text(row, col)),
+            )),
             Cell::Text(s) => Err(InputError::invalid(self.at(row, col), format!("`{s}` is not a number"))),
         }
     }
@@ -241,7 +256,7 @@ impl Table {
     pub(crate) fn year_month(&self, row: usize, col: usize) -> Result<YearMonth, InputError> {
         let shown = match self.cell(row, col) {
             Cell::Empty => String::new(),
-            Cell::Number(x) => x.to_string(),
+            Cell::Number(_) => self.text(row, col).to_string(),
             Cell::Text(s) => {
                 if let Some(ym) = parse_year_month(s) {
                     return Ok(ym);

@@ -65,7 +65,11 @@ pub fn read_workbook(path: &Path) -> Result<(Tables, Option<Table>), InputError>
         };
         let rows = rows
             .enumerate()
-            .map(|(i, r)| Row { number: first_row + 1 + i, cells: r.iter().map(cell).collect() })
+            .map(|(i, r)| Row {
+                number: first_row + 1 + i,
+                cells: r.iter().map(cell).collect(),
+                texts: r.iter().map(|c| c.to_string().trim().to_string()).collect(),
+            })
             .filter(|r| r.cells.iter().any(|c| *c != Cell::Empty))
             .collect();
         Ok(Some(Table { source, headers, rows }))

@@ -542,6 +542,42 @@ fn climate_duplicate_month() {
 }
 
 #[test]
+fn climate_month_repeated_after_the_period() {
+    // the last row again, or a month of the period after its end: not an extra simulated month
+    Case::new().edit("climate.csv", "2001,5,7,18,90,20,0\n", "2001,5,7,18,90,20,0\n2001,5,7,18,90,20,0\n").fails(
+        "climate.csv",
+        Some(8),
+        Some("month"),
+        None,
+        &["month 2001-05 appears twice, in rows 7 and 8"],
+    );
+    Case::new().edit("climate.csv", "2001,5,7,18,90,20,0\n", "2001,5,7,18,90,20,0\n2001,4,2,12,140,17,6\n").fails(
+        "climate.csv",
+        Some(8),
+        Some("month"),
+        None,
+        &["month 2001-04 appears twice, in rows 6 and 8"],
+    );
+}
+
+#[test]
+fn climate_nan_is_not_called_empty() {
+    Case::new().edit("climate.csv", "2001,2,0,7,30,12,14", "2001,2,0,7,NaN,12,14").fails(
+        "climate.csv",
+        Some(4),
+        Some("prcp"),
+        None,
+        &["NaN is not a finite number"],
+    );
+}
+
+#[test]
+fn tab_separated_tables_get_a_hint() {
+    let e = Table::from_csv("site.csv", "latitude\taltitude\n47\t100\n").unwrap_err();
+    assert!(e.to_string().contains("separated by tabs"), "{e}");
+}
+
+#[test]
 fn climate_gap() {
     Case::new().edit("climate.csv", "2001,2,0,7,30,12,14\n", "").fails(
         "climate.csv",
@@ -1004,4 +1040,54 @@ fn species_without_a_parameter_column_get_the_defaults() {
     let p = Case::new().table("parameters.csv", Some("parameter,Fagus\naH,1.5\n")).ok();
     assert_eq!(p.inputs.species[1].parameters.aH, 0.0);
     assert!(p.warnings.iter().any(|w| w.contains("no column for species `Pinus`")), "{:?}", p.warnings);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Thinning ages (the stand is 43 years old at the start, 2001-01) and settings
+
+#[test]
+fn thinning_before_planting_or_already_passed() {
+    for (age, words) in [("-5", "at or before the planting"), ("0", "at or before the planting"), ("43", "already passed"), ("10", "already passed")] {
+        Case::new().edit("thinning.csv", "Fagus,48,", &format!("Fagus,{age},")).fails(
+            "thinning.csv",
+            Some(2),
+            Some("age"),
+            None,
+            &[words],
+        );
+        // r3PG's replay stays available
+        let case = Case::new().edit("thinning.csv", "Fagus,48,", &format!("Fagus,{age},"));
+        let options = threepg_io::PrepareOptions { replay_past_thinnings: true };
+        let p = threepg_io::prepare_with(&case.tables(), case.settings, options).unwrap();
+        assert_eq!(p.inputs.species[0].thinning[0].age, age.parse::<f64>().unwrap());
+    }
+    // just after the start is fine
+    assert_eq!(Case::new().edit("thinning.csv", "Fagus,48,", "Fagus,43.05,").ok().inputs.species[0].thinning[0].age, 43.05);
+}
+
+#[test]
+fn thinning_two_events_at_one_age() {
+    Case::new().edit("thinning.csv", "Pinus,47,", "Pinus,50,").fails(
+        "thinning.csv",
+        Some(4),
+        Some("age"),
+        None,
+        &["Pinus has two thinnings at age 50, in rows 3 and 4"],
+    );
+}
+
+#[test]
+fn settings_table_gives_a_setting_once() {
+    let t = Table::from_csv("settings.csv", "setting,value\nlight_model,2\nphys_model,2\nlight_model,1\n").unwrap();
+    let e = threepg_io::read_settings(&t).unwrap_err();
+    assert!(e.to_string().contains("settings.csv, row 4"), "{e}");
+    assert!(e.to_string().contains("light_model is given twice, in rows 2 and 4"), "{e}");
+}
+
+#[test]
+fn implausible_stems_and_parameters_are_warned_about_as_written() {
+    let p = Case::new().edit("species.csv", "Fagus,1958-01,0.5,800,", "Fagus,1958-01,0.5,1e308,").ok();
+    assert!(p.warnings.iter().any(|w| w.contains("stems_n 1e308 trees/ha")), "{:?}", p.warnings);
+    let p = Case::new().edit("parameters.csv", "aH,1.5,2", "aH,1e308,2").ok();
+    assert!(p.warnings.iter().any(|w| w.contains("aH = 1e308 is implausibly large")), "{:?}", p.warnings);
 }
