@@ -29,6 +29,7 @@ mod settings;
 mod workbook;
 
 pub use error::{InputError, Location};
+pub use parameters::parameter_use;
 pub use observations::{observations, read_observations};
 pub use settings::read_settings;
 pub use table::{read_csv, read_dir, Cell, Row, Table, Tables};

@@ -219,7 +219,7 @@ pub(crate) fn check(
 /// state or the outputs of the sub-models chosen. Under the 3-PGpjs light model, the crown
 /// allometry (aK..., aHL...) only feeds the crown_width and crown_length outputs, so it counts as
 /// unused there (the Solling vignette leaves it NA).
-fn parameter_use(name: &str, p: &Parameters<f64>, s: &Settings, soil_class: i32) -> Option<&'static str> {
+pub fn parameter_use(name: &str, p: &Parameters<f64>, s: &Settings, soil_class: i32) -> Option<&'static str> {
     let mix_light = s.light_model == SubModel::Mix;
     // `aV > 0` switches the volume allometry on; an NA, like 0, leaves it off.
     let volume_allometry = p.aV > 0.0;
