@@ -15,7 +15,7 @@ use crate::output::{ClimateRow, MonthView, Observer};
 use crate::real::{Block, Mask, Real};
 use crate::size_distribution::{self as size, SizeContext};
 use crate::solar;
-use crate::state::{Cohort, MonthTables, Water};
+use crate::state::{Bias, Cohort, MonthTables, Water};
 use crate::thinning;
 use crate::water;
 
@@ -682,26 +682,7 @@ fn correct_sizes_masked<R: Real>(
             co.crown_length = R::select(mask, co.crown_length, old.crown_length);
             co.crown_width = R::select(mask, co.crown_width, old.crown_width);
             co.pfs = R::select(mask, co.pfs, old.pfs);
-            let (b, ob) = (&mut co.bias, &old.bias);
-            for (x, y) in [
-                (&mut b.d_scale, ob.d_scale),
-                (&mut b.d_shape, ob.d_shape),
-                (&mut b.d_location, ob.d_location),
-                (&mut b.ws_scale, ob.ws_scale),
-                (&mut b.ws_shape, ob.ws_shape),
-                (&mut b.ws_location, ob.ws_location),
-                (&mut b.cv_dbh, ob.cv_dbh),
-                (&mut b.cv_ws, ob.cv_ws),
-                (&mut b.ws_rel, ob.ws_rel),
-                (&mut b.pfs_rel, ob.pfs_rel),
-                (&mut b.height_rel_bias, ob.height_rel_bias),
-                (&mut b.basal_area_rel, ob.basal_area_rel),
-                (&mut b.lcl_rel, ob.lcl_rel),
-                (&mut b.crown_rel, ob.crown_rel),
-                (&mut b.height_rel, ob.height_rel),
-            ] {
-                *x = R::select(mask, *x, y);
-            }
+            co.bias = Bias::select(mask, &co.bias, &old.bias);
         }
     }
 }

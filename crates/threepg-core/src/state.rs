@@ -112,24 +112,54 @@ pub struct Bias<R> {
 
 impl<R: Real> Bias<R> {
     fn zero() -> Self {
-        let z = R::cst(0.0);
+        Self::splat(R::cst(0.0))
+    }
+
+    fn splat(x: R) -> Self {
         Bias {
-            d_scale: z,
-            d_shape: z,
-            d_location: z,
-            ws_scale: z,
-            ws_shape: z,
-            ws_location: z,
-            cv_dbh: z,
-            cv_ws: z,
-            ws_rel: z,
-            pfs_rel: z,
-            height_rel_bias: z,
-            basal_area_rel: z,
-            lcl_rel: z,
-            crown_rel: z,
-            height_rel: z,
+            d_scale: x,
+            d_shape: x,
+            d_location: x,
+            ws_scale: x,
+            ws_shape: x,
+            ws_location: x,
+            cv_dbh: x,
+            cv_ws: x,
+            ws_rel: x,
+            pfs_rel: x,
+            height_rel_bias: x,
+            basal_area_rel: x,
+            lcl_rel: x,
+            crown_rel: x,
+            height_rel: x,
         }
+    }
+
+    /// `f(a.field, b.field)` for every field. One struct literal: a field added to [`Bias`] and
+    /// not here does not compile, so every field-wise operation built on this covers it.
+    fn zip_with(a: &Self, b: &Self, f: impl Fn(R, R) -> R) -> Self {
+        Bias {
+            d_scale: f(a.d_scale, b.d_scale),
+            d_shape: f(a.d_shape, b.d_shape),
+            d_location: f(a.d_location, b.d_location),
+            ws_scale: f(a.ws_scale, b.ws_scale),
+            ws_shape: f(a.ws_shape, b.ws_shape),
+            ws_location: f(a.ws_location, b.ws_location),
+            cv_dbh: f(a.cv_dbh, b.cv_dbh),
+            cv_ws: f(a.cv_ws, b.cv_ws),
+            ws_rel: f(a.ws_rel, b.ws_rel),
+            pfs_rel: f(a.pfs_rel, b.pfs_rel),
+            height_rel_bias: f(a.height_rel_bias, b.height_rel_bias),
+            basal_area_rel: f(a.basal_area_rel, b.basal_area_rel),
+            lcl_rel: f(a.lcl_rel, b.lcl_rel),
+            crown_rel: f(a.crown_rel, b.crown_rel),
+            height_rel: f(a.height_rel, b.height_rel),
+        }
+    }
+
+    /// Lane-wise `if m { a } else { b }` of the whole struct.
+    pub fn select(m: R::Mask, a: &Self, b: &Self) -> Self {
+        Self::zip_with(a, b, |x, y| R::select(m, x, y))
     }
 }
 
