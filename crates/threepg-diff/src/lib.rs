@@ -5,7 +5,7 @@
 //!
 //! - [`Dual<N>`]: forward mode, a value with `N` tangents (Jacobian-vector products, gradients
 //!   of up to a few dozen inputs per pass), and
-//! - [`Var`]: reverse mode, a thread-local tape (the gradient of one scalar with respect to any
+//! - [`TapeVar`]: reverse mode, a thread-local tape (the gradient of one scalar with respect to any
 //!   number of inputs — parameters, initial state, every climate value — in one sweep).
 //!
 //! Both compute the primal value with exactly the `f64` operations of the `f64` model (bitwise
@@ -69,8 +69,8 @@ pub mod tape;
 pub mod wrt;
 
 pub use dual::Dual;
-pub use objective::{evaluate, LogLikelihood, Objective, Observation};
-pub use tape::{Tape, Var};
+pub use objective::{evaluate, evaluate_with, LogLikelihood, NanCells, Objective, Observation};
+pub use tape::{Tape, TapeVar};
 pub use wrt::Wrt;
 
 use threepg_core::{Inputs, RunOptions};
@@ -112,9 +112,21 @@ pub fn gradient(inputs: &Inputs<f64>, wrt: &[Wrt], objective: &Objective, mode: 
 
 /// [`gradient`] with run options and diagnostics.
 pub fn gradient_with(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective, mode: Mode) -> Result<Gradient, String> {
+    gradient_nan(inputs, options, wrt, objective, mode, NanCells::Skip)
+}
+
+/// [`gradient_with`] with the treatment `nan_cells` of the NaN cells of a log-likelihood.
+pub fn gradient_nan(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    objective: &Objective,
+    mode: Mode,
+    nan_cells: NanCells,
+) -> Result<Gradient, String> {
     match mode {
-        Mode::Forward => forward_gradient::<FORWARD_CHUNK>(inputs, options, wrt, objective),
-        Mode::Reverse => reverse_gradient(inputs, options, wrt, objective),
+        Mode::Forward => forward::<FORWARD_CHUNK>(inputs, options, wrt, objective, nan_cells),
+        Mode::Reverse => reverse(inputs, options, wrt, objective, nan_cells),
     }
 }
 
@@ -146,6 +158,16 @@ pub fn set(inputs: &mut Inputs<f64>, objective: &mut Objective, wrt: &Wrt, value
 
 /// Forward mode with `N` tangents per run: `ceil(wrt.len() / N)` runs.
 pub fn forward_gradient<const N: usize>(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective) -> Result<Gradient, String> {
+    forward::<N>(inputs, options, wrt, objective, NanCells::Skip)
+}
+
+fn forward<const N: usize>(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    objective: &Objective,
+    nan_cells: NanCells,
+) -> Result<Gradient, String> {
     let (vars, sigmas) = objective.sigmas();
     let base: Inputs<Dual<N>> = inputs.lift();
     let base_sigmas: Vec<Dual<N>> = sigmas.iter().map(|&s| Dual::constant(s)).collect();
@@ -164,7 +186,7 @@ pub fn forward_gradient<const N: usize>(inputs: &Inputs<f64>, options: &RunOptio
         for (k, w) in chunk.iter().enumerate() {
             wrt::slot(&mut i, &mut s, &vars, w)?.d[k] += 1.0;
         }
-        let y = evaluate(&i, options, objective, &s);
+        let y = evaluate_with(&i, options, objective, &s, nan_cells);
         runs += 1;
         value = Some(y.v);
         grad.extend_from_slice(&y.d[..chunk.len()]);
@@ -173,7 +195,7 @@ pub fn forward_gradient<const N: usize>(inputs: &Inputs<f64>, options: &RunOptio
         Some(v) => v,
         None => {
             runs += 1;
-            evaluate(inputs, options, objective, &sigmas)
+            evaluate_with(inputs, options, objective, &sigmas, nan_cells)
         }
     };
     Ok(Gradient { value, gradient: nan_if_nan(value, grad), runs, tape_nodes: 0, tape_bytes: 0 })
@@ -205,19 +227,23 @@ pub fn jvp(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], direction: &
 
 /// Reverse mode: one taped run, one sweep. Clears this thread's tape before and after.
 pub fn reverse_gradient(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective) -> Result<Gradient, String> {
+    reverse(inputs, options, wrt, objective, NanCells::Skip)
+}
+
+fn reverse(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective, nan_cells: NanCells) -> Result<Gradient, String> {
     let (vars, sigmas) = objective.sigmas();
     Tape::start();
-    let mut i: Inputs<Var> = inputs.lift();
-    let mut s: Vec<Var> = sigmas.iter().map(|&s| Var::constant(s)).collect();
+    let mut i: Inputs<TapeVar> = inputs.lift();
+    let mut s: Vec<TapeVar> = sigmas.iter().map(|&s| TapeVar::constant(s)).collect();
     let mut leaves = Vec::with_capacity(wrt.len());
     for w in wrt {
         let slot = wrt::slot(&mut i, &mut s, &vars, w)?;
         if !slot.is_active() {
-            *slot = Var::input(slot.v);
+            *slot = TapeVar::input(slot.v);
         }
         leaves.push(*slot);
     }
-    let y = evaluate(&i, options, objective, &s);
+    let y = evaluate_with(&i, options, objective, &s, nan_cells);
     let tape_nodes = Tape::len();
     let tape_bytes = Tape::bytes();
     let adj = Tape::gradient(y);

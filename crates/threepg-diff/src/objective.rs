@@ -1,7 +1,7 @@
 //! Scalar objectives of a run: one output value, or the Gaussian log-likelihood of
 //! observations (the r3PG vignette's calibration target).
 
-use threepg_core::{run, Inputs, Mask, MonthView, Observer, Real, RunOptions, Var as OutVar, YearMonth};
+use threepg_core::{run, Inputs, Mask, MonthView, Observer, Real, RunOptions, Var, YearMonth};
 
 /// One observed value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -9,7 +9,7 @@ pub struct Observation {
     pub date: YearMonth,
     /// Species index (0-based).
     pub species: usize,
-    pub variable: OutVar,
+    pub variable: Var,
     pub value: f64,
 }
 
@@ -24,7 +24,7 @@ pub struct Observation {
 pub struct LogLikelihood {
     pub observations: Vec<Observation>,
     /// One standard deviation per observed variable.
-    pub sigmas: Vec<(OutVar, f64)>,
+    pub sigmas: Vec<(Var, f64)>,
 }
 
 /// What a gradient is the gradient of.
@@ -32,13 +32,13 @@ pub struct LogLikelihood {
 pub enum Objective {
     /// The output `variable` of `species` in output row `month` (0 = initial state). A masked
     /// cell (r3PG's NA) gives NaN.
-    Output { species: usize, variable: OutVar, month: usize },
+    Output { species: usize, variable: Var, month: usize },
     LogLikelihood(LogLikelihood),
 }
 
 impl Objective {
     /// The standard deviations (variables and values) the objective carries.
-    pub fn sigmas(&self) -> (Vec<OutVar>, Vec<f64>) {
+    pub fn sigmas(&self) -> (Vec<Var>, Vec<f64>) {
         match self {
             Objective::Output { .. } => (vec![], vec![]),
             Objective::LogLikelihood(l) => l.sigmas.iter().copied().unzip(),
@@ -46,7 +46,7 @@ impl Objective {
     }
 
     /// Replaces the standard deviation of `variable` (for finite differences).
-    pub fn set_sigma(&mut self, variable: OutVar, value: f64) -> bool {
+    pub fn set_sigma(&mut self, variable: Var, value: f64) -> bool {
         if let Objective::LogLikelihood(l) = self {
             if let Some(s) = l.sigmas.iter_mut().find(|s| s.0 == variable) {
                 s.1 = value;
@@ -83,7 +83,7 @@ impl LogLikelihood {
             if i == date_col || Some(i) == species_col {
                 continue;
             }
-            let v = OutVar::from_name(h).ok_or_else(|| format!("observation table: `{h}` is not an output variable"))?;
+            let v = Var::from_name(h).ok_or_else(|| format!("observation table: `{h}` is not an output variable"))?;
             vars.push((i, v));
         }
         let mut out = Vec::new();
@@ -114,7 +114,7 @@ impl LogLikelihood {
 
     /// Reads standard deviations from a table like the vignette's `error_solling.csv`:
     /// columns `param_name` (`err_<variable>`) and `default`.
-    pub fn sigmas_from_csv(text: &str) -> Result<Vec<(OutVar, f64)>, String> {
+    pub fn sigmas_from_csv(text: &str) -> Result<Vec<(Var, f64)>, String> {
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
         let header = split_line(lines.next().ok_or("empty error table")?);
         let name = header.iter().position(|h| h == "param_name").ok_or("error table: no `param_name` column")?;
@@ -123,7 +123,7 @@ impl LogLikelihood {
         for line in lines {
             let f = split_line(line);
             let n = f.get(name).map(String::as_str).unwrap_or("");
-            let var = n.strip_prefix("err_").and_then(OutVar::from_name).ok_or_else(|| format!("error table: `{n}` is not err_<output variable>"))?;
+            let var = n.strip_prefix("err_").and_then(Var::from_name).ok_or_else(|| format!("error table: `{n}` is not err_<output variable>"))?;
             let v: f64 = f.get(value).and_then(|s| s.parse().ok()).ok_or_else(|| format!("error table: no number for `{n}`"))?;
             out.push((var, v));
         }
@@ -135,13 +135,26 @@ impl LogLikelihood {
 const LN_SQRT_2PI: f64 = 0.918938533204672741780329736406;
 
 /// Per output row: (species, variable, observed value, index of σ).
-type Targets = Vec<Vec<(usize, OutVar, f64, usize)>>;
+type Targets = Vec<Vec<(usize, Var, f64, usize)>>;
+
+/// What a log-likelihood does with an observed cell that the model computes as NaN (where it
+/// does not mask it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NanCells {
+    /// Leaves it out, as the r3PG vignette's `sum(..., na.rm = TRUE)` does (the default).
+    #[default]
+    Skip,
+    /// Makes the log-likelihood NaN: a stand that became non-finite (r3PG's D4) is then a
+    /// failed evaluation for a calibration, not a likelihood with fewer (negative) terms.
+    Propagate,
+}
 
 struct Accumulate<'a, R> {
     targets: Targets,
+    nan_cells: NanCells,
     sigmas: &'a [R],
     ln_sigmas: Vec<R>,
-    output: Option<(usize, OutVar, usize)>,
+    output: Option<(usize, Var, usize)>,
     sum: R,
 }
 
@@ -155,10 +168,13 @@ impl<R: Real> Observer<R> for Accumulate<'_, R> {
         }
         let Some(cells) = self.targets.get(view.index) else { return };
         for &(s, v, obs, k) in cells {
-            // per lane: a cell counts where the model neither masks it nor computes NaN
-            // (`m == m` is false exactly for NaN); the other lanes keep their sum
+            // per lane: a cell counts where the model does not mask it and, unless NaN cells
+            // propagate, is not NaN (`m == m` is false exactly for NaN); other lanes keep their sum
             let m = view.value(s, v);
-            let counted = !view.masked(s) & m.eq(m);
+            let counted = match self.nan_cells {
+                NanCells::Skip => !view.masked(s) & m.eq(m),
+                NanCells::Propagate => !view.masked(s),
+            };
             if !counted.any() {
                 continue;
             }
@@ -170,11 +186,23 @@ impl<R: Real> Observer<R> for Accumulate<'_, R> {
 }
 
 /// The objective on one run in the number type `R`, with the standard deviations `sigmas`
-/// (in the order of [`Objective::sigmas`]).
+/// (in the order of [`Objective::sigmas`]); NaN cells of a log-likelihood are skipped.
 pub fn evaluate<R: Real>(inputs: &Inputs<R>, options: &RunOptions, objective: &Objective, sigmas: &[R]) -> R {
+    evaluate_with(inputs, options, objective, sigmas, NanCells::Skip)
+}
+
+/// [`evaluate`] with the treatment `nan_cells` of the NaN cells of a log-likelihood.
+pub fn evaluate_with<R: Real>(
+    inputs: &Inputs<R>,
+    options: &RunOptions,
+    objective: &Objective,
+    sigmas: &[R],
+    nan_cells: NanCells,
+) -> R {
     let n_m = inputs.n_months();
     let mut acc = Accumulate {
         targets: vec![],
+        nan_cells,
         sigmas,
         ln_sigmas: sigmas.iter().map(|s| s.ln()).collect(),
         output: None,

@@ -1,17 +1,18 @@
 //! Reverse mode: a thread-local tape of elementary operations.
 //!
-//! A [`Var`] is a value and the index of the tape node that computed it, or no index for a
+//! A [`TapeVar`] is a value and the index of the tape node that computed it, or no index for a
 //! constant. Operations on constants only produce constants and record nothing; adding or
 //! subtracting a constant records nothing either (partial 1: the result keeps the index of its
 //! active operand); every other operation records one node with at most two parents and the
 //! local partials ([`crate::partials`]). `select` records nothing: it hands on the chosen
 //! operand, index and all, so the adjoint flows only into the branch taken. `trunc`/`round`
-//! return constants (zero derivative). The value of every `Var` is computed by exactly the
+//! return constants (zero derivative). The value of every `TapeVar` is computed by exactly the
 //! `f64` operations of the `f64` model (bitwise the `f64` run).
 //!
 //! Use: [`Tape::start`] a recording (clears the thread's tape), create inputs with
-//! [`Var::input`], run the model, then [`Tape::gradient`] of the objective. `Var`s of an earlier
-//! recording must not be mixed with a later one.
+//! [`TapeVar::input`], run the model, then [`Tape::gradient`] of the objective. `TapeVar`s of an
+//! earlier recording must not be mixed with a later one. (Named apart from the output variables
+//! of `threepg_core::Var`.)
 
 use crate::partials as pd;
 use std::cell::UnsafeCell;
@@ -54,12 +55,12 @@ fn with_tape<T>(f: impl FnOnce(&mut Vec<Node>) -> T) -> T {
 
 /// A value recorded on the thread's tape (or a constant).
 #[derive(Clone, Copy, Debug)]
-pub struct Var {
+pub struct TapeVar {
     pub v: f64,
     idx: u32,
 }
 
-impl PartialEq for Var {
+impl PartialEq for TapeVar {
     fn eq(&self, o: &Self) -> bool {
         self.v == o.v
     }
@@ -83,7 +84,7 @@ fn tape_full() -> ! {
     panic!("tape full (2^32 - 1 nodes)")
 }
 
-impl Var {
+impl TapeVar {
     /// A constant: records nothing, has no derivative.
     #[inline(always)]
     pub fn constant(v: f64) -> Self {
@@ -159,7 +160,7 @@ impl Tape {
     /// The adjoints of every tape node for the objective `y` (dy/dnode), by one reverse sweep.
     /// Read an input's derivative with [`Adjoints::of`]. Strong zeros: a zero adjoint or a
     /// zero partial contributes nothing (0 · ∞ = 0), as in forward mode.
-    pub fn gradient(y: Var) -> Adjoints {
+    pub fn gradient(y: TapeVar) -> Adjoints {
         with_tape(|t| {
             let mut adj = vec![0.0; t.len()];
             if y.idx == NONE {
@@ -191,7 +192,7 @@ pub struct Adjoints(Vec<f64>);
 impl Adjoints {
     /// d objective / d `x` (0 for a constant) for an input `x`. (A value that shares its node
     /// with another — `select`, `± constant` — reads that node's adjoint.)
-    pub fn of(&self, x: Var) -> f64 {
+    pub fn of(&self, x: TapeVar) -> f64 {
         if x.idx == NONE {
             0.0
         } else {
@@ -200,7 +201,7 @@ impl Adjoints {
     }
 }
 
-impl Add for Var {
+impl Add for TapeVar {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
@@ -213,7 +214,7 @@ impl Add for Var {
     }
 }
 
-impl Sub for Var {
+impl Sub for TapeVar {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
@@ -225,7 +226,7 @@ impl Sub for Var {
     }
 }
 
-impl Mul for Var {
+impl Mul for TapeVar {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
@@ -234,7 +235,7 @@ impl Mul for Var {
     }
 }
 
-impl Div for Var {
+impl Div for TapeVar {
     type Output = Self;
     #[inline(always)]
     fn div(self, o: Self) -> Self {
@@ -244,7 +245,7 @@ impl Div for Var {
     }
 }
 
-impl Neg for Var {
+impl Neg for TapeVar {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
@@ -252,21 +253,21 @@ impl Neg for Var {
     }
 }
 
-impl AddAssign for Var {
+impl AddAssign for TapeVar {
     #[inline(always)]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
     }
 }
 
-impl SubAssign for Var {
+impl SubAssign for TapeVar {
     #[inline(always)]
     fn sub_assign(&mut self, o: Self) {
         *self = *self - o;
     }
 }
 
-impl Real for Var {
+impl Real for TapeVar {
     type Mask = bool;
 
     #[inline(always)]

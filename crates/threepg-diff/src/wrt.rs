@@ -1,7 +1,7 @@
 //! What a gradient is taken with respect to.
 
 use std::fmt;
-use threepg_core::{Inputs, Real, Var as OutVar};
+use threepg_core::{Inputs, Real, Var};
 
 /// One differentiable input of a run (or of the objective).
 ///
@@ -26,7 +26,7 @@ pub enum Wrt {
     /// `tmp_min`, `tmp_max`, `tmp_ave`, `prcp`, `srad`, `frost_days`, `vpd_day`, `co2`, `d13catm`.
     Climate { variable: String, month: usize },
     /// The standard deviation of an observed variable in a log-likelihood objective.
-    Sigma { variable: OutVar },
+    Sigma { variable: Var },
 }
 
 impl Wrt {
@@ -42,7 +42,7 @@ impl Wrt {
     pub fn climate(variable: &str, month: usize) -> Self {
         Wrt::Climate { variable: variable.into(), month }
     }
-    pub fn sigma(variable: OutVar) -> Self {
+    pub fn sigma(variable: Var) -> Self {
         Wrt::Sigma { variable }
     }
 
@@ -75,7 +75,7 @@ impl Wrt {
             ["initial", name, rest @ ..] if rest.len() <= 1 => Wrt::Initial { name: name.to_string(), species: species(rest.first())? },
             ["thinning", s, e, f] => Wrt::Thinning { species: species(Some(s))?, event: index(e)?, field: f.to_string() },
             ["climate", v, m] => Wrt::Climate { variable: v.to_string(), month: index(m)? },
-            ["sigma", v] => Wrt::Sigma { variable: OutVar::from_name(v).ok_or_else(|| format!("`{spec}`: unknown output variable `{v}`"))? },
+            ["sigma", v] => Wrt::Sigma { variable: Var::from_name(v).ok_or_else(|| format!("`{spec}`: unknown output variable `{v}`"))? },
             [name] => Wrt::Parameter { name: name.to_string(), species: 0 },
             [name, s] if !KEYWORDS.contains(name) => Wrt::Parameter { name: name.to_string(), species: species(Some(s))? },
             _ => return Err(format!("cannot read `{spec}` as a differentiable input")),
@@ -85,7 +85,7 @@ impl Wrt {
 }
 
 /// The first words of the textual specifications of [`Wrt::parse`] other than a bare parameter.
-const KEYWORDS: [&str; 7] = ["parameter", "size_dist", "site", "initial", "thinning", "climate", "sigma"];
+pub const KEYWORDS: [&str; 7] = ["parameter", "size_dist", "site", "initial", "thinning", "climate", "sigma"];
 
 impl fmt::Display for Wrt {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -106,7 +106,7 @@ impl fmt::Display for Wrt {
 pub(crate) fn slot<'a, R: Real>(
     inputs: &'a mut Inputs<R>,
     sigmas: &'a mut [R],
-    sigma_vars: &[OutVar],
+    sigma_vars: &[Var],
     wrt: &Wrt,
 ) -> Result<&'a mut R, String> {
     let n_sp = inputs.species.len();

@@ -5,7 +5,7 @@
 
 use threepg_batch::{pack::pack, Lanes, Libm, Pack};
 use threepg_core::{Inputs, RunOptions, Var};
-use threepg_diff::{evaluate, LogLikelihood, Objective, Observation};
+use threepg_diff::{evaluate, evaluate_with, LogLikelihood, NanCells, Objective, Observation};
 use threepg_testkit::fixtures;
 
 type L8 = Lanes<8, Libm>;
@@ -28,12 +28,16 @@ fn likelihood(inputs: &Inputs<f64>, vars: &[Var]) -> Objective {
 
 /// The objective of each run alone (f64) and of all eight on lanes, bitwise.
 fn assert_lanes_match_single_runs(runs: &[Inputs<f64>], objective: &Objective) -> Vec<f64> {
+    assert_lanes_match_single_runs_with(runs, objective, NanCells::Skip)
+}
+
+fn assert_lanes_match_single_runs_with(runs: &[Inputs<f64>], objective: &Objective, nan: NanCells) -> Vec<f64> {
     let opts = RunOptions::default();
     let (_, sigmas) = objective.sigmas();
-    let single: Vec<f64> = runs.iter().map(|r| evaluate(r, &opts, objective, &sigmas)).collect();
+    let single: Vec<f64> = runs.iter().map(|r| evaluate_with(r, &opts, objective, &sigmas, nan)).collect();
     let packed: Inputs<L8> = pack(runs, 0).unwrap();
     let lane_sigmas: Vec<L8> = sigmas.iter().map(|&s| L8::gather(|_| s)).collect();
-    let lanes = evaluate(&packed, &opts, objective, &lane_sigmas);
+    let lanes = evaluate_with(&packed, &opts, objective, &lane_sigmas, nan);
     for (i, s) in single.iter().enumerate() {
         assert_eq!(lanes.lane(i).to_bits(), s.to_bits(), "lane {i}: {} on lanes, {s} alone", lanes.lane(i));
     }
@@ -73,6 +77,16 @@ fn loglikelihood_on_lanes_where_lanes_differ_in_nan() {
     assert!(single.iter().all(|v| v.is_finite()), "NaN cells are skipped: {single:?}");
     assert_eq!(single[3], 0.0, "every December cell of the NaN-parameter run is NaN: nothing counted");
     assert!(single[0] > single[1] && single[5] > single[1], "fewer (negative) terms where NaN: {single:?}");
+    // NaN cells propagating: exactly the NaN lanes are NaN, the others keep their value
+    let strict = assert_lanes_match_single_runs_with(&runs, &objective, NanCells::Propagate);
+    for (i, (a, b)) in single.iter().zip(&strict).enumerate() {
+        if [0, 3, 5].contains(&i) {
+            assert!(b.is_nan(), "lane {i}: {b}");
+        } else {
+            assert_eq!(a.to_bits(), b.to_bits(), "lane {i}");
+        }
+    }
+    assert_eq!(evaluate(&runs[1], &RunOptions::default(), &objective, &objective.sigmas().1).to_bits(), single[1].to_bits());
 }
 
 #[test]
