@@ -108,10 +108,6 @@ fn variants(kernel: Kernel, isas: &[kernels::Isa]) -> Vec<(Kernel, Option<kernel
     }
 }
 
-fn use_variant(isa: Option<kernels::Isa>) {
-    kernels::use_isa(isa).expect("a variant this CPU has");
-}
-
 fn label(kernel: Kernel, isa: Option<kernels::Isa>) -> String {
     match isa {
         Some(v) => format!("{kernel:?} {v:?} "),
@@ -194,8 +190,7 @@ fn main() {
         for &threads in &threads_list {
             for &lanes in &lanes_list {
                 for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
-                    use_variant(isa);
-                    let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, ..Default::default() };
+                    let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, isa, ..Default::default() };
                     let (mut out, mut secs) = (None, f64::INFINITY);
                     for _ in 0..repeat {
                         let t = Instant::now();
@@ -227,8 +222,7 @@ fn main() {
     for &threads in &threads_list {
         for &lanes in &lanes_list {
             for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
-                use_variant(isa);
-                let opts = BatchOptions { lanes, kernel, threads, task_runs: 8, ..Default::default() };
+                let opts = BatchOptions { lanes, kernel, threads, task_runs: 8, isa, ..Default::default() };
                 let t = Instant::now();
                 let out = run_full(n_full, &runs, &opts).unwrap();
                 std::hint::black_box(&out);

@@ -48,7 +48,7 @@
 #![allow(clippy::needless_range_loop, clippy::excessive_precision, clippy::approx_constant)] // tables are data
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_range_contains)] // `!(a <= b)` is true for NaN on purpose
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::cell::Cell;
 use threepg_core::real::Block;
 
 const SHIFT: f64 = 6755399441055744.0; // 1.5 · 2^52: adding it rounds to an integer
@@ -464,31 +464,40 @@ pub enum Isa {
     Avx512,
 }
 
-/// The variant set by [`use_isa`]: 0 for none (the CPU's widest), else 1 + its position.
-static CHOSEN: AtomicU8 = AtomicU8::new(0);
-
-/// The variant in use: the widest this CPU has ([`detected`]) unless [`use_isa`] chose another.
-#[inline(always)]
-pub fn isa() -> Isa {
-    match CHOSEN.load(Ordering::Relaxed) {
-        0 => detected(),
-        1 => Isa::Portable,
-        2 => Isa::Avx2,
-        _ => Isa::Avx512,
-    }
+thread_local! {
+    /// The variant of the batch running on this thread ([`crate::BatchOptions::isa`]), `None`
+    /// for the CPU's widest. Set only by [`scoped`] for the duration of a batch's task, so one
+    /// caller's choice never reaches another's runs.
+    static CHOSEN: Cell<Option<Isa>> = const { Cell::new(None) };
 }
 
-/// Makes every later batch, in every thread, use `variant` (`None`: the CPU's widest again),
-/// to compare the variants side by side; they compute the same bits. Fails, changing nothing,
-/// where the CPU lacks the variant's instructions.
-pub fn use_isa(variant: Option<Isa>) -> Result<(), String> {
-    let code = match variant {
-        None => 0,
-        Some(v) if v > detected() => return Err(format!("this CPU has no {v:?} instructions (widest: {:?})", detected())),
-        Some(v) => 1 + v as u8,
-    };
-    CHOSEN.store(code, Ordering::Relaxed);
+/// The variant in use on this thread: the one of the running batch, else the widest this CPU
+/// has ([`detected`]).
+#[inline(always)]
+pub fn isa() -> Isa {
+    CHOSEN.with(Cell::get).unwrap_or_else(detected)
+}
+
+/// Checks that this CPU has the instructions of `variant`.
+pub fn check(variant: Isa) -> Result<(), crate::BatchError> {
+    let widest = detected();
+    if variant > widest {
+        return Err(crate::BatchError::Isa { requested: variant, widest });
+    }
     Ok(())
+}
+
+/// Runs `f` with `variant` (`None`: the CPU's widest) as this thread's variant, and restores
+/// the previous one afterwards, also when `f` panics. The variant must have been [`check`]ed.
+pub(crate) fn scoped<T>(variant: Option<Isa>, f: impl FnOnce() -> T) -> T {
+    struct Restore(Option<Isa>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            CHOSEN.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(CHOSEN.with(|c| c.replace(variant)));
+    f()
 }
 
 /// The widest variant this CPU runs.
@@ -521,7 +530,7 @@ pub fn with_isa<B: Block>(block: B) -> B::Output {
         unsafe fn avx2<B: Block>(block: B) -> B::Output {
             block.run()
         }
-        // SAFETY: the CPU has the features of the variant (checked by `isa`)
+        // SAFETY: the CPU has the features of the variant (`detected`, or checked by `check` before `scoped` set it)
         match isa() {
             Isa::Avx512 => return unsafe { avx512(block) },
             Isa::Avx2 => return unsafe { avx2(block) },
@@ -562,7 +571,7 @@ macro_rules! kernels {
         $($(#[$doc])*
         #[inline]
         pub fn $name<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
-            // SAFETY: the CPU has the features of the variant (checked by `isa`)
+            // SAFETY: the CPU has the features of the variant (`detected`, or checked by `check` before `scoped` set it)
             #[cfg(target_arch = "x86_64")]
             match isa() {
                 Isa::Avx512 => return unsafe { variants::$name::avx512($($a),+) },

@@ -18,7 +18,7 @@
 //! * [`Kernel::Vector`]: the vectorised (FMA, same bits on every CPU) `exp`/`ln`/`pow` of
 //!   [`kernels`] (≤ 2 ulp from glibc, ≤ 1 ulp over the model's ranges), and the whole month
 //!   step compiled for AVX-512 or AVX2 + FMA, picked at run time ([`kernels::with_isa`]; the
-//!   same bits as the portable build, [`kernels::use_isa`] compares them). Results agree with
+//!   same bits as the portable build, [`BatchOptions::isa`] compares them). Results agree with
 //!   the scalar `f64` path to 1e-12 (relative, +1e-12 absolute) on every output of the 22
 //!   reference cases, not bit for bit; the `Scalar` width then runs `Lanes<1, Vector>`. About
 //!   2.3× faster than `Libm` at 16 lanes on AVX-512 (see BENCHMARKS.md); `Libm` stays the
@@ -53,8 +53,7 @@ pub use table::ParameterTable;
 use rayon::prelude::*;
 use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use threepg_core::catalogue::N_OUTPUTS;
-use threepg_core::{run, Inputs, MonthView, Observer, RunOptions, Var, YearMonth};
+use threepg_core::{run, FullOutput, Inputs, MonthView, Observer, RunOptions, Var, YearMonth};
 
 /// How many runs advance together in one pass of the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -128,11 +127,23 @@ pub struct BatchOptions<'a> {
     pub task_runs: usize,
     pub run_options: RunOptions,
     pub progress: Option<Progress<'a>>,
+    /// The instruction-set variant of [`Kernel::Vector`]'s kernels and hot blocks for this
+    /// batch's runs (`None`: the widest this CPU has). Every variant computes the same bits;
+    /// the option is there to compare them. An error where the CPU lacks its instructions.
+    pub isa: Option<kernels::Isa>,
 }
 
 impl Default for BatchOptions<'_> {
     fn default() -> Self {
-        Self { lanes: LaneWidth::Auto, kernel: Kernel::Libm, threads: 0, task_runs: 64, run_options: RunOptions::default(), progress: None }
+        Self {
+            lanes: LaneWidth::Auto,
+            kernel: Kernel::Libm,
+            threads: 0,
+            task_runs: 64,
+            run_options: RunOptions::default(),
+            progress: None,
+            isa: None,
+        }
     }
 }
 
@@ -145,6 +156,7 @@ impl fmt::Debug for BatchOptions<'_> {
             .field("task_runs", &self.task_runs)
             .field("run_options", &self.run_options)
             .field("progress", &self.progress.is_some())
+            .field("isa", &self.isa)
             .finish()
     }
 }
@@ -160,6 +172,8 @@ pub enum BatchError {
     Table(String),
     /// The thread pool could not be built.
     Threads(String),
+    /// The CPU lacks the instructions of the requested variant.
+    Isa { requested: kernels::Isa, widest: kernels::Isa },
 }
 
 impl fmt::Display for BatchError {
@@ -169,6 +183,7 @@ impl fmt::Display for BatchError {
             BatchError::Request(m) => write!(f, "requested output: {m}"),
             BatchError::Table(m) => write!(f, "parameter table: {m}"),
             BatchError::Threads(m) => write!(f, "thread pool: {m}"),
+            BatchError::Isa { requested, widest } => write!(f, "this CPU has no {requested:?} instructions (widest: {widest:?})"),
         }
     }
 }
@@ -228,28 +243,6 @@ impl Reduced {
     /// Bytes held.
     pub fn heap_bytes(&self) -> usize {
         self.values.capacity() * 8 + self.masked.capacity()
-    }
-}
-
-/// Every output variable of every species in every month of one run (as
-/// `threepg_core::FullOutput`, which cannot be built outside its crate).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RunOutput {
-    pub n_species: usize,
-    pub dates: Vec<YearMonth>,
-    /// `[month][species][variable]`, flattened.
-    values: Vec<f64>,
-    masked: Vec<bool>,
-}
-
-impl RunOutput {
-    pub fn n_months(&self) -> usize {
-        self.dates.len()
-    }
-    /// As `FullOutput::get`: `None` where r3PG writes NA.
-    pub fn get(&self, m: usize, s: usize, v: Var) -> Option<f64> {
-        let cell = m * self.n_species + s;
-        (!self.masked[cell]).then(|| self.values[cell * N_OUTPUTS + v as usize])
     }
 }
 
@@ -314,26 +307,20 @@ impl<P: Pack> Observer<P> for CellObserver<'_> {
 
 /// Keeps everything of the `used` real lanes.
 struct FullObserver<'a> {
-    outs: &'a mut [RunOutput],
+    outs: &'a mut [FullOutput],
 }
 
 impl<P: Pack> Observer<P> for FullObserver<'_> {
     fn month(&mut self, view: &MonthView<'_, P>) {
         let n = view.n_species();
         for o in self.outs.iter_mut() {
-            o.n_species = n;
-            o.dates.push(view.date);
+            o.push_month(view.date, n);
         }
         for s in 0..n {
             let m = view.masked(s);
+            let values: Vec<P> = Var::ALL.iter().map(|&v| view.value(s, v)).collect();
             for (lane, o) in self.outs.iter_mut().enumerate() {
-                o.masked.push(P::mask_lane(m, lane));
-            }
-            for &v in Var::ALL {
-                let x = view.value(s, v);
-                for (lane, o) in self.outs.iter_mut().enumerate() {
-                    o.values.push(x.lane(lane));
-                }
+                o.push_species(P::mask_lane(m, lane), values.iter().map(|x| x.lane(lane)));
             }
         }
     }
@@ -354,7 +341,12 @@ fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs
 /// every lane type, not again for every caller's closure.
 pub type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
 
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
+/// Runs `f` on the threads of `opts` (checking its instruction-set variant first).
+fn in_pool<T: Send>(opts: &BatchOptions, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
+    if let Some(v) = opts.isa {
+        kernels::check(v)?;
+    }
+    let threads = opts.threads;
     if threads == 0 {
         Ok(f())
     } else {
@@ -399,7 +391,7 @@ fn reduced_with<P: Pack>(n_runs: usize, runs: Runs, cells: &[Cell], opts: &Batch
                     let used = vals.len() / n_cells;
                     let inputs = chunk_inputs::<P>(runs, start, used)?;
                     let mut obs = CellObserver { by_row, n_cells, used, values: vals, masked: mask };
-                    run(&inputs, &opts.run_options, &mut obs);
+                    kernels::scoped(opts.isa, || run(&inputs, &opts.run_options, &mut obs));
                 }
                 let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;
                 if let Some(p) = opts.progress {
@@ -409,7 +401,7 @@ fn reduced_with<P: Pack>(n_runs: usize, runs: Runs, cells: &[Cell], opts: &Batch
             },
         )
     };
-    in_pool(opts.threads, work)??;
+    in_pool(opts, work)??;
     Ok(Reduced { cells, values, masked })
 }
 
@@ -440,8 +432,8 @@ pub fn run_reduced(n_runs: usize, runs: Runs, cells: &[Cell], opts: &BatchOption
     with_pack!(opts, reduced_with, n_runs, runs, cells, opts)
 }
 
-fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError> {
-    let mut outs = vec![RunOutput::default(); n_runs];
+fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<FullOutput>, BatchError> {
+    let mut outs = vec![FullOutput::default(); n_runs];
     let task = task_size(opts, P::N);
     let done = AtomicUsize::new(0);
     let work = || {
@@ -450,7 +442,7 @@ fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<
             for (c, outs) in outs.chunks_mut(P::N).enumerate() {
                 let start = t * task + c * P::N;
                 let inputs = chunk_inputs::<P>(runs, start, outs.len())?;
-                run(&inputs, &opts.run_options, &mut FullObserver { outs });
+                kernels::scoped(opts.isa, || run(&inputs, &opts.run_options, &mut FullObserver { outs }));
             }
             let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;
             if let Some(p) = opts.progress {
@@ -459,13 +451,13 @@ fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<
             Ok(())
         })
     };
-    in_pool(opts.threads, work)??;
+    in_pool(opts, work)??;
     Ok(outs)
 }
 
 /// Runs `n_runs` runs as [`run_reduced`] and keeps every output of each (106 variables × species ×
 /// months: for few runs).
-pub fn run_full(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<RunOutput>, BatchError> {
+pub fn run_full(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<Vec<FullOutput>, BatchError> {
     with_pack!(opts, full_with, n_runs, runs, opts)
 }
 

@@ -1,8 +1,9 @@
-//! The batch against the scalar path: every reference case inside batches of perturbed runs,
-//! determinism over lane widths, positions, batch sizes and thread counts, the parameter table,
-//! and the memory of a million reduced runs.
+//! The batch against the scalar path: the built-in example (no reference data needed) and every
+//! reference case inside batches of perturbed runs, determinism over lane widths, positions,
+//! batch sizes, thread counts and instruction-set variants, the parameter table, and the memory
+//! of a million reduced runs.
 
-use threepg_testkit::shared;
+use threepg_testkit::{fixtures, shared};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use threepg_batch::*;
@@ -31,6 +32,19 @@ fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
     x
 }
 
+/// The stands the tests run on: the built-in example, alone and with a cohort planted five
+/// years after the start (no reference data needed), then every r3PG reference case where the
+/// data is.
+fn stands() -> Vec<(String, Inputs<f64>)> {
+    let mut stands = vec![("example".to_string(), fixtures::example()), ("example_late_cohort".to_string(), fixtures::with_late_cohort(5))];
+    if let Some(shared) = shared::dir() {
+        let cases = shared::cases(&shared);
+        assert!(cases.len() >= 22);
+        stands.extend(cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().to_string(), shared::resolved_inputs(c))));
+    }
+    stands
+}
+
 fn same(a: Option<f64>, b: Option<f64>) -> bool {
     match (a, b) {
         (None, None) => true,
@@ -39,7 +53,7 @@ fn same(a: Option<f64>, b: Option<f64>) -> bool {
     }
 }
 
-fn bitwise_equal(a: &RunOutput, b: &RunOutput) -> bool {
+fn bitwise_equal(a: &FullOutput, b: &FullOutput) -> bool {
     a.n_months() == b.n_months()
         && a.n_species == b.n_species
         && (0..a.n_months()).all(|m| (0..a.n_species).all(|s| Var::ALL.iter().all(|&v| same(a.get(m, s, v), b.get(m, s, v)))))
@@ -65,7 +79,7 @@ fn rel_diff(a: Option<f64>, b: Option<f64>) -> f64 {
 
 /// Every output of `got` equals `want` bitwise ([`Kernel::Libm`]) or within 1e-12
 /// ([`Kernel::Vector`]); returns the largest relative difference.
-fn assert_matches_scalar(name: &str, kernel: Kernel, got: &RunOutput, want: &FullOutput) -> (f64, String) {
+fn assert_matches_scalar(name: &str, kernel: Kernel, got: &FullOutput, want: &FullOutput) -> (f64, String) {
     assert_eq!(got.n_months(), want.n_months(), "{name}");
     let mut bad = 0;
     let mut worst = (0.0f64, String::new());
@@ -97,13 +111,8 @@ fn assert_matches_scalar(name: &str, kernel: Kernel, got: &RunOutput, want: &Ful
 /// Libm: bitwise the scalar run; Vector: within 1e-12 of it on every output.
 #[test]
 fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
-    let Some(shared) = shared::dir() else { return };
-    let cases = shared::cases(&shared);
-    assert!(cases.len() >= 22);
     let mut worst = Vec::new();
-    for case in &cases {
-        let name = case.file_name().unwrap().to_string_lossy().to_string();
-        let base = shared::resolved_inputs(case);
+    for (name, base) in stands() {
         for first_call in [false, true] {
             let ro = RunOptions { first_call };
             let mut want = FullOutput::new();
@@ -113,7 +122,7 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
             let at = [0usize, 5, 10];
             let runs = |i: usize| if at.contains(&i) { base.clone() } else { perturbed(&base, i) };
             for kernel in [Kernel::Libm, Kernel::Vector] {
-                let mut first: Option<RunOutput> = None;
+                let mut first: Option<FullOutput> = None;
                 for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8, LaneWidth::X16, LaneWidth::X32] {
                     let opts = BatchOptions { lanes, kernel, threads: 1, run_options: ro, ..Default::default() };
                     let out = run_full(11, &runs, &opts).unwrap();
@@ -151,9 +160,8 @@ fn every_cell(inputs: &Inputs<f64>) -> Vec<Cell> {
 
 #[test]
 fn results_do_not_depend_on_lanes_threads_or_batch_size() {
-    let Some(shared) = shared::dir() else { return };
-    for case in ["solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"] {
-        let base = shared::resolved_inputs(&shared.join("reference").join(case));
+    let chosen = ["example", "example_late_cohort", "solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"];
+    for (case, base) in stands().into_iter().filter(|(n, _)| chosen.contains(&n.as_str())) {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         let n = 37;
@@ -196,29 +204,26 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
 }
 
 /// The vector kernels and the model's hot blocks compiled for AVX2 or AVX-512 (picked at run
-/// time) compute the bits of the portable build, on every reference case. (The variant is a
-/// process-wide setting; other tests running meanwhile compute the same bits whichever is set.)
+/// time) compute the bits of the portable build, on every reference case. The variant is an
+/// option of each batch: requests with different variants run side by side on the same threads.
 #[test]
 fn results_do_not_depend_on_the_instruction_set() {
-    let Some(shared) = shared::dir() else { return };
     let variants: Vec<kernels::Isa> =
         [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512].into_iter().filter(|&v| v <= kernels::detected()).collect();
     eprintln!("instruction-set variants compared on this CPU: {variants:?}");
-    assert!(kernels::use_isa(Some(kernels::Isa::Avx512)).is_ok() == (kernels::detected() == kernels::Isa::Avx512));
-    for case in shared::cases(&shared) {
-        let base = shared::resolved_inputs(&case);
+    let base = fixtures::example();
+    let opts = BatchOptions { isa: Some(kernels::Isa::Avx512), kernel: Kernel::Vector, ..Default::default() };
+    let r = run_reduced(2, &|_| base.clone(), &every_cell(&base), &opts);
+    assert_eq!(r.is_ok(), kernels::detected() == kernels::Isa::Avx512, "{r:?}");
+    assert_eq!(kernels::isa(), kernels::detected(), "a batch's variant does not outlive it");
+    for (case, base) in stands() {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         for lanes in [LaneWidth::X4, LaneWidth::X16] {
-            let opts = BatchOptions { lanes, kernel: Kernel::Vector, ..Default::default() };
             let out: Vec<Reduced> = variants
                 .iter()
-                .map(|&v| {
-                    kernels::use_isa(Some(v)).unwrap();
-                    run_reduced(19, &runs, &cells, &opts).unwrap()
-                })
+                .map(|&v| run_reduced(19, &runs, &cells, &BatchOptions { lanes, kernel: Kernel::Vector, isa: Some(v), ..Default::default() }).unwrap())
                 .collect();
-            kernels::use_isa(None).unwrap();
             for (v, o) in variants.iter().zip(&out).skip(1) {
                 for r in 0..19 {
                     for k in 0..cells.len() {

@@ -211,13 +211,28 @@ impl FullOutput {
     }
 }
 
+impl FullOutput {
+    /// Starts the row of month `date` with `n_species` species, whose cells follow by
+    /// [`Self::push_species`] (for observers that fill the outputs of one run from another
+    /// number type, such as one lane of a batch).
+    pub fn push_month(&mut self, date: YearMonth, n_species: usize) {
+        self.n_species = n_species;
+        self.dates.push(date);
+    }
+
+    /// Appends the next species' cell of the current month: whether it is masked, and the value
+    /// of every output variable in the order of [`Var::ALL`].
+    pub fn push_species(&mut self, masked: bool, values: impl IntoIterator<Item = f64>) {
+        self.masked.push(masked);
+        self.values.extend(values);
+    }
+}
+
 impl Observer<f64> for FullOutput {
     fn month(&mut self, view: &MonthView<'_, f64>) {
-        self.n_species = view.n_species();
-        self.dates.push(view.date);
+        self.push_month(view.date, view.n_species());
         for s in 0..view.n_species() {
-            self.masked.push(view.masked(s));
-            self.values.extend(Var::ALL.iter().map(|&v| view.value(s, v)));
+            self.push_species(view.masked(s), Var::ALL.iter().map(|&v| view.value(s, v)));
         }
     }
 }
