@@ -1,7 +1,9 @@
-//! Makes the absence of the r3PG reference data visible in every build of the tests (cargo shows
-//! a build script's `cargo:warning=` lines without `--nocapture`): the tests that need the data
-//! are then skipped (and fail when `THREEPG_REQUIRE_SHARED` is set). The folder is looked up as
-//! `threepg_testkit::shared_dir` does: `THREEPG_SHARED`, or `../shared` beside the workspace.
+//! Makes the absence of the r3PG reference data visible when the tests are built (cargo shows a
+//! build script's `cargo:warning=` lines): the tests that need the data are then skipped (and
+//! fail when `THREEPG_REQUIRE_SHARED` is set). The folder is looked up as
+//! `threepg_testkit::shared::dir` does: `THREEPG_SHARED`, or `../shared` beside the workspace.
+//! The script runs again when `THREEPG_SHARED` changes; at run time every skipped test says so
+//! on standard error too.
 
 use std::path::PathBuf;
 
@@ -11,10 +13,8 @@ fn main() {
         Some(d) => PathBuf::from(d),
         None => PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")).join("../../../shared"),
     };
-    let reference = dir.join("reference");
-    // a missing path counts as changed: the check then runs again on every build until it exists
-    println!("cargo:rerun-if-changed={}", reference.display());
-    if !reference.is_dir() {
+    println!("cargo:rerun-if-changed=build.rs");
+    if !dir.join("reference").is_dir() {
         println!(
             "cargo:warning=r3PG reference data not found at {}: the reference tests will be SKIPPED (set THREEPG_SHARED; THREEPG_REQUIRE_SHARED=1 makes this an error)",
             dir.display()

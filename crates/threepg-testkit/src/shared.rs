@@ -2,12 +2,13 @@
 //! is, and a case's resolved inputs (the inputs as r3PG's compiled core received them).
 
 use std::collections::HashMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use threepg_core::{Climate, Inputs, Parameters, Settings, Site, SizeDist, Species, Thinning, YearMonth};
 
 /// The folder of r3PG's reference data: `THREEPG_SHARED`, or `../shared` beside the workspace.
-/// `None` (with a `SKIPPED` line on standard error) where it has no `reference/` folder; a
-/// panic instead where `THREEPG_REQUIRE_SHARED` is set (CI).
+/// `None` (with a `SKIPPED` line on standard error, visible without `--nocapture`) where it
+/// has no `reference/` folder; a panic instead where `THREEPG_REQUIRE_SHARED` is set (CI).
 pub fn dir() -> Option<PathBuf> {
     let dir = std::env::var_os("THREEPG_SHARED")
         .map(PathBuf::from)
@@ -20,7 +21,10 @@ pub fn dir() -> Option<PathBuf> {
             "r3PG reference data not found at {} but THREEPG_REQUIRE_SHARED is set",
             dir.display()
         );
-        eprintln!("\n*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
+        // straight to the standard error handle, which the test harness does not capture (it
+        // captures `eprintln!`): the skip shows in a plain `cargo test`
+        let line = format!("*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
+        let _ = std::io::stderr().write_all(line.as_bytes());
         None
     }
 }
