@@ -69,7 +69,7 @@ pub mod tape;
 pub mod wrt;
 
 pub use dual::Dual;
-pub use objective::{evaluate, evaluate_with, LogLikelihood, NanCells, Objective, Observation};
+pub use objective::{evaluate, evaluate_all, evaluate_with, LogLikelihood, NanCells, Objective, Observation, Reduce};
 pub use tape::{Tape, TapeVar};
 pub use wrt::Wrt;
 

@@ -26,13 +26,25 @@ pub enum Objective {
     /// cell (r3PG's NA) gives NaN.
     Output { species: usize, variable: Var, month: usize },
     LogLikelihood(LogLikelihood),
+    /// The sum or mean (`reduce`) of the output `variable` of `species` over the output rows
+    /// `months` (a row listed twice counts twice). A masked cell among them gives NaN.
+    Outputs { species: usize, variable: Var, months: Vec<usize>, reduce: Reduce },
+}
+
+/// How [`Objective::Outputs`] combines its months.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reduce {
+    /// The sum over the months.
+    Sum,
+    /// The sum divided by the number of months.
+    Mean,
 }
 
 impl Objective {
     /// The standard deviations (variables and values) the objective carries.
     pub fn sigmas(&self) -> (Vec<Var>, Vec<f64>) {
         match self {
-            Objective::Output { .. } => (vec![], vec![]),
+            Objective::Output { .. } | Objective::Outputs { .. } => (vec![], vec![]),
             Objective::LogLikelihood(l) => l.sigmas.iter().copied().unzip(),
         }
     }
@@ -147,6 +159,9 @@ struct Accumulate<'a, R> {
     sigmas: &'a [R],
     ln_sigmas: Vec<R>,
     output: Option<(usize, Var, usize)>,
+    /// For [`Objective::Outputs`]: the species, the variable and how often each output row
+    /// counts.
+    outputs: Option<(usize, Var, Vec<usize>)>,
     sum: R,
 }
 
@@ -155,6 +170,16 @@ impl<R: Real> Observer<R> for Accumulate<'_, R> {
         if let Some((s, v, m)) = self.output {
             if view.index == m {
                 self.sum = R::select(view.masked(s), R::cst(f64::NAN), view.value(s, v));
+            }
+            return;
+        }
+        if let Some((s, v, counts)) = &self.outputs {
+            let times = counts.get(view.index).copied().unwrap_or(0);
+            if times > 0 {
+                let x = R::select(view.masked(*s), R::cst(f64::NAN), view.value(*s, *v));
+                for _ in 0..times {
+                    self.sum = self.sum + x;
+                }
             }
             return;
         }
@@ -191,6 +216,44 @@ pub fn evaluate_with<R: Real>(
     sigmas: &[R],
     nan_cells: NanCells,
 ) -> R {
+    let mut acc = accumulator(inputs, objective, sigmas, nan_cells);
+    run(inputs, options, &mut acc);
+    finish(acc, objective)
+}
+
+/// Several objectives from one run: `objectives[k]` with its standard deviations `sigmas[k]`
+/// (as [`evaluate_with`] takes them), each computed exactly as [`evaluate_with`] computes it
+/// alone.
+pub fn evaluate_all<R: Real>(
+    inputs: &Inputs<R>,
+    options: &RunOptions,
+    objectives: &[Objective],
+    sigmas: &[Vec<R>],
+    nan_cells: NanCells,
+) -> Vec<R> {
+    struct All<'a, R>(Vec<Accumulate<'a, R>>);
+    impl<R: Real> Observer<R> for All<'_, R> {
+        fn month(&mut self, view: &MonthView<'_, R>) {
+            for a in &mut self.0 {
+                a.month(view);
+            }
+        }
+    }
+    let mut all = All(objectives.iter().zip(sigmas).map(|(o, s)| accumulator(inputs, o, s, nan_cells)).collect());
+    run(inputs, options, &mut all);
+    all.0.into_iter().zip(objectives).map(|(a, o)| finish(a, o)).collect()
+}
+
+/// The value of an accumulated objective after the run.
+fn finish<R: Real>(acc: Accumulate<'_, R>, objective: &Objective) -> R {
+    match objective {
+        Objective::Outputs { months, reduce: Reduce::Mean, .. } => acc.sum / R::cst(months.len() as f64),
+        _ => acc.sum,
+    }
+}
+
+/// The observer that accumulates `objective` during a run of `inputs`.
+fn accumulator<'a, R: Real>(inputs: &Inputs<R>, objective: &Objective, sigmas: &'a [R], nan_cells: NanCells) -> Accumulate<'a, R> {
     let n_m = inputs.n_months();
     let mut acc = Accumulate {
         targets: vec![],
@@ -198,12 +261,20 @@ pub fn evaluate_with<R: Real>(
         sigmas,
         ln_sigmas: sigmas.iter().map(|s| s.ln()).collect(),
         output: None,
+        outputs: None,
         sum: R::cst(0.0),
     };
     match objective {
         Objective::Output { species, variable, month } => {
             acc.output = Some((*species, *variable, *month));
             acc.sum = R::cst(f64::NAN);
+        }
+        Objective::Outputs { species, variable, months, .. } => {
+            let mut counts = vec![0; n_m];
+            for &m in months.iter().filter(|&&m| m < n_m) {
+                counts[m] += 1;
+            }
+            acc.outputs = Some((*species, *variable, counts));
         }
         Objective::LogLikelihood(l) => {
             let from = inputs.site.from.index();
@@ -218,6 +289,5 @@ pub fn evaluate_with<R: Real>(
             }
         }
     }
-    run(inputs, options, &mut acc);
-    acc.sum
+    acc
 }

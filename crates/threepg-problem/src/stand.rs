@@ -11,28 +11,39 @@
 //! sweep (`threepg-diff`); bulk evaluations run eight points at a time on the batch engine's
 //! lanes with the C library's elementary functions, which compute bit for bit what one `f64`
 //! run computes, so a point's value does not depend on the bulk, its place in it or the
-//! thread count.
+//! thread count. With [`Kernel::Vector`] ([`StandObjective::with_kernel`]) they run sixteen
+//! at a time with the batch engine's vector `exp`/`ln`/`pow` instead: within 1e-12 of the
+//! `f64` values, and again the same bits whatever the bulk and the thread count.
+//!
+//! An objective can carry several targets ([`StandObjective::new_many`]): its value is the
+//! first's, and [`StandObjective::values_all`] computes all of them from the same runs (an
+//! output and the log-likelihood terms of a sensitivity analysis). A coordinate that sets an
+//! error sigma applies to the targets that have that sigma and leaves the others alone (their
+//! derivative with respect to it is 0).
 
 use crate::error::{finite, EvalError, Origin, SpaceError};
 use crate::objective::{check_dim, Bulk, Objective};
 use crate::space::ParameterSpace;
 use rayon::prelude::*;
-use threepg_batch::{pack::pack, Lanes, Libm, Pack};
+use threepg_batch::{pack::pack, Kernel, Lanes, Libm, Pack, Vector};
 use threepg_core::{Inputs, RunOptions, PARAMETERS, SIZE_DIST};
 use threepg_diff::{Mode, NanCells, Objective as Target, Wrt};
 
-/// Points per pass of the model in a bulk evaluation.
-const LANES: usize = 8;
-type Lane = Lanes<LANES, Libm>;
+/// Points per pass of the model in a bulk evaluation: eight with the C library's functions,
+/// sixteen with the vector kernels (the batch engine's choices).
+type ExactLane = Lanes<8, Libm>;
+type FastLane = Lanes<16, Vector>;
 
 /// A 3-PG objective on parameter vectors.
 #[derive(Debug, Clone)]
 pub struct StandObjective {
     inputs: Inputs<f64>,
-    target: Target,
+    /// What is computed: the value is the first's (never empty).
+    targets: Vec<Target>,
     wrt: Vec<Wrt>,
     options: RunOptions,
     mode: Mode,
+    kernel: Kernel,
 }
 
 /// The `Wrt` that `name` denotes for these inputs and this target: a `Wrt` specification
@@ -49,7 +60,7 @@ pub fn resolve(name: &str, inputs: &Inputs<f64>, target: &Target) -> Result<Wrt,
 }
 
 /// The known name closest to `name`, if one is close (for "did you mean").
-fn suggest(name: &str, target: &Target) -> Option<String> {
+fn suggest(name: &str, targets: &[Target]) -> Option<String> {
     // `NAME:SPECIES` of a parameter: compare the name, keep the species
     let (head, tail) = match name.split_once(':') {
         Some((h, t)) if !threepg_diff::wrt::KEYWORDS.contains(&h) && !t.contains(':') => (h, Some(t)),
@@ -59,7 +70,7 @@ fn suggest(name: &str, target: &Target) -> Option<String> {
     known.extend(SIZE_DIST.iter().map(|p| format!("size_dist:{}", p.name)));
     known.extend(["latitude", "altitude", "asw_i", "asw_min", "asw_max"].map(|s| format!("site:{s}")));
     known.extend(["fertility", "stems_n", "biom_stem", "biom_root", "biom_foliage"].map(|s| format!("initial:{s}")));
-    for v in target.sigmas().0 {
+    for v in targets.iter().flat_map(|t| t.sigmas().0) {
         known.push(format!("err_{}", v.name()));
         known.push(format!("sigma:{}", v.name()));
     }
@@ -78,30 +89,65 @@ fn suggest(name: &str, target: &Target) -> Option<String> {
     }
 }
 
+/// The `Wrt` of `name` for the first of `targets` that has it ([`resolve`]); the first error
+/// if none has.
+fn resolve_any(name: &str, inputs: &Inputs<f64>, targets: &[Target]) -> Result<Wrt, String> {
+    let mut first = None;
+    for t in targets {
+        match resolve(name, inputs, t) {
+            Ok(w) => return Ok(w),
+            Err(e) => first = first.or(Some(e)),
+        }
+    }
+    Err(first.unwrap_or_else(|| "the objective has no targets".into()))
+}
+
+/// Sets `wrt` to `value`: an error sigma in every target that has it, anything else in the
+/// inputs.
+fn apply(inputs: &mut Inputs<f64>, targets: &mut [Target], wrt: &Wrt, value: f64) -> Result<(), String> {
+    if let Wrt::Sigma { variable } = wrt {
+        let mut set = false;
+        for t in targets.iter_mut() {
+            set |= t.set_sigma(*variable, value);
+        }
+        return if set { Ok(()) } else { Err(format!("{wrt}: no target has a standard deviation for `{}`", variable.name())) };
+    }
+    threepg_diff::set(inputs, &mut targets[0], wrt, value)
+}
+
 impl StandObjective {
     /// The objective `target` of the stand `inputs` on the factors of `space` (their names
     /// resolved by [`resolve`]), with the space's fixed values applied to the inputs. Errors
     /// name the table row of an unknown factor, with the closest known name.
     pub fn new(inputs: &Inputs<f64>, target: &Target, space: &ParameterSpace) -> Result<Self, SpaceError> {
+        Self::new_many(inputs, std::slice::from_ref(target), space)
+    }
+
+    /// [`StandObjective::new`] with several targets (at least one), computed from the same
+    /// runs by [`StandObjective::values_all`]; the objective's value is the first target's. A
+    /// factor must be known to one of the targets (an error sigma to a log-likelihood that has
+    /// it).
+    pub fn new_many(inputs: &Inputs<f64>, targets: &[Target], space: &ParameterSpace) -> Result<Self, SpaceError> {
+        assert!(!targets.is_empty(), "an objective needs at least one target");
         let unknown = |name: &str, origin: &Option<Origin>, reason: String| SpaceError::UnknownName {
             at: origin.clone().unwrap_or(Origin { file: "(given)".into(), row: 0 }),
             name: name.to_string(),
-            suggestion: suggest(name, target),
+            suggestion: suggest(name, targets),
             reason,
         };
-        let (mut inputs, mut target) = (inputs.clone(), target.clone());
+        let (mut inputs, mut targets) = (inputs.clone(), targets.to_vec());
         for f in space.fixed() {
-            let wrt = resolve(&f.name, &inputs, &target).map_err(|r| unknown(&f.name, &f.origin, r))?;
+            let wrt = resolve_any(&f.name, &inputs, &targets).map_err(|r| unknown(&f.name, &f.origin, r))?;
             if let Some(v) = f.value {
-                threepg_diff::set(&mut inputs, &mut target, &wrt, v).map_err(|r| unknown(&f.name, &f.origin, r))?;
+                apply(&mut inputs, &mut targets, &wrt, v).map_err(|r| unknown(&f.name, &f.origin, r))?;
             }
         }
         let wrt = space
             .factors()
             .iter()
-            .map(|f| resolve(&f.name, &inputs, &target).map_err(|r| unknown(&f.name, &f.origin, r)))
+            .map(|f| resolve_any(&f.name, &inputs, &targets).map_err(|r| unknown(&f.name, &f.origin, r)))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(StandObjective { inputs, target, wrt, options: RunOptions::default(), mode: Mode::Reverse })
+        Ok(StandObjective { inputs, targets, wrt, options: RunOptions::default(), mode: Mode::Reverse, kernel: Kernel::Libm })
     }
 
     /// The objective `target` of `inputs` with the coordinates `wrt` (checked).
@@ -109,7 +155,27 @@ impl StandObjective {
         for (index, w) in wrt.iter().enumerate() {
             threepg_diff::get(inputs, target, w).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
         }
-        Ok(StandObjective { inputs: inputs.clone(), target: target.clone(), wrt, options: RunOptions::default(), mode: Mode::Reverse })
+        let targets = vec![target.clone()];
+        Ok(StandObjective { inputs: inputs.clone(), targets, wrt, options: RunOptions::default(), mode: Mode::Reverse, kernel: Kernel::Libm })
+    }
+
+    /// The same objective with bulk evaluations on `kernel`'s lanes ([`Kernel::Libm`] by
+    /// default: bit for bit the `f64` values; [`Kernel::Vector`]: within 1e-12, faster).
+    /// Single values and gradients are always the `f64` model's.
+    pub fn with_kernel(mut self, kernel: Kernel) -> Self {
+        self.kernel = kernel;
+        self
+    }
+
+    /// The stand, with the fixed values of the space applied (the factors at the stand's own
+    /// values).
+    pub fn inputs(&self) -> &Inputs<f64> {
+        &self.inputs
+    }
+
+    /// The targets, in order (the objective's value is the first's).
+    pub fn targets(&self) -> &[Target] {
+        &self.targets
     }
 
     /// The same objective with run options (r3PG's first-call behaviour, ...).
@@ -130,30 +196,33 @@ impl StandObjective {
         &self.wrt
     }
 
-    /// The stand and target with the point `x` applied.
-    fn at(&self, x: &[f64]) -> Result<(Inputs<f64>, Target), EvalError> {
+    /// The stand and targets with the point `x` applied.
+    fn at(&self, x: &[f64]) -> Result<(Inputs<f64>, Vec<Target>), EvalError> {
         check_dim(self.wrt.len(), x)?;
-        let (mut inputs, mut target) = (self.inputs.clone(), self.target.clone());
+        let (mut inputs, mut targets) = (self.inputs.clone(), self.targets.clone());
         for (index, (w, &v)) in self.wrt.iter().zip(x).enumerate() {
-            threepg_diff::set(&mut inputs, &mut target, w, v).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
+            apply(&mut inputs, &mut targets, w, v).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
         }
-        Ok((inputs, target))
+        Ok((inputs, targets))
     }
 
-    /// The values of up to [`LANES`] points in one pass of the model on lanes.
-    fn lane_values(&self, points: &[Vec<f64>]) -> Vec<Result<f64, EvalError>> {
-        let applied: Vec<Result<(Inputs<f64>, Vec<f64>), EvalError>> =
-            points.iter().map(|x| self.at(x).map(|(i, t)| (i, t.sigmas().1))).collect();
-        let ok: Vec<&(Inputs<f64>, Vec<f64>)> = applied.iter().filter_map(|r| r.as_ref().ok()).collect();
+    /// The values of the first `n` targets at up to `P::N` points in one pass of the model on
+    /// lanes: per point, one result per target.
+    fn lane_values<P: Pack>(&self, points: &[Vec<f64>], n: usize) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
+        type Applied = (Inputs<f64>, Vec<Vec<f64>>);
+        let applied: Vec<Result<Applied, EvalError>> =
+            points.iter().map(|x| self.at(x).map(|(i, t)| (i, t[..n].iter().map(|t| t.sigmas().1).collect()))).collect();
+        let ok: Vec<&Applied> = applied.iter().filter_map(|r| r.as_ref().ok()).collect();
         let Some(&first) = ok.first() else {
-            return applied.into_iter().map(|r| r.map(|_| f64::NAN)).collect();
+            return applied.into_iter().map(|r| r.map(|_| Vec::new())).collect();
         };
         // padding lanes compute the first point again and are discarded
         let lane = |i: usize| ok.get(i).copied().unwrap_or(first);
-        let runs: Vec<Inputs<f64>> = (0..LANES).map(|i| lane(i).0.clone()).collect();
-        let sigmas: Vec<Lane> = (0..first.1.len()).map(|k| Lane::gather(|i| lane(i).1[k])).collect();
-        let y = match pack::<Lane>(&runs, 0) {
-            Ok(packed) => threepg_diff::evaluate_with(&packed, &self.options, &self.target, &sigmas, NanCells::Propagate),
+        let runs: Vec<Inputs<f64>> = (0..P::N).map(|i| lane(i).0.clone()).collect();
+        let sigmas: Vec<Vec<P>> =
+            (0..n).map(|t| (0..first.1[t].len()).map(|k| P::gather(|i| lane(i).1[t][k])).collect()).collect();
+        let y = match pack::<P>(&runs, 0) {
+            Ok(packed) => threepg_diff::evaluate_all(&packed, &self.options, &self.targets[..n], &sigmas, NanCells::Propagate),
             Err(e) => return applied.into_iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
         };
         let mut k = 0;
@@ -162,9 +231,58 @@ impl StandObjective {
             .map(|r| {
                 r?;
                 k += 1;
-                finite(y.lane(k - 1))
+                Ok(y.iter().map(|v| finite(v.lane(k - 1))).collect())
             })
             .collect()
+    }
+
+    /// The values of the first `n` targets at `points`, on the lanes of the kernel and the
+    /// threads of `bulk`.
+    fn bulk_values(&self, points: &[Vec<f64>], n: usize, bulk: &Bulk) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
+        bulk.install(|| match self.kernel {
+            Kernel::Libm => points.par_chunks(ExactLane::N).flat_map_iter(|c| self.lane_values::<ExactLane>(c, n)).collect(),
+            Kernel::Vector => points.par_chunks(FastLane::N).flat_map_iter(|c| self.lane_values::<FastLane>(c, n)).collect(),
+        })
+    }
+
+    /// The values of every target at every point, from one run per point (on the batch
+    /// engine's lanes and the threads of `bulk`): per point, one result per target (a
+    /// non-finite value is [`EvalError::NonFinite`] for that target alone); a point that cannot
+    /// be evaluated at all gives the same error for every target.
+    pub fn values_all(&self, points: &[Vec<f64>], bulk: &Bulk) -> Vec<Vec<Result<f64, EvalError>>> {
+        let n = self.targets.len();
+        self.bulk_values(points, n, bulk).into_iter().map(|r| r.unwrap_or_else(|e| vec![Err(e); n])).collect()
+    }
+
+    /// The value of target `k` at `x`, and its gradient written into `grad` (0 for an error
+    /// sigma that the target does not have; NaN entries on error).
+    pub fn value_and_gradient_of(&self, k: usize, x: &[f64], grad: &mut [f64]) -> Result<f64, EvalError> {
+        check_dim(self.wrt.len(), grad)?;
+        let result = self.at(x).and_then(|(inputs, targets)| {
+            let target = &targets[k];
+            let own: Vec<usize> = (0..self.wrt.len()).filter(|&j| threepg_diff::get(&inputs, target, &self.wrt[j]).is_ok()).collect();
+            let wrt: Vec<Wrt> = own.iter().map(|&j| self.wrt[j].clone()).collect();
+            // every `wrt` was checked when the objective was built and `at` applied them: an
+            // error here names the first one the inputs no longer have
+            let g = threepg_diff::gradient_nan(&inputs, &self.options, &wrt, target, self.mode, NanCells::Propagate).map_err(|reason| {
+                let index = own.iter().copied().find(|&j| threepg_diff::get(&inputs, target, &self.wrt[j]).is_err()).unwrap_or(0);
+                EvalError::Factor { index, factor: self.wrt[index].to_string(), reason }
+            })?;
+            Ok((g, own))
+        });
+        match result {
+            Ok((g, own)) => {
+                grad.fill(0.0);
+                for (&j, d) in own.iter().zip(&g.gradient) {
+                    grad[j] = *d;
+                }
+                finite(g.value).inspect_err(|_| grad.fill(f64::NAN))
+            }
+            Err(e) => {
+                grad.fill(f64::NAN);
+                Err(e)
+            }
+        }
     }
 }
 
@@ -174,33 +292,16 @@ impl Objective for StandObjective {
     }
 
     fn value(&self, x: &[f64]) -> Result<f64, EvalError> {
-        let (inputs, target) = self.at(x)?;
-        finite(threepg_diff::evaluate_with(&inputs, &self.options, &target, &target.sigmas().1, NanCells::Propagate))
+        let (inputs, targets) = self.at(x)?;
+        let t = &targets[0];
+        finite(threepg_diff::evaluate_with(&inputs, &self.options, t, &t.sigmas().1, NanCells::Propagate))
     }
 
     fn value_and_gradient(&self, x: &[f64], grad: &mut [f64]) -> Result<f64, EvalError> {
-        check_dim(self.wrt.len(), grad)?;
-        let result = self.at(x).and_then(|(inputs, target)| {
-            // every `wrt` was checked when the objective was built and `at` applied them: an
-            // error here names the first one the inputs no longer have
-            threepg_diff::gradient_nan(&inputs, &self.options, &self.wrt, &target, self.mode, NanCells::Propagate).map_err(|reason| {
-                let index = self.wrt.iter().position(|w| threepg_diff::get(&inputs, &target, w).is_err()).unwrap_or(0);
-                EvalError::Factor { index, factor: self.wrt[index].to_string(), reason }
-            })
-        });
-        match result {
-            Ok(g) => {
-                grad.copy_from_slice(&g.gradient);
-                finite(g.value)
-            }
-            Err(e) => {
-                grad.fill(f64::NAN);
-                Err(e)
-            }
-        }
+        self.value_and_gradient_of(0, x, grad)
     }
 
     fn values(&self, points: &[Vec<f64>], bulk: &Bulk) -> Vec<Result<f64, EvalError>> {
-        bulk.install(|| points.par_chunks(LANES).flat_map_iter(|chunk| self.lane_values(chunk)).collect())
+        self.bulk_values(points, 1, bulk).into_iter().map(|r| r.and_then(|mut v| v.remove(0))).collect()
     }
 }

@@ -1,0 +1,24 @@
+//! # threepg-stand-sensitivity
+//!
+//! Global sensitivity analysis of a 3-PG stand: the designs of [`threepg_sensitivity`] (Morris,
+//! Sobol, DGSM; model-free numerics) evaluated through the problem layer ([`threepg_problem`]):
+//!
+//! - [`StandProblem`]: the factors of a [`ParameterSpace`](threepg_problem::ParameterSpace)
+//!   (species parameters, size-distribution coefficients, initial stocks, site values, error
+//!   sigmas `err_VAR`) and several objectives ([`Named`]) computed **from the same runs**: outputs
+//!   at a month, their mean or sum over months (`threepg_diff::Objective::Outputs`), the
+//!   Gaussian log-likelihood of observations in total and per observed variable
+//!   ([`likelihood_terms`]);
+//! - [`StandProblem::evaluate`]: the values at every row of a design, in chunks on the batch
+//!   engine's lanes and threads (the problem layer's bulk form), with the non-finite points
+//!   counted per objective; the values are the same bits whatever the chunk size and thread count;
+//! - [`StandProblem::gradients`]: the reverse-mode gradient of each objective at every row (DGSM);
+//! - [`flat`]: why a factor has no effect (the settings never read it, it is not part of the
+//!   objective, or an unknown clamp/threshold).
+
+#![warn(missing_docs)]
+
+mod evaluate;
+pub mod flat;
+
+pub use evaluate::{error_sigmas, likelihood_terms, Error, EvalOptions, Evaluation, Gradients, Named, StandProblem};
