@@ -31,16 +31,16 @@ fn parse_months(text: &str, inputs: &Inputs<f64>) -> Result<Vec<Month>, Failure>
         .collect()
 }
 
-/// A progress bar that appears only when the batch takes longer than a second and standard
-/// error is a terminal.
-struct Progress {
+/// A progress bar that appears only when the work takes longer than a second and standard
+/// error is a terminal (batches of runs, sensitivity designs).
+pub(crate) struct Progress {
     bar: ProgressBar,
     start: Instant,
     show: bool,
 }
 
 impl Progress {
-    fn new(total: usize) -> Self {
+    pub(crate) fn new(total: usize) -> Self {
         let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden());
         bar.set_style(
             ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, {eta} left)")
@@ -49,11 +49,16 @@ impl Progress {
         Progress { bar, start: Instant::now(), show: std::io::stderr().is_terminal() }
     }
 
-    fn update(&self, done: usize) {
+    pub(crate) fn update(&self, done: usize) {
         if self.show && self.bar.is_hidden() && self.start.elapsed() > Duration::from_secs(1) {
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
         }
         self.bar.set_position(done as u64);
+    }
+
+    /// Removes the bar.
+    pub(crate) fn finish(&self) {
+        self.bar.finish_and_clear();
     }
 }
 
@@ -86,7 +91,7 @@ pub fn run_sets(
     };
     let opts = BatchOptions { kernel, run_options: RunOptions { first_call }, progress: Some(&report), ..BatchOptions::default() };
     let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
-    progress.bar.finish_and_clear();
+    progress.finish();
     // each kept value as (run, species, variable, date, value)
     let (reduced, table) = (&reduced, &table);
     let rows = move || {

@@ -11,6 +11,8 @@ mod gradient;
 mod output;
 mod plot;
 mod select;
+mod sensitivity;
+mod sensitivity_plot;
 
 use clap::{Args, Parser, Subcommand};
 use batch::Math;
@@ -128,6 +130,12 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
         /// its derivative (`species` empty for inputs of no species, e.g. site:asw_i).
         #[arg(long, short)]
         output: Option<PathBuf>,
+    },
+    /// Global sensitivity analysis of outputs or the log-likelihood: Morris, Sobol, DGSM (and
+    /// their designs and analyses as separate steps).
+    Sensitivity {
+        #[command(subcommand)]
+        command: sensitivity::Command,
     },
     /// Write the built-in example (a Norway spruce stand) as input tables to edit and rerun.
     #[command(after_help = "Example:\n  threepg example spruce/ && threepg run spruce/ --output spruce.csv")]
@@ -445,6 +453,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
             }
             outs.commit()
         }
+        Command::Sensitivity { command } => sensitivity::execute(command),
         Command::Example { dir } => example::write(dir),
         Command::Variables => write_stdout(|w| {
             writeln!(w, "group\tvariable\tunit\tdescription")?;

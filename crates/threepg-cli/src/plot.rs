@@ -28,6 +28,14 @@ impl Observations {
     }
 }
 
+/// Makes the vendored font plotters' "sans-serif" (once per process).
+pub(crate) fn register_vendored_font() {
+    REGISTER.call_once(|| {
+        // the font is compiled in and valid: registering it cannot fail
+        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
 /// Decimal year of the middle of a month (for the time axis).
 fn year_of(d: YearMonth) -> f64 {
     d.year as f64 + (d.month as f64 - 0.5) / 12.0
@@ -44,10 +52,7 @@ pub fn draw(
     obs: &Observations,
     size: (u32, u32),
 ) -> Result<(), String> {
-    REGISTER.call_once(|| {
-        // the font is compiled in and valid: registering it cannot fail
-        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
-    });
+    register_vendored_font();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let result = match ext.as_str() {
         "png" => {
@@ -172,14 +177,14 @@ fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// About the distance between two of six ticks over a span (a power of ten times 1, 2 or 5).
-fn tick_step(span: f64) -> f64 {
+pub(crate) fn tick_step(span: f64) -> f64 {
     let raw = span / 6.0;
     let p = 10f64.powf(raw.log10().floor());
     [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|&s| s >= raw).unwrap_or(10.0 * p)
 }
 
 /// A tick value as people write it: as many decimals as the tick step needs, no `-0`, no `.0`.
-fn tick_label(y: f64, step: f64) -> String {
+pub(crate) fn tick_label(y: f64, step: f64) -> String {
     let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
     let y = if y.abs() < 1e-9 * step { 0.0 } else { y };
     let s = format!("{y:.decimals$}");
