@@ -86,21 +86,7 @@ impl Selection {
 
 /// The output row (0 = initial state) of `last`, `first` or a simulated month `YYYY-MM`.
 pub fn output_row(text: &str, inputs: &Inputs<f64>) -> Result<usize, String> {
-    let n = inputs.n_months();
-    let date = match text {
-        "last" => return Ok(n - 1),
-        "first" => return Ok(0),
-        date => date,
-    };
-    let month = date
-        .split_once('-')
-        .and_then(|(y, m)| Some(YearMonth::new(y.parse().ok()?, m.parse().ok().filter(|m| (1..=12).contains(m))?)))
-        .ok_or_else(|| format!("`{date}` is not last, first or YYYY-MM"))?;
-    let row = month.index() - inputs.site.from.index();
-    if row < 0 || row >= n as i64 {
-        return Err(format!("{date} is not a simulated month ({}..{})", inputs.date(0), inputs.date(n - 1)));
-    }
-    Ok(row as usize)
+    inputs.output_row(text)
 }
 
 fn list(s: Option<&str>) -> impl Iterator<Item = &str> {

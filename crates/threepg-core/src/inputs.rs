@@ -239,6 +239,26 @@ impl<R: Real> Inputs<R> {
     }
 
     /// The calendar month of row `ii` (0-based).
+    /// The output row (0-based; 0 = the initial state) that `text` names: `last`, `first` or a
+    /// simulated month `YYYY-MM`. `Err` says why not, naming the simulated range.
+    pub fn output_row(&self, text: &str) -> Result<usize, String> {
+        let n = self.n_months();
+        let date = match text {
+            "last" => return Ok(n - 1),
+            "first" => return Ok(0),
+            date => date,
+        };
+        let month = date
+            .split_once('-')
+            .and_then(|(y, m)| Some(YearMonth::new(y.parse().ok()?, m.parse().ok().filter(|m| (1..=12).contains(m))?)))
+            .ok_or_else(|| format!("`{date}` is not last, first or YYYY-MM"))?;
+        let row = month.index() - self.site.from.index();
+        if row < 0 || row >= n as i64 {
+            return Err(format!("{date} is not a simulated month ({}..{})", self.date(0), self.date(n - 1)));
+        }
+        Ok(row as usize)
+    }
+
     pub fn date(&self, ii: usize) -> YearMonth {
         self.site.from.plus(ii as i64)
     }

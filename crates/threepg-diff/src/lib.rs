@@ -65,6 +65,7 @@ macro_rules! compare_by_value {
 pub mod dual;
 pub mod objective;
 pub mod partials;
+pub mod spec;
 pub mod tape;
 pub mod wrt;
 

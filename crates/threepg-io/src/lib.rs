@@ -19,6 +19,7 @@
 
 mod climate;
 mod error;
+mod example;
 mod observations;
 mod parameters;
 mod site;
@@ -29,6 +30,7 @@ mod settings;
 mod workbook;
 
 pub use error::{InputError, Location};
+pub use example::example_tables;
 pub use observations::{observations, read_observations};
 pub use settings::read_settings;
 pub use table::{read_csv, read_dir, Cell, Row, Table, Tables};

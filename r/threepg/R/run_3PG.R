@@ -1,0 +1,189 @@
+# The R face of threepg: conversions only. Each function turns its arguments into plain columns,
+# calls one Rust function (src/rust/src/lib.rs), and turns the result into r3PG's objects.
+# Every check is made in Rust, by the crates the command line uses.
+
+# A data frame (or anything as.data.frame takes) as a named list of double or character
+# columns: numbers and logicals as doubles (NA stays NA), everything else (text, factors,
+# dates) as text, NA text as an empty cell.
+.columns <- function(x, name) {
+  if (is.null(x)) return(NULL)
+  if (!is.data.frame(x)) {
+    x <- tryCatch(as.data.frame(x, stringsAsFactors = FALSE), error = function(e)
+      stop(sprintf("%s: expected a data frame (%s)", name, conditionMessage(e)), call. = FALSE))
+  }
+  cols <- lapply(x, function(col) {
+    if (is.numeric(col) || is.logical(col)) {
+      as.double(col)
+    } else {
+      col <- as.character(col)
+      col[is.na(col)] <- ""
+      col
+    }
+  })
+  names(cols) <- names(x)
+  cols
+}
+
+# The settings list as the settings table `setting,value`.
+.settings <- function(settings) {
+  if (is.null(settings)) settings <- list()
+  if (!is.list(settings)) settings <- as.list(settings)
+  nm <- names(settings)
+  if (length(settings) > 0 && (is.null(nm) || any(nm == ""))) {
+    stop("settings: a named list is needed, e.g. list(light_model = 2, correct_bias = 1)", call. = FALSE)
+  }
+  value <- vapply(settings, function(v) paste(format(v, digits = 17, scientific = FALSE), collapse = " "), "")
+  list(setting = if (is.null(nm)) character() else nm, value = unname(value))
+}
+
+.tables <- function(site, species, climate, thinning, parameters, size_dist, settings) {
+  list(
+    site = .columns(site, "site"), species = .columns(species, "species"),
+    climate = .columns(climate, "climate"), thinning = .columns(thinning, "thinning"),
+    parameters = .columns(parameters, "parameters"), size_dist = .columns(size_dist, "size_dist"),
+    settings = .settings(settings)
+  )
+}
+
+.warn <- function(w) for (line in w) warning(line, call. = FALSE)
+
+.Date <- function(days) structure(days, class = "Date")
+
+# Calls a Rust function; an error from Rust becomes an R error without the call.
+.rust <- function(f, ...) {
+  tryCatch(f(...), error = function(e) stop(conditionMessage(e), call. = FALSE))
+}
+
+.catalogue <- local({
+  cache <- NULL
+  function() {
+    if (is.null(cache)) cache <<- .Call(wrap__threepg_catalogue)
+    cache
+  }
+})
+
+#' Runs a 3-PG simulation as r3PG's run_3PG does.
+run_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
+                    settings = list(), check_input = TRUE, df_out = TRUE, first_call = FALSE) {
+  tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
+  out <- .rust(function() .Call(wrap__threepg_run, tables, isTRUE(first_call)))
+  .warn(out$warnings)
+  arr <- array(out$array, dim = out$dim)
+  if (!isTRUE(df_out)) return(arr)
+  .long(arr, out$dates, out$species)
+}
+
+# r3PG's long table: every array cell that is not NA, months fastest, then species, groups and
+# slots, with the array positions as row names.
+.long <- function(arr, dates, species) {
+  d <- dim(arr)
+  keep <- which(!is.na(arr))
+  i <- keep - 1L
+  n_ms <- d[1] * d[2]
+  cat <- .catalogue()
+  gs <- (i %/% n_ms) # group + 10 * slot, 0-based
+  structure(
+    list(
+      date = .Date(dates[i %% d[1] + 1L]),
+      species = species[(i %/% d[1]) %% d[2] + 1L],
+      group = cat$groups[gs %% d[3] + 1L],
+      variable = cat$variables[gs + 1L],
+      value = arr[keep]
+    ),
+    class = "data.frame",
+    row.names = keep
+  )
+}
+
+#' Many runs of one stand with other parameter values.
+run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
+                          settings = list(), parameter_sets, variables, at = "last", first_call = FALSE) {
+  tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
+  sets <- .columns(parameter_sets, "parameter_sets")
+  out <- .rust(function() .Call(wrap__threepg_batch, tables, sets, as.character(variables),
+                                as.character(at), isTRUE(first_call)))
+  .warn(out$warnings)
+  data.frame(run = out$run, species = out$species, variable = out$variable,
+             date = .Date(out$date), value = out$value, stringsAsFactors = FALSE)
+}
+
+.gradient <- function(tables, wrt, values, objective, observations, sigma, mode, first_call) {
+  mode <- match.arg(mode, c("forward", "reverse"))
+  if (is.null(sigma)) sigma <- numeric()
+  if (length(sigma) > 0 && is.null(names(sigma))) {
+    stop("sigma: a named vector is needed, e.g. c(biom_stem = 3, dbh = 0.5)", call. = FALSE)
+  }
+  .rust(function() .Call(wrap__threepg_gradient, tables, as.character(wrt), as.double(values),
+                         objective, .columns(observations, "observations"),
+                         as.character(names(sigma)), as.double(sigma), mode == "reverse",
+                         isTRUE(first_call)))
+}
+
+#' The value and exact gradient of one output.
+grad_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
+                     settings = list(), wrt, objective = "variable:biom_stem@last",
+                     mode = c("forward", "reverse"), first_call = FALSE) {
+  tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
+  if (!is.character(objective) || length(objective) != 1) {
+    stop("objective: one text such as \"variable:biom_stem@last\" is needed", call. = FALSE)
+  }
+  g <- .gradient(tables, wrt, numeric(), objective, NULL, NULL, mode, first_call)
+  .warn(g$warnings)
+  data.frame(input = c("objective", g$input), species = c("", g$species),
+             value = c(g$value, g$gradient), stringsAsFactors = FALSE)
+}
+
+#' The Gaussian log-likelihood of observations, with its gradient, for optim().
+loglik_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
+                       settings = list(), observations, sigma, wrt, mode = c("forward", "reverse"),
+                       first_call = FALSE) {
+  tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
+  wrt <- as.character(wrt)
+  mode <- match.arg(mode)
+  eval_at <- function(par) {
+    g <- .gradient(tables, wrt, if (missing(par)) numeric() else par, NULL, observations, sigma,
+                   mode, first_call)
+    g
+  }
+  first <- eval_at()
+  .warn(first$warnings)
+  if (length(first$unused) > 0) {
+    message("observed variables without a sigma are left out of the likelihood: ",
+            paste(first$unused, collapse = ", "))
+  }
+  labels <- ifelse(first$species == "", first$input, paste0(first$input, ":", first$species))
+  last <- new.env()
+  value <- function(par) {
+    key <- as.double(par)
+    if (!identical(last$key, key)) {
+      last$key <- key
+      last$g <- eval_at(key)
+    }
+    last$g
+  }
+  par <- stats::setNames(first$start, labels)
+  list(
+    par = par,
+    loglik = function(par) value(par)$value,
+    gradient = function(par) stats::setNames(value(par)$gradient, labels),
+    fn = function(par) -value(par)$value,
+    gr = function(par) -value(par)$gradient
+  )
+}
+
+#' The built-in example stand (Norway spruce) as r3PG's input tables.
+example_stand <- function() {
+  tabs <- .rust(function() .Call(wrap__threepg_example))
+  settings <- tabs$settings
+  tabs$settings <- NULL
+  out <- lapply(tabs, function(t) as.data.frame(t, stringsAsFactors = FALSE, check.names = FALSE))
+  out$settings <- stats::setNames(as.list(as.integer(settings$value)), settings$setting)
+  out
+}
+
+#' Reads an r3PG input table from a CSV file, numbers exactly.
+read_3PG_table <- function(file) {
+  file <- path.expand(as.character(file))
+  t <- .rust(function() .Call(wrap__threepg_read_csv, file))
+  as.data.frame(t, stringsAsFactors = FALSE, check.names = FALSE)
+}

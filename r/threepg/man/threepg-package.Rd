@@ -1,0 +1,26 @@
+\name{threepg-package}
+\alias{threepg-package}
+\alias{threepg}
+\docType{package}
+\title{threepg: the 3-PG forest growth model as r3PG computes it}
+\description{
+\code{\link{run_3PG}} takes r3PG 0.1.7's arguments and returns its objects, computed bit for
+bit as r3PG does, about 20 times faster; \code{\link{run_3PG_batch}} runs many parameter sets
+on all cores; \code{\link{grad_3PG}} and \code{\link{loglik_3PG}} give exact gradients.
+Nothing of the model is in R: the package converts its arguments, calls the Rust library
+threepg (its crates threepg-io, threepg-batch and threepg-diff, the ones the \code{threepg}
+command line uses, so the checks and messages are the same), and converts the result.
+}
+\details{
+Differences from r3PG, all deliberate: the inputs are always checked (\code{check_input} is
+accepted and ignored), more strictly than r3PG checks them, and errors name the table, row
+and column; outputs that r3PG leaves undefined (the Weibull outputs without
+\code{correct_bias = 1}, uninitialised memory in r3PG) are NaN, so the long table leaves them
+out; \code{first_call = TRUE} reproduces r3PG's very first call in a session, which redoes the
+size correction once (r3PG keeps a static flag; later calls, and so every calibration loop,
+match the default).
+
+Notes of \code{R CMD check}: the package needs Cargo and rustc to build
+(SystemRequirements); the Rust glue is compiled into a static library in
+\code{src/rust} and linked into the package's shared library.
+}

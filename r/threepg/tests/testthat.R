@@ -1,0 +1,4 @@
+library(testthat)
+library(threepg)
+
+test_check("threepg")

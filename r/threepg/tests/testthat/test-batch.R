@@ -1,0 +1,45 @@
+# run_3PG_batch equals a loop of run_3PG.
+
+ex <- example_stand()
+
+with_parameters <- function(values) {
+  p <- ex$parameters
+  for (n in names(values)) p[p$parameter == n, 2] <- values[[n]]
+  p
+}
+
+test_that("run_3PG_batch equals run_3PG run by run, bit for bit", {
+  sets <- data.frame(run = c("a", "b", "c"), alphaCx = c(0.04, 0.05, NA), pFS20 = c(0.2, NA, 0.3))
+  vars <- c("biom_stem", "dbh", "stems_n")
+  at <- c("last", "2010-06", "first")
+  b <- run_3PG_batch(ex$site, ex$species, ex$climate, ex$thinning, ex$parameters, settings = ex$settings,
+                     parameter_sets = sets, variables = vars, at = at)
+  expect_identical(names(b), c("run", "species", "variable", "date", "value"))
+  expect_identical(class(b$date), "Date")
+  expect_identical(nrow(b), 3L * 3L * 3L)
+  for (i in seq_len(nrow(sets))) {
+    vals <- as.list(sets[i, c("alphaCx", "pFS20")])
+    vals <- vals[!is.na(unlist(vals))]
+    df <- run_3PG(ex$site, ex$species, ex$climate, ex$thinning, with_parameters(vals), settings = ex$settings)
+    mine <- b[b$run == sets$run[i], ]
+    for (k in seq_len(nrow(mine))) {
+      want <- df$value[df$variable == mine$variable[k] & df$date == mine$date[k]]
+      expect_identical(mine$value[k], want, label = paste(sets$run[i], mine$variable[k], mine$date[k]))
+    }
+  }
+  expect_identical(sort(unique(b$date)), as.Date(c("2000-01-31", "2010-06-30", "2029-12-31")))
+})
+
+test_that("bad parameter sets are R errors naming the place", {
+  run <- function(sets, ...) {
+    run_3PG_batch(ex$site, ex$species, ex$climate, ex$thinning, ex$parameters,
+                  parameter_sets = sets, variables = "biom_stem", ...)
+  }
+  expect_error(run(data.frame(alphaCxx = 0.05)), "unknown parameter `alphaCxx`.*alphaCx")
+  expect_error(run(data.frame(run = c(1, 1), alphaCx = c(0.05, 0.06))), "row 3, column `run`: run `1` is given twice")
+  expect_error(run(data.frame(alphaCx = c(0.05, Inf))), "row 3, column `alphaCx`.*not a finite number")
+  expect_error(run(data.frame(alphaCx = 0.05), at = "1990-01"), "at: 1990-01 is not a simulated month")
+  expect_error(run_3PG_batch(ex$site, ex$species, ex$climate, ex$thinning, ex$parameters,
+                             parameter_sets = data.frame(alphaCx = 0.05), variables = "biomstem"),
+               "variables: unknown output variable `biomstem`")
+})
