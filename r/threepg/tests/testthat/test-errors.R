@@ -23,7 +23,7 @@ test_that("the valid stand runs", {
   expect_identical(max(df$date), as.Date("2001-04-30"))
 })
 
-with <- function(df, col, row, value) {
+set_cell <- function(df, col, row, value) {
   df[[col]][row] <- value
   df
 }
@@ -34,27 +34,27 @@ test_that("bad site tables name the place", {
   expect_error(run(s), "site, column \"latitud\": unknown column \\(did you mean `latitude`\\?\\)", fixed = FALSE)
   expect_error(run(site[, names(site) != "asw_min"]), "site: missing column asw_min")
   expect_error(run(rbind(site, site)), "^site")
-  expect_error(run(with(site, "asw_i", 1, NA)), "site, row 1, column \"asw_i\": the cell is empty \\(NA\\)")
-  expect_error(run(with(site, "latitude", 1, "47.5N")), "site, row 1, column \"latitude\": `47.5N` is not a number")
-  expect_error(run(with(site, "latitude", 1, 80)), "site, row 1, column \"latitude\".*polar night")
-  expect_error(run(with(site, "from", 1, "01/2001")), "site, row 1, column \"from\".*YYYY-MM")
-  expect_error(run(with(site, "latitude", 1, 95)), "site, row 1, column \"latitude\".*\\[-90, 90\\]")
-  expect_error(run(with(site, "soil_class", 1, 2.5)), "site, row 1, column \"soil_class\"")
-  expect_error(run(with(site, "asw_i", 1, -1)), "site, row 1, column \"asw_i\".*>= 0")
-  expect_error(run(with(site, "asw_i", 1, Inf)), "site, row 1, column \"asw_i\".*not a finite number")
+  expect_error(run(set_cell(site, "asw_i", 1, NA)), "site, row 1, column \"asw_i\": the cell is empty \\(NA\\)")
+  expect_error(run(set_cell(site, "latitude", 1, "47.5N")), "site, row 1, column \"latitude\": `47.5N` is not a number")
+  expect_error(run(set_cell(site, "latitude", 1, 80)), "site, row 1, column \"latitude\".*polar night")
+  expect_error(run(set_cell(site, "from", 1, "01/2001")), "site, row 1, column \"from\".*YYYY-MM")
+  expect_error(run(set_cell(site, "latitude", 1, 95)), "site, row 1, column \"latitude\".*\\[-90, 90\\]")
+  expect_error(run(set_cell(site, "soil_class", 1, 2.5)), "site, row 1, column \"soil_class\"")
+  expect_error(run(set_cell(site, "asw_i", 1, -1)), "site, row 1, column \"asw_i\".*>= 0")
+  expect_error(run(set_cell(site, "asw_i", 1, Inf)), "site, row 1, column \"asw_i\".*not a finite number")
 })
 
 test_that("bad species, climate and thinning tables name the place", {
-  expect_error(run(species. = with(species, "fertility", 2, 1.5)), "species, row 2, column \"fertility\"")
-  expect_error(run(species. = with(species, "species", 2, "Fagus")), "species, row 2, column \"species\"")
-  expect_error(run(species. = with(species, "planted", 1, "1958/01")), "species, row 1, column \"planted\".*YYYY-MM")
-  expect_error(run(species. = with(species, "stems_n", 1, -5)), "species, row 1, column \"stems_n\"")
-  expect_error(run(climate. = with(climate, "tmp_min", 3, NA)), "climate, row 3, column \"tmp_min\"")
-  expect_error(run(climate. = with(climate, "prcp", 2, "lots")), "climate, row 2, column \"prcp\": `lots` is not a number")
+  expect_error(run(species. = set_cell(species, "fertility", 2, 1.5)), "species, row 2, column \"fertility\"")
+  expect_error(run(species. = set_cell(species, "species", 2, "Fagus")), "species, row 2, column \"species\"")
+  expect_error(run(species. = set_cell(species, "planted", 1, "1958/01")), "species, row 1, column \"planted\".*YYYY-MM")
+  expect_error(run(species. = set_cell(species, "stems_n", 1, -5)), "species, row 1, column \"stems_n\"")
+  expect_error(run(climate. = set_cell(climate, "tmp_min", 3, NA)), "climate, row 3, column \"tmp_min\"")
+  expect_error(run(climate. = set_cell(climate, "prcp", 2, "lots")), "climate, row 2, column \"prcp\": `lots` is not a number")
   expect_error(run(climate. = climate[-3, ]), "^climate")
-  expect_error(run(climate. = with(climate, "tmp_max", 4, -10)), "climate, row 4, column \"tmp_")
-  expect_error(run(thinning. = with(thinning, "species", 2, "Picea")), "thinning, row 2, column \"species\".*unknown species")
-  expect_error(run(thinning. = with(thinning, "age", 1, NA)), "thinning, row 1, column \"age\"")
+  expect_error(run(climate. = set_cell(climate, "tmp_max", 4, -10)), "climate, row 4, column \"tmp_")
+  expect_error(run(thinning. = set_cell(thinning, "species", 2, "Picea")), "thinning, row 2, column \"species\".*unknown species")
+  expect_error(run(thinning. = set_cell(thinning, "age", 1, NA)), "thinning, row 1, column \"age\"")
 })
 
 test_that("bad parameters and settings name the place", {
@@ -70,7 +70,7 @@ test_that("bad parameters and settings name the place", {
 })
 
 test_that("errors are R errors (conditions) without a Rust call in them, and nothing panics", {
-  e <- tryCatch(run(with(site, "asw_i", 1, NA)), error = function(e) e)
+  e <- tryCatch(run(set_cell(site, "asw_i", 1, NA)), error = function(e) e)
   expect_s3_class(e, "error")
   expect_null(e$call)
   expect_error(run(site. = list(1, 2)), "site")

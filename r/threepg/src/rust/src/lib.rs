@@ -8,6 +8,9 @@
 //! names. A panic is caught here (and by extendr's wrappers) and becomes an R error.
 
 use extendr_api::prelude::*;
+use extendr_api::Error;
+
+type Result<T> = std::result::Result<T, Error>;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use threepg_batch::{run_parameter_sets, BatchOptions, Cell as OutCell, Month, ParameterTable};
 use threepg_core::catalogue::{GROUPS, OUTPUTS};
@@ -230,10 +233,14 @@ fn threepg_batch(tables: List, parameter_sets: Robj, variables: Vec<String>, at:
             .map(|v| Var::from_name(v).ok_or_else(|| fail(format!("variables: unknown output variable `{v}`"))))
             .collect::<Result<Vec<_>>>()?;
         let months = at.iter().map(|a| inputs.output_row(a).map_err(|e| fail(format!("at: {e}")))).collect::<Result<Vec<_>>>()?;
-        let cells: Vec<OutCell> = months
-            .iter()
-            .flat_map(|&m| (0..inputs.species.len()).flat_map(move |s| vars.iter().map(move |&var| OutCell { species: s, var, month: Month::Index(m) })))
-            .collect();
+        let mut cells: Vec<OutCell> = Vec::new();
+        for &m in &months {
+            for s in 0..inputs.species.len() {
+                for &var in &vars {
+                    cells.push(OutCell { species: s, var, month: Month::Index(m) });
+                }
+            }
+        }
         let opts = BatchOptions { run_options: run_options(first_call), ..BatchOptions::default() };
         let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(fail)?;
         let day = dates(&inputs);
