@@ -49,9 +49,12 @@
 
 .Date <- function(days) structure(days, class = "Date")
 
-# Calls a Rust function; an error from Rust becomes an R error without the call.
-.rust <- function(f, ...) {
-  tryCatch(f(...), error = function(e) stop(conditionMessage(e), call. = FALSE))
+# Calls a Rust function, which answers list(ok = value) or list(error = message); an error
+# becomes an R error (a plain condition, without the call).
+.rust <- function(f) {
+  out <- f()
+  if (!is.null(out$error)) stop(out$error, call. = FALSE)
+  out$ok
 }
 
 .catalogue <- local({
@@ -108,7 +111,7 @@ run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = 
 }
 
 .gradient <- function(tables, wrt, values, objective, observations, sigma, mode, first_call) {
-  mode <- match.arg(mode, c("forward", "reverse"))
+  mode <- match.arg(mode, c("reverse", "forward"))
   if (is.null(sigma)) sigma <- numeric()
   if (length(sigma) > 0 && is.null(names(sigma))) {
     stop("sigma: a named vector is needed, e.g. c(biom_stem = 3, dbh = 0.5)", call. = FALSE)
@@ -122,7 +125,7 @@ run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = 
 #' The value and exact gradient of one output.
 grad_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
                      settings = list(), wrt, objective = "variable:biom_stem@last",
-                     mode = c("forward", "reverse"), first_call = FALSE) {
+                     mode = c("reverse", "forward"), first_call = FALSE) {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
   if (!is.character(objective) || length(objective) != 1) {
     stop("objective: one text such as \"variable:biom_stem@last\" is needed", call. = FALSE)
@@ -135,7 +138,7 @@ grad_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL,
 
 #' The Gaussian log-likelihood of observations, with its gradient, for optim().
 loglik_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
-                       settings = list(), observations, sigma, wrt, mode = c("forward", "reverse"),
+                       settings = list(), observations, sigma, wrt, mode = c("reverse", "forward"),
                        first_call = FALSE) {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
   wrt <- as.character(wrt)

@@ -9,7 +9,7 @@ climate inputs. The same computation and the same table as \code{threepg gradien
 \usage{
 grad_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
          settings = list(), wrt, objective = "variable:biom_stem@last",
-         mode = c("forward", "reverse"), first_call = FALSE)
+         mode = c("reverse", "forward"), first_call = FALSE)
 }
 \arguments{
 \item{site, species, climate, thinning, parameters, size_dist, settings, first_call}{as for
@@ -19,7 +19,7 @@ grad_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist =
   \code{"climate:tmp_ave:12"}, \code{"size_dist:Dscale0:SPECIES"}, \code{"thinning:..."}.}
 \item{objective}{\code{"variable:NAME[:SPECIES]@last"} (or \code{@first},
   \code{@YYYY-MM}).}
-\item{mode}{\code{"forward"} or \code{"reverse"}.}
+\item{mode}{\code{"reverse"} (a tape, one sweep; the default, as on the command line) or \code{"forward"} (dual numbers).}
 }
 \value{A data.frame \code{input}, \code{species}, \code{value}: the row \code{objective} holds
 the objective's value, then one row per input with its derivative (\code{species} empty for

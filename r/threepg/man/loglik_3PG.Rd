@@ -9,7 +9,7 @@ log-likelihood and its gradient, ready for \code{optim(par, fn, gr, method = "L-
 }
 \usage{
 loglik_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
-           settings = list(), observations, sigma, wrt, mode = c("forward", "reverse"),
+           settings = list(), observations, sigma, wrt, mode = c("reverse", "forward"),
            first_call = FALSE)
 }
 \arguments{
@@ -21,7 +21,7 @@ loglik_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist
   variables without one are left out (with a message).}
 \item{wrt}{the inputs to vary, as for \code{\link{grad_3PG}}; \code{"sigma:dbh"} varies a
   standard deviation.}
-\item{mode}{\code{"forward"} or \code{"reverse"}.}
+\item{mode}{\code{"reverse"} (a tape, one sweep; the default, as on the command line) or \code{"forward"} (dual numbers).}
 }
 \value{A list: \code{par} (the stand's values of the \code{wrt} inputs, named),
 \code{loglik(par)} and \code{gradient(par)} (the log-likelihood and its gradient),

@@ -56,8 +56,9 @@ case_inputs <- function(case, reader) {
 r_csv <- function(p) read.csv(p, stringsAsFactors = FALSE, check.names = FALSE)
 
 run_case <- function(inp, ...) {
-  run_3PG(inp$site, inp$species, inp$climate, inp$thinning, inp$parameters, inp$size_dist,
-          inp$settings, ...)
+  # the cases' implausible values (asw_i 999 above asw_max, ...) give warnings, as in r3PG
+  suppressWarnings(run_3PG(inp$site, inp$species, inp$climate, inp$thinning, inp$parameters,
+                           inp$size_dist, inp$settings, ...))
 }
 
 # The output catalogue as r3PG ships it (group_id, variable_id, variable_name, variable_group).

@@ -53,7 +53,7 @@ test_that("bad species, climate and thinning tables name the place", {
   expect_error(run(climate. = set_cell(climate, "prcp", 2, "lots")), "climate, row 2, column \"prcp\": `lots` is not a number")
   expect_error(run(climate. = climate[-3, ]), "^climate")
   expect_error(run(climate. = set_cell(climate, "tmp_max", 4, -10)), "climate, row 4, column \"tmp_")
-  expect_error(run(thinning. = set_cell(thinning, "species", 2, "Picea")), "thinning, row 2, column \"species\".*unknown species")
+  expect_error(run(thinning. = set_cell(thinning, "species", 2, "Picea")), "thinning, row 2, column \"species\": `Picea` is not in the species table")
   expect_error(run(thinning. = set_cell(thinning, "age", 1, NA)), "thinning, row 1, column \"age\"")
 })
 

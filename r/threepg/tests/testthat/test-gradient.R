@@ -13,7 +13,7 @@ test_that("grad_3PG returns the command line's tidy table", {
   expect_identical(g$input, c("objective", "alphaCx", "pFS20", "initial:biom_stem"))
   expect_identical(g$species, c("", "Picea abies", "Picea abies", "Picea abies"))
   expect_identical(g$value[1], 262.81275969355494)
-  r <- grad_ex(wrt = wrt, objective = "variable:biom_stem@last", mode = "reverse")
+  r <- grad_ex(wrt = wrt, objective = "variable:biom_stem@last", mode = "forward")
   expect_equal(r$value, g$value, tolerance = 1e-10)
 })
 
@@ -53,8 +53,9 @@ solling <- function(shared) {
 }
 
 ll_solling <- function(s, wrt) {
-  loglik_3PG(s$site, s$species, s$climate, s$thinning, s$parameters, settings = s$settings,
-             observations = s$observations, sigma = c(dbh = 1, height = 1.5), wrt = wrt)
+  # param_solling's NA parameters give a warning (unused by these settings)
+  suppressWarnings(loglik_3PG(s$site, s$species, s$climate, s$thinning, s$parameters, settings = s$settings,
+             observations = s$observations, sigma = c(dbh = 1, height = 1.5), wrt = wrt))
 }
 
 test_that("the log-likelihood and its gradient equal the command line's", {

@@ -21,9 +21,9 @@ test_that("df_out = TRUE gives r3PG's long data frame", {
   expect_identical(names(df), c("date", "species", "group", "variable", "value"))
   expect_identical(vapply(df, function(x) class(x)[1], ""),
                    c(date = "Date", species = "character", group = "character", variable = "character", value = "numeric"))
-  # 360 months + the initial state, one species, 150 slots less the 8 Weibull outputs
-  # (undefined without correct_bias)
-  expect_identical(nrow(df), 361L * (150L - 8L))
+  # 360 months (the first one the initial state), one species, 150 slots less the 8 Weibull
+  # outputs (undefined without correct_bias)
+  expect_identical(nrow(df), 360L * (150L - 8L))
   expect_identical(df$date[1], as.Date("2000-01-31"))
   expect_identical(max(df$date), as.Date("2029-12-31"))
   expect_identical(unique(df$group), c("climate", "stand", "canopy", "stocks", "modifiers", "production",
@@ -39,10 +39,10 @@ test_that("df_out = FALSE gives r3PG's 4-D array [month, species, group, slot]",
   a <- run_ex(df_out = FALSE)
   expect_true(is.array(a))
   expect_identical(typeof(a), "double")
-  expect_identical(dim(a), c(361L, 1L, 10L, 15L))
+  expect_identical(dim(a), c(360L, 1L, 10L, 15L))
   expect_null(dimnames(a))
   expect_identical(a[1, 1, 2, 1], 30)                     # age in month 1
-  expect_identical(a[121, 1, 2, 2], 1461.0636129116713)  # stems_n, 2009-12
+  expect_identical(a[120, 1, 2, 2], 1461.0636129116713)  # stems_n, 2009-12
   expect_true(all(a[, , 1, 11:15] == 0))                 # unused climate slots
   # the long table is the array's cells that are not NA, in array order
   df <- run_ex()

@@ -30,9 +30,11 @@ fn fail(message: impl ToString) -> Error {
     Error::Other(message.to_string())
 }
 
-/// Runs `f`, turning a panic into an error (it must never unwind into R).
-fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
+/// Runs `f` and answers R with `list(ok = value)` or `list(error = message)`, which the R
+/// wrapper turns into a `stop()`; a panic becomes such an error too (it must never unwind into
+/// R). Errors are not returned as Rust `Err`s, which extendr would raise through a panic.
+fn guarded<T: Into<Robj>>(f: impl FnOnce() -> Result<T>) -> Robj {
+    let result = match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
         Err(p) => {
             let what = p
@@ -42,6 +44,11 @@ fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
                 .unwrap_or_else(|| "unknown".into());
             Err(fail(format!("internal error in threepg (please report it): {what}")))
         }
+    };
+    match result {
+        Ok(v) => list!(ok = v.into()).into(),
+        Err(Error::Other(m)) => list!(error = m).into(),
+        Err(e) => list!(error = e.to_string()).into(),
     }
 }
 
@@ -151,7 +158,7 @@ fn threepg_catalogue() -> List {
 /// One run: the 4-D array `[month, species, group, slot]` as r3PG fills it (masked cohort-months
 /// NA, unused slots 0), the month-end dates, the species names and the preparation's warnings.
 #[extendr]
-fn threepg_run(tables: List, first_call: bool) -> Result<List> {
+fn threepg_run(tables: List, first_call: bool) -> Robj {
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
         let mut out = FullOutput::new();
@@ -211,7 +218,7 @@ fn csv_text(df: &Robj) -> Result<String> {
             .zip(&row.texts)
             .map(|(c, s)| match c {
                 Cell::Empty => String::new(),
-                Cell::Number(x) => format!("{x:?}"),
+                Cell::Number(x) => shown(*x),
                 Cell::Text(_) => field(s),
             })
             .collect();
@@ -224,7 +231,7 @@ fn csv_text(df: &Robj) -> Result<String> {
 /// Many runs: the parameter sets applied to the stand, the chosen variables kept at the chosen
 /// months (`last`, `first`, `YYYY-MM`), computed bit for bit as single runs.
 #[extendr]
-fn threepg_batch(tables: List, parameter_sets: Robj, variables: Vec<String>, at: Vec<String>, first_call: bool) -> Result<List> {
+fn threepg_batch(tables: List, parameter_sets: Robj, variables: Vec<String>, at: Vec<String>, first_call: bool) -> Robj {
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
         let sets = ParameterTable::from_csv(csv_text(&parameter_sets)?.as_bytes()).map_err(fail)?;
@@ -275,7 +282,7 @@ fn threepg_gradient(
     sigma_values: Vec<f64>,
     reverse: bool,
     first_call: bool,
-) -> Result<List> {
+) -> Robj {
     guarded(|| {
         let (mut inputs, warnings) = prepare(&tables)?;
         let wrt = threepg_diff::spec::parse_wrt(wrt.iter().map(String::as_str), &inputs).map_err(|e| fail(format!("wrt: {e}")))?;
@@ -338,7 +345,7 @@ fn table_to_r(t: &Table) -> Result<Robj> {
 
 /// The built-in example stand (threepg-io's example tables) as named tables for R.
 #[extendr]
-fn threepg_example() -> Result<List> {
+fn threepg_example() -> Robj {
     guarded(|| {
         let mut names = Vec::new();
         let mut values = Vec::new();
@@ -355,7 +362,7 @@ fn threepg_example() -> Result<List> {
 /// A CSV table read by threepg-io's reader (correctly rounded numbers: the doubles written as
 /// shortest round-trip decimals come back exactly), as a named list of columns for R.
 #[extendr]
-fn threepg_read_csv(path: &str) -> Result<Robj> {
+fn threepg_read_csv(path: &str) -> Robj {
     guarded(|| table_to_r(&threepg_io::read_csv(std::path::Path::new(path)).map_err(fail)?))
 }
 
