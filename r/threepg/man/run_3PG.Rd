@@ -53,5 +53,5 @@ head(out)
 out[out$variable == "biom_stem" & format(out$date, "\%m") == "12", ][1:3, ]
 a <- run_3PG(ex$site, ex$species, ex$climate, ex$thinning, ex$parameters, df_out = FALSE)
 dim(a)
-a[361, 1, 4, ]
+a[360, 1, 4, ]
 }

@@ -20,7 +20,10 @@ out; \code{first_call = TRUE} reproduces r3PG's very first call in a session, wh
 size correction once (r3PG keeps a static flag; later calls, and so every calibration loop,
 match the default).
 
-Notes of \code{R CMD check}: the package needs Cargo and rustc to build
-(SystemRequirements); the Rust glue is compiled into a static library in
-\code{src/rust} and linked into the package's shared library.
+Notes of \code{R CMD check --no-manual} (two, both expected): \emph{installed size} (the
+shared library holds the compiled Rust model, its batch engine and its differentiation, about 17
+Mb); \emph{checking should be performed on sources prepared by R CMD build} (the package is
+checked and installed from the project tree, because its Rust glue crate in \code{src/rust}
+depends on the project's crates by path). The package needs Cargo and rustc to build
+(SystemRequirements).
 }
