@@ -52,6 +52,9 @@ fn guarded<T: Into<Robj>>(f: impl FnOnce() -> Result<T>) -> Robj {
     }
 }
 
+/// Columns that hold text or months, whose numbers messages quote as written.
+const TEXT_COLUMNS: &[&str] = &["from", "to", "planted", "species", "parameter", "setting", "value", "date", "run"];
+
 /// A number as it is shown in messages (shortest round-trip form).
 fn shown(x: f64) -> String {
     let s = format!("{x:?}");
@@ -69,7 +72,20 @@ fn table(source: &str, df: &Robj) -> Result<Table> {
     let mut cols: Vec<Vec<(Cell, String)>> = Vec::with_capacity(columns.len());
     for (name, col) in headers.iter().zip(columns.values()) {
         let cells: Vec<(Cell, String)> = if let Some(x) = col.as_real_slice() {
-            x.iter().map(|&v| if v.is_nan() { (Cell::Empty, String::new()) } else { (Cell::Number(v), shown(v)) }).collect()
+            // messages quote a number as written only where it is not finite, implausibly
+            // large, or not expected (a month such as `from`): formatting every climate cell
+            // would double the call's time
+            x.iter()
+                .map(|&v| {
+                    if v.is_nan() {
+                        (Cell::Empty, String::new())
+                    } else if v.is_finite() && v.abs() < 1e4 && !TEXT_COLUMNS.contains(&name.as_str()) {
+                        (Cell::Number(v), String::new())
+                    } else {
+                        (Cell::Number(v), shown(v))
+                    }
+                })
+                .collect()
         } else if let Some(s) = col.as_str_iter() {
             s.map(|t| {
                 let t = t.trim();
