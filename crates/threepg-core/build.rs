@@ -18,6 +18,8 @@ fn main() {
         println!("cargo:rustc-link-lib=dylib=mvec");
         println!("cargo:rustc-cfg=threepg_libmvec");
     } else {
-        println!("cargo:warning=libmvec not found: solar tables use the scalar C library (last-bit differences from r3PG)");
+        println!(
+            "cargo:warning=libmvec not found: solar tables use the scalar C library (last-bit differences from r3PG)"
+        );
     }
 }

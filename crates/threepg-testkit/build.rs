@@ -11,7 +11,8 @@ fn main() {
     println!("cargo:rerun-if-env-changed=THREEPG_SHARED");
     let dir = match std::env::var_os("THREEPG_SHARED") {
         Some(d) => PathBuf::from(d),
-        None => PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")).join("../../../shared"),
+        None => PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+            .join("../../../shared"),
     };
     println!("cargo:rerun-if-changed=build.rs");
     if !dir.join("reference").is_dir() {

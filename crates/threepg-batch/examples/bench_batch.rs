@@ -47,8 +47,10 @@ fn black_box<T>(x: T) -> T {
 #[allow(clippy::needless_range_loop)]
 fn time_kernel<const N: usize>(name: &str, f: impl Fn(&[f64; N], &[f64; N]) -> [f64; N]) {
     let m = 4096 / N;
-    let xs: Vec<[f64; N]> = (0..m).map(|i| std::array::from_fn(|l| 0.01 + 37.0 * (((i * N + l) as f64 * 0.618034) % 1.0))).collect();
-    let ys: Vec<[f64; N]> = (0..m).map(|i| std::array::from_fn(|l| -3.0 + 6.0 * (((i * N + l) as f64 * 0.414214) % 1.0))).collect();
+    let xs: Vec<[f64; N]> =
+        (0..m).map(|i| std::array::from_fn(|l| 0.01 + 37.0 * (((i * N + l) as f64 * 0.618034) % 1.0))).collect();
+    let ys: Vec<[f64; N]> =
+        (0..m).map(|i| std::array::from_fn(|l| -3.0 + 6.0 * (((i * N + l) as f64 * 0.414214) % 1.0))).collect();
     let reps = 200;
     let mut best_t = f64::INFINITY;
     let mut best_l = f64::INFINITY;
@@ -83,10 +85,14 @@ fn kernel_only() {
     println!("widest vector variant on this CPU: {:?}", kernels::detected());
     println!("{:<34} {:>12} {:>12}", "kernel (x ∈ (0, 37], y ∈ [-3, 3])", "ns/lane tput", "ns/lane lat");
     fn all<const N: usize>() {
-        time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| std::array::from_fn(|i| threepg_core::real::libm_pow(x[i], y[i])));
+        time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| {
+            std::array::from_fn(|i| threepg_core::real::libm_pow(x[i], y[i]))
+        });
         for isa in [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512] {
             if kernels::by_isa::pow(isa, &[1.0; N], &[1.0; N]).is_some() {
-                time_kernel::<N>(&format!("pow vector {isa:?}, N = {N}"), |x, y| kernels::by_isa::pow(isa, x, y).unwrap());
+                time_kernel::<N>(&format!("pow vector {isa:?}, N = {N}"), |x, y| {
+                    kernels::by_isa::pow(isa, x, y).unwrap()
+                });
             }
         }
         time_kernel::<N>(&format!("exp glibc per lane, N = {N}"), |x, _| x.map(f64::exp));
@@ -169,10 +175,22 @@ fn main() {
     };
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
     println!("widest vector variant on this CPU: {:?}", kernels::detected());
-    println!("case {case}: {} months, {} species; {} hardware threads", base.n_months(), base.species.len(), std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    println!("{:<40} {:>8} {:>8} {:>10} {:>14} {:>16}", "path", "threads", "runs", "seconds", "runs/s", "runs/s/thread");
+    println!(
+        "case {case}: {} months, {} species; {} hardware threads",
+        base.n_months(),
+        base.species.len(),
+        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+    );
+    println!(
+        "{:<40} {:>8} {:>8} {:>10} {:>14} {:>16}",
+        "path", "threads", "runs", "seconds", "runs/s", "runs/s/thread"
+    );
     let row = |path: &str, threads: usize, n: usize, secs: f64| {
-        println!("{path:<40} {threads:>8} {n:>8} {secs:>10.3} {:>14.0} {:>16.0}", n as f64 / secs, n as f64 / secs / threads as f64);
+        println!(
+            "{path:<40} {threads:>8} {n:>8} {secs:>10.3} {:>14.0} {:>16.0}",
+            n as f64 / secs,
+            n as f64 / secs / threads as f64
+        );
     };
 
     // the plain core path, one thread
@@ -202,8 +220,13 @@ fn main() {
                     for (r, &want) in check.iter().enumerate().take(n) {
                         let got = out.get(r, 0).unwrap();
                         match kernel {
-                            Kernel::Libm => assert_eq!(got.to_bits(), want.to_bits(), "batch differs from the core loop"),
-                            Kernel::Vector => assert!((got - want).abs() <= 1e-12 * got.abs().max(want.abs()) + 1e-12, "run {r}: {got} vs {want}"),
+                            Kernel::Libm => {
+                                assert_eq!(got.to_bits(), want.to_bits(), "batch differs from the core loop")
+                            }
+                            Kernel::Vector => assert!(
+                                (got - want).abs() <= 1e-12 * got.abs().max(want.abs()) + 1e-12,
+                                "run {r}: {got} vs {want}"
+                            ),
                         }
                     }
                 }
@@ -226,7 +249,12 @@ fn main() {
                 let t = Instant::now();
                 let out = run_full(n_full, &runs, &opts).unwrap();
                 std::hint::black_box(&out);
-                row(&format!("batch {lanes:?} {}(full)", label(kernel, isa)), threads, n_full, t.elapsed().as_secs_f64());
+                row(
+                    &format!("batch {lanes:?} {}(full)", label(kernel, isa)),
+                    threads,
+                    n_full,
+                    t.elapsed().as_secs_f64(),
+                );
             }
         }
     }

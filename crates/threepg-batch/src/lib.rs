@@ -183,7 +183,9 @@ impl fmt::Display for BatchError {
             BatchError::Request(m) => write!(f, "requested output: {m}"),
             BatchError::Table(m) => write!(f, "parameter table: {m}"),
             BatchError::Threads(m) => write!(f, "thread pool: {m}"),
-            BatchError::Isa { requested, widest } => write!(f, "this CPU has no {requested:?} instructions (widest: {widest:?})"),
+            BatchError::Isa { requested, widest } => {
+                write!(f, "this CPU has no {requested:?} instructions (widest: {widest:?})")
+            }
         }
     }
 }
@@ -256,7 +258,9 @@ fn resolve(cells: &[Cell], r0: &Inputs<f64>) -> Result<Vec<Cell>, BatchError> {
                 return Err(BatchError::Request(format!("species {} of {} (0-based)", c.species, r0.species.len())));
             }
             let row = match c.month {
-                Month::Last => n_m.checked_sub(1).ok_or_else(|| BatchError::Request("the runs have no months".into()))?,
+                Month::Last => {
+                    n_m.checked_sub(1).ok_or_else(|| BatchError::Request("the runs have no months".into()))?
+                }
                 Month::Index(i) => i,
                 Month::Date(d) => {
                     let i = d.index() - r0.site.from.index();
@@ -362,7 +366,12 @@ fn task_size(opts: &BatchOptions, n: usize) -> usize {
     opts.task_runs.max(1).div_ceil(n) * n
 }
 
-fn reduced_with<P: Pack>(n_runs: usize, runs: Runs, cells: &[Cell], opts: &BatchOptions) -> Result<Reduced, BatchError> {
+fn reduced_with<P: Pack>(
+    n_runs: usize,
+    runs: Runs,
+    cells: &[Cell],
+    opts: &BatchOptions,
+) -> Result<Reduced, BatchError> {
     if n_runs == 0 || cells.is_empty() {
         return Ok(Reduced { cells: cells.to_vec(), values: vec![], masked: vec![] });
     }
@@ -386,7 +395,9 @@ fn reduced_with<P: Pack>(n_runs: usize, runs: Runs, cells: &[Cell], opts: &Batch
             |(t, (vals, mask))| -> Result<(), BatchError> {
                 let first = t * task;
                 let in_task = vals.len() / n_cells;
-                for (c, (vals, mask)) in vals.chunks_mut(P::N * n_cells).zip(mask.chunks_mut(P::N * n_cells)).enumerate() {
+                for (c, (vals, mask)) in
+                    vals.chunks_mut(P::N * n_cells).zip(mask.chunks_mut(P::N * n_cells)).enumerate()
+                {
                     let start = first + c * P::N;
                     let used = vals.len() / n_cells;
                     let inputs = chunk_inputs::<P>(runs, start, used)?;

@@ -2,7 +2,7 @@
 
 use crate::lanes::Pack;
 use crate::BatchError;
-use threepg_core::{Climate, Inputs, Parameters, SizeDist, Site, Species, Thinning};
+use threepg_core::{Climate, Inputs, Parameters, Site, SizeDist, Species, Thinning};
 
 /// Why run `b` cannot share lanes with run `a` (`None` if it can): runs of one batch must have
 /// the same settings, species count, planting dates, start date, length, soil class and
@@ -29,12 +29,26 @@ pub fn incompatibility(a: &Inputs<f64>, b: &Inputs<f64>) -> Option<String> {
             return Some(format!("species {s} planted {} instead of {}", y.planted, x.planted));
         }
         if x.thinning.len() != y.thinning.len() {
-            return Some(format!("species {s} has {} thinning events instead of {}", y.thinning.len(), x.thinning.len()));
+            return Some(format!(
+                "species {s} has {} thinning events instead of {}",
+                y.thinning.len(),
+                x.thinning.len()
+            ));
         }
     }
     let c = (&a.climate, &b.climate);
     let lens = |c: &Climate<f64>| {
-        [c.tmp_min.len(), c.tmp_max.len(), c.tmp_ave.len(), c.prcp.len(), c.srad.len(), c.frost_days.len(), c.vpd_day.len(), c.co2.len(), c.d13catm.len()]
+        [
+            c.tmp_min.len(),
+            c.tmp_max.len(),
+            c.tmp_ave.len(),
+            c.prcp.len(),
+            c.srad.len(),
+            c.frost_days.len(),
+            c.vpd_day.len(),
+            c.co2.len(),
+            c.d13catm.len(),
+        ]
     };
     if lens(c.0) != lens(c.1) {
         return Some("climate columns of different lengths".into());

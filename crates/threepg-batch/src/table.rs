@@ -9,8 +9,8 @@
 //! base value.
 
 use crate::BatchError;
-use threepg_core::Inputs;
 use threepg_core::catalogue::PLAUSIBLE_MAGNITUDE;
+use threepg_core::Inputs;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Table {
@@ -60,11 +60,20 @@ fn column(header: &str) -> Result<Column, BatchError> {
 impl ParameterTable {
     /// A table from column headers (see the module documentation; no `species` among them),
     /// the optional species of each row, and the rows (NaN keeps the base value).
-    pub fn new(headers: &[&str], species: Option<Vec<Option<String>>>, rows: Vec<Vec<f64>>) -> Result<Self, BatchError> {
+    pub fn new(
+        headers: &[&str],
+        species: Option<Vec<Option<String>>>,
+        rows: Vec<Vec<f64>>,
+    ) -> Result<Self, BatchError> {
         let columns = headers.iter().map(|h| column(h)).collect::<Result<Vec<_>, _>>()?;
         for (i, r) in rows.iter().enumerate() {
             if r.len() != columns.len() {
-                return Err(BatchError::Table(format!("row {} has {} values for {} columns", i + 1, r.len(), columns.len())));
+                return Err(BatchError::Table(format!(
+                    "row {} has {} values for {} columns",
+                    i + 1,
+                    r.len(),
+                    columns.len()
+                )));
             }
         }
         if let Some(s) = &species {
@@ -161,7 +170,9 @@ impl ParameterTable {
                 } else if cell.is_empty() || cell == "NA" {
                     row.push(f64::NAN);
                 } else {
-                    let v = cell.parse::<f64>().map_err(|_| BatchError::Table(format!("{}: `{cell}` is not a number", at())))?;
+                    let v = cell
+                        .parse::<f64>()
+                        .map_err(|_| BatchError::Table(format!("{}: `{cell}` is not a number", at())))?;
                     if !v.is_finite() {
                         return Err(BatchError::Table(format!(
                             "{}: `{cell}` is not a finite number (leave the cell empty or write NA to keep the stand's value)",
@@ -185,7 +196,11 @@ impl ParameterTable {
                     (None, Some(_)) => format!("run `{}` for every species (empty species)", key.0),
                     (None, None) => format!("run `{}`", key.0),
                 };
-                let hint = if species_col.is_none() { "; a run id may repeat only with a `species` column, one row per species" } else { "" };
+                let hint = if species_col.is_none() {
+                    "; a run id may repeat only with a `species` column, one row per species"
+                } else {
+                    ""
+                };
                 return Err(BatchError::Table(format!(
                     "row {line}, column `run`: {what} is given twice, in rows {first} and {line}{hint}"
                 )));
@@ -226,7 +241,10 @@ impl ParameterTable {
         for c in &self.columns {
             if let Some(s) = &c.species {
                 if !known(s) {
-                    return Err(BatchError::Table(format!("column `{}:{s}`: no species `{s}` (species: {names})", c.name)));
+                    return Err(BatchError::Table(format!(
+                        "column `{}:{s}`: no species `{s}` (species: {names})",
+                        c.name
+                    )));
                 }
             }
         }

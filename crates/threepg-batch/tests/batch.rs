@@ -36,11 +36,16 @@ fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
 /// years after the start (no reference data needed), then every r3PG reference case where the
 /// data is.
 fn stands() -> Vec<(String, Inputs<f64>)> {
-    let mut stands = vec![("example".to_string(), fixtures::example()), ("example_late_cohort".to_string(), fixtures::with_late_cohort(5))];
+    let mut stands = vec![
+        ("example".to_string(), fixtures::example()),
+        ("example_late_cohort".to_string(), fixtures::with_late_cohort(5)),
+    ];
     if let Some(shared) = shared::dir() {
         let cases = shared::cases(&shared);
         assert!(cases.len() >= 22);
-        stands.extend(cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().to_string(), shared::resolved_inputs(c))));
+        stands.extend(
+            cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().to_string(), shared::resolved_inputs(c))),
+        );
     }
     stands
 }
@@ -56,7 +61,8 @@ fn same(a: Option<f64>, b: Option<f64>) -> bool {
 fn bitwise_equal(a: &FullOutput, b: &FullOutput) -> bool {
     a.n_months() == b.n_months()
         && a.n_species == b.n_species
-        && (0..a.n_months()).all(|m| (0..a.n_species).all(|s| Var::ALL.iter().all(|&v| same(a.get(m, s, v), b.get(m, s, v)))))
+        && (0..a.n_months())
+            .all(|m| (0..a.n_species).all(|s| Var::ALL.iter().all(|&v| same(a.get(m, s, v), b.get(m, s, v)))))
 }
 
 /// Within 1e-12 relative (+1e-12 absolute), NaN where NaN, masked where masked.
@@ -127,12 +133,20 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
                     let opts = BatchOptions { lanes, kernel, threads: 1, run_options: ro, ..Default::default() };
                     let out = run_full(11, &runs, &opts).unwrap();
                     for &i in &at {
-                        let d = assert_matches_scalar(&format!("{name} (first_call {first_call}, {kernel:?}, {lanes:?}, run {i})"), kernel, &out[i], &want);
+                        let d = assert_matches_scalar(
+                            &format!("{name} (first_call {first_call}, {kernel:?}, {lanes:?}, run {i})"),
+                            kernel,
+                            &out[i],
+                            &want,
+                        );
                         if kernel == Kernel::Vector && !first_call {
                             worst.push((d.0, name.clone(), d.1));
                         }
                         // the same bits at every position and width
-                        assert!(bitwise_equal(&out[i], first.get_or_insert_with(|| out[i].clone())), "{name} {kernel:?} {lanes:?} run {i}");
+                        assert!(
+                            bitwise_equal(&out[i], first.get_or_insert_with(|| out[i].clone())),
+                            "{name} {kernel:?} {lanes:?} run {i}"
+                        );
                     }
                 }
             }
@@ -149,7 +163,8 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
 fn every_cell(inputs: &Inputs<f64>) -> Vec<Cell> {
     let mut cells = Vec::new();
     for s in 0..inputs.species.len() {
-        for var in [Var::biom_stem, Var::stems_n, Var::lai, Var::asw, Var::dbh, Var::volume, Var::mort_thinn, Var::gpp] {
+        for var in [Var::biom_stem, Var::stems_n, Var::lai, Var::asw, Var::dbh, Var::volume, Var::mort_thinn, Var::gpp]
+        {
             for month in [Month::Last, Month::Index(1), Month::Index(inputs.n_months() / 2)] {
                 cells.push(Cell { species: s, var, month });
             }
@@ -160,13 +175,20 @@ fn every_cell(inputs: &Inputs<f64>) -> Vec<Cell> {
 
 #[test]
 fn results_do_not_depend_on_lanes_threads_or_batch_size() {
-    let chosen = ["example", "example_late_cohort", "solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"];
+    let chosen =
+        ["example", "example_late_cohort", "solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"];
     for (case, base) in stands().into_iter().filter(|(n, _)| chosen.contains(&n.as_str())) {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         let n = 37;
         for kernel in [Kernel::Libm, Kernel::Vector] {
-            let reference = run_reduced(n, &runs, &cells, &BatchOptions { lanes: LaneWidth::Scalar, kernel, threads: 1, ..Default::default() }).unwrap();
+            let reference = run_reduced(
+                n,
+                &runs,
+                &cells,
+                &BatchOptions { lanes: LaneWidth::Scalar, kernel, threads: 1, ..Default::default() },
+            )
+            .unwrap();
             for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8, LaneWidth::X16, LaneWidth::X32] {
                 for threads in [1, 2] {
                     for task_runs in [1, 8, 64] {
@@ -185,7 +207,10 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
             let out = run_reduced(n - 20, &shifted, &cells, &BatchOptions { kernel, ..Default::default() }).unwrap();
             for r in 0..n - 20 {
                 for k in 0..cells.len() {
-                    assert!(same(out.get(r, k), reference.get(r + 20, k)), "{case} {kernel:?} sub-batch run {r} cell {k}");
+                    assert!(
+                        same(out.get(r, k), reference.get(r + 20, k)),
+                        "{case} {kernel:?} sub-batch run {r} cell {k}"
+                    );
                 }
             }
             // and each equals the scalar core run (Libm bitwise, Vector to 1e-12)
@@ -208,8 +233,10 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
 /// option of each batch: requests with different variants run side by side on the same threads.
 #[test]
 fn results_do_not_depend_on_the_instruction_set() {
-    let variants: Vec<kernels::Isa> =
-        [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512].into_iter().filter(|&v| v <= kernels::detected()).collect();
+    let variants: Vec<kernels::Isa> = [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512]
+        .into_iter()
+        .filter(|&v| v <= kernels::detected())
+        .collect();
     eprintln!("instruction-set variants compared on this CPU: {variants:?}");
     let base = fixtures::example();
     let opts = BatchOptions { isa: Some(kernels::Isa::Avx512), kernel: Kernel::Vector, ..Default::default() };
@@ -222,7 +249,15 @@ fn results_do_not_depend_on_the_instruction_set() {
         for lanes in [LaneWidth::X4, LaneWidth::X16] {
             let out: Vec<Reduced> = variants
                 .iter()
-                .map(|&v| run_reduced(19, &runs, &cells, &BatchOptions { lanes, kernel: Kernel::Vector, isa: Some(v), ..Default::default() }).unwrap())
+                .map(|&v| {
+                    run_reduced(
+                        19,
+                        &runs,
+                        &cells,
+                        &BatchOptions { lanes, kernel: Kernel::Vector, isa: Some(v), ..Default::default() },
+                    )
+                    .unwrap()
+                })
                 .collect();
             for (v, o) in variants.iter().zip(&out).skip(1) {
                 for r in 0..19 {
@@ -277,11 +312,7 @@ fn parameter_table_overrides_per_run_and_species() {
     let Some(shared) = shared::dir() else { return };
     let base = shared::resolved_inputs(&shared.join("reference/mixture_pjs"));
     let names: Vec<String> = base.species.iter().map(|s| s.name.clone()).collect();
-    let csv = format!(
-        "alphaCx,species,pFS20:{n1}\n0.05,,\n0.04,{n0},0.3\n,,\n",
-        n0 = names[0],
-        n1 = names[1]
-    );
+    let csv = format!("alphaCx,species,pFS20:{n1}\n0.05,,\n0.04,{n0},0.3\n,,\n", n0 = names[0], n1 = names[1]);
     let table = ParameterTable::from_csv(csv.as_bytes()).unwrap();
     assert_eq!(table.n_runs(), 3);
     table.check(&base).unwrap();
@@ -293,8 +324,12 @@ fn parameter_table_overrides_per_run_and_species() {
     assert_eq!(r1.species[1].parameters.pFS20, 0.3);
     assert_eq!(table.apply(&base, 2), base);
 
-    let cells = [Cell { species: 1, var: Var::biom_stem, month: Month::Last }, Cell { species: 0, var: Var::lai, month: Month::Index(10) }];
-    let out = run_parameter_sets(&base, &table, &cells, &BatchOptions { kernel: Kernel::Libm, ..Default::default() }).unwrap();
+    let cells = [
+        Cell { species: 1, var: Var::biom_stem, month: Month::Last },
+        Cell { species: 0, var: Var::lai, month: Month::Index(10) },
+    ];
+    let out = run_parameter_sets(&base, &table, &cells, &BatchOptions { kernel: Kernel::Libm, ..Default::default() })
+        .unwrap();
     for r in 0..3 {
         let mut full = FullOutput::new();
         threepg_core::run(&table.apply(&base, r), &RunOptions::default(), &mut full);
@@ -320,7 +355,17 @@ fn a_million_reduced_runs_stay_small() {
     let Some(shared) = shared::dir() else { return };
     let mut base = shared::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
     let cl = &mut base.climate;
-    for v in [&mut cl.tmp_min, &mut cl.tmp_max, &mut cl.tmp_ave, &mut cl.prcp, &mut cl.srad, &mut cl.frost_days, &mut cl.vpd_day, &mut cl.co2, &mut cl.d13catm] {
+    for v in [
+        &mut cl.tmp_min,
+        &mut cl.tmp_max,
+        &mut cl.tmp_ave,
+        &mut cl.prcp,
+        &mut cl.srad,
+        &mut cl.frost_days,
+        &mut cl.vpd_day,
+        &mut cl.co2,
+        &mut cl.d13catm,
+    ] {
         v.truncate(24);
     }
     let n = if cfg!(debug_assertions) { 20_000 } else { 1_000_000 };

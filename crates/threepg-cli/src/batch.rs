@@ -3,10 +3,10 @@
 
 use crate::files::{write_stdout, Output, Outputs};
 use crate::output::{csv_field, month_end, number, Format, ParquetTable};
-use std::io::Write;
 use crate::Failure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
+use std::io::Write;
 use std::path::Path;
 use std::time::{Duration, Instant};
 use threepg_batch::{run_parameter_sets, BatchOptions, Cell, Kernel, Month, ParameterTable};
@@ -76,7 +76,9 @@ pub fn run_sets(
     let months = parse_months(at, base)?;
     let cells: Vec<Cell> = months
         .iter()
-        .flat_map(|&month| (0..base.species.len()).flat_map(move |species| vars.iter().map(move |&var| Cell { species, var, month })))
+        .flat_map(|&month| {
+            (0..base.species.len()).flat_map(move |species| vars.iter().map(move |&var| Cell { species, var, month }))
+        })
         .collect();
     let progress = Progress::new(table.n_runs());
     let report = |done: usize, _total: usize| progress.update(done);
@@ -84,7 +86,12 @@ pub fn run_sets(
         Math::Exact => Kernel::Libm,
         Math::Fast => Kernel::Vector,
     };
-    let opts = BatchOptions { kernel, run_options: RunOptions { first_call }, progress: Some(&report), ..BatchOptions::default() };
+    let opts = BatchOptions {
+        kernel,
+        run_options: RunOptions { first_call },
+        progress: Some(&report),
+        ..BatchOptions::default()
+    };
     let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
     progress.bar.finish_and_clear();
     // each kept value as (run, species, variable, date, value)
@@ -94,7 +101,13 @@ pub fn run_sets(
             reduced.cells.iter().enumerate().filter_map(move |(k, cell)| {
                 let v = reduced.get(run, k)?;
                 let Month::Index(m) = cell.month else { unreachable!("months are resolved by the batch") };
-                Some((table.run_id(run), base.species[cell.species].name.as_str(), cell.var.name(), month_end(base.date(m)), v))
+                Some((
+                    table.run_id(run),
+                    base.species[cell.species].name.as_str(),
+                    cell.var.name(),
+                    month_end(base.date(m)),
+                    v,
+                ))
             })
         })
     };

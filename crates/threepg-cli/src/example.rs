@@ -14,7 +14,8 @@ pub fn tables() -> Vec<(&'static str, String)> {
 /// Writes the example tables into `dir` (created if needed); refuses to overwrite files. The
 /// tables are written together or not at all.
 pub fn write(dir: &Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("creating {}: {}", dir.display(), describe(&e))))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::input(format!("creating {}: {}", dir.display(), describe(&e))))?;
     let tables = tables();
     for (name, _) in &tables {
         let path = dir.join(name);

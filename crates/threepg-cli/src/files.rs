@@ -130,18 +130,22 @@ impl Outputs {
         let (kind, folder) = match (&meta, &resolved) {
             // a link to an existing file: act on the file it points to
             (Some(m), Some(target)) if m.file_type().is_symlink() => match fs::metadata(target) {
-                Ok(t) if t.is_file() => {
-                    (Kind::Replace { target: target.clone(), mode: Some(t.permissions()) }, folder_of(target).to_path_buf())
-                }
+                Ok(t) if t.is_file() => (
+                    Kind::Replace { target: target.clone(), mode: Some(t.permissions()) },
+                    folder_of(target).to_path_buf(),
+                ),
                 Ok(t) if t.is_dir() => return Err(bad_path(path, "it is a folder")),
                 _ => (Kind::Copy { target: path.to_path_buf() }, std::env::temp_dir()),
             },
             // a dangling link: writing through it creates the file it points to
-            (Some(m), None) if m.file_type().is_symlink() => (Kind::Copy { target: path.to_path_buf() }, std::env::temp_dir()),
-            (Some(m), _) if m.is_dir() => return Err(bad_path(path, "it is a folder")),
-            (Some(m), _) if m.is_file() => {
-                (Kind::Replace { target: path.to_path_buf(), mode: Some(m.permissions()) }, folder_of(path).to_path_buf())
+            (Some(m), None) if m.file_type().is_symlink() => {
+                (Kind::Copy { target: path.to_path_buf() }, std::env::temp_dir())
             }
+            (Some(m), _) if m.is_dir() => return Err(bad_path(path, "it is a folder")),
+            (Some(m), _) if m.is_file() => (
+                Kind::Replace { target: path.to_path_buf(), mode: Some(m.permissions()) },
+                folder_of(path).to_path_buf(),
+            ),
             (Some(_), _) => (Kind::Copy { target: path.to_path_buf() }, std::env::temp_dir()),
             (None, _) => {
                 let folder = folder_of(path);
@@ -211,7 +215,8 @@ impl Outputs {
                 }
                 Kind::Copy { target } => {
                     let mut from = File::open(&temp).map_err(fail)?;
-                    let mut to = fs::OpenOptions::new().write(true).create(true).truncate(true).open(target).map_err(fail)?;
+                    let mut to =
+                        fs::OpenOptions::new().write(true).create(true).truncate(true).open(target).map_err(fail)?;
                     io::copy(&mut from, &mut to).map_err(pipe_or(fail))?;
                     to.flush().map_err(fail)?;
                     unregister(&temp);

@@ -22,12 +22,14 @@ pub fn likelihood(observations: Vec<Observation>, sigma: Option<&str>) -> Result
     let mut pairs = Vec::new();
     for pair in sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) = pair.split_once('=').ok_or_else(|| format!("--sigma: `{pair}` is not VARIABLE=VALUE"))?;
-        let v: f64 = value.trim().parse().map_err(|_| format!("--sigma: {name} = `{value}` is not a positive number"))?;
+        let v: f64 =
+            value.trim().parse().map_err(|_| format!("--sigma: {name} = `{value}` is not a positive number"))?;
         pairs.push((name, v));
     }
     let sigmas = threepg_diff::spec::parse_sigmas(pairs).map_err(|e| {
         if e.starts_with("give") {
-            "--sigma: give a standard deviation for each observed variable to use, e.g. --sigma biom_stem=3,dbh=0.5".to_string()
+            "--sigma: give a standard deviation for each observed variable to use, e.g. --sigma biom_stem=3,dbh=0.5"
+                .to_string()
         } else {
             format!("--sigma: {e}")
         }

@@ -12,8 +12,8 @@ mod output;
 mod plot;
 mod select;
 
-use clap::{Args, Parser, Subcommand};
 use batch::Math;
+use clap::{Args, Parser, Subcommand};
 use files::{is_stdout, write_stdout, Outputs};
 use output::Format;
 use select::Selection;
@@ -310,7 +310,14 @@ fn observations(path: &Path, inputs: &Inputs<f64>) -> Result<plot::Observations,
 }
 
 /// Draws `vars` into the temporary of output `pic`.
-fn draw(outs: &Outputs, pic: files::Output, inputs: &Inputs<f64>, out: &FullOutput, vars: &[Var], args: &PlotArgs) -> Result<(), Failure> {
+fn draw(
+    outs: &Outputs,
+    pic: files::Output,
+    inputs: &Inputs<f64>,
+    out: &FullOutput,
+    vars: &[Var],
+    args: &PlotArgs,
+) -> Result<(), Failure> {
     let obs = match &args.observations {
         Some(p) => observations(p, inputs)?,
         None => plot::Observations::default(),
@@ -326,7 +333,14 @@ fn file_output(output: &Option<PathBuf>) -> Option<&Path> {
 }
 
 /// Writes the table of one run into `table` (a file) or to standard output.
-fn write_table(outs: &Outputs, table: Option<files::Output>, format: Format, result: &FullOutput, names: &[&str], sel: &Selection) -> Result<(), Failure> {
+fn write_table(
+    outs: &Outputs,
+    table: Option<files::Output>,
+    format: Format,
+    result: &FullOutput,
+    names: &[&str],
+    sel: &Selection,
+) -> Result<(), Failure> {
     match table {
         Some(t) if format == Format::Parquet => outs.write(t, |w| output::write_parquet(w, result, names, sel)),
         Some(t) => outs.write(t, |w| output::write_text(format, w, result, names, sel)),
@@ -336,7 +350,12 @@ fn write_table(outs: &Outputs, table: Option<files::Output>, format: Format, res
 
 /// The tidy gradient table: `input,species,value`, the objective's value in the row `objective`,
 /// then one row per input (`species` empty for inputs that belong to no species).
-fn write_gradient(w: &mut dyn std::io::Write, g: &threepg_diff::Gradient, wrt: &[threepg_diff::Wrt], inputs: &Inputs<f64>) -> std::io::Result<()> {
+fn write_gradient(
+    w: &mut dyn std::io::Write,
+    g: &threepg_diff::Gradient,
+    wrt: &[threepg_diff::Wrt],
+    inputs: &Inputs<f64>,
+) -> std::io::Result<()> {
     writeln!(w, "input,species,value")?;
     writeln!(w, "objective,,{}", output::number(g.value))?;
     for (x, d) in wrt.iter().zip(&g.gradient) {
@@ -352,7 +371,9 @@ fn execute(command: &Command) -> Result<(), Failure> {
             let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
                 .map_err(Failure::input)?;
             if selection.variables.is_none() && selection.groups.is_none() {
-                return Err(Failure::input("--parameter-sets: choose the outputs to keep with --variables or --groups"));
+                return Err(Failure::input(
+                    "--parameter-sets: choose the outputs to keep with --variables or --groups",
+                ));
             }
             if selection.every.is_some() || selection.months.is_some() {
                 return Err(Failure::input("--parameter-sets keeps the months of --at (last, first or YYYY-MM,...); --every and --months apply to single runs"));
@@ -433,7 +454,8 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 GradientMode::Reverse => threepg_diff::Mode::Reverse,
             };
             let options = RunOptions { first_call: input.first_call };
-            let mut g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
+            let mut g =
+                threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
             if g.value.is_nan() {
                 // derivatives of an undefined value are undefined, whatever the sweep returned
                 g.gradient.iter_mut().for_each(|d| *d = f64::NAN);

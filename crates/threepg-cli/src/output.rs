@@ -79,7 +79,11 @@ pub fn number(x: f64) -> String {
     if x.is_nan() {
         "NaN".into()
     } else if x.is_infinite() {
-        if x > 0.0 { "Inf".into() } else { "-Inf".into() }
+        if x > 0.0 {
+            "Inf".into()
+        } else {
+            "-Inf".into()
+        }
     } else {
         // Rust's debug format is the shortest round-trip decimal, with an exponent for very
         // small or large numbers; R writes integers without ".0"
@@ -108,7 +112,12 @@ struct Cell<'a> {
 
 /// Calls `f` for every kept (month, species, variable) cell in order; masked cells (cohort not
 /// planted yet or without trees) are left out, as r3PG drops its NA rows.
-fn for_each_cell(out: &FullOutput, species: &[&str], sel: &Selection, mut f: impl FnMut(Cell) -> io::Result<()>) -> io::Result<()> {
+fn for_each_cell(
+    out: &FullOutput,
+    species: &[&str],
+    sel: &Selection,
+    mut f: impl FnMut(Cell) -> io::Result<()>,
+) -> io::Result<()> {
     for m in 0..out.n_months() {
         if !sel.keeps_month(m, out.dates[m]) {
             continue;
@@ -230,7 +239,13 @@ pub fn write_parquet<W: Write + Send>(w: W, out: &FullOutput, species: &[&str], 
 }
 
 /// Writes `out` as a text table (`Long` or `Wide`).
-pub fn write_text(format: Format, w: &mut dyn Write, out: &FullOutput, species: &[&str], sel: &Selection) -> io::Result<()> {
+pub fn write_text(
+    format: Format,
+    w: &mut dyn Write,
+    out: &FullOutput,
+    species: &[&str],
+    sel: &Selection,
+) -> io::Result<()> {
     match format {
         Format::Long | Format::Parquet => write_long(w, out, species, sel),
         Format::Wide => write_wide(w, out, species, sel),

@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 use std::path::Path;
 use std::sync::Once;
-use threepg_core::{FullOutput, Var, YearMonth};
 use threepg_core::Observation;
+use threepg_core::{FullOutput, Var, YearMonth};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();

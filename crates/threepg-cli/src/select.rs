@@ -24,10 +24,17 @@ pub struct Selection {
 impl Selection {
     /// Parses `--variables`, `--groups`, `--every` and `--months`. Both lists empty: all 106
     /// variables.
-    pub fn parse(variables: Option<&str>, groups: Option<&str>, every: Option<&str>, months: Option<&str>) -> Result<Self, String> {
+    pub fn parse(
+        variables: Option<&str>,
+        groups: Option<&str>,
+        every: Option<&str>,
+        months: Option<&str>,
+    ) -> Result<Self, String> {
         for (option, text) in [("--variables", variables), ("--groups", groups)] {
             if text.is_some_and(|t| list(Some(t)).next().is_none()) {
-                return Err(format!("{option} is empty: name at least one (or leave the option out for all variables)"));
+                return Err(format!(
+                    "{option} is empty: name at least one (or leave the option out for all variables)"
+                ));
             }
         }
         let mut vars = Vec::new();
@@ -42,9 +49,13 @@ impl Selection {
                 let close: Vec<&str> = Var::ALL
                     .iter()
                     .map(|v| v.name())
-                    .filter(|n| n.to_lowercase().contains(&name.to_lowercase()) || name.to_lowercase().contains(&n.to_lowercase()))
+                    .filter(|n| {
+                        n.to_lowercase().contains(&name.to_lowercase())
+                            || name.to_lowercase().contains(&n.to_lowercase())
+                    })
                     .collect();
-                let hint = if close.is_empty() { String::new() } else { format!(" (did you mean {}?)", close.join(", ")) };
+                let hint =
+                    if close.is_empty() { String::new() } else { format!(" (did you mean {}?)", close.join(", ")) };
                 format!("--variables: unknown variable `{name}`{hint}; `threepg variables` lists them")
             })?;
             vars.push(v);
@@ -106,7 +117,9 @@ mod tests {
         assert_eq!(s.variables, vec![Var::lai, Var::dbh]);
         let e = Selection::parse(Some("biomstem"), None, None, None).unwrap_err();
         assert!(e.contains("unknown variable `biomstem`"), "{e}");
-        assert!(Selection::parse(None, Some("stocks"), Some("year"), None).unwrap().keeps_month(12, YearMonth::new(2001, 1)));
+        assert!(Selection::parse(None, Some("stocks"), Some("year"), None)
+            .unwrap()
+            .keeps_month(12, YearMonth::new(2001, 1)));
         assert!(Selection::parse(None, None, None, Some("13")).is_err());
         let ex = threepg_core::example::inputs();
         assert_eq!(output_row("last", &ex), Ok(ex.n_months() - 1));

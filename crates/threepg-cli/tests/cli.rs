@@ -6,14 +6,12 @@
 use std::collections::HashMap;
 use threepg_testkit::shared;
 
-use threepg_testkit::shared::settings_arg;
 use std::process::Command;
-
+use threepg_testkit::shared::settings_arg;
 
 fn threepg() -> Command {
     Command::new(env!("CARGO_BIN_EXE_threepg"))
 }
-
 
 #[test]
 fn run_reproduces_r3pg_from_its_input_tables() {
@@ -27,7 +25,8 @@ fn run_reproduces_r3pg_from_its_input_tables() {
         let name = format!("{}/{file}", case.file_name().unwrap().to_string_lossy());
         let out = tmp.path().join("out.csv");
         let mut cmd = threepg();
-        cmd.args(["run", case.join("inputs").to_str().unwrap(), "--settings", &settings_arg(&case), "--output"]).arg(&out);
+        cmd.args(["run", case.join("inputs").to_str().unwrap(), "--settings", &settings_arg(&case), "--output"])
+            .arg(&out);
         if file == "output_first_call.csv" {
             cmd.arg("--first-call");
         }
@@ -54,8 +53,10 @@ fn run_reproduces_r3pg_from_its_input_tables() {
                 (true, Some(v)) => panic!("{name}: {key:?} masked in r3PG, ours {v}"),
                 (false, None) => panic!("{name}: {key:?} missing from our output"),
                 (false, Some(v)) => {
-                    let (e, o): (f64, f64) = (value.parse().unwrap(), if v == "Inf" { f64::INFINITY } else { v.parse().unwrap() });
-                    let ok = (e.is_nan() && o.is_nan()) || e == o || (e - o).abs() <= 1e-10 * e.abs().max(o.abs()) + 1e-12;
+                    let (e, o): (f64, f64) =
+                        (value.parse().unwrap(), if v == "Inf" { f64::INFINITY } else { v.parse().unwrap() });
+                    let ok =
+                        (e.is_nan() && o.is_nan()) || e == o || (e - o).abs() <= 1e-10 * e.abs().max(o.abs()) + 1e-12;
                     assert!(ok, "{name}: {key:?}: r3PG {e}, ours {o}");
                     compared += 1;
                 }
@@ -72,7 +73,11 @@ fn bad_settings_and_bad_tables_exit_with_2_and_write_nothing() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out.csv");
     let inputs = shared.join("reference/vba_evergreen_pjs/inputs");
-    let r = threepg().args(["run", inputs.to_str().unwrap(), "--settings", "light_model=3", "--output"]).arg(&out).output().unwrap();
+    let r = threepg()
+        .args(["run", inputs.to_str().unwrap(), "--settings", "light_model=3", "--output"])
+        .arg(&out)
+        .output()
+        .unwrap();
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("light_model"));
     assert!(!out.exists());

@@ -4,10 +4,9 @@
 
 use threepg_testkit::shared;
 
-use threepg_testkit::shared::settings_arg;
 use std::path::Path;
 use std::process::{Command, Output};
-
+use threepg_testkit::shared::settings_arg;
 
 fn threepg(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_threepg")).args(args).output().unwrap()
@@ -79,7 +78,8 @@ fn parquet_output_holds_the_long_table() {
     let mut n = 0;
     for (row, want) in reader.get_row_iter(None).unwrap().zip(&expected) {
         let row = row.unwrap();
-        let fields: Vec<String> = row.get_column_iter().map(|(_, f)| f.to_string().trim_matches('"').to_string()).collect();
+        let fields: Vec<String> =
+            row.get_column_iter().map(|(_, f)| f.to_string().trim_matches('"').to_string()).collect();
         assert_eq!(&fields[..4], &want[..4]);
         let v: f64 = fields[4].parse().unwrap();
         let w: f64 = want[4].parse().unwrap();
@@ -94,7 +94,16 @@ fn parquet_output_holds_the_long_table() {
 fn example_plot_is_a_png_with_ink_in_every_panel() {
     let tmp = tempfile::tempdir().unwrap();
     let png = tmp.path().join("example.png");
-    let r = threepg(&["plot", "--example", "--variables", "biom_stem,dbh,height,stems_n", "--size", "1000x700", "-o", s(&png)]);
+    let r = threepg(&[
+        "plot",
+        "--example",
+        "--variables",
+        "biom_stem,dbh,height,stems_n",
+        "--size",
+        "1000x700",
+        "-o",
+        s(&png),
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let img = image::open(&png).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (1000, 700));
@@ -191,9 +200,23 @@ fn example_tables_rerun_to_the_built_in_example() {
 fn gradient_command_matches_finite_differences_in_both_modes() {
     use threepg_core::{run, FullOutput, RunOptions, Var};
     let grad = |mode: &str| -> Vec<f64> {
-        let r = threepg(&["gradient", "--example", "--wrt", "alphaCx,pFS20,initial:biom_stem", "--objective", "variable:biom_stem@last", "--mode", mode]);
+        let r = threepg(&[
+            "gradient",
+            "--example",
+            "--wrt",
+            "alphaCx,pFS20,initial:biom_stem",
+            "--objective",
+            "variable:biom_stem@last",
+            "--mode",
+            mode,
+        ]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        String::from_utf8(r.stdout).unwrap().lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse().unwrap()).collect()
+        String::from_utf8(r.stdout)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect()
     };
     let (fwd, rev) = (grad("forward"), grad("reverse"));
     for (a, b) in fwd.iter().zip(&rev) {
@@ -227,7 +250,18 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
     }
     std::fs::write(&sets, text).unwrap();
     let out = tmp.path().join("out.csv");
-    let r = threepg(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem,dbh", "--at", "last,2010-06", "-o", s(&out)]);
+    let r = threepg(&[
+        "run",
+        "--example",
+        "--parameter-sets",
+        s(&sets),
+        "--variables",
+        "biom_stem,dbh",
+        "--at",
+        "last,2010-06",
+        "-o",
+        s(&out),
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let body = std::fs::read_to_string(&out).unwrap();
     let rows: Vec<Vec<&str>> = body.lines().skip(1).map(|l| l.split(',').collect()).collect();
@@ -235,11 +269,29 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
     // run set7 is bitwise a direct run (`--math exact`, the default), and within 1e-12 of it
     // with `--math fast`
     let fast = tmp.path().join("fast.csv");
-    let r = threepg(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem,dbh", "--at", "last,2010-06", "--math", "fast", "-o", s(&fast)]);
+    let r = threepg(&[
+        "run",
+        "--example",
+        "--parameter-sets",
+        s(&sets),
+        "--variables",
+        "biom_stem,dbh",
+        "--at",
+        "last,2010-06",
+        "--math",
+        "fast",
+        "-o",
+        s(&fast),
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let fast_body = std::fs::read_to_string(&fast).unwrap();
     let value_of = |body: &str| -> f64 {
-        body.lines().map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[0] == "set7" && r[2] == "biom_stem" && r[3] == "2029-12-31").unwrap()[4].parse().unwrap()
+        body.lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|r| r[0] == "set7" && r[2] == "biom_stem" && r[3] == "2029-12-31")
+            .unwrap()[4]
+            .parse()
+            .unwrap()
     };
     let mut inputs = threepg_core::example::inputs();
     inputs.species[0].parameters.alphaCx = 0.06 + 0.002 * 7.0;
@@ -254,8 +306,25 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
     assert_eq!(fast_body.lines().count(), body.lines().count());
     // an output folder that does not exist is an input error before any run
     let missing = tmp.path().join("no-such-folder").join("runs.csv");
-    fails(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&missing)], &missing, &["no-such-folder", "does not exist"]);
+    fails(
+        &["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&missing)],
+        &missing,
+        &["no-such-folder", "does not exist"],
+    );
     // a bad parameter name is an input error naming the column
     std::fs::write(&sets, "run,alphaCxx\n1,0.05\n").unwrap();
-    fails(&["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "-o", s(&out.with_extension("x"))], &out.with_extension("x"), &["alphaCxx"]);
+    fails(
+        &[
+            "run",
+            "--example",
+            "--parameter-sets",
+            s(&sets),
+            "--variables",
+            "biom_stem",
+            "-o",
+            s(&out.with_extension("x")),
+        ],
+        &out.with_extension("x"),
+        &["alphaCxx"],
+    );
 }

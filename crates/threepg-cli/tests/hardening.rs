@@ -125,7 +125,9 @@ fn concurrent_writers_of_one_file_never_leave_a_mixed_file() {
     let out = tmp.path().join("out.csv");
     for _ in 0..3 {
         let children: Vec<_> = (0..4)
-            .map(|_| Command::new(BIN).args(["run", "--example", "-o", s(&out)]).stderr(Stdio::piped()).spawn().unwrap())
+            .map(|_| {
+                Command::new(BIN).args(["run", "--example", "-o", s(&out)]).stderr(Stdio::piped()).spawn().unwrap()
+            })
             .collect();
         for c in children {
             let o = c.wait_with_output().unwrap();
@@ -166,7 +168,8 @@ fn ctrl_c_and_sigterm_leave_no_temporary_behind() {
         let outdir = tmp.path().join("out");
         fs::create_dir(&outdir).unwrap();
         let out = outdir.join("out.csv");
-        let mut child = Command::new(BIN).args(["run", s(&stand), "-o", s(&out)]).stderr(Stdio::null()).spawn().unwrap();
+        let mut child =
+            Command::new(BIN).args(["run", s(&stand), "-o", s(&out)]).stderr(Stdio::null()).spawn().unwrap();
         let start = std::time::Instant::now();
         while temporaries(&outdir).is_empty() {
             assert!(start.elapsed().as_secs() < 30, "no temporary appeared");
@@ -194,19 +197,37 @@ fn sets(tmp: &Path, text: &str, extra: &[&str]) -> Output {
 fn bad_parameter_set_tables_are_errors_naming_row_and_column() {
     let tmp = tempfile::tempdir().unwrap();
     let t = tmp.path();
-    assert_input_error(&sets(t, "run,alphaCx\n1,0.05\n1,0.06\n", &[]), &["sets.csv", "row 3", "run `1` is given twice, in rows 2 and 3"]);
+    assert_input_error(
+        &sets(t, "run,alphaCx\n1,0.05\n1,0.06\n", &[]),
+        &["sets.csv", "row 3", "run `1` is given twice, in rows 2 and 3"],
+    );
     assert_input_error(
         &sets(t, "run,species,alphaCx\n1,Picea abies,0.05\n1,Picea abies,0.06\n", &[]),
         &["row 3", "species `Picea abies` is given twice"],
     );
-    assert_input_error(&sets(t, "run,alphaCx,alphaCx\n1,0.05,0.06\n", &[]), &["column `alphaCx` appears twice (columns 2 and 3)"]);
-    assert_input_error(&sets(t, "run,alphaCx\n1,Inf\n", &[]), &["row 2, column `alphaCx`", "`Inf` is not a finite number"]);
-    assert_input_error(&sets(t, "run,alphaCx\n1,NaN\n", &[]), &["row 2, column `alphaCx`", "`NaN` is not a finite number"]);
+    assert_input_error(
+        &sets(t, "run,alphaCx,alphaCx\n1,0.05,0.06\n", &[]),
+        &["column `alphaCx` appears twice (columns 2 and 3)"],
+    );
+    assert_input_error(
+        &sets(t, "run,alphaCx\n1,Inf\n", &[]),
+        &["row 2, column `alphaCx`", "`Inf` is not a finite number"],
+    );
+    assert_input_error(
+        &sets(t, "run,alphaCx\n1,NaN\n", &[]),
+        &["row 2, column `alphaCx`", "`NaN` is not a finite number"],
+    );
     assert_input_error(&sets(t, "run,alphaCx\n1,1e400\n", &[]), &["`1e400` is not a finite number"]);
-    assert_input_error(&sets(t, "run,alphaCx\n1,0.05\n2,1e308\n", &[]), &["row 3, column `alphaCx`", "`1e308` is implausibly large"]);
+    assert_input_error(
+        &sets(t, "run,alphaCx\n1,0.05\n2,1e308\n", &[]),
+        &["row 3, column `alphaCx`", "`1e308` is implausibly large"],
+    );
     assert_input_error(&sets(t, "", &[]), &["sets.csv", "empty"]);
     assert_input_error(&sets(t, "run,alphaCx\n", &[]), &["sets.csv", "no parameter set"]);
-    assert_input_error(&sets(t, "run,alphaCX\n1,0.05\n", &[]), &["unknown parameter `alphaCX`", "did you mean `alphaCx`"]);
+    assert_input_error(
+        &sets(t, "run,alphaCX\n1,0.05\n", &[]),
+        &["unknown parameter `alphaCX`", "did you mean `alphaCx`"],
+    );
     // without a run column the rows are numbered (documented)
     let o = sets(t, "alphaCx\n0.05\n0.06\n", &[]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -350,16 +371,24 @@ fn thinnings_that_can_never_happen_as_written_are_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let stand = example_dir(tmp.path());
     // the example is 30 years old at the start and thinned at 40 and 50
-    for (age, needle) in [("-5", "at or before the planting"), ("0", "at or before the planting"), ("10", "already passed at the start")] {
-        fs::write(stand.join("thinning.csv"), format!("species,age,stems_n,stem,root,foliage\nPicea abies,{age},500,1,1,1\n"))
-            .unwrap();
+    for (age, needle) in
+        [("-5", "at or before the planting"), ("0", "at or before the planting"), ("10", "already passed at the start")]
+    {
+        fs::write(
+            stand.join("thinning.csv"),
+            format!("species,age,stems_n,stem,root,foliage\nPicea abies,{age},500,1,1,1\n"),
+        )
+        .unwrap();
         assert_input_error(&threepg(&["run", s(&stand)]), &["thinning.csv, row 2", needle]);
         // r3PG's replay (docs/r3pg-differences.md D15) stays available
         let o = threepg(&["run", s(&stand), "--replay-past-thinnings", "-o", "/dev/null"]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
-    fs::write(stand.join("thinning.csv"), "species,age,stems_n,stem,root,foliage\nPicea abies,40,500,1,1,1\nPicea abies,40,400,1,1,1\n")
-        .unwrap();
+    fs::write(
+        stand.join("thinning.csv"),
+        "species,age,stems_n,stem,root,foliage\nPicea abies,40,500,1,1,1\nPicea abies,40,400,1,1,1\n",
+    )
+    .unwrap();
     assert_input_error(&threepg(&["run", s(&stand)]), &["two thinnings at age 40, in rows 2 and 3"]);
 }
 
@@ -403,14 +432,28 @@ fn messages_quote_what_the_user_wrote() {
     assert_input_error(&threepg(&["run", s(&stand)]), &["separated by tabs"]);
     fs::write(stand.join("site.csv"), &site).unwrap();
     // an event number out of range names the species
-    let o = threepg(&["gradient", "--example", "--wrt", "thinning:Picea abies:9:stems_n", "--objective", "variable:dbh@last"]);
+    let o = threepg(&[
+        "gradient",
+        "--example",
+        "--wrt",
+        "thinning:Picea abies:9:stems_n",
+        "--objective",
+        "variable:dbh@last",
+    ]);
     assert_input_error(&o, &["Picea abies has 2 thinning events"]);
     assert_input_error(&threepg(&["run", "--example", "--variables", ""]), &["--variables is empty"]);
 }
 
 #[test]
 fn gradients_are_a_tidy_table_and_nan_objectives_have_nan_derivatives() {
-    let o = threepg(&["gradient", "--example", "--wrt", "alphaCx,site:asw_i,initial:biom_stem", "--objective", "variable:biom_stem@last"]);
+    let o = threepg(&[
+        "gradient",
+        "--example",
+        "--wrt",
+        "alphaCx,site:asw_i,initial:biom_stem",
+        "--objective",
+        "variable:biom_stem@last",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();

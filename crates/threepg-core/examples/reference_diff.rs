@@ -35,7 +35,10 @@ fn main() {
     }
     diffs.sort_by_key(|d| d.0);
     for (m, var, sp, theirs, ours) in diffs.iter().take(20) {
-        println!("month {m:>4} {var:<24} {sp:<24} r3PG {theirs:<24e} ours {ours:<24e} rel {:.2e}", ((theirs - ours) / theirs).abs());
+        println!(
+            "month {m:>4} {var:<24} {sp:<24} r3PG {theirs:<24e} ours {ours:<24e} rel {:.2e}",
+            ((theirs - ours) / theirs).abs()
+        );
     }
     println!("{name}: {} values not bitwise equal to r3PG's", diffs.len());
 }

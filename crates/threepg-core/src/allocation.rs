@@ -81,7 +81,7 @@ mod tests {
         grow(&mut s, &p, 3.0, 0.01, false, false);
         assert_eq!(s.biom_foliage_debt, 0.0);
         assert_eq!(s.biom_incr_stem, 0.2); // (3 − 2) · 0.2
-        // foliage restored from the debt, then grown and shed
+                                           // foliage restored from the debt, then grown and shed
         assert!((s.biom_foliage - (2.0 + 0.5 - 0.02)).abs() < 1e-15);
         assert!((s.biom_root - (10.0 + 0.3 - 0.15)).abs() < 1e-15);
     }

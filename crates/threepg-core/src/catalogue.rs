@@ -237,7 +237,6 @@ mod tests {
         assert_eq!(edit_distance("aws", "aws"), 0);
     }
 
-
     use super::*;
 
     #[test]

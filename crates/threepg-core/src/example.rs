@@ -144,7 +144,8 @@ pub fn species() -> Species<f64> {
 /// with a 12-row table; CO2 350 ppm and δ13C −7.1 ‰ as r3PG's defaults).
 pub fn climate() -> Climate<f64> {
     let n = (TO.index() - FROM.index() + 1) as usize;
-    let col = |k: usize| (0..n).map(|i| CLIMATE_NORMAL[k][FROM.plus(i as i64).month as usize - 1]).collect::<Vec<f64>>();
+    let col =
+        |k: usize| (0..n).map(|i| CLIMATE_NORMAL[k][FROM.plus(i as i64).month as usize - 1]).collect::<Vec<f64>>();
     Climate {
         tmp_min: col(0),
         tmp_max: col(1),

@@ -110,7 +110,11 @@ impl Settings {
                 self.height_model = match value {
                     1 => HeightModel::Power,
                     2 => HeightModel::Exponential,
-                    v => return Err(format!("setting height_model = {v}: allowed values are 1 (power law) and 2 (exponential)")),
+                    v => {
+                        return Err(format!(
+                            "setting height_model = {v}: allowed values are 1 (power law) and 2 (exponential)"
+                        ))
+                    }
                 }
             }
             "correct_bias" => self.correct_bias = flag(value)?,

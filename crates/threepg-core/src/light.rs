@@ -122,9 +122,7 @@ pub fn layers<R: Real>(h: &[R], hb: &[R]) -> Vec<R> {
 fn layer_sum<R: Real>(x: &[R], layer: &[R]) -> Vec<R> {
     layer
         .iter()
-        .map(|&ls| {
-            x.iter().zip(layer).fold(R::cst(0.0), |s, (&xj, &lj)| s + R::select(lj.eq(ls), xj, R::cst(0.0)))
-        })
+        .map(|&ls| x.iter().zip(layer).fold(R::cst(0.0), |s, (&xj, &lj)| s + R::select(lj.eq(ls), xj, R::cst(0.0))))
         .collect()
 }
 
@@ -172,26 +170,23 @@ pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zeni
         hb_min_l[i] = hbmin;
     }
 
-    let cvf: Vec<R> = (0..n)
-        .map(|i| crown_vol[i] * sp[i].stems_n / ((h_max_l[i] - hb_min_l[i]) * c(10000.0)))
-        .collect();
+    let cvf: Vec<R> =
+        (0..n).map(|i| crown_vol[i] * sp[i].stems_n / ((h_max_l[i] - hb_min_l[i]) * c(10000.0))).collect();
     let cvf = layer_sum(&cvf, &layer);
-    let ratio_mid: Vec<R> =
-        (0..n).map(|i| hmid[i] / (hb_min_l[i] + (h_max_l[i] - hb_min_l[i]) / c(2.0))).collect();
+    let ratio_mid: Vec<R> = (0..n).map(|i| hmid[i] / (hb_min_l[i] + (h_max_l[i] - hb_min_l[i]) / c(2.0))).collect();
     let kl: Vec<R> = (0..n).map(|i| pars[i].k * sp[i].lai).collect();
     let kl_l = layer_sum(&kl, &layer);
 
     let lambda_v: Vec<R> = (0..n)
         .map(|i| {
             let (k, lai, r) = (pars[i].k, sp[i].lai, ratio_mid[i]);
-            let v = c(0.012306) + c(0.2366090) * k * lai / kl_l[i] + c(0.029118) * r
-                + c(0.608381) * k * lai / kl_l[i] * r;
+            let v =
+                c(0.012306) + c(0.2366090) * k * lai / kl_l[i] + c(0.029118) * r + c(0.608381) * k * lai / kl_l[i] * r;
             v.set_where(no_lai[i], zero)
         })
         .collect();
     let lambda_v_l = layer_sum(&lambda_v, &layer);
-    let kls: Vec<R> =
-        (0..n).map(|i| pars[i].k * sp[i].lai_sa_ratio * pars[i].k * sp[i].lai / kl_l[i]).collect();
+    let kls: Vec<R> = (0..n).map(|i| pars[i].k * sp[i].lai_sa_ratio * pars[i].k * sp[i].lai / kl_l[i]).collect();
     let kls = layer_sum(&kls, &layer);
 
     let low_sun = zenith.gt(c(30.0));

@@ -476,9 +476,15 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
                 water::transpiration_pjs(&mut self.cohorts, &self.pars, cl.srad[r], dl, days);
                 zero
             }
-            SubModel::Mix => {
-                water::transpiration_mix(&mut self.cohorts, &self.pars, cl.srad[r], cl.vpd_day[r], dl, days, w.conduct_soil)
-            }
+            SubModel::Mix => water::transpiration_mix(
+                &mut self.cohorts,
+                &self.pars,
+                cl.srad[r],
+                cl.vpd_day[r],
+                dl,
+                days,
+                w.conduct_soil,
+            ),
         };
         let transp_total = self.cohorts.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
         let interc_total = water::interception(&mut self.cohorts, &self.pars, cl.prcp[r], lai_total, &self.shares);
@@ -697,7 +703,7 @@ mod tests {
         let d = |m| dormant::<f64>(m, 4.0, 11.0);
         assert!(d(1) && d(3) && !d(4) && !d(10) && d(11) && d(12));
         assert!(d(0)); // "month 0" (December before January) as r3PG
-        // southern: grow in October (10), fall in May (5)
+                       // southern: grow in October (10), fall in May (5)
         let s = |m| dormant::<f64>(m, 10.0, 5.0);
         assert!(!s(4) && s(5) && s(10) && !s(11));
         assert!(!dormant::<f64>(6, 0.0, 0.0));

@@ -21,10 +21,14 @@ pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R) -> R {
 /// `tgammaF · γ1 = 0`.
 #[inline(always)]
 pub fn litterfall_rate<R: Real>(x: R, f1: R, f0: R, tg: R) -> R {
-    R::select_with((tg * f1).eq(R::cst(0.0)), || f1, || {
-        let kg = R::cst(12.0) * (R::cst(1.0) + f1 / f0).ln() / tg;
-        f1 * f0 / (f0 + (f1 - f0) * (-kg * x).exp())
-    })
+    R::select_with(
+        (tg * f1).eq(R::cst(0.0)),
+        || f1,
+        || {
+            let kg = R::cst(12.0) * (R::cst(1.0) + f1 / f0).ln() / tg;
+            f1 * f0 / (f0 + (f1 - f0) * (-kg * x).exp())
+        },
+    )
 }
 
 /// Cardinal-temperature response `((T−Tmin)/(Topt−Tmin)) ((Tmax−T)/(Tmax−Topt))^((Tmax−Topt)/(Topt−Tmin))`,
@@ -54,9 +58,11 @@ pub fn co2<R: Real>(co2: R, f_calphax: R, f_cg0: R) -> (R, R) {
 /// Age modifier `1/(1 + ((age/MaxAge)/rAge)^nAge)`, 1 when nAge = 0.
 #[inline(always)]
 pub fn age<R: Real>(age_m: R, p: &Parameters<R>) -> R {
-    R::select_with(p.nAge.eq(R::cst(0.0)), || R::cst(1.0), || {
-        R::cst(1.0) / (R::cst(1.0) + ((age_m / p.MaxAge) / p.rAge).powf(p.nAge))
-    })
+    R::select_with(
+        p.nAge.eq(R::cst(0.0)),
+        || R::cst(1.0),
+        || R::cst(1.0) / (R::cst(1.0) + ((age_m / p.MaxAge) / p.rAge).powf(p.nAge)),
+    )
 }
 
 /// Vapour-pressure-deficit modifier `exp(−CoeffCond · VPD)`.
@@ -74,9 +80,11 @@ pub fn soil_water<R: Real>(asw: R, asw_max: R, sw_const: R, sw_power: R) -> R {
 /// Nutrition modifier `1 − (1 − fN0)(1 − FR)^fNn`, 1 when fNn = 0.
 #[inline(always)]
 pub fn nutrition<R: Real>(fertility: R, fn0: R, fnn: R) -> R {
-    R::select_with(fnn.eq(R::cst(0.0)), || R::cst(1.0), || {
-        R::cst(1.0) - (R::cst(1.0) - fn0) * (R::cst(1.0) - fertility).powf(fnn)
-    })
+    R::select_with(
+        fnn.eq(R::cst(0.0)),
+        || R::cst(1.0),
+        || R::cst(1.0) - (R::cst(1.0) - fn0) * (R::cst(1.0) - fertility).powf(fnn),
+    )
 }
 
 /// SWconst and SWpower of the site's soil class: the texture classes 1..4 use

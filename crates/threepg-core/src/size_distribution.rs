@@ -13,7 +13,9 @@ use crate::state::{Bias, Cohort};
 #[inline(always)]
 pub fn gamma_stirling<R: Real>(x: R) -> R {
     let c = R::cst;
-    x.powf(x - c(0.5)) * c(crate::constants::E_GAMMA).powf(-x) * c(2.0 * PI).powf(c(0.5))
+    x.powf(x - c(0.5))
+        * c(crate::constants::E_GAMMA).powf(-x)
+        * c(2.0 * PI).powf(c(0.5))
         * (c(1.0) + c(1.0) / (c(12.0) * x) + c(1.0) / (c(288.0) * x.sq())
             - c(139.0) / (c(51840.0) * x.powf(c(3.0)))
             - c(571.0) / (c(2488320.0) * x.powf(c(4.0))))
@@ -85,7 +87,13 @@ struct Weibull<R> {
 }
 
 #[inline(always)]
-fn weibull<R: Real>(scale_co: [R; 5], shape_co: [R; 5], loc_co: [R; 5], logs: [R; 4], fallback_centre: R) -> Weibull<R> {
+fn weibull<R: Real>(
+    scale_co: [R; 5],
+    shape_co: [R; 5],
+    loc_co: [R; 5],
+    logs: [R; 4],
+    fallback_centre: R,
+) -> Weibull<R> {
     let c = R::cst;
     let [ln_d, ln_rh, ln_age, ln_c] = logs;
     let scale = weibull_regression(scale_co, ln_d, ln_rh, ln_age, ln_c);
@@ -162,7 +170,14 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
         }
         // no bias for cohorts of age 0 or without trees
         let off = c(cx.age[i]).eq(zero) | s.stems_n.eq(zero);
-        for v in [&mut b.pfs_rel, &mut b.basal_area_rel, &mut b.height_rel_bias, &mut b.lcl_rel, &mut b.crown_rel, &mut b.ws_rel] {
+        for v in [
+            &mut b.pfs_rel,
+            &mut b.basal_area_rel,
+            &mut b.height_rel_bias,
+            &mut b.lcl_rel,
+            &mut b.crown_rel,
+            &mut b.ws_rel,
+        ] {
             *v = v.set_where(off, zero);
         }
 
@@ -219,7 +234,8 @@ pub fn allometry<R: Real>(
     let one = R::cst(1.0);
     match model {
         HeightModel::Power => (
-            (p.aH * pw.pow(site::H_DBH, dbh, p.nHB) * pw.pow(site::H_C, competition, p.nHC)) * (one + b.height_rel_bias),
+            (p.aH * pw.pow(site::H_DBH, dbh, p.nHB) * pw.pow(site::H_C, competition, p.nHC))
+                * (one + b.height_rel_bias),
             (p.aHL
                 * pw.pow(site::LCL_DBH, dbh, p.nHLB)
                 * pw.pow(site::LCL_LAI, lai_total, p.nHLL)
@@ -227,7 +243,10 @@ pub fn allometry<R: Real>(
                 * pw.pow(site::LCL_RH, height_rel, p.nHLrh))
                 * (one + b.lcl_rel),
         ),
-        HeightModel::Exponential => (exponential_height(p.aH, p.nHB, p.nHC, dbh, competition), exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition)),
+        HeightModel::Exponential => (
+            exponential_height(p.aH, p.nHB, p.nHC, dbh, competition),
+            exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition),
+        ),
     }
 }
 

@@ -46,7 +46,8 @@ pub fn solar_zenith_angle<R: Real>(lat: R) -> [R; 12] {
         let decl = R::cst(decl);
         let sza_prep = rad.sin() * decl.sin() + rad.cos() * decl.cos();
         let zenith = R::cst(180.0) / R::cst(PI)
-            * ((-sza_prep / (-sza_prep * sza_prep + R::cst(1.0)).powf(R::cst(0.5))).atan_vector_libm() + R::cst(2.0 * 1f64.atan()));
+            * ((-sza_prep / (-sza_prep * sza_prep + R::cst(1.0)).powf(R::cst(0.5))).atan_vector_libm()
+                + R::cst(2.0 * 1f64.atan()));
         let flip_n = north_tropic & (doy.gt(second) | doy.lt(first));
         let flip_s = south_tropic & (doy.gt(first) & doy.lt(second));
         zenith.set_where(flip_n | flip_s, -zenith)

@@ -23,9 +23,11 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
     for (s, p) in sp.iter_mut().zip(pars) {
         let inv_bl = c(1.0) / p.BLcond;
         // the tallest cohort (every cohort of a one-species stand) skips the exponential
-        let r = R::select_with(s.height.eq(h_max), || inv_bl, || {
-            inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(c(LN2) * (s.height / (h_max / c(2.0))).sq())).exp()
-        });
+        let r = R::select_with(
+            s.height.eq(h_max),
+            || inv_bl,
+            || inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(c(LN2) * (s.height / (h_max / c(2.0))).sq())).exp(),
+        );
         s.aero_resist = r.set_where(s.lai.eq(zero), zero);
     }
 }
@@ -182,7 +184,7 @@ mod tests {
         assert_eq!(w.asw, 100.0);
         assert_eq!(w.f_transp_scale, 1.0);
         assert_eq!(w.irrig_supl, 7.0); // stale, as in r3PG
-        // in = out + storage change
+                                       // in = out + storage change
         assert_eq!(90.0 + 50.0, w.asw + w.evapo_transp + w.prcp_runoff);
     }
 

@@ -4,8 +4,8 @@
 
 use threepg_testkit::shared;
 
-use threepg_testkit::shared::*;
 use threepg_core::*;
+use threepg_testkit::shared::*;
 
 /// A small deterministic generator (xorshift64*), so that failures can be replayed.
 struct Rng(u64);
@@ -19,7 +19,8 @@ impl Rng {
 }
 
 /// Parameters that are safe to scale by ±20 % without leaving their valid domain.
-const PERTURBED: &[&str] = &["alphaCx", "pFS20", "aWS", "nWS", "k", "gammaF1", "MaxCond", "SLA1", "wSx1000", "Y", "pRn", "fN0"];
+const PERTURBED: &[&str] =
+    &["alphaCx", "pFS20", "aWS", "nWS", "k", "gammaF1", "MaxCond", "SLA1", "wSx1000", "Y", "pRn", "fN0"];
 
 fn check(name: &str, inputs: &Inputs<f64>) {
     let mut out = FullOutput::new();
@@ -37,7 +38,8 @@ fn check(name: &str, inputs: &Inputs<f64>) {
                 continue;
             };
             assert!((m as i64) >= planted, "{name}: species {s} unmasked in month {m} before planting");
-            for v in [Var::biom_stem, Var::biom_root, Var::biom_foliage, Var::biom_foliage_debt, Var::stems_n, Var::asw] {
+            for v in [Var::biom_stem, Var::biom_root, Var::biom_foliage, Var::biom_foliage_debt, Var::stems_n, Var::asw]
+            {
                 let x = out.get(m, s, v).unwrap();
                 assert!(x >= 0.0, "{name}: {} = {x} < 0 for species {s} in month {m}", v.name());
             }
@@ -54,11 +56,15 @@ fn check(name: &str, inputs: &Inputs<f64>) {
         if g(m, Var::asw).is_nan() {
             continue;
         }
-        let refill = if g(m, Var::irrig_supl) != g(m - 1, Var::irrig_supl) || m == 1 { g(m, Var::irrig_supl) } else { 0.0 };
+        let refill =
+            if g(m, Var::irrig_supl) != g(m - 1, Var::irrig_supl) || m == 1 { g(m, Var::irrig_supl) } else { 0.0 };
         let lhs = g(m - 1, Var::asw) + g(m, Var::prcp) - g(m, Var::evapo_transp) - g(m, Var::prcp_runoff);
         let rhs = g(m, Var::asw);
         if (lhs - rhs).abs() > 1e-9 * (1.0 + rhs.abs()) {
-            assert!((lhs + refill - rhs).abs() < 1e-9 * (1.0 + rhs.abs()), "{name}: water balance off in month {m}: {lhs} vs {rhs}");
+            assert!(
+                (lhs + refill - rhs).abs() < 1e-9 * (1.0 + rhs.abs()),
+                "{name}: water balance off in month {m}: {lhs} vs {rhs}"
+            );
         }
     }
 }

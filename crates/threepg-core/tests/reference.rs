@@ -7,9 +7,9 @@
 
 use threepg_testkit::shared;
 
-use threepg_testkit::shared::*;
 use std::path::Path;
 use threepg_core::*;
+use threepg_testkit::shared::*;
 
 struct Worst {
     rel: f64,
@@ -52,7 +52,8 @@ fn compare(out: &FullOutput, names: &[String], table: &Path) -> (Vec<String>, Wo
                     if rel > worst.rel {
                         worst = Worst { rel, what: place.clone() };
                     }
-                    ((v - e).abs() > 1e-10 * scale + 1e-12).then(|| format!("{place}: r3PG {e:e}, ours {v:e} (rel {rel:.2e})"))
+                    ((v - e).abs() > 1e-10 * scale + 1e-12)
+                        .then(|| format!("{place}: r3PG {e:e}, ours {v:e} (rel {rel:.2e})"))
                 }
             }
         };

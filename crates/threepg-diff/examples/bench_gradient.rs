@@ -12,8 +12,26 @@ use threepg_core::{RunOptions, PARAMETERS};
 use threepg_diff::*;
 
 pub const VIGNETTE_20: [&str; 20] = [
-    "nWS", "aWS", "nHB", "nHC", "Tmin", "fN0", "aH", "fNn", "rhoMax", "pRn", "rAge", "Tmax", "thinPower", "alphaCx", "Topt", "gammaN1",
-    "rhoMin", "mS", "MaxAge", "pFS20",
+    "nWS",
+    "aWS",
+    "nHB",
+    "nHC",
+    "Tmin",
+    "fN0",
+    "aH",
+    "fNn",
+    "rhoMax",
+    "pRn",
+    "rAge",
+    "Tmax",
+    "thinPower",
+    "alphaCx",
+    "Topt",
+    "gammaN1",
+    "rhoMin",
+    "mS",
+    "MaxAge",
+    "pFS20",
 ];
 
 /// Median seconds of `f` over enough repetitions to fill about `budget` seconds.
@@ -54,7 +72,11 @@ fn main() {
         std::hint::black_box(value(&inputs, &opt, &objective));
     });
     let ll_value = value(&inputs, &opt, &objective);
-    println!("Solling log-likelihood = {ll_value} ({} months, {} observed cells)", inputs.n_months(), ll.observations.len());
+    println!(
+        "Solling log-likelihood = {ll_value} ({} months, {} observed cells)",
+        inputs.n_months(),
+        ll.observations.len()
+    );
     println!("f64 run of the objective: {:.3} ms", t_f64 * 1e3);
     let g = reverse_gradient(&inputs, &opt, &w26, &objective).unwrap();
     println!("tape: {} nodes, {:.1} MB", g.tape_nodes, g.tape_bytes as f64 / 1e6);

@@ -21,7 +21,6 @@
 //! let (value, grad) = gradient(&inputs, &wrt, &objective, Mode::Reverse).unwrap();
 //! ```
 
-
 /// The comparisons and `select` of a number type that carries derivatives: branches are decided
 /// on the value alone, and `select` passes the chosen operand through with its derivatives (the
 /// one-sided derivative policy of `docs/gradients.md`).
@@ -106,13 +105,24 @@ pub struct Gradient {
 /// [`RunOptions`]. `Err` names a `Wrt` that the inputs or the objective do not have.
 ///
 /// This is the entry point for the command line: `gradient(&inputs, &wrt, &objective, mode)`.
-pub fn gradient(inputs: &Inputs<f64>, wrt: &[Wrt], objective: &Objective, mode: Mode) -> Result<(f64, Vec<f64>), String> {
+pub fn gradient(
+    inputs: &Inputs<f64>,
+    wrt: &[Wrt],
+    objective: &Objective,
+    mode: Mode,
+) -> Result<(f64, Vec<f64>), String> {
     let g = gradient_with(inputs, &RunOptions::default(), wrt, objective, mode)?;
     Ok((g.value, g.gradient))
 }
 
 /// [`gradient`] with run options and diagnostics.
-pub fn gradient_with(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective, mode: Mode) -> Result<Gradient, String> {
+pub fn gradient_with(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    objective: &Objective,
+    mode: Mode,
+) -> Result<Gradient, String> {
     gradient_nan(inputs, options, wrt, objective, mode, NanCells::Skip)
 }
 
@@ -158,7 +168,12 @@ pub fn set(inputs: &mut Inputs<f64>, objective: &mut Objective, wrt: &Wrt, value
 }
 
 /// Forward mode with `N` tangents per run: `ceil(wrt.len() / N)` runs.
-pub fn forward_gradient<const N: usize>(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective) -> Result<Gradient, String> {
+pub fn forward_gradient<const N: usize>(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    objective: &Objective,
+) -> Result<Gradient, String> {
     forward::<N>(inputs, options, wrt, objective, NanCells::Skip)
 }
 
@@ -214,7 +229,13 @@ fn nan_if_nan(value: f64, mut grad: Vec<f64>) -> Vec<f64> {
 
 /// A Jacobian-vector product: the directional derivative of the objective along `direction`
 /// (one entry per `wrt`), with the value, in one forward run.
-pub fn jvp(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], direction: &[f64], objective: &Objective) -> Result<(f64, f64), String> {
+pub fn jvp(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    direction: &[f64],
+    objective: &Objective,
+) -> Result<(f64, f64), String> {
     assert_eq!(wrt.len(), direction.len(), "one direction entry per wrt");
     let (vars, sigmas) = objective.sigmas();
     let mut i: Inputs<Dual<1>> = inputs.lift();
@@ -227,11 +248,22 @@ pub fn jvp(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], direction: &
 }
 
 /// Reverse mode: one taped run, one sweep. Clears this thread's tape before and after.
-pub fn reverse_gradient(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective) -> Result<Gradient, String> {
+pub fn reverse_gradient(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    objective: &Objective,
+) -> Result<Gradient, String> {
     reverse(inputs, options, wrt, objective, NanCells::Skip)
 }
 
-fn reverse(inputs: &Inputs<f64>, options: &RunOptions, wrt: &[Wrt], objective: &Objective, nan_cells: NanCells) -> Result<Gradient, String> {
+fn reverse(
+    inputs: &Inputs<f64>,
+    options: &RunOptions,
+    wrt: &[Wrt],
+    objective: &Objective,
+    nan_cells: NanCells,
+) -> Result<Gradient, String> {
     let (vars, sigmas) = objective.sigmas();
     Tape::start();
     let mut i: Inputs<TapeVar> = inputs.lift();

@@ -24,7 +24,11 @@ pub struct LogLikelihood {
 pub enum Objective {
     /// The output `variable` of `species` in output row `month` (0 = initial state). A masked
     /// cell (r3PG's NA) gives NaN.
-    Output { species: usize, variable: Var, month: usize },
+    Output {
+        species: usize,
+        variable: Var,
+        month: usize,
+    },
     LogLikelihood(LogLikelihood),
 }
 
@@ -83,7 +87,8 @@ impl LogLikelihood {
             let row = i + 2;
             let f = split_line(line);
             let field = |i: usize| f.get(i).map(String::as_str).unwrap_or("");
-            let date = parse_date(field(date_col)).ok_or_else(|| format!("row {row}, column \"date\": `{}` is not YYYY-MM", field(date_col)))?;
+            let date = parse_date(field(date_col))
+                .ok_or_else(|| format!("row {row}, column \"date\": `{}` is not YYYY-MM", field(date_col)))?;
             let species = match species_col {
                 None => 0,
                 Some(c) => species_names
@@ -96,8 +101,9 @@ impl LogLikelihood {
                 if s.is_empty() || s == "NA" {
                     continue;
                 }
-                let value: f64 =
-                    s.parse().map_err(|_| format!("row {row}, column \"{}\": `{s}` is not a number", variable.name()))?;
+                let value: f64 = s
+                    .parse()
+                    .map_err(|_| format!("row {row}, column \"{}\": `{s}` is not a number", variable.name()))?;
                 out.push(Observation { date, species, variable, value });
             }
         }
@@ -115,8 +121,12 @@ impl LogLikelihood {
         for line in lines {
             let f = split_line(line);
             let n = f.get(name).map(String::as_str).unwrap_or("");
-            let var = n.strip_prefix("err_").and_then(Var::from_name).ok_or_else(|| format!("error table: `{n}` is not err_<output variable>"))?;
-            let v: f64 = f.get(value).and_then(|s| s.parse().ok()).ok_or_else(|| format!("error table: no number for `{n}`"))?;
+            let var = n
+                .strip_prefix("err_")
+                .and_then(Var::from_name)
+                .ok_or_else(|| format!("error table: `{n}` is not err_<output variable>"))?;
+            let v: f64 =
+                f.get(value).and_then(|s| s.parse().ok()).ok_or_else(|| format!("error table: no number for `{n}`"))?;
             out.push((var, v));
         }
         Ok(out)

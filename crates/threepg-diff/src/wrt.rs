@@ -69,15 +69,27 @@ impl Wrt {
         };
         let index = |s: &str| s.parse::<usize>().map_err(|_| format!("`{spec}`: `{s}` is not an index"));
         let w = match parts.as_slice() {
-            ["parameter", name, rest @ ..] if rest.len() <= 1 => Wrt::Parameter { name: name.to_string(), species: species(rest.first())? },
-            ["size_dist", name, rest @ ..] if rest.len() <= 1 => Wrt::SizeDist { name: name.to_string(), species: species(rest.first())? },
+            ["parameter", name, rest @ ..] if rest.len() <= 1 => {
+                Wrt::Parameter { name: name.to_string(), species: species(rest.first())? }
+            }
+            ["size_dist", name, rest @ ..] if rest.len() <= 1 => {
+                Wrt::SizeDist { name: name.to_string(), species: species(rest.first())? }
+            }
             ["site", name] => Wrt::Site { name: name.to_string() },
-            ["initial", name, rest @ ..] if rest.len() <= 1 => Wrt::Initial { name: name.to_string(), species: species(rest.first())? },
-            ["thinning", s, e, f] => Wrt::Thinning { species: species(Some(s))?, event: index(e)?, field: f.to_string() },
+            ["initial", name, rest @ ..] if rest.len() <= 1 => {
+                Wrt::Initial { name: name.to_string(), species: species(rest.first())? }
+            }
+            ["thinning", s, e, f] => {
+                Wrt::Thinning { species: species(Some(s))?, event: index(e)?, field: f.to_string() }
+            }
             ["climate", v, m] => Wrt::Climate { variable: v.to_string(), month: index(m)? },
-            ["sigma", v] => Wrt::Sigma { variable: Var::from_name(v).ok_or_else(|| format!("`{spec}`: unknown output variable `{v}`"))? },
+            ["sigma", v] => Wrt::Sigma {
+                variable: Var::from_name(v).ok_or_else(|| format!("`{spec}`: unknown output variable `{v}`"))?,
+            },
             [name] => Wrt::Parameter { name: name.to_string(), species: 0 },
-            [name, s] if !KEYWORDS.contains(name) => Wrt::Parameter { name: name.to_string(), species: species(Some(s))? },
+            [name, s] if !KEYWORDS.contains(name) => {
+                Wrt::Parameter { name: name.to_string(), species: species(Some(s))? }
+            }
             _ => return Err(format!("cannot read `{spec}` as a differentiable input")),
         };
         Ok(w)
@@ -118,9 +130,13 @@ pub(crate) fn slot<'a, R: Real>(
         }
         Wrt::SizeDist { name, species } => {
             let s = sp(*species)?;
-            inputs.species[s].size_dist.get_mut(name).ok_or_else(|| format!("{wrt}: unknown size-distribution coefficient `{name}`"))
+            inputs.species[s]
+                .size_dist
+                .get_mut(name)
+                .ok_or_else(|| format!("{wrt}: unknown size-distribution coefficient `{name}`"))
         }
-        Wrt::Site { name } => site_slot(inputs, name).ok_or_else(|| format!("{wrt}: unknown site value `{name}` (latitude, altitude, asw_i, asw_min, asw_max)")),
+        Wrt::Site { name } => site_slot(inputs, name)
+            .ok_or_else(|| format!("{wrt}: unknown site value `{name}` (latitude, altitude, asw_i, asw_min, asw_max)")),
         Wrt::Initial { name, species } => {
             if name == "asw_i" {
                 return Ok(&mut inputs.site.asw_i);

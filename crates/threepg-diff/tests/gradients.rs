@@ -52,8 +52,16 @@ fn check(label: &str, inputs: &Inputs<f64>, objective: &Objective, wrt: &[Wrt], 
     let rev = gradient_with(inputs, &opt, wrt, objective, Mode::Reverse).unwrap();
     assert_eq!(fwd.value.to_bits(), f0.to_bits(), "{label}: forward-mode primal differs from the f64 run");
     assert_eq!(rev.value.to_bits(), f0.to_bits(), "{label}: reverse-mode primal differs from the f64 run");
-    println!("\n{label}: f = {f0:.12e}; tape {} nodes ({:.2} MB); {} forward runs", rev.tape_nodes, rev.tape_bytes as f64 / 1e6, fwd.runs);
-    println!("  {:<34} {:>13} {:>22} {:>22} {:>10} {:>10}", "wrt", "x", "reverse", "fin. diff.", "|f-r|rel", "|g-fd|rel");
+    println!(
+        "\n{label}: f = {f0:.12e}; tape {} nodes ({:.2} MB); {} forward runs",
+        rev.tape_nodes,
+        rev.tape_bytes as f64 / 1e6,
+        fwd.runs
+    );
+    println!(
+        "  {:<34} {:>13} {:>22} {:>22} {:>10} {:>10}",
+        "wrt", "x", "reverse", "fin. diff.", "|f-r|rel", "|g-fd|rel"
+    );
     let mut failures = Vec::new();
     let (mut n_rel, mut n_floor, mut n_nonzero) = (0, 0, 0);
     for (k, w) in wrt.iter().enumerate() {
@@ -106,7 +114,11 @@ fn check(label: &str, inputs: &Inputs<f64>, objective: &Objective, wrt: &[Wrt], 
         } else {
             false
         };
-        println!("  {:<34} {x:>13.6e} {gr:>22.14e} {fd:>22.14e} {fr:>10.1e} {rel:>10.1e}  h {h_used:.0e}{}", w.to_string(), if ok { "" } else { "  FAIL" });
+        println!(
+            "  {:<34} {x:>13.6e} {gr:>22.14e} {fd:>22.14e} {fr:>10.1e} {rel:>10.1e}  h {h_used:.0e}{}",
+            w.to_string(),
+            if ok { "" } else { "  FAIL" }
+        );
         if !ok {
             failures.push(format!("{w}: gradient {gr:e} vs finite differences ({})", tried.join(", ")));
         }
@@ -121,8 +133,26 @@ fn params(names: &[&str], species: usize) -> Vec<Wrt> {
 }
 
 const VIGNETTE_20: [&str; 20] = [
-    "nWS", "aWS", "nHB", "nHC", "Tmin", "fN0", "aH", "fNn", "rhoMax", "pRn", "rAge", "Tmax", "thinPower", "alphaCx", "Topt", "gammaN1",
-    "rhoMin", "mS", "MaxAge", "pFS20",
+    "nWS",
+    "aWS",
+    "nHB",
+    "nHC",
+    "Tmin",
+    "fN0",
+    "aH",
+    "fNn",
+    "rhoMax",
+    "pRn",
+    "rAge",
+    "Tmax",
+    "thinPower",
+    "alphaCx",
+    "Topt",
+    "gammaN1",
+    "rhoMin",
+    "mS",
+    "MaxAge",
+    "pFS20",
 ];
 
 /// Branches: 3-PGpjs light/transpiration/physiology, the 14-event thinning schedule (events
@@ -135,7 +165,13 @@ fn solling_loglikelihood_vignette_parameters_and_sigmas() {
     let ll = solling_likelihood(&shared, &inputs);
     let mut wrt = params(&VIGNETTE_20, 0);
     wrt.extend(ll.sigmas.iter().map(|s| Wrt::sigma(s.0)));
-    let g = check("solling_vignette_s1, log-likelihood, 20 vignette parameters + 6 sigma", &inputs, &Objective::LogLikelihood(ll), &wrt, &[]);
+    let g = check(
+        "solling_vignette_s1, log-likelihood, 20 vignette parameters + 6 sigma",
+        &inputs,
+        &Objective::LogLikelihood(ll),
+        &wrt,
+        &[],
+    );
     // the likelihood depends on all 26 (thinPower and mS only through... self-thinning never
     // triggers at Solling: they have zero gradient, like the flat directions of the model doc)
     assert!(g.iter().filter(|x| **x != 0.0).count() >= 20);
@@ -164,7 +200,13 @@ fn solling_loglikelihood_all_82_parameters() {
              left/right derivatives 18.1237/18.1223 differ, the returned one is the left one (FD check of that: scratch runs in the report)",
         )))
         .collect();
-    check("solling_vignette_s1, log-likelihood, all 82 parameters", &inputs, &Objective::LogLikelihood(ll), &wrt, &skip);
+    check(
+        "solling_vignette_s1, log-likelihood, all 82 parameters",
+        &inputs,
+        &Objective::LogLikelihood(ll),
+        &wrt,
+        &skip,
+    );
 }
 
 /// Climate inputs and initial state, reverse mode's strength: the likelihood w.r.t. climate
@@ -186,7 +228,13 @@ fn solling_loglikelihood_climate_and_initial_state() {
     wrt.push(Wrt::site("asw_i"));
     wrt.push(Wrt::site("asw_max"));
     wrt.push(Wrt::site("latitude"));
-    check("solling_vignette_s1, log-likelihood, climate and initial state", &inputs, &Objective::LogLikelihood(ll), &wrt, &[]);
+    check(
+        "solling_vignette_s1, log-likelihood, climate and initial state",
+        &inputs,
+        &Objective::LogLikelihood(ll),
+        &wrt,
+        &[],
+    );
 }
 
 /// Deciduous transitions (leafgrow 5, leaffall 11): leaf fall moves foliage into the debt,
@@ -195,15 +243,33 @@ fn solling_loglikelihood_climate_and_initial_state() {
 #[test]
 fn vba_broadleaf_pjs_deciduous_transitions() {
     let Some((_, inputs)) = case("vba_broadleaf_pjs") else { return };
-    let wrt = params(&["SLA0", "SLA1", "gammaF1", "gammaF0", "pFS2", "pFS20", "alphaCx", "aWS", "nWS", "k", "Y", "pRx", "pRn", "tSLA"], 0);
+    let wrt = params(
+        &[
+            "SLA0", "SLA1", "gammaF1", "gammaF0", "pFS2", "pFS20", "alphaCx", "aWS", "nWS", "k", "Y", "pRx", "pRn",
+            "tSLA",
+        ],
+        0,
+    );
     let mut wrt2 = wrt.clone();
     wrt2.push(Wrt::initial("biom_foliage", 0));
     wrt2.push(Wrt::initial("biom_stem", 0));
     let n = inputs.n_months();
-    check("vba_broadleaf_pjs, biom_stem at the end", &inputs, &Objective::Output { species: 0, variable: Out::biom_stem, month: n - 1 }, &wrt2, &[]);
+    check(
+        "vba_broadleaf_pjs, biom_stem at the end",
+        &inputs,
+        &Objective::Output { species: 0, variable: Out::biom_stem, month: n - 1 },
+        &wrt2,
+        &[],
+    );
     // a leafy month in the last year (June = leafy), LAI rebuilt from the debt in May
     let june = (0..n).rev().find(|&r| inputs.date(r).month == 6).unwrap();
-    check("vba_broadleaf_pjs, lai in the last June", &inputs, &Objective::Output { species: 0, variable: Out::lai, month: june }, &wrt2, &[]);
+    check(
+        "vba_broadleaf_pjs, lai in the last June",
+        &inputs,
+        &Objective::Output { species: 0, variable: Out::lai, month: june },
+        &wrt2,
+        &[],
+    );
 }
 
 /// 3-PGmix (light 2, transp 2, phys 2) with two species in layers, thinning events of both
@@ -213,17 +279,56 @@ fn vba_broadleaf_pjs_deciduous_transitions() {
 fn vba_mixture_mix_layers_thinning_self_thinning() {
     let Some((_, inputs)) = case("vba_mixture_mix") else { return };
     let n = inputs.n_months();
-    let mut wrt = params(&["wSx1000", "thinPower", "mS", "mF", "mR", "k", "aH", "nHB", "nHC", "aK", "nKB", "aHL", "alphaCx", "CoeffCond", "Y", "aWS", "nWS"], 0);
+    let mut wrt = params(
+        &[
+            "wSx1000",
+            "thinPower",
+            "mS",
+            "mF",
+            "mR",
+            "k",
+            "aH",
+            "nHB",
+            "nHC",
+            "aK",
+            "nKB",
+            "aHL",
+            "alphaCx",
+            "CoeffCond",
+            "Y",
+            "aWS",
+            "nWS",
+        ],
+        0,
+    );
     wrt.extend(params(&["k", "aH", "aK", "alphaCx", "wSx1000"], 1));
     wrt.push(Wrt::Thinning { species: 1, event: 1, field: "stems_n".into() });
     wrt.push(Wrt::Thinning { species: 0, event: 0, field: "stem".into() });
     wrt.push(Wrt::SizeDist { name: "Dscale0".into(), species: 0 });
     wrt.push(Wrt::initial("stems_n", 0));
     // the self-thinned stems of Fagus after the first self-thinning episode (month 17-22)
-    check("vba_mixture_mix, Fagus stems_n in month 25", &inputs, &Objective::Output { species: 0, variable: Out::stems_n, month: 24 }, &wrt, &[]);
-    check("vba_mixture_mix, Pinus biom_stem at the end", &inputs, &Objective::Output { species: 1, variable: Out::biom_stem, month: n - 1 }, &wrt, &[]);
+    check(
+        "vba_mixture_mix, Fagus stems_n in month 25",
+        &inputs,
+        &Objective::Output { species: 0, variable: Out::stems_n, month: 24 },
+        &wrt,
+        &[],
+    );
+    check(
+        "vba_mixture_mix, Pinus biom_stem at the end",
+        &inputs,
+        &Objective::Output { species: 1, variable: Out::biom_stem, month: n - 1 },
+        &wrt,
+        &[],
+    );
     // mort_thinn itself in a self-thinning month (Newton's result)
-    check("vba_mixture_mix, Fagus mort_thinn in month 18", &inputs, &Objective::Output { species: 0, variable: Out::mort_thinn, month: 17 }, &wrt, &[]);
+    check(
+        "vba_mixture_mix, Fagus mort_thinn in month 18",
+        &inputs,
+        &Objective::Output { species: 0, variable: Out::mort_thinn, month: 17 },
+        &wrt,
+        &[],
+    );
 }
 
 /// Weibull bias correction (correct_bias 1, 3-PGmix): every size-distribution coefficient that
@@ -232,13 +337,40 @@ fn vba_mixture_mix_layers_thinning_self_thinning() {
 fn vba_evergreen_mix_bias_correction() {
     let Some((_, inputs)) = case("vba_evergreen_mix") else { return };
     let n = inputs.n_months();
-    let mut wrt: Vec<Wrt> = ["Dscale0", "DscaleB", "DscaleC", "Dshape0", "Dshaperh", "DshapeC", "Dlocation0", "DlocationB", "Dlocationrh", "DlocationC", "wsscale0", "wsscaleB", "wsscalet", "wsscaleC", "wsshape0", "wsshaperh", "wsshapeC", "wslocation0", "wslocationB", "wslocationt"]
-        .iter()
-        .map(|s| Wrt::SizeDist { name: s.to_string(), species: 0 })
-        .collect();
+    let mut wrt: Vec<Wrt> = [
+        "Dscale0",
+        "DscaleB",
+        "DscaleC",
+        "Dshape0",
+        "Dshaperh",
+        "DshapeC",
+        "Dlocation0",
+        "DlocationB",
+        "Dlocationrh",
+        "DlocationC",
+        "wsscale0",
+        "wsscaleB",
+        "wsscalet",
+        "wsscaleC",
+        "wsshape0",
+        "wsshaperh",
+        "wsshapeC",
+        "wslocation0",
+        "wslocationB",
+        "wslocationt",
+    ]
+    .iter()
+    .map(|s| Wrt::SizeDist { name: s.to_string(), species: 0 })
+    .collect();
     wrt.extend(params(&["aH", "nHB", "nHC", "aWS", "nWS", "aK", "nKB"], 0));
     for v in [Out::dbh, Out::height, Out::basal_area] {
-        check(&format!("vba_evergreen_mix, {} at the end", v.name()), &inputs, &Objective::Output { species: 0, variable: v, month: n - 1 }, &wrt, &[]);
+        check(
+            &format!("vba_evergreen_mix, {} at the end", v.name()),
+            &inputs,
+            &Objective::Output { species: 0, variable: v, month: n - 1 },
+            &wrt,
+            &[],
+        );
     }
 }
 
@@ -247,12 +379,19 @@ fn vba_evergreen_mix_bias_correction() {
 #[test]
 fn evergreen_pjs_d13c_isotopes() {
     let Some((_, inputs)) = case("evergreen_pjs_d13c") else { return };
-    let mut wrt = params(&["RGcGw", "D13CTissueDif", "aFracDiffu", "bFracRubi", "alphaCx", "CoeffCond", "MaxCond", "BLcond"], 0);
+    let mut wrt =
+        params(&["RGcGw", "D13CTissueDif", "aFracDiffu", "bFracRubi", "alphaCx", "CoeffCond", "MaxCond", "BLcond"], 0);
     wrt.push(Wrt::climate("co2", 60));
     wrt.push(Wrt::climate("d13catm", 60));
     wrt.push(Wrt::climate("vpd_day", 60));
     for v in [Out::D13CTissue, Out::InterCi, Out::D13CNewPS] {
-        check(&format!("evergreen_pjs_d13c, {} in month 61", v.name()), &inputs, &Objective::Output { species: 0, variable: v, month: 60 }, &wrt, &[]);
+        check(
+            &format!("evergreen_pjs_d13c, {} in month 61", v.name()),
+            &inputs,
+            &Objective::Output { species: 0, variable: v, month: 60 },
+            &wrt,
+            &[],
+        );
     }
 }
 
@@ -316,8 +455,12 @@ fn jvp_is_gradient_dot_direction() {
 fn wrt_names_are_checked_and_parsed() {
     let inputs = threepg_core::example::inputs();
     let obj = Objective::Output { species: 0, variable: Out::biom_stem, month: 3 };
-    assert!(gradient(&inputs, &[Wrt::parameter("alphaCX", 0)], &obj, Mode::Reverse).unwrap_err().contains("unknown parameter"));
-    assert!(gradient(&inputs, &[Wrt::sigma(Out::dbh)], &obj, Mode::Forward).unwrap_err().contains("no standard deviation"));
+    assert!(gradient(&inputs, &[Wrt::parameter("alphaCX", 0)], &obj, Mode::Reverse)
+        .unwrap_err()
+        .contains("unknown parameter"));
+    assert!(gradient(&inputs, &[Wrt::sigma(Out::dbh)], &obj, Mode::Forward)
+        .unwrap_err()
+        .contains("no standard deviation"));
     assert!(gradient(&inputs, &[Wrt::climate("srad", 100000)], &obj, Mode::Forward).is_err());
     let name = inputs.species[0].name.clone();
     assert_eq!(Wrt::parse(&format!("parameter:alphaCx:{name}"), &inputs).unwrap(), Wrt::parameter("alphaCx", 0));

@@ -86,7 +86,10 @@ fn loglikelihood_on_lanes_where_lanes_differ_in_nan() {
             assert_eq!(a.to_bits(), b.to_bits(), "lane {i}");
         }
     }
-    assert_eq!(evaluate(&runs[1], &RunOptions::default(), &objective, &objective.sigmas().1).to_bits(), single[1].to_bits());
+    assert_eq!(
+        evaluate(&runs[1], &RunOptions::default(), &objective, &objective.sigmas().1).to_bits(),
+        single[1].to_bits()
+    );
 }
 
 #[test]

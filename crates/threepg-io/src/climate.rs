@@ -3,7 +3,7 @@
 //! The result has one entry per simulated month, `from` to `to` inclusive. Entry 0 is the
 //! initial-state month: the model never uses its climate, but r3PG checks it like the others.
 
-use crate::error::{Num, InputError, Location};
+use crate::error::{InputError, Location, Num};
 use crate::table::Table;
 use threepg_core::{Climate, Settings, SubModel, YearMonth};
 
@@ -236,7 +236,10 @@ fn table_dates(table: &Table) -> Result<Option<Vec<YearMonth>>, InputError> {
             let year = table.required_number(r, year_col)?;
             let month = table.required_number(r, month_col)?;
             if year.fract() != 0.0 || !(1.0..=9999.0).contains(&year) {
-                return Err(InputError::invalid(table.at(r, year_col), format!("year {year} is not a year", year = Num(year))));
+                return Err(InputError::invalid(
+                    table.at(r, year_col),
+                    format!("year {year} is not a year", year = Num(year)),
+                ));
             }
             if !(1..=12).map(f64::from).any(|m| m == month) {
                 return Err(InputError::invalid(

@@ -74,4 +74,3 @@ pub fn example_tables() -> Vec<(&'static str, String)> {
     out.push(("settings.csv", "setting,value\nlight_model,1\ntransp_model,1\nphys_model,1\nheight_model,1\ncorrect_bias,0\ncalculate_d13c,0\n".into()));
     out
 }
-

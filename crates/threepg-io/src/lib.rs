@@ -22,17 +22,17 @@ mod error;
 mod example;
 mod observations;
 mod parameters;
+mod settings;
 mod site;
 mod species;
 mod table;
 mod thinning;
-mod settings;
 mod workbook;
 
 pub use error::{InputError, Location};
-pub use parameters::parameter_use;
 pub use example::example_tables;
 pub use observations::{observations, read_observations};
+pub use parameters::parameter_use;
 pub use settings::read_settings;
 pub use table::{read_csv, read_dir, Cell, Row, Table, Tables};
 pub use workbook::read_workbook;
@@ -76,7 +76,10 @@ pub fn prepare_with(tables: &Tables, settings: Settings, options: PrepareOptions
         // age (years) at the start, as the model counts it: 12·(years) + months since planting
         let start_age: Vec<f64> = species
             .iter()
-            .map(|s| (12.0 * (site.from.year - s.planted.year) as f64 + site.from.month as f64 - s.planted.month as f64) / 12.0)
+            .map(|s| {
+                (12.0 * (site.from.year - s.planted.year) as f64 + site.from.month as f64 - s.planted.month as f64)
+                    / 12.0
+            })
             .collect();
         let events = thinning::prepare_thinning(table, &names, &start_age, options.replay_past_thinnings)?;
         for (s, events) in species.iter_mut().zip(events) {

@@ -6,9 +6,9 @@
 //! which r3PG passes on to the model as it is (we pass NaN), replacing the default. An NA is an
 //! error only where the chosen settings make the model use that parameter.
 
-use threepg_core::catalogue::PLAUSIBLE_MAGNITUDE;
-use crate::error::{Num, did_you_mean, InputError, Location};
+use crate::error::{did_you_mean, InputError, Location, Num};
 use crate::table::Table;
+use threepg_core::catalogue::PLAUSIBLE_MAGNITUDE;
 use threepg_core::{HeightModel, ParameterInfo, Parameters, Settings, Species, SubModel, PARAMETERS, SIZE_DIST};
 
 /// One of the two per-species tables: its name and catalogue.

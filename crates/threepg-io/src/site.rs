@@ -1,6 +1,6 @@
 //! The site table (r3PG's `prepare_site`).
 
-use crate::error::{Num, InputError, Location};
+use crate::error::{InputError, Location, Num};
 use crate::table::Table;
 use threepg_core::{Site, YearMonth};
 
@@ -37,7 +37,10 @@ pub(crate) fn prepare_site(table: &Table, warnings: &mut Vec<String>) -> Result<
         ));
     }
     if !(-90.0..=90.0).contains(&latitude) {
-        return Err(InputError::invalid(latitude_at, format!("latitude {latitude} is outside [-90, 90]", latitude = Num(latitude))));
+        return Err(InputError::invalid(
+            latitude_at,
+            format!("latitude {latitude} is outside [-90, 90]", latitude = Num(latitude)),
+        ));
     }
     let day_length = threepg_core::solar::day_length_fraction(latitude);
     if let Some(m) = day_length.iter().position(|&d| d <= 0.0) {
@@ -51,7 +54,10 @@ pub(crate) fn prepare_site(table: &Table, warnings: &mut Vec<String>) -> Result<
         ));
     }
     if !(0.0..=4000.0).contains(&altitude) {
-        return Err(InputError::invalid(altitude_at, format!("altitude {altitude} is outside [0, 4000] m", altitude = Num(altitude))));
+        return Err(InputError::invalid(
+            altitude_at,
+            format!("altitude {altitude} is outside [0, 4000] m", altitude = Num(altitude)),
+        ));
     }
     let soil_class = match soil_class {
         c if [-1.0, 0.0, 1.0, 2.0, 3.0, 4.0].contains(&c) => c as i32,
@@ -67,19 +73,29 @@ pub(crate) fn prepare_site(table: &Table, warnings: &mut Vec<String>) -> Result<
     };
     for (name, value, at) in [("asw_i", asw_i, &asw_i_at), ("asw_min", asw_min, &asw_min_at)] {
         if value < 0.0 {
-            return Err(InputError::invalid(at.clone(), format!("{name} is {value}; it must be >= 0 mm", value = Num(value))));
+            return Err(InputError::invalid(
+                at.clone(),
+                format!("{name} is {value}; it must be >= 0 mm", value = Num(value)),
+            ));
         }
     }
     if asw_max <= 0.0 {
         return Err(InputError::invalid(
             asw_max_at,
-            format!("asw_max is {asw_max}; it must be > 0 mm (the soil water modifier divides by it)", asw_max = Num(asw_max)),
+            format!(
+                "asw_max is {asw_max}; it must be > 0 mm (the soil water modifier divides by it)",
+                asw_max = Num(asw_max)
+            ),
         ));
     }
     if asw_min > asw_max {
         return Err(InputError::invalid(
             asw_min_at,
-            format!("asw_min ({asw_min}) is greater than asw_max ({asw_max})", asw_max = Num(asw_max), asw_min = Num(asw_min)),
+            format!(
+                "asw_min ({asw_min}) is greater than asw_max ({asw_max})",
+                asw_max = Num(asw_max),
+                asw_min = Num(asw_min)
+            ),
         ));
     }
     if !(asw_min..=asw_max).contains(&asw_i) {

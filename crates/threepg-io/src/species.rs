@@ -1,6 +1,6 @@
 //! The species table (r3PG's `prepare_species`).
 
-use crate::error::{Num, InputError, Location};
+use crate::error::{InputError, Location, Num};
 use crate::table::Table;
 use threepg_core::{Parameters, SizeDist, Species, YearMonth};
 

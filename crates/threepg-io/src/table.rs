@@ -228,7 +228,10 @@ impl Table {
             Cell::Number(x) if x.is_finite() => Ok(Some(*x)),
             Cell::Number(_) => Err(InputError::invalid(
                 self.at(row, col),
-                format!("{} is not a finite number (leave the cell empty or write NA for a missing value)", self.text(row, col)),
+                format!(
+                    "{} is not a finite number (leave the cell empty or write NA for a missing value)",
+                    self.text(row, col)
+                ),
             )),
             Cell::Text(s) => Err(InputError::invalid(self.at(row, col), format!("`{s}` is not a number"))),
         }

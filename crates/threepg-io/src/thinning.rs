@@ -1,6 +1,6 @@
 //! The thinning table (r3PG's `prepare_thinning`).
 
-use crate::error::{Num, did_you_mean, InputError};
+use crate::error::{did_you_mean, InputError, Num};
 use crate::table::Table;
 use threepg_core::Thinning;
 
@@ -50,8 +50,7 @@ pub(crate) fn prepare_thinning(
                     format!(
                         "{name} has two thinnings at age {age}, in rows {} and {}; r3PG applies at most one thinning \
                          a month, so the second would happen a month later: merge them into one event",
-                        table.rows[first].number,
-                        table.rows[row].number
+                        table.rows[first].number, table.rows[row].number
                     ),
                 ));
             }
@@ -61,7 +60,10 @@ pub(crate) fn prepare_thinning(
         if stems_n < 0.0 {
             return Err(InputError::invalid(
                 table.at(row, stems_col),
-                format!("stems_n (the stems left after thinning) is {stems_n}; it must be >= 0", stems_n = Num(stems_n)),
+                format!(
+                    "stems_n (the stems left after thinning) is {stems_n}; it must be >= 0",
+                    stems_n = Num(stems_n)
+                ),
             ));
         }
         let mut ratios = [0.0; 3];
@@ -72,7 +74,9 @@ pub(crate) fn prepare_thinning(
                     table.at(row, c),
                     format!(
                         "{} is {ratio}; the mass of a removed tree relative to the mean tree must be within [0, 5]",
-                        table.headers[c], ratio = Num(*ratio)),
+                        table.headers[c],
+                        ratio = Num(*ratio)
+                    ),
                 ));
             }
         }
@@ -91,7 +95,10 @@ fn check_age(table: &Table, row: usize, col: usize, age: f64, start_age: f64, na
     if age <= 0.0 {
         return Err(InputError::invalid(
             table.at(row, col),
-            format!("age {age} is at or before the planting of {name}, so this thinning can never be applied", age = Num(age)),
+            format!(
+                "age {age} is at or before the planting of {name}, so this thinning can never be applied",
+                age = Num(age)
+            ),
         ));
     }
     if age <= start_age {

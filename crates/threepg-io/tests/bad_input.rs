@@ -1047,7 +1047,12 @@ fn species_without_a_parameter_column_get_the_defaults() {
 
 #[test]
 fn thinning_before_planting_or_already_passed() {
-    for (age, words) in [("-5", "at or before the planting"), ("0", "at or before the planting"), ("43", "already passed"), ("10", "already passed")] {
+    for (age, words) in [
+        ("-5", "at or before the planting"),
+        ("0", "at or before the planting"),
+        ("43", "already passed"),
+        ("10", "already passed"),
+    ] {
         Case::new().edit("thinning.csv", "Fagus,48,", &format!("Fagus,{age},")).fails(
             "thinning.csv",
             Some(2),
@@ -1062,7 +1067,10 @@ fn thinning_before_planting_or_already_passed() {
         assert_eq!(p.inputs.species[0].thinning[0].age, age.parse::<f64>().unwrap());
     }
     // just after the start is fine
-    assert_eq!(Case::new().edit("thinning.csv", "Fagus,48,", "Fagus,43.05,").ok().inputs.species[0].thinning[0].age, 43.05);
+    assert_eq!(
+        Case::new().edit("thinning.csv", "Fagus,48,", "Fagus,43.05,").ok().inputs.species[0].thinning[0].age,
+        43.05
+    );
 }
 
 #[test]

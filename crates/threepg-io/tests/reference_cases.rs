@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use threepg_core::{Inputs, Settings, PARAMETERS, SIZE_DIST};
 use threepg_io::{prepare, read_csv, read_dir, Cell, Table};
 
-
 /// A number cell of a resolved table (empty = NA = NaN).
 fn number(cell: &Cell) -> f64 {
     match cell {

@@ -152,7 +152,10 @@ impl ParameterSpace {
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let header: Vec<&str> = lines.next().map(|(_, l)| split_line(l)).unwrap_or_default();
         let col = |name: &'static str| {
-            header.iter().position(|h| *h == name).ok_or(SpaceError::MissingColumn { file: file.to_string(), column: name })
+            header
+                .iter()
+                .position(|h| *h == name)
+                .ok_or(SpaceError::MissingColumn { file: file.to_string(), column: name })
         };
         let (c_name, c_default, c_min, c_max) = (col("param_name")?, col("default")?, col("min")?, col("max")?);
         let (c_mean, c_sd) = (col("mean").ok(), col("sd").ok());
@@ -188,7 +191,14 @@ impl ParameterSpace {
                         (None, Some(_)) => return Err(incomplete("mean", "a mean with its prior sd")),
                     };
                     let default = default.ok_or_else(|| incomplete("default", "a default value within its range"))?;
-                    space.push_factor(Factor { name: name.clone(), default, lower, upper, prior, origin: Some(at.clone()) })?;
+                    space.push_factor(Factor {
+                        name: name.clone(),
+                        default,
+                        lower,
+                        upper,
+                        prior,
+                        origin: Some(at.clone()),
+                    })?;
                 }
                 (None, Some(_)) => return Err(incomplete("min", "both bounds (min is empty)")),
                 (Some(_), None) => return Err(incomplete("max", "both bounds (max is empty)")),
@@ -199,7 +209,8 @@ impl ParameterSpace {
 
     /// [`ParameterSpace::from_csv`] of a file.
     pub fn read(path: &Path) -> Result<Self, SpaceError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SpaceError::Io { path: path.to_path_buf(), source })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| SpaceError::Io { path: path.to_path_buf(), source })?;
         Self::from_csv(&text, &path.display().to_string())
     }
 

@@ -64,10 +64,8 @@ fn suggest(name: &str, target: &Target) -> Option<String> {
         known.push(format!("sigma:{}", v.name()));
     }
     let lower = head.to_lowercase();
-    let best = known
-        .iter()
-        .map(|k| (strsim::damerau_levenshtein(&lower, &k.to_lowercase()), k))
-        .min_by_key(|(d, _)| *d)?;
+    let best =
+        known.iter().map(|k| (strsim::damerau_levenshtein(&lower, &k.to_lowercase()), k)).min_by_key(|(d, _)| *d)?;
     let close = best.0 <= 2.max(head.len() / 4) && best.0 < head.len();
     match tail {
         _ if !close => None,
@@ -107,9 +105,19 @@ impl StandObjective {
     /// The objective `target` of `inputs` with the coordinates `wrt` (checked).
     pub fn with_wrt(inputs: &Inputs<f64>, target: &Target, wrt: Vec<Wrt>) -> Result<Self, EvalError> {
         for (index, w) in wrt.iter().enumerate() {
-            threepg_diff::get(inputs, target, w).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
+            threepg_diff::get(inputs, target, w).map_err(|reason| EvalError::Factor {
+                index,
+                factor: w.to_string(),
+                reason,
+            })?;
         }
-        Ok(StandObjective { inputs: inputs.clone(), target: target.clone(), wrt, options: RunOptions::default(), mode: Mode::Reverse })
+        Ok(StandObjective {
+            inputs: inputs.clone(),
+            target: target.clone(),
+            wrt,
+            options: RunOptions::default(),
+            mode: Mode::Reverse,
+        })
     }
 
     /// The same objective with run options (r3PG's first-call behaviour, ...).
@@ -135,7 +143,11 @@ impl StandObjective {
         check_dim(self.wrt.len(), x)?;
         let (mut inputs, mut target) = (self.inputs.clone(), self.target.clone());
         for (index, (w, &v)) in self.wrt.iter().zip(x).enumerate() {
-            threepg_diff::set(&mut inputs, &mut target, w, v).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
+            threepg_diff::set(&mut inputs, &mut target, w, v).map_err(|reason| EvalError::Factor {
+                index,
+                factor: w.to_string(),
+                reason,
+            })?;
         }
         Ok((inputs, target))
     }
@@ -153,7 +165,9 @@ impl StandObjective {
         let runs: Vec<Inputs<f64>> = (0..LANES).map(|i| lane(i).0.clone()).collect();
         let sigmas: Vec<Lane> = (0..first.1.len()).map(|k| Lane::gather(|i| lane(i).1[k])).collect();
         let y = match pack::<Lane>(&runs, 0) {
-            Ok(packed) => threepg_diff::evaluate_with(&packed, &self.options, &self.target, &sigmas, NanCells::Propagate),
+            Ok(packed) => {
+                threepg_diff::evaluate_with(&packed, &self.options, &self.target, &sigmas, NanCells::Propagate)
+            }
             Err(e) => return applied.into_iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
         };
         let mut k = 0;
@@ -183,10 +197,12 @@ impl Objective for StandObjective {
         let result = self.at(x).and_then(|(inputs, target)| {
             // every `wrt` was checked when the objective was built and `at` applied them: an
             // error here names the first one the inputs no longer have
-            threepg_diff::gradient_nan(&inputs, &self.options, &self.wrt, &target, self.mode, NanCells::Propagate).map_err(|reason| {
-                let index = self.wrt.iter().position(|w| threepg_diff::get(&inputs, &target, w).is_err()).unwrap_or(0);
-                EvalError::Factor { index, factor: self.wrt[index].to_string(), reason }
-            })
+            threepg_diff::gradient_nan(&inputs, &self.options, &self.wrt, &target, self.mode, NanCells::Propagate)
+                .map_err(|reason| {
+                    let index =
+                        self.wrt.iter().position(|w| threepg_diff::get(&inputs, &target, w).is_err()).unwrap_or(0);
+                    EvalError::Factor { index, factor: self.wrt[index].to_string(), reason }
+                })
         });
         match result {
             Ok(g) => {

@@ -62,7 +62,8 @@ mod argmin_adapter {
             .into_iter()
             .map(|(date, species, variable, value)| Observation { date, species, variable, value })
             .collect();
-        let target = Target::LogLikelihood(LogLikelihood { observations, sigmas: vec![(Var::dbh, 1.0), (Var::biom_stem, 5.0)] });
+        let target =
+            Target::LogLikelihood(LogLikelihood { observations, sigmas: vec![(Var::dbh, 1.0), (Var::biom_stem, 5.0)] });
         let space = ParameterSpace::from_csv("param_name,default,min,max\nalphaCx,0.07,0.02,0.09\n", "s.csv").unwrap();
         let stand = StandObjective::new(&inputs, &target, &space).unwrap();
         let posterior = threepg_problem::Posterior::new(&space, stand);
@@ -79,7 +80,10 @@ mod argmin_adapter {
         let evaluations = res.problem().problem.as_ref().unwrap().evaluations() as u64;
         let counts = res.state().get_func_counts();
         let (costs, gradients) = (counts["cost_count"], counts["gradient_count"]);
-        assert!(evaluations <= costs.max(gradients) + 1 && evaluations < costs + gradients, "{evaluations} sweeps for {costs} costs and {gradients} gradients");
+        assert!(
+            evaluations <= costs.max(gradients) + 1 && evaluations < costs + gradients,
+            "{evaluations} sweeps for {costs} costs and {gradients} gradients"
+        );
     }
 }
 
@@ -104,7 +108,9 @@ mod nuts_adapter {
     #[test]
     fn nuts_draws_a_gaussian() {
         let (mu, sd) = ([1.0, -2.0], [0.5, 2.0]);
-        let density = NutsDensity::new(FnObjective::new(2, move |x: &[f64], g: &mut [f64]| analytic::gaussian_logp(&mu, &sd, x, g)));
+        let density = NutsDensity::new(FnObjective::new(2, move |x: &[f64], g: &mut [f64]| {
+            analytic::gaussian_logp(&mu, &sd, x, g)
+        }));
         let d = draws(density, &[0.0, 0.0], 300, 600);
         assert_eq!(d.len(), 600);
         for i in 0..2 {

@@ -56,14 +56,16 @@ fn posterior_gradient_on_unbounded_coordinates() {
         Factor::uniform("b", 3.0, 0.0, 10.0),
     ])
     .unwrap();
-    let likelihood = FnObjective::new(2, |x: &[f64], g: &mut [f64]| analytic::gaussian_logp(&[0.2, 4.0], &[0.5, 2.0], x, g));
+    let likelihood =
+        FnObjective::new(2, |x: &[f64], g: &mut [f64]| analytic::gaussian_logp(&[0.2, 4.0], &[0.5, 2.0], x, g));
     let post = Posterior::new(&space, likelihood);
     let z = [0.3, -0.7];
     let mut g = [0.0; 2];
     let v = post.value_and_gradient(&z, &mut g).unwrap();
     let x = space.from_unbounded(&z);
     let mut lg = [0.0; 2];
-    let want = analytic::gaussian_logp(&[0.2, 4.0], &[0.5, 2.0], &x, &mut lg) + space.log_prior(&x) + space.log_jacobian(&z);
+    let want =
+        analytic::gaussian_logp(&[0.2, 4.0], &[0.5, 2.0], &x, &mut lg) + space.log_prior(&x) + space.log_jacobian(&z);
     assert!((v - want).abs() < 1e-12, "{v} vs {want}");
     let fd = analytic::finite_differences(&mut |p| post.value(p).unwrap(), &z, 1e-6);
     assert_close(&g, &fd, 1e-7, "posterior gradient");
@@ -84,7 +86,10 @@ fn likelihood_target(inputs: &Inputs<f64>) -> Target {
         .into_iter()
         .map(|(date, species, variable, value)| Observation { date, species, variable, value })
         .collect();
-    Target::LogLikelihood(LogLikelihood { observations, sigmas: vec![(Var::dbh, 3.0), (Var::height, 3.0), (Var::biom_stem, 5.0)] })
+    Target::LogLikelihood(LogLikelihood {
+        observations,
+        sigmas: vec![(Var::dbh, 3.0), (Var::height, 3.0), (Var::biom_stem, 5.0)],
+    })
 }
 
 const SPACE: &str = "param_name,default,min,max
@@ -176,17 +181,41 @@ fn unknown_factor_names_say_where_and_suggest() {
         StandObjective::new(&inputs, &target, &space).unwrap_err().to_string()
     };
     let h = "param_name,default,min,max\nalphaCx,0.06,0.02,0.09\n";
-    assert_eq!(msg(&format!("{h}alphaCX,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `alphaCX` (did you mean `alphaCx`?)");
-    assert_eq!(msg(&format!("{h}pFS_20,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `pFS_20` (did you mean `pFS20`?)");
-    assert_eq!(msg(&format!("{h}err_dhb,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `err_dhb` (did you mean `err_dbh`?)");
-    assert_eq!(msg(&format!("{h}site:asw_j,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `site:asw_j` (did you mean `site:asw_i`?)");
-    assert_eq!(msg(&format!("{h}nothing_like_it,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `nothing_like_it`");
-    assert_eq!(msg(&format!("{h}alphaCY:0,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `alphaCY:0` (did you mean `alphaCx:0`?)");
+    assert_eq!(
+        msg(&format!("{h}alphaCX,1,0,2\n")),
+        "p.csv, row 3, column \"param_name\": unknown factor `alphaCX` (did you mean `alphaCx`?)"
+    );
+    assert_eq!(
+        msg(&format!("{h}pFS_20,1,0,2\n")),
+        "p.csv, row 3, column \"param_name\": unknown factor `pFS_20` (did you mean `pFS20`?)"
+    );
+    assert_eq!(
+        msg(&format!("{h}err_dhb,1,0,2\n")),
+        "p.csv, row 3, column \"param_name\": unknown factor `err_dhb` (did you mean `err_dbh`?)"
+    );
+    assert_eq!(
+        msg(&format!("{h}site:asw_j,1,0,2\n")),
+        "p.csv, row 3, column \"param_name\": unknown factor `site:asw_j` (did you mean `site:asw_i`?)"
+    );
+    assert_eq!(
+        msg(&format!("{h}nothing_like_it,1,0,2\n")),
+        "p.csv, row 3, column \"param_name\": unknown factor `nothing_like_it`"
+    );
+    assert_eq!(
+        msg(&format!("{h}alphaCY:0,1,0,2\n")),
+        "p.csv, row 3, column \"param_name\": unknown factor `alphaCY:0` (did you mean `alphaCx:0`?)"
+    );
     assert_eq!(msg(&format!("{h}err_lai,1,0,2\n")), "p.csv, row 3, column \"param_name\": unknown factor `err_lai`");
     let species = &inputs.species[0].name;
-    let space = ParameterSpace::from_csv(&format!("param_name,default,min,max\nalphaCx:{species},0.06,0.02,0.09\n"), "p.csv").unwrap();
-    assert_eq!(StandObjective::new(&inputs, &target, &space).unwrap().wrt(), [threepg_diff::Wrt::parameter("alphaCx", 0)]);
-    let space = ParameterSpace::from_csv("param_name,default,min,max\nalphaCx:Fagus,0.06,0.02,0.09\n", "p.csv").unwrap();
+    let space =
+        ParameterSpace::from_csv(&format!("param_name,default,min,max\nalphaCx:{species},0.06,0.02,0.09\n"), "p.csv")
+            .unwrap();
+    assert_eq!(
+        StandObjective::new(&inputs, &target, &space).unwrap().wrt(),
+        [threepg_diff::Wrt::parameter("alphaCx", 0)]
+    );
+    let space =
+        ParameterSpace::from_csv("param_name,default,min,max\nalphaCx:Fagus,0.06,0.02,0.09\n", "p.csv").unwrap();
     match StandObjective::new(&inputs, &target, &space).unwrap_err() {
         SpaceError::UnknownName { at, reason, suggestion, .. } => {
             assert!(at.row == 2 && reason.contains("unknown species `Fagus`") && suggestion.is_none(), "{reason}")
@@ -200,7 +229,8 @@ fn fixed_values_are_applied() {
     let inputs = fixtures::example();
     let target = Target::Output { species: 0, variable: Var::biom_stem, month: inputs.n_months() - 1 };
     let free = ParameterSpace::from_csv("param_name,default,min,max\nalphaCx,0.06,0.02,0.09\n", "a.csv").unwrap();
-    let fixed = ParameterSpace::from_csv("param_name,default,min,max\nalphaCx,0.06,0.02,0.09\npFS20,0.3,,\n", "b.csv").unwrap();
+    let fixed =
+        ParameterSpace::from_csv("param_name,default,min,max\nalphaCx,0.06,0.02,0.09\npFS20,0.3,,\n", "b.csv").unwrap();
     let a = StandObjective::new(&inputs, &target, &free).unwrap().value(&[0.06]).unwrap();
     let b = StandObjective::new(&inputs, &target, &fixed).unwrap().value(&[0.06]).unwrap();
     let mut i = inputs.clone();

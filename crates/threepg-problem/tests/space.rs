@@ -26,7 +26,10 @@ fn table_rows_become_factors_and_fixed_values() {
     assert_eq!(fixed, [("leafgrow", Some(0.0)), ("SWconst", None)]);
     // without the prior columns (the vignette's tables)
     let s = ParameterSpace::from_csv("param_name,default,min,max\nnWS,2.4,2,2.8\n", "p.csv").unwrap();
-    assert_eq!(s.factors()[0], Factor { origin: s.factors()[0].origin.clone(), ..Factor::uniform("nWS", 2.4, 2.0, 2.8) });
+    assert_eq!(
+        s.factors()[0],
+        Factor { origin: s.factors()[0].origin.clone(), ..Factor::uniform("nWS", 2.4, 2.0, 2.8) }
+    );
 }
 
 fn err(text: &str) -> String {
@@ -44,11 +47,25 @@ fn bad_tables_name_file_row_and_column() {
     );
     assert_eq!(err(&format!("{h}a,x,0,1\n")), "bad.csv, row 2, column \"default\": `x` is not a number");
     assert_eq!(err(&format!("{h}a,0.5,0,\n")), "bad.csv, row 2, column \"max\": `a` needs both bounds (max is empty)");
-    assert_eq!(err(&format!("{h}a,0.5,0,1,0.5,\n")), "bad.csv, row 2, column \"sd\": `a` needs an sd with its prior mean");
-    assert_eq!(err(&format!("{h}a,0.5,0,1,0.5,-1\n")), "bad.csv, row 2, column \"sd\": `a` has prior sd -1; it must be positive");
-    assert_eq!(err(&format!("{h}a,0.5,0,1\n\na,1,,\n")), "bad.csv, row 4, column \"param_name\": `a` is defined again (first at bad.csv, row 2)");
-    assert_eq!(err("name,default,min,max\n"), "bad.csv: no `param_name` column (the columns are param_name,default,min,max[,mean,sd])");
-    let joined = ParameterSpace::from_csv(TABLE, "p.csv").unwrap().join(ParameterSpace::from_csv("param_name,default,min,max\nerr_dbh,1,0,2\n", "e.csv").unwrap());
+    assert_eq!(
+        err(&format!("{h}a,0.5,0,1,0.5,\n")),
+        "bad.csv, row 2, column \"sd\": `a` needs an sd with its prior mean"
+    );
+    assert_eq!(
+        err(&format!("{h}a,0.5,0,1,0.5,-1\n")),
+        "bad.csv, row 2, column \"sd\": `a` has prior sd -1; it must be positive"
+    );
+    assert_eq!(
+        err(&format!("{h}a,0.5,0,1\n\na,1,,\n")),
+        "bad.csv, row 4, column \"param_name\": `a` is defined again (first at bad.csv, row 2)"
+    );
+    assert_eq!(
+        err("name,default,min,max\n"),
+        "bad.csv: no `param_name` column (the columns are param_name,default,min,max[,mean,sd])"
+    );
+    let joined = ParameterSpace::from_csv(TABLE, "p.csv")
+        .unwrap()
+        .join(ParameterSpace::from_csv("param_name,default,min,max\nerr_dbh,1,0,2\n", "e.csv").unwrap());
     assert!(matches!(joined, Err(SpaceError::Duplicate { .. })));
     let missing = ParameterSpace::read(std::path::Path::new("/nonexistent/p.csv")).unwrap_err().to_string();
     assert!(missing.starts_with("/nonexistent/p.csv: "), "{missing}");
@@ -75,7 +92,9 @@ fn transform_round_trips_and_its_log_jacobian_is_the_derivative() {
 
 #[test]
 fn priors_are_normalised_densities_with_their_derivatives() {
-    for prior in [Prior::Uniform, Prior::TruncatedNormal { mean: 0.3, sd: 0.1 }, Prior::TruncatedNormal { mean: 2.0, sd: 0.5 }] {
+    for prior in
+        [Prior::Uniform, Prior::TruncatedNormal { mean: 0.3, sd: 0.1 }, Prior::TruncatedNormal { mean: 2.0, sd: 0.5 }]
+    {
         let f = Factor { prior, ..Factor::uniform("a", 0.5, 0.0, 1.0) };
         // midpoint rule over [0, 1]
         let n = 20000;
@@ -108,5 +127,10 @@ fn solling_tables() {
     assert_eq!(e.dim(), 6);
     assert_eq!(e.factors()[1].name, "err_dbh");
     let p = ParameterSpace::read(&dir.join("param_solling.csv")).unwrap_err().to_string();
-    assert!(p.contains("param_solling.csv, row 37, column \"default\": `SLA0` = 3.367894793 lies outside its range [10, 30]"), "{p}");
+    assert!(
+        p.contains(
+            "param_solling.csv, row 37, column \"default\": `SLA0` = 3.367894793 lies outside its range [10, 30]"
+        ),
+        "{p}"
+    );
 }

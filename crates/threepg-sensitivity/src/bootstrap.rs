@@ -63,7 +63,11 @@ impl Resamples {
     /// Draws the resamples of `n` units for `options` from the stream of `purpose`.
     pub(crate) fn draw(n: usize, options: &BootstrapOptions, purpose: Purpose) -> Result<Self, Error> {
         if options.num_resamples < 2 {
-            return Err(Error::TooSmall { what: "number of bootstrap resamples", min: 2, value: options.num_resamples });
+            return Err(Error::TooSmall {
+                what: "number of bootstrap resamples",
+                min: 2,
+                value: options.num_resamples,
+            });
         }
         let c = options.conf_level;
         if !(c > 0.0 && c < 1.0) {

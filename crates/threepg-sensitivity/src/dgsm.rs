@@ -154,7 +154,8 @@ pub fn analyze(
             for (j, factor) in problem.factors().iter().enumerate() {
                 let sq: Vec<f64> = kept.iter().map(|&i| g.get(i, j).powi(2)).collect();
                 let nu = mean(&sq);
-                let boot: Vec<f64> = resamples.iter().map(|r| r.iter().map(|&i| sq[i]).sum::<f64>() / r.len() as f64).collect();
+                let boot: Vec<f64> =
+                    resamples.iter().map(|r| r.iter().map(|&i| sq[i]).sum::<f64>() / r.len() as f64).collect();
                 let scaled = factor.width().powi(2) / (PI * PI) * nu;
                 indices.nu.push(nu);
                 indices.nu_conf.push(resamples.half_width(&boot));

@@ -262,7 +262,8 @@ impl Blocks {
     /// `S_ij` given `S_i` and `S_j`.
     fn second_order(&self, i: usize, j: usize, v: Option<f64>, s1_i: f64, s1_j: f64) -> f64 {
         v.map_or(0.0, |v| {
-            let t: Vec<f64> = (0..self.a.len()).map(|n| self.ba[i][n] * self.ab[j][n] - self.a[n] * self.b[n]).collect();
+            let t: Vec<f64> =
+                (0..self.a.len()).map(|n| self.ba[i][n] * self.ab[j][n] - self.a[n] * self.b[n]).collect();
             mean_pairwise(&t) / v - s1_i - s1_j
         })
     }
@@ -312,9 +313,8 @@ fn analyze_objective(
         .par_iter()
         .map(|r| Blocks::gather(&normalised, r, k, step, second_order).estimates(k, second_order))
         .collect();
-    let conf: Vec<f64> = (0..point.len())
-        .map(|e| resamples.half_width(&boot.iter().map(|b| b[e]).collect::<Vec<_>>()))
-        .collect();
+    let conf: Vec<f64> =
+        (0..point.len()).map(|e| resamples.half_width(&boot.iter().map(|b| b[e]).collect::<Vec<_>>())).collect();
 
     let (s2, s2_conf) = if second_order {
         let mut s2 = Matrix::new(k, k, vec![f64::NAN; k * k])?;

@@ -11,11 +11,7 @@ pub fn ishigami(x: &[f64], a: f64, b: f64) -> f64 {
 
 /// The gradient of [`ishigami`].
 pub fn ishigami_gradient(x: &[f64], a: f64, b: f64) -> [f64; 3] {
-    [
-        x[0].cos() * (1.0 + b * x[2].powi(4)),
-        2.0 * a * x[1].sin() * x[1].cos(),
-        4.0 * b * x[2].powi(3) * x[0].sin(),
-    ]
+    [x[0].cos() * (1.0 + b * x[2].powi(4)), 2.0 * a * x[1].sin() * x[1].cos(), 4.0 * b * x[2].powi(3) * x[0].sin()]
 }
 
 /// Exact first-order and total Sobol indices of [`ishigami`] on `[-π, π]^3`:
@@ -33,11 +29,7 @@ pub fn ishigami_indices(a: f64, b: f64) -> ([f64; 3], [f64; 3]) {
 /// and `E[x^{2m}] = π^{2m} / (2m + 1)`: `ν_1 = (1 + 2 b π^4 / 5 + b^2 π^8 / 9) / 2`,
 /// `ν_2 = a^2 / 2`, `ν_3 = 8 b^2 π^6 / 7`.
 pub fn ishigami_nu(a: f64, b: f64) -> [f64; 3] {
-    [
-        0.5 * (1.0 + 2.0 * b * PI.powi(4) / 5.0 + b * b * PI.powi(8) / 9.0),
-        a * a / 2.0,
-        8.0 * b * b * PI.powi(6) / 7.0,
-    ]
+    [0.5 * (1.0 + 2.0 * b * PI.powi(4) / 5.0 + b * b * PI.powi(8) / 9.0), a * a / 2.0, 8.0 * b * b * PI.powi(6) / 7.0]
 }
 
 /// The Sobol G function `Π (|4 x_i - 2| + a_i) / (1 + a_i)` on `[0, 1]^k` (Saltelli & Sobol'

@@ -38,7 +38,9 @@ fn ishigami_nu_matches_the_analytic_values() {
 fn linear_function_gives_exact_nu_and_the_twelve_over_pi_squared_bound() {
     // f = Σ c_i x_i: ν_i = c_i^2 at every point; ST_i = c_i^2 w_i^2 / 12 / V, and the bound is
     // c_i^2 w_i^2 / π^2 / Var(f): ST_upper / ST → 12 / π^2. x3 does not enter: flat.
-    let problem = Problem::new(vec![Factor::new("a", 0.0, 2.0), Factor::new("b", -1.0, 4.0), Factor::new("c", 5.0, 6.0)]).unwrap();
+    let problem =
+        Problem::new(vec![Factor::new("a", 0.0, 2.0), Factor::new("b", -1.0, 4.0), Factor::new("c", 5.0, 6.0)])
+            .unwrap();
     let c = [3.0, -0.5, 0.0];
     let x = sample(&problem, &DgsmOptions { n: 4096, ..Default::default() }).unwrap();
     let y = x.evaluate(1, |x| vec![x.iter().zip(&c).map(|(x, c)| x * c).sum()]).unwrap();
@@ -52,7 +54,11 @@ fn linear_function_gives_exact_nu_and_the_twelve_over_pi_squared_bound() {
         assert!((d.nu_scaled[i] - c[i] * c[i] * w[i] * w[i] / (PI * PI)).abs() < 1e-12);
         let st = c[i] * c[i] * w[i] * w[i] / 12.0 / v;
         if st > 0.0 {
-            assert!((d.st_upper[i] / st - 12.0 / (PI * PI)).abs() < 0.01, "ST_upper[{i}] / ST = {}", d.st_upper[i] / st);
+            assert!(
+                (d.st_upper[i] / st - 12.0 / (PI * PI)).abs() < 0.01,
+                "ST_upper[{i}] / ST = {}",
+                d.st_upper[i] / st
+            );
         }
     }
     assert!((d.variance - v).abs() < 0.01 * v);
@@ -70,14 +76,18 @@ fn non_finite_points_are_dropped_and_shapes_are_checked() {
     g[7][0] = f64::INFINITY;
     let b = BootstrapOptions::default();
     let gm = Matrix::from_rows(&g).unwrap();
-    let d = &analyze(&problem, &x, &Matrix::from_column(y.clone()), std::slice::from_ref(&gm), &b).unwrap().objectives[0];
+    let d =
+        &analyze(&problem, &x, &Matrix::from_column(y.clone()), std::slice::from_ref(&gm), &b).unwrap().objectives[0];
     assert_eq!((d.points_used, d.points_dropped), (98, 2));
     assert!(d.nu.iter().all(|v| v.is_finite()));
     assert_eq!(d.nu[1], 1.0);
     let ym = Matrix::from_column(y);
     assert!(matches!(analyze(&problem, &x, &ym, &[], &b), Err(Error::ShapeMismatch { expected: 1, found: 0, .. })));
     assert!(matches!(analyze(&problem, &x, &ym, &[Matrix::zeros(100, 3)], &b), Err(Error::ShapeMismatch { .. })));
-    assert!(matches!(sample(&problem, &DgsmOptions { n: 1, ..Default::default() }), Err(Error::TooSmall { value: 1, .. })));
+    assert!(matches!(
+        sample(&problem, &DgsmOptions { n: 1, ..Default::default() }),
+        Err(Error::TooSmall { value: 1, .. })
+    ));
     // Points are in the box.
     assert!(x.iter_rows().all(|r| r.iter().all(|&v| (0.0..1.0).contains(&v))));
 }

@@ -91,10 +91,14 @@ fn same_seed_same_design_other_seed_other_design() {
 fn selected_trajectories_are_more_dispersed_than_random_ones() {
     let problem = problem();
     let r = 10;
-    let selected = sample(&problem, &MorrisOptions { trajectories: r, pool: Some(100), seed: 5, ..Default::default() }).unwrap();
+    let selected =
+        sample(&problem, &MorrisOptions { trajectories: r, pool: Some(100), seed: 5, ..Default::default() }).unwrap();
     let chosen = spread(&problem, &selected).unwrap();
     let random: Vec<f64> = (0..20)
-        .map(|seed| spread(&problem, &sample(&problem, &MorrisOptions { trajectories: r, seed, ..Default::default() }).unwrap()).unwrap())
+        .map(|seed| {
+            spread(&problem, &sample(&problem, &MorrisOptions { trajectories: r, seed, ..Default::default() }).unwrap())
+                .unwrap()
+        })
         .collect();
     let best_random = random.iter().cloned().fold(0.0, f64::max);
     let mean_random = random.iter().sum::<f64>() / random.len() as f64;
@@ -111,7 +115,8 @@ fn selection_finds_the_brute_force_optimum_of_small_pools() {
     for seed in 0..5 {
         let pool = sample(&problem, &MorrisOptions { trajectories: m, levels: 4, seed, ..Default::default() }).unwrap();
         let selected =
-            sample(&problem, &MorrisOptions { trajectories: r, levels: 4, pool: Some(m), seed, ..Default::default() }).unwrap();
+            sample(&problem, &MorrisOptions { trajectories: r, levels: 4, pool: Some(m), seed, ..Default::default() })
+                .unwrap();
         let trajectory = |t: usize| pool.as_slice()[t * (k + 1) * k..(t + 1) * (k + 1) * k].to_vec();
         let mut best = 0.0f64;
         for a in 0..m {
@@ -184,7 +189,10 @@ fn trajectories_with_non_finite_outputs_are_dropped_and_counted() {
     assert!((m.stats.mu[0] - 2.0 * PI).abs() < 1e-9 && m.stats.mu.iter().all(|v| v.is_finite()));
     // Nothing finite: an error, not NaN.
     let nan = Matrix::from_column(vec![f64::NAN; x.rows()]);
-    assert!(matches!(analyze(&problem, &x, &nan, &BootstrapOptions::default()), Err(Error::TooFewValid { valid: 0, .. })));
+    assert!(matches!(
+        analyze(&problem, &x, &nan, &BootstrapOptions::default()),
+        Err(Error::TooFewValid { valid: 0, .. })
+    ));
 }
 
 #[test]
@@ -193,12 +201,21 @@ fn bad_arguments_are_errors() {
     let bad = |o: MorrisOptions| sample(&problem, &o).unwrap_err();
     assert!(matches!(bad(MorrisOptions { levels: 1, ..Default::default() }), Error::TooSmall { value: 1, .. }));
     assert!(matches!(bad(MorrisOptions { trajectories: 1, ..Default::default() }), Error::TooSmall { value: 1, .. }));
-    assert!(matches!(bad(MorrisOptions { jump: Some(20), ..Default::default() }), Error::InvalidJump { jump: 20, levels: 20 }));
+    assert!(matches!(
+        bad(MorrisOptions { jump: Some(20), ..Default::default() }),
+        Error::InvalidJump { jump: 20, levels: 20 }
+    ));
     assert!(matches!(bad(MorrisOptions { jump: Some(0), ..Default::default() }), Error::InvalidJump { .. }));
-    assert!(matches!(bad(MorrisOptions { trajectories: 10, pool: Some(5), ..Default::default() }), Error::PoolTooSmall { pool: 5, select: 10 }));
+    assert!(matches!(
+        bad(MorrisOptions { trajectories: 10, pool: Some(5), ..Default::default() }),
+        Error::PoolTooSmall { pool: 5, select: 10 }
+    ));
     assert!(matches!(Problem::new(vec![Factor::new("a", 1.0, 1.0)]), Err(Error::InvalidBounds { .. })));
     assert!(matches!(Problem::new(vec![Factor::new("a", 0.0, f64::NAN)]), Err(Error::InvalidBounds { .. })));
-    assert!(matches!(Problem::new(vec![Factor::new("a", 0.0, 1.0), Factor::new("a", 0.0, 2.0)]), Err(Error::DuplicateFactor { .. })));
+    assert!(matches!(
+        Problem::new(vec![Factor::new("a", 0.0, 1.0), Factor::new("a", 0.0, 2.0)]),
+        Err(Error::DuplicateFactor { .. })
+    ));
     assert!(matches!(Problem::new(vec![]), Err(Error::NoFactors)));
 
     let x = sample(&problem, &MorrisOptions { trajectories: 3, seed: 1, ..Default::default() }).unwrap();
@@ -223,7 +240,9 @@ fn results_do_not_depend_on_the_thread_count() {
     let problem = problem();
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
-            let x = sample(&problem, &MorrisOptions { trajectories: 20, pool: Some(60), seed: 8, ..Default::default() }).unwrap();
+            let x =
+                sample(&problem, &MorrisOptions { trajectories: 20, pool: Some(60), seed: 8, ..Default::default() })
+                    .unwrap();
             let y = x.evaluate(1, |x| vec![x[0] * x[1] + x[2].exp() + x[3].sin()]).unwrap();
             (x.clone(), analyze(&problem, &x, &y, &BootstrapOptions::default()).unwrap())
         })

@@ -34,7 +34,8 @@ fn python() -> Option<String> {
 }
 
 fn write_matrix(path: &Path, m: &Matrix) {
-    let text: String = m.iter_rows().map(|r| r.iter().map(f64::to_string).collect::<Vec<_>>().join(",") + "\n").collect();
+    let text: String =
+        m.iter_rows().map(|r| r.iter().map(f64::to_string).collect::<Vec<_>>().join(",") + "\n").collect();
     std::fs::write(path, text).unwrap();
 }
 
@@ -49,15 +50,34 @@ fn write_threepg_designs(out: &Path) {
     };
     let ishigami = problem_for("ishigami");
     let two = |x: &[f64]| vec![testfns::ishigami(x, 7.0, 0.1), x[0] * x[1].powi(2) + (x[2] / 4.0).exp()];
-    let x = morris::sample(&ishigami, &MorrisOptions { trajectories: 50, pool: Some(200), seed: 21, ..Default::default() }).unwrap();
+    let x =
+        morris::sample(&ishigami, &MorrisOptions { trajectories: 50, pool: Some(200), seed: 21, ..Default::default() })
+            .unwrap();
     add("threepg_morris_ishigami", "morris", false, 20, &x, &x.evaluate(2, two).unwrap());
     let sobol_g = problem_for("sobol_g");
-    let x = morris::sample(&sobol_g, &MorrisOptions { levels: 4, trajectories: 100, seed: 22, ..Default::default() }).unwrap();
-    add("threepg_morris_sobol_g", "morris", false, 4, &x, &x.evaluate(1, |x| vec![testfns::sobol_g(x, &SOBOL_G_A)]).unwrap());
-    let d = sobol::sample(&ishigami, &SobolOptions { n: 512, second_order: true, seed: 23, ..Default::default() }).unwrap();
+    let x = morris::sample(&sobol_g, &MorrisOptions { levels: 4, trajectories: 100, seed: 22, ..Default::default() })
+        .unwrap();
+    add(
+        "threepg_morris_sobol_g",
+        "morris",
+        false,
+        4,
+        &x,
+        &x.evaluate(1, |x| vec![testfns::sobol_g(x, &SOBOL_G_A)]).unwrap(),
+    );
+    let d =
+        sobol::sample(&ishigami, &SobolOptions { n: 512, second_order: true, seed: 23, ..Default::default() }).unwrap();
     add("threepg_sobol_ishigami", "sobol", true, 0, &d.x, &d.x.evaluate(2, two).unwrap());
-    let d = sobol::sample(&sobol_g, &SobolOptions { n: 256, second_order: false, seed: 24, ..Default::default() }).unwrap();
-    add("threepg_sobol_sobol_g", "sobol", false, 0, &d.x, &d.x.evaluate(1, |x| vec![testfns::sobol_g(x, &SOBOL_G_A)]).unwrap());
+    let d =
+        sobol::sample(&sobol_g, &SobolOptions { n: 256, second_order: false, seed: 24, ..Default::default() }).unwrap();
+    add(
+        "threepg_sobol_sobol_g",
+        "sobol",
+        false,
+        0,
+        &d.x,
+        &d.x.evaluate(1, |x| vec![testfns::sobol_g(x, &SOBOL_G_A)]).unwrap(),
+    );
     std::fs::write(out.join("threepg_cases.csv"), list).unwrap();
 }
 
@@ -77,7 +97,9 @@ fn read_matrix(path: &Path) -> Matrix {
     let rows: Vec<Vec<f64>> = text
         .lines()
         .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap_or_else(|e| panic!("{}: {v}: {e}", path.display()))).collect())
+        .map(|l| {
+            l.split(',').map(|v| v.trim().parse().unwrap_or_else(|e| panic!("{}: {v}: {e}", path.display()))).collect()
+        })
         .collect();
     Matrix::from_rows(&rows).unwrap()
 }
@@ -127,7 +149,11 @@ fn point_estimates_agree_with_salib() {
                 let (o, j): (usize, usize) = (row[0].parse().unwrap(), row[1].parse().unwrap());
                 let s = &result.objectives[o].stats;
                 for (label, ours, col) in [("mu", s.mu[j], 2), ("mu_star", s.mu_star[j], 3), ("sigma", s.sigma[j], 4)] {
-                    *worst = worst.max(check(&format!("{name} objective {o} {label}[{j}]"), ours, row[col].parse().unwrap()));
+                    *worst = worst.max(check(
+                        &format!("{name} objective {o} {label}[{j}]"),
+                        ours,
+                        row[col].parse().unwrap(),
+                    ));
                     compared += 1;
                 }
             }
@@ -137,7 +163,11 @@ fn point_estimates_agree_with_salib() {
                 let (o, j): (usize, usize) = (row[0].parse().unwrap(), row[1].parse().unwrap());
                 let s = &result.objectives[o];
                 for (label, ours, col) in [("S1", s.s1[j], 2), ("ST", s.st[j], 3)] {
-                    *worst = worst.max(check(&format!("{name} objective {o} {label}[{j}]"), ours, row[col].parse().unwrap()));
+                    *worst = worst.max(check(
+                        &format!("{name} objective {o} {label}[{j}]"),
+                        ours,
+                        row[col].parse().unwrap(),
+                    ));
                     compared += 1;
                 }
             }
@@ -145,7 +175,8 @@ fn point_estimates_agree_with_salib() {
                 for row in read_table(&dir.join(format!("{name}_s2.csv"))) {
                     let [o, i, j]: [usize; 3] = std::array::from_fn(|c| row[c].parse().unwrap());
                     let ours = result.objectives[o].s2.as_ref().unwrap().get(i, j);
-                    *worst = worst.max(check(&format!("{name} objective {o} S2[{i},{j}]"), ours, row[3].parse().unwrap()));
+                    *worst =
+                        worst.max(check(&format!("{name} objective {o} S2[{i},{j}]"), ours, row[3].parse().unwrap()));
                     compared += 1;
                 }
             }

@@ -24,13 +24,18 @@ fn sobol_g_problem() -> Problem {
 /// Asserts that `estimate` is within its confidence half-width `conf` (and `close`) of `exact`.
 fn assert_within(what: &str, estimate: f64, conf: f64, exact: f64, close: f64) {
     let error = (estimate - exact).abs();
-    assert!(error <= conf, "{what}: estimate {estimate:.5}, exact {exact:.5}, error {error:.2e} > CI half-width {conf:.2e}");
+    assert!(
+        error <= conf,
+        "{what}: estimate {estimate:.5}, exact {exact:.5}, error {error:.2e} > CI half-width {conf:.2e}"
+    );
     assert!(error <= close, "{what}: estimate {estimate:.5}, exact {exact:.5}, error {error:.2e} > {close}");
 }
 
 #[test]
 fn design_has_salibs_layout_in_the_box() {
-    let problem = Problem::new(vec![Factor::new("a", -1.0, 1.0), Factor::new("b", 10.0, 20.0), Factor::new("c", 0.0, 1e-3)]).unwrap();
+    let problem =
+        Problem::new(vec![Factor::new("a", -1.0, 1.0), Factor::new("b", 10.0, 20.0), Factor::new("c", 0.0, 1e-3)])
+            .unwrap();
     let k = 3;
     for second_order in [true, false] {
         let d = sample(&problem, &SobolOptions { n: 64, second_order, seed: 1, ..Default::default() }).unwrap();
@@ -76,9 +81,11 @@ fn sample_size_not_a_power_of_two_is_a_warning() {
 fn ishigami_indices_match_the_analytic_values() {
     // N = 2^13 base points, first, total and second order, 1000 bootstrap resamples.
     let problem = ishigami_problem();
-    let d = sample(&problem, &SobolOptions { n: 1 << 13, second_order: true, seed: 2024, ..Default::default() }).unwrap();
+    let d =
+        sample(&problem, &SobolOptions { n: 1 << 13, second_order: true, seed: 2024, ..Default::default() }).unwrap();
     let y = d.x.evaluate(1, |x| vec![testfns::ishigami(x, 7.0, 0.1)]).unwrap();
-    let s = &analyze(&problem, &d.x, &y, true, &BootstrapOptions { seed: 1, ..Default::default() }).unwrap().objectives[0];
+    let s =
+        &analyze(&problem, &d.x, &y, true, &BootstrapOptions { seed: 1, ..Default::default() }).unwrap().objectives[0];
     let (s1, st) = testfns::ishigami_indices(7.0, 0.1);
     for i in 0..3 {
         assert_within(&format!("S1[{i}]"), s.s1[i], s.s1_conf[i], s1[i], 0.02);
@@ -97,9 +104,11 @@ fn ishigami_indices_match_the_analytic_values() {
 #[test]
 fn sobol_g_indices_match_the_analytic_values() {
     let problem = sobol_g_problem();
-    let d = sample(&problem, &SobolOptions { n: 1 << 12, second_order: false, seed: 77, ..Default::default() }).unwrap();
+    let d =
+        sample(&problem, &SobolOptions { n: 1 << 12, second_order: false, seed: 77, ..Default::default() }).unwrap();
     let y = d.x.evaluate(1, |x| vec![testfns::sobol_g(x, &SOBOL_G_A)]).unwrap();
-    let s = &analyze(&problem, &d.x, &y, false, &BootstrapOptions { seed: 3, ..Default::default() }).unwrap().objectives[0];
+    let s =
+        &analyze(&problem, &d.x, &y, false, &BootstrapOptions { seed: 3, ..Default::default() }).unwrap().objectives[0];
     let (s1, st) = testfns::sobol_g_indices(&SOBOL_G_A);
     assert!(s.s2.is_none());
     for i in 0..8 {
@@ -130,16 +139,24 @@ fn non_finite_outputs_drop_their_base_rows() {
     y[3] = f64::NAN; // base row 0
     y[step * 10] = f64::INFINITY; // base row 10
     y[step * 10 + 1] = f64::NAN; // base row 10 again
-    let with_gaps = analyze(&problem, &d.x, &Matrix::from_column(y.clone()), false, &BootstrapOptions::default()).unwrap();
+    let with_gaps =
+        analyze(&problem, &d.x, &Matrix::from_column(y.clone()), false, &BootstrapOptions::default()).unwrap();
     let s = &with_gaps.objectives[0];
     assert_eq!((s.nonfinite_outputs, s.base_rows_dropped, s.base_rows_used), (3, 2, 254));
     assert!(s.s1.iter().chain(&s.st).all(|v| v.is_finite()));
     // The same as analysing the design without those base rows.
     let keep: Vec<usize> = (0..256).filter(|&p| p != 0 && p != 10).collect();
-    let rows: Vec<&[f64]> = keep.iter().flat_map(|&p| (0..step).map(move |r| p * step + r)).map(|i| d.x.row(i)).collect();
+    let rows: Vec<&[f64]> =
+        keep.iter().flat_map(|&p| (0..step).map(move |r| p * step + r)).map(|i| d.x.row(i)).collect();
     let values: Vec<f64> = keep.iter().flat_map(|&p| (0..step).map(move |r| p * step + r)).map(|i| y[i]).collect();
-    let reduced =
-        analyze(&problem, &Matrix::from_rows(&rows).unwrap(), &Matrix::from_column(values), false, &BootstrapOptions::default()).unwrap();
+    let reduced = analyze(
+        &problem,
+        &Matrix::from_rows(&rows).unwrap(),
+        &Matrix::from_column(values),
+        false,
+        &BootstrapOptions::default(),
+    )
+    .unwrap();
     assert_eq!(reduced.objectives[0].s1, s.s1);
     assert_eq!(reduced.objectives[0].st, s.st);
 }
@@ -164,7 +181,10 @@ fn several_objectives_at_once_equal_one_at_a_time() {
 #[test]
 fn bad_arguments_are_errors() {
     let problem = ishigami_problem();
-    assert!(matches!(sample(&problem, &SobolOptions { n: 1, ..Default::default() }), Err(Error::TooSmall { value: 1, .. })));
+    assert!(matches!(
+        sample(&problem, &SobolOptions { n: 1, ..Default::default() }),
+        Err(Error::TooSmall { value: 1, .. })
+    ));
     let d = sample(&problem, &SobolOptions { n: 8, second_order: false, ..Default::default() }).unwrap();
     let b = BootstrapOptions::default();
     let y = Matrix::zeros(d.x.rows(), 1);
@@ -173,7 +193,10 @@ fn bad_arguments_are_errors() {
     assert!(matches!(analyze(&problem, &d.x, &Matrix::zeros(7, 1), false, &b), Err(Error::ShapeMismatch { .. })));
     let rows: Vec<&[f64]> = d.x.iter_rows().take(39).collect();
     let short = Matrix::from_rows(&rows).unwrap();
-    assert!(matches!(analyze(&problem, &short, &Matrix::zeros(39, 1), false, &b), Err(Error::ShapeMismatch { found: 39, .. })));
+    assert!(matches!(
+        analyze(&problem, &short, &Matrix::zeros(39, 1), false, &b),
+        Err(Error::ShapeMismatch { found: 39, .. })
+    ));
     assert!(matches!(
         analyze(&problem, &d.x, &y, false, &BootstrapOptions { conf_level: 0.0, ..b }),
         Err(Error::InvalidConfLevel(_))

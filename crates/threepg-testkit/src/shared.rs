@@ -23,7 +23,8 @@ pub fn dir() -> Option<PathBuf> {
         );
         // straight to the standard error handle, which the test harness does not capture (it
         // captures `eprintln!`): the skip shows in a plain `cargo test`
-        let line = format!("*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
+        let line =
+            format!("*** SKIPPED: r3PG reference data not found at {} (set THREEPG_SHARED) ***\n", dir.display());
         let _ = std::io::stderr().write_all(line.as_bytes());
         None
     }

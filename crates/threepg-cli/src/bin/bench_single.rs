@@ -44,9 +44,10 @@ fn time(mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    let shared = std::env::args().nth(1).map(PathBuf::from).unwrap_or_else(|| {
-        std::env::var_os("THREEPG_SHARED").map(PathBuf::from).unwrap_or_else(|| "../shared".into())
-    });
+    let shared = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::env::var_os("THREEPG_SHARED").map(PathBuf::from).unwrap_or_else(|| "../shared".into()));
     println!("{:<24} {:>7} {:>16} {:>16} {:>12}", "case", "months", "reduced (ms)", "full out (ms)", "runs/s");
     for name in ["solling_vignette_s1", "vba_mixture_mix", "vba_evergreen_pjs"] {
         let case = shared.join("reference").join(name);

@@ -53,7 +53,9 @@ impl<O: Objective> ArgminProblem<O> {
     /// Runs `f` on the evaluation at `x` (computed unless it is the last one).
     fn at<T>(&self, x: &[f64], f: impl FnOnce(&Last) -> T) -> T {
         let mut last = self.last.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        let hit = last.as_ref().is_some_and(|l| l.x.len() == x.len() && l.x.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits()));
+        let hit = last
+            .as_ref()
+            .is_some_and(|l| l.x.len() == x.len() && l.x.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits()));
         if !hit {
             let mut gradient = vec![0.0; x.len()];
             let value = self.objective.value_and_gradient(x, &mut gradient);

@@ -55,7 +55,11 @@ impl<O: Objective> CpuLogpFunc for NutsDensity<O> {
         self.objective.value_and_gradient(position, gradient)
     }
 
-    fn expand_vector<R: nuts_rs::rand::Rng + ?Sized>(&mut self, _rng: &mut R, array: &[f64]) -> Result<Vec<f64>, CpuMathError> {
+    fn expand_vector<R: nuts_rs::rand::Rng + ?Sized>(
+        &mut self,
+        _rng: &mut R,
+        array: &[f64],
+    ) -> Result<Vec<f64>, CpuMathError> {
         Ok(match &self.space {
             Some(space) => space.from_unbounded(array),
             None => array.to_vec(),
