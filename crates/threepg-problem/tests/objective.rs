@@ -126,7 +126,13 @@ fn stand_value_is_the_models_and_gradient_matches_finite_differences() {
     assert_eq!(v.to_bits(), want.to_bits());
     let fd = analytic::finite_differences(&mut |p| f.value(p).unwrap(), &x, 1e-5);
     assert_close(&g, &fd, 1e-5, "log-likelihood gradient");
-    assert!(g.iter().all(|d| *d != 0.0), "{g:?}");
+    // every factor but asw_max moves this likelihood (on the example the vapour-pressure modifier
+    // stays below the soil-water one, so asw_max does not reach growth: the finite differences
+    // agree that its derivative is 0)
+    let moving: Vec<f64> =
+        g.iter().enumerate().filter(|(i, _)| space.factors()[*i].name != "site:asw_max").map(|(_, d)| *d).collect();
+    assert!(moving.iter().all(|d| *d != 0.0), "{g:?}");
+    assert_eq!(fd[3].abs() < 1e-9, g[3] == 0.0, "{g:?} {fd:?}");
 }
 
 #[test]

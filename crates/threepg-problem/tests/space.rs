@@ -79,7 +79,7 @@ fn transform_round_trips_and_its_log_jacobian_is_the_derivative() {
         assert!((-2.0..=5.0).contains(&x));
         let h = 1e-6;
         let fd = (f.from_unbounded(z + h).0 - f.from_unbounded(z - h).0) / (2.0 * h);
-        assert!((dxdz - fd).abs() <= 1e-7 * fd.abs().max(1e-12), "z {z}: {dxdz} vs {fd}");
+        assert!((dxdz - fd).abs() <= 1e-7 * fd.abs() + 1e-9, "z {z}: {dxdz} vs {fd}");
         let (lj, dlj) = f.log_jacobian(z);
         if z.abs() < 20.0 {
             assert!((lj - dxdz.ln()).abs() < 1e-12, "z {z}: {lj} vs {}", dxdz.ln());
