@@ -457,8 +457,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
             let mut g =
                 threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
             if g.value.is_nan() {
-                // derivatives of an undefined value are undefined, whatever the sweep returned
-                g.gradient.iter_mut().for_each(|d| *d = f64::NAN);
+                // the library reports NaN derivatives for a NaN objective; say why
                 eprintln!("note: {}", gradient::why_nan(&objective, &inputs));
             }
             match table {
