@@ -12,7 +12,7 @@ DATA="$SHARED/data/solling"
 STAND="$SHARED/reference/solling_vignette_s1/inputs"
 cargo build --release -q -p threepg-cli -p threepg-stand-sensitivity --examples --bins
 T=target/release/threepg
-COMMON=("$STAND" --factors "$DATA/param_solling.csv,$DATA/error_solling.csv" --observations "$DATA/observ_solling.csv" --seed 1)
+COMMON=("$STAND" --factors "$DATA/param_solling.csv,$DATA/error_solling.csv" --allow-outside-defaults --observations "$DATA/observ_solling.csv" --seed 1)
 time "$T" sensitivity morris "${COMMON[@]}" --objective loglik --trajectories 1000 --levels 20 --math fast \
   --output "$OUT/morris.csv" --plot "$OUT/morris.png" 2> "$OUT/morris.log"
 time "$T" sensitivity morris "${COMMON[@]}" --objective loglik:each --trajectories 1000 --levels 20 --math fast \

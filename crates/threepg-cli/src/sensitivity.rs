@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use threepg_batch::Kernel;
 use threepg_core::{Inputs, RunOptions, Var};
 use threepg_diff::{Objective as Target, Reduce};
-use threepg_problem::{Bulk, ParameterSpace};
+use threepg_problem::{Bulk, OutsideDefault, ParameterSpace, SpaceError};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions, Factor, Matrix, Problem};
 use threepg_stand_sensitivity::{error_sigmas, flat, likelihood_terms, EvalOptions, Named, StandProblem};
 
@@ -174,6 +174,11 @@ pub struct FactorArgs {
     /// Factor tables `param_name,default,min,max`, comma-separated or repeated (joined in order).
     #[arg(long, value_name = "FILE,...", value_delimiter = ',', required = true)]
     factors: Vec<PathBuf>,
+    /// Accept a factor whose default lies outside its range (a warning instead of an error):
+    /// the methods sample the range and never use a factor's default. The r3PG vignette's
+    /// param_solling.csv needs it (SLA0, SLA1 and k).
+    #[arg(long)]
+    allow_outside_defaults: bool,
 }
 
 /// The stand and what to compute of it.
@@ -303,7 +308,7 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
             let files = report.prepare(&mut outs)?;
             let stand = Stand::load(stand)?;
             let x = morris::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
-            let y = stand.evaluate(&x)?;
+            let y = stand.evaluate(&x, Some(x.cols() + 1), "trajectories")?;
             let result = morris::analyze(stand.problem.problem(), &x, &y, &report.bootstrap()?).map_err(Failure::input)?;
             for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
                 if o.trajectories_dropped > 0 {
@@ -321,7 +326,8 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
             let stand = Stand::load(stand)?;
             let d = sobol::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
             warn_sobol(&d.warnings);
-            let y = stand.evaluate(&d.x)?;
+            let block = if d.second_order { 2 * d.x.cols() + 2 } else { d.x.cols() + 2 };
+            let y = stand.evaluate(&d.x, Some(block), "base points' blocks")?;
             let result =
                 sobol::analyze(stand.problem.problem(), &d.x, &y, d.second_order, &report.bootstrap()?).map_err(Failure::input)?;
             for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
@@ -448,9 +454,27 @@ fn warn_sobol(warnings: &[sobol::Warning]) {
 impl FactorArgs {
     /// The joined tables as a parameter space.
     fn space(&self) -> Result<ParameterSpace, Failure> {
+        let outside = if self.allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
         let mut space = ParameterSpace::default();
         for path in &self.factors {
-            space = space.join(ParameterSpace::read(path).map_err(Failure::input)?).map_err(Failure::input)?;
+            let table = ParameterSpace::read_with(path, outside).map_err(|e| match e {
+                SpaceError::DefaultOutside { .. } => Failure::input(format!(
+                    "{e} (the sensitivity methods sample the range and never use a factor's default: \
+                     --allow-outside-defaults accepts the table)"
+                )),
+                e => Failure::input(e),
+            })?;
+            space = space.join(table).map_err(Failure::input)?;
+        }
+        for f in space.defaults_outside() {
+            let at = f.origin.as_ref().map(|o| format!("{o}: ")).unwrap_or_default();
+            eprintln!(
+                "warning: {at}the default of `{}` ({}) lies outside its range [{}, {}]; it is not used (the range is sampled)",
+                f.name,
+                f.default,
+                f.lower,
+                f.upper
+            );
         }
         Ok(space)
     }
@@ -559,26 +583,36 @@ impl Stand {
         }
         for (name, &n) in self.problem.objective_names().iter().zip(nonfinite) {
             if n > 0 {
-                eprintln!("note: {name} is not finite at {n} of {points} points");
+                eprintln!("note: {name} is not finite at {n} of the {points} points run");
             }
         }
         Ok(())
     }
 
-    fn evaluate(&self, x: &Matrix) -> Result<Matrix, Failure> {
+    /// The objectives at the rows of `x`, which come in `blocks` of rows (`what`) that the
+    /// analysis keeps or drops whole: blocks dropped anyway are not run (`--strict` runs all).
+    fn evaluate(&self, x: &Matrix, blocks: Option<usize>, what: &str) -> Result<Matrix, Failure> {
         let progress = Progress::new(x.rows());
         let report = |done: usize, _: usize| progress.update(done);
-        let options = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&report) };
+        let blocks = if self.strict { None } else { blocks };
+        let options = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&report), blocks };
         let e = self.problem.evaluate(x, &options).map_err(Failure::input)?;
         progress.finish();
-        self.check_strict(&e.nonfinite, x.rows())?;
+        if e.not_run > 0 {
+            eprintln!(
+                "note: {} of {} points not run: their {what} have an error sigma <= 0 at some point (the likelihood is not finite there), so the analysis drops them anyway",
+                e.not_run,
+                x.rows()
+            );
+        }
+        self.check_strict(&e.nonfinite, x.rows() - e.not_run)?;
         Ok(e.values)
     }
 
     fn gradients(&self, x: &Matrix) -> Result<threepg_stand_sensitivity::Gradients, Failure> {
         let progress = Progress::new(x.rows());
         let report = |done: usize, _: usize| progress.update(done);
-        let options = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&report) };
+        let options = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&report), blocks: None };
         let g = self.problem.gradients(x, &options).map_err(Failure::input)?;
         progress.finish();
         self.check_strict(&g.nonfinite, x.rows())?;

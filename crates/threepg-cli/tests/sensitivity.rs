@@ -168,12 +168,13 @@ fn non_finite_points_are_reported_and_strict_makes_them_an_error() {
     let o = ok(threepg(&args));
     let e = stderr(&o);
     assert!(e.contains("note: observed variables without a --sigma are left out of the likelihood: height"), "{e}");
-    assert!(e.contains("note: loglik is not finite at ") && e.contains(" of 60 points"), "{e}");
+    // trajectories through err_dbh = 0 (level 0 of 4) are dropped without being run
+    assert!(e.contains(" of 60 points not run: their trajectories have an error sigma <= 0"), "{e}");
     assert!(e.contains("trajectories dropped (a non-finite value at one of their points)"), "{e}");
     let out = String::from_utf8(o.stdout).unwrap();
     assert_eq!(out.lines().count(), 3, "{out}");
     let o = threepg(&[&args[..], &["--strict"]].concat());
-    assert_input_error(&o, &["--strict: loglik is not finite at"]);
+    assert_input_error(&o, &["--strict: loglik is not finite at", "of the 60 points of the design"]);
 }
 
 #[test]
@@ -182,7 +183,9 @@ fn bad_input_exits_with_2_and_names_the_file_row_and_column() {
     let f = dir.path().join("ranges.csv");
     let model = |table: &str, extra: &[&str]| {
         fs::write(&f, table).unwrap();
-        threepg(&[&["sensitivity", "morris", "--example", "--factors", s(&f), "--objective", "biom_stem@last", "--trajectories", "4"][..], extra].concat())
+        let base = ["sensitivity", "morris", "--example", "--factors", s(&f), "--objective", "biom_stem@last"];
+        let trajectories: &[&str] = if extra.contains(&"--trajectories") { &[] } else { &["--trajectories", "4"] };
+        threepg(&[&base[..], trajectories, extra].concat())
     };
     let o = model("param_name,default,min,max\nalphaCx,0.05,0.07,0.03\n", &[]);
     assert_input_error(&o, &["ranges.csv, row 2", "alphaCx"]);

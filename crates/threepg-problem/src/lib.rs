@@ -41,5 +41,5 @@ pub mod stand;
 
 pub use error::{EvalError, Origin, SpaceError};
 pub use objective::{Bulk, FnObjective, Objective, Posterior};
-pub use space::{Factor, Fixed, ParameterSpace, Prior};
+pub use space::{Factor, Fixed, OutsideDefault, ParameterSpace, Prior};
 pub use stand::StandObjective;

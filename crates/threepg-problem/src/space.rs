@@ -122,6 +122,18 @@ impl Factor {
     }
 }
 
+/// What reading a factor does when its default lies outside its range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutsideDefault {
+    /// An error ([`SpaceError::DefaultOutside`]), naming the file and row.
+    #[default]
+    Error,
+    /// Accepted as written: methods that only sample the range (Morris, Sobol, DGSM) never use
+    /// a factor's default. [`ParameterSpace::defaults_outside`] lists such factors. (The r3PG
+    /// vignette's `param_solling.csv` has three: `SLA0`, `SLA1`, `k`.)
+    Allow,
+}
+
 /// Factors (the coordinates, in order) and fixed values.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ParameterSpace {
@@ -138,7 +150,7 @@ impl ParameterSpace {
     pub fn new(factors: Vec<Factor>) -> Result<Self, SpaceError> {
         let mut space = ParameterSpace::default();
         for f in factors {
-            space.push_factor(f)?;
+            space.push_factor(f, OutsideDefault::Error)?;
         }
         Ok(space)
     }
@@ -147,8 +159,13 @@ impl ParameterSpace {
     /// `param_solling.csv` and `error_solling.csv`): a row with `min` and `max` is a factor
     /// (uniform prior, or truncated normal where `mean` and `sd` are given), a row with both
     /// empty a fixed value (its default; an empty default keeps the model's value). `file`
-    /// names the text in errors.
+    /// names the text in errors. A default outside its range is an error.
     pub fn from_csv(text: &str, file: &str) -> Result<Self, SpaceError> {
+        Self::from_csv_with(text, file, OutsideDefault::Error)
+    }
+
+    /// [`ParameterSpace::from_csv`] with a choice of what a default outside its range is.
+    pub fn from_csv_with(text: &str, file: &str, outside: OutsideDefault) -> Result<Self, SpaceError> {
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let header: Vec<&str> = lines.next().map(|(_, l)| split_line(l)).unwrap_or_default();
         let col = |name: &'static str| {
@@ -191,14 +208,17 @@ impl ParameterSpace {
                         (None, Some(_)) => return Err(incomplete("mean", "a mean with its prior sd")),
                     };
                     let default = default.ok_or_else(|| incomplete("default", "a default value within its range"))?;
-                    space.push_factor(Factor {
+                    space.push_factor(
+                        Factor {
                         name: name.clone(),
                         default,
                         lower,
                         upper,
                         prior,
                         origin: Some(at.clone()),
-                    })?;
+                        },
+                        outside,
+                    )?;
                 }
                 (None, Some(_)) => return Err(incomplete("min", "both bounds (min is empty)")),
                 (Some(_), None) => return Err(incomplete("max", "both bounds (max is empty)")),
@@ -209,16 +229,28 @@ impl ParameterSpace {
 
     /// [`ParameterSpace::from_csv`] of a file.
     pub fn read(path: &Path) -> Result<Self, SpaceError> {
+        Self::read_with(path, OutsideDefault::Error)
+    }
+
+    /// [`ParameterSpace::from_csv_with`] of a file.
+    pub fn read_with(path: &Path, outside: OutsideDefault) -> Result<Self, SpaceError> {
         let text =
             std::fs::read_to_string(path).map_err(|source| SpaceError::Io { path: path.to_path_buf(), source })?;
-        Self::from_csv(&text, &path.display().to_string())
+        Self::from_csv_with(&text, &path.display().to_string(), outside)
+    }
+
+    /// The factors whose default lies outside their range (accepted with
+    /// [`OutsideDefault::Allow`]).
+    pub fn defaults_outside(&self) -> impl Iterator<Item = &Factor> {
+        self.factors.iter().filter(|f| !(f.lower..=f.upper).contains(&f.default))
     }
 
     /// The factors and fixed values of `self` followed by those of `other` (e.g. the parameter
-    /// table and the error table); a name in both is an error.
+    /// table and the error table); a name in both is an error. (The factors of each were
+    /// checked when it was built.)
     pub fn join(mut self, other: ParameterSpace) -> Result<Self, SpaceError> {
         for f in other.factors {
-            self.push_factor(f)?;
+            self.push_factor(f, OutsideDefault::Allow)?;
         }
         for f in other.fixed {
             self.push_fixed(f)?;
@@ -246,13 +278,13 @@ impl ParameterSpace {
         Ok(())
     }
 
-    fn push_factor(&mut self, f: Factor) -> Result<(), SpaceError> {
+    fn push_factor(&mut self, f: Factor, outside: OutsideDefault) -> Result<(), SpaceError> {
         let at = self.check_new(&f.name, &f.origin)?;
         let name = f.name.clone();
         if !(f.lower < f.upper) || !f.lower.is_finite() || !f.upper.is_finite() {
             return Err(SpaceError::EmptyRange { at, name, min: f.lower, max: f.upper });
         }
-        if !(f.lower..=f.upper).contains(&f.default) {
+        if outside == OutsideDefault::Error && !(f.lower..=f.upper).contains(&f.default) {
             return Err(SpaceError::DefaultOutside { at, name, default: f.default, min: f.lower, max: f.upper });
         }
         if let Prior::TruncatedNormal { sd, .. } = f.prior {

@@ -206,6 +206,48 @@ impl StandObjective {
         Ok((inputs, targets))
     }
 
+    /// Whether `target` is not finite at `inputs` whatever the model computes: a
+    /// log-likelihood with a standard deviation that is not positive and finite for a variable
+    /// it has observations of in the simulated period (`ln σ` and `(y − ŷ)² / σ²` are then not
+    /// finite). Such points are not run.
+    fn hopeless(inputs: &Inputs<f64>, target: &Target) -> bool {
+        let Target::LogLikelihood(l) = target else { return false };
+        let (from, n_m) = (inputs.site.from.index(), inputs.n_months() as i64);
+        let observed = |v| {
+            l.observations.iter().any(|o| {
+                let row = o.date.index() - from;
+                o.variable == v && (0..n_m).contains(&row) && o.species < inputs.species.len()
+            })
+        };
+        l.sigmas.iter().any(|&(v, s)| !(s > 0.0 && s.is_finite()) && observed(v))
+    }
+
+    /// Whether the first `n` targets are all [`StandObjective::hopeless`] at `x` (only the
+    /// coordinates that set error sigmas are looked at; `false` for a point of the wrong
+    /// dimension, whose error the run reports).
+    fn skipped(&self, x: &[f64], n: usize) -> bool {
+        self.known_nonfinite(x).iter().take(n).all(|&h| h)
+    }
+
+    /// Per target, whether its value at `x` is not finite whatever the model computes (a
+    /// log-likelihood with an error sigma ≤ 0 or not finite, for a variable it has
+    /// observations of). Looks at the coordinates that set error sigmas only: no run. All
+    /// `false` for a point of the wrong dimension.
+    pub fn known_nonfinite(&self, x: &[f64]) -> Vec<bool> {
+        if x.len() != self.wrt.len() {
+            return vec![false; self.targets.len()];
+        }
+        let mut targets = self.targets.clone();
+        for (w, &v) in self.wrt.iter().zip(x) {
+            if let Wrt::Sigma { variable } = w {
+                for t in targets.iter_mut() {
+                    t.set_sigma(*variable, v);
+                }
+            }
+        }
+        targets.iter().map(|t| Self::hopeless(&self.inputs, t)).collect()
+    }
+
     /// The values of the first `n` targets at up to `P::N` points in one pass of the model on
     /// lanes: per point, one result per target.
     fn lane_values<P: Pack>(&self, points: &[Vec<f64>], n: usize) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
@@ -238,11 +280,23 @@ impl StandObjective {
 
     /// The values of the first `n` targets at `points`, on the lanes of the kernel and the
     /// threads of `bulk`.
+    /// Points where every target is [`StandObjective::hopeless`] are not run (their results
+    /// are −∞, non-finite); the others are packed onto lanes in order.
     fn bulk_values(&self, points: &[Vec<f64>], n: usize, bulk: &Bulk) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
-        bulk.install(|| match self.kernel {
-            Kernel::Libm => points.par_chunks(ExactLane::N).flat_map_iter(|c| self.lane_values::<ExactLane>(c, n)).collect(),
-            Kernel::Vector => points.par_chunks(FastLane::N).flat_map_iter(|c| self.lane_values::<FastLane>(c, n)).collect(),
-        })
+        let skipped: Vec<bool> = points.iter().map(|x| self.skipped(x, n)).collect();
+        let run: Vec<Vec<f64>> = points.iter().zip(&skipped).filter(|(_, &s)| !s).map(|(x, _)| x.clone()).collect();
+        let mut values = bulk
+            .install(|| match self.kernel {
+                Kernel::Libm => {
+                    run.par_chunks(ExactLane::N).flat_map_iter(|c| self.lane_values::<ExactLane>(c, n)).collect::<Vec<_>>()
+                }
+                Kernel::Vector => {
+                    run.par_chunks(FastLane::N).flat_map_iter(|c| self.lane_values::<FastLane>(c, n)).collect::<Vec<_>>()
+                }
+            })
+            .into_iter();
+        let never = || vec![Err(EvalError::NonFinite { value: f64::NEG_INFINITY }); n];
+        skipped.iter().map(|&s| if s { Ok(never()) } else { values.next().expect("one result per point run") }).collect()
     }
 
     /// The values of every target at every point, from one run per point (on the batch
@@ -294,6 +348,9 @@ impl Objective for StandObjective {
     fn value(&self, x: &[f64]) -> Result<f64, EvalError> {
         let (inputs, targets) = self.at(x)?;
         let t = &targets[0];
+        if Self::hopeless(&inputs, t) {
+            return Err(EvalError::NonFinite { value: f64::NEG_INFINITY });
+        }
         finite(threepg_diff::evaluate_with(&inputs, &self.options, t, &t.sigmas().1, NanCells::Propagate))
     }
 

@@ -66,6 +66,12 @@ pub struct EvalOptions<'a> {
     pub chunk: usize,
     /// Called with `(points done, points)` after each chunk.
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// The design's rows come in blocks of this many (a Morris trajectory): a block that has,
+    /// for every objective, a row where it is known to be non-finite without a run (an error
+    /// sigma ≤ 0: [`StandObjective::known_nonfinite`]) is dropped by the analysis whatever
+    /// its other rows give, so none of its rows is run (all NaN, counted in
+    /// [`Evaluation::not_run`]). `None` or 0: every row is run.
+    pub blocks: Option<usize>,
 }
 
 /// The objectives' values at the rows of a design.
@@ -74,8 +80,11 @@ pub struct Evaluation {
     /// One row per design row, one column per objective; NaN where the model's value is not
     /// finite.
     pub values: Matrix,
-    /// Per objective, the number of rows where it is not finite.
+    /// Per objective, the number of rows where it is not finite (rows that were not run
+    /// excluded).
     pub nonfinite: Vec<usize>,
+    /// Rows not run: their block is dropped anyway ([`EvalOptions::blocks`]).
+    pub not_run: usize,
 }
 
 /// The objectives' values and gradients at the rows of a design.
@@ -140,21 +149,50 @@ impl StandProblem {
     /// non-finite value is NaN in the matrix and counted; any other failure is an error.
     pub fn evaluate(&self, design: &Matrix, options: &EvalOptions) -> Result<Evaluation, EvalError> {
         let k = self.names.len();
-        let points: Vec<Vec<f64>> = design.iter_rows().map(<[f64]>::to_vec).collect();
+        let rows = design.rows();
+        let dropped = self.dropped_blocks(design, options.blocks.unwrap_or(0));
+        let points: Vec<Vec<f64>> =
+            design.iter_rows().zip(&dropped).filter(|(_, &d)| !d).map(|(x, _)| x.to_vec()).collect();
         let chunk = if options.chunk == 0 { 4096 } else { options.chunk };
-        let mut data = Vec::with_capacity(points.len() * k);
+        let mut run = Vec::with_capacity(points.len() * k);
         let mut nonfinite = vec![0; k];
+        let not_run = rows - points.len();
         for (c, block) in points.chunks(chunk).enumerate() {
             for row in self.objective.values_all(block, &options.bulk) {
                 for (o, v) in row.into_iter().enumerate() {
-                    data.push(value_or_nan(v, &mut nonfinite[o])?);
+                    run.push(value_or_nan(v, &mut nonfinite[o])?);
                 }
             }
             if let Some(p) = options.progress {
-                p((c * chunk + block.len()).min(points.len()), points.len());
+                p(not_run + (c * chunk + block.len()).min(points.len()), rows);
             }
         }
-        Ok(Evaluation { values: matrix(points.len(), k, data), nonfinite })
+        let mut run = run.chunks(k.max(1));
+        let mut data = Vec::with_capacity(rows * k);
+        for &d in &dropped {
+            match d {
+                true => data.extend(std::iter::repeat_n(f64::NAN, k)),
+                false => data.extend_from_slice(run.next().unwrap_or(&[])),
+            }
+        }
+        Ok(Evaluation { values: matrix(rows, k, data), nonfinite, not_run })
+    }
+
+    /// Per row of `design`, whether its block of `size` rows is dropped without a run
+    /// ([`EvalOptions::blocks`]).
+    fn dropped_blocks(&self, design: &Matrix, size: usize) -> Vec<bool> {
+        let rows = design.rows();
+        if size == 0 {
+            return vec![false; rows];
+        }
+        let known: Vec<Vec<bool>> = design.iter_rows().map(|x| self.objective.known_nonfinite(x)).collect();
+        known
+            .chunks(size)
+            .flat_map(|block| {
+                let drop = (0..self.names.len()).all(|o| block.iter().any(|r| r[o]));
+                std::iter::repeat_n(drop, block.len())
+            })
+            .collect()
     }
 
     /// The value and reverse-mode gradient of every objective at every row of `design` (one

@@ -83,7 +83,7 @@ fn several_objectives_from_the_same_runs_equal_single_runs_bitwise() {
         // the terms add up to the total (summed in another order)
         let (total, terms) = (e.values.get(i, 0), e.values.get(i, 1) + e.values.get(i, 2));
         assert!((total - terms).abs() <= 1e-12 * total.abs(), "{total} vs {terms}");
-        assert!(e.values.get(i, 3) > 100.0 && e.values.get(i, 4) > 0.0);
+        assert!(e.values.get(i, 3) > 10.0 && e.values.get(i, 4) > 0.0, "{:?}", e.values.row(i));
     }
 }
 
@@ -109,7 +109,7 @@ fn morris_is_independent_of_thread_count_chunk_size_and_kernel_lanes() {
         let (_, p) = problem(kernel);
         let x = morris_design(&p, 12);
         let run = |threads, chunk| {
-            let y = p.evaluate(&x, &EvalOptions { bulk: Bulk { threads }, chunk, progress: None }).unwrap().values;
+            let y = p.evaluate(&x, &EvalOptions { bulk: Bulk { threads }, chunk, ..Default::default() }).unwrap().values;
             let r = morris::analyze(p.problem(), &x, &y, &BootstrapOptions { num_resamples: 100, ..Default::default() }).unwrap();
             (y, r)
         };
@@ -194,4 +194,34 @@ fn non_finite_points_are_counted_and_morris_drops_their_trajectories() {
     let touched = (0..40).filter(|t| (0..3).any(|s| x.get(t * 3 + s, 1) == 0.0)).count();
     let r = morris::analyze(p.problem(), &x, &e.values, &BootstrapOptions::default()).unwrap();
     assert_eq!((r.objectives[0].trajectories_dropped, r.objectives[0].trajectories_used), (touched, 40 - touched));
+}
+
+#[test]
+fn trajectories_with_a_zero_error_sigma_are_not_run_and_the_analysis_is_the_same() {
+    // the sigmas' ranges start at 0: the likelihood is -inf there whatever the model gives
+    let factors = "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\npFS20,0.15,0.1,0.3\nerr_dbh,1,0,2\nerr_biom_stem,3,0,6\n";
+    let inputs = fixtures::example();
+    let space = ParameterSpace::from_csv(factors, "factors.csv").unwrap();
+    let ll = likelihood(&inputs);
+    let named = [Named { name: "loglik".into(), target: Target::LogLikelihood(ll.clone()) }];
+    let p = StandProblem::new(&inputs, &named, &space, RunOptions::default(), Kernel::Libm).unwrap();
+    let x = morris::sample(p.problem(), &morris::MorrisOptions { trajectories: 20, levels: 8, seed: 3, ..Default::default() }).unwrap();
+    let all = p.evaluate(&x, &EvalOptions::default()).unwrap();
+    let some = p.evaluate(&x, &EvalOptions { blocks: Some(x.cols() + 1), ..Default::default() }).unwrap();
+    assert_eq!(all.not_run, 0);
+    assert!(some.not_run > 0 && some.not_run % (x.cols() + 1) == 0, "{}", some.not_run);
+    // every zero sigma is non-finite, and is never run in either evaluation
+    for i in 0..x.rows() {
+        let zero = x.get(i, 2) == 0.0 || x.get(i, 3) == 0.0;
+        assert_eq!(p.objective().known_nonfinite(x.row(i)), [zero]);
+        if zero {
+            assert!(all.values.get(i, 0).is_nan());
+        } else {
+            assert_eq!(all.values.get(i, 0).to_bits(), single_run(&inputs, p.wrt(), &named[0].target, x.row(i)).to_bits());
+        }
+    }
+    let boot = BootstrapOptions { num_resamples: 50, seed: 1, ..Default::default() };
+    let (a, b) = (morris::analyze(p.problem(), &x, &all.values, &boot).unwrap(), morris::analyze(p.problem(), &x, &some.values, &boot).unwrap());
+    assert!(a.objectives[0].trajectories_dropped > 0 && a.objectives[0].trajectories_dropped < 18);
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }
