@@ -21,5 +21,17 @@ time "$T" sensitivity sobol "${COMMON[@]}" --objective loglik --n 4096 --math fa
   --output "$OUT/sobol.csv" --plot "$OUT/sobol.png" 2> "$OUT/sobol.log"
 time "$T" sensitivity dgsm "${COMMON[@]}" --objective loglik --n 1000 \
   --output "$OUT/dgsm.csv" --plot "$OUT/dgsm.png" 2> "$OUT/dgsm.log"
-target/release/examples/vignette_ranking "$OUT/morris.csv" "$DATA/morris_r3pg.csv" | tee "$OUT/ranking.txt"
+# the vignette's own design: 500 trajectories, jumps of 3 grid steps (R's grid.jump = 3)
+time "$T" sensitivity morris "${COMMON[@]}" --objective loglik --trajectories 500 --levels 20 --jump 3 --math fast \
+  --output "$OUT/morris_vignette.csv" --plot "$OUT/morris_vignette.png" 2> "$OUT/morris_vignette.log"
+# the three methods on one output, stem biomass at the end (2013-12), over the 54 parameters
+OUTPUT=("$STAND" --factors "$DATA/param_solling.csv" --allow-outside-defaults --seed 1 --objective biom_stem@last --math fast)
+time "$T" sensitivity morris "${OUTPUT[@]}" --trajectories 1000 --levels 20 \
+  --output "$OUT/stem_morris.csv" --plot "$OUT/stem_morris.png" 2> "$OUT/stem_morris.log"
+time "$T" sensitivity sobol "${OUTPUT[@]}" --n 4096 --output "$OUT/stem_sobol.csv" --plot "$OUT/stem_sobol.png" 2> "$OUT/stem_sobol.log"
+time "$T" sensitivity dgsm "${OUTPUT[@]}" --n 1000 --output "$OUT/stem_dgsm.csv" --plot "$OUT/stem_dgsm.png" 2> "$OUT/stem_dgsm.log"
+for m in morris morris_vignette; do
+  echo "== $m"
+  target/release/examples/vignette_ranking "$OUT/$m.csv" "$DATA/morris_r3pg.csv"
+done | tee "$OUT/ranking.txt"
 echo "results in $OUT"

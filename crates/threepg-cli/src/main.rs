@@ -462,8 +462,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 GradientMode::Reverse => threepg_diff::Mode::Reverse,
             };
             let options = RunOptions { first_call: input.first_call };
-            let g =
-                threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
+            let g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
             if g.value.is_nan() {
                 // the library reports NaN derivatives for a NaN objective; say why
                 eprintln!("note: {}", gradient::why_nan(&objective, &inputs));

@@ -309,10 +309,14 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
             let stand = Stand::load(stand)?;
             let x = morris::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
             let y = stand.evaluate(&x, Some(x.cols() + 1), "trajectories")?;
-            let result = morris::analyze(stand.problem.problem(), &x, &y, &report.bootstrap()?).map_err(Failure::input)?;
+            let result =
+                morris::analyze(stand.problem.problem(), &x, &y, &report.bootstrap()?).map_err(Failure::input)?;
             for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
                 if o.trajectories_dropped > 0 {
-                    eprintln!("note: {name}: {} of {} trajectories dropped (a non-finite value at one of their points)", o.trajectories_dropped, design.trajectories);
+                    eprintln!(
+                        "note: {name}: {} of {} trajectories dropped (a non-finite value at one of their points)",
+                        o.trajectories_dropped, design.trajectories
+                    );
                 }
                 let zero = |j: usize| (0..o.effects.rows()).all(|t| o.effects.get(t, j) == 0.0);
                 stand.report_flat(name, (0..x.cols()).filter(|&j| zero(j)));
@@ -328,11 +332,14 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
             warn_sobol(&d.warnings);
             let block = if d.second_order { 2 * d.x.cols() + 2 } else { d.x.cols() + 2 };
             let y = stand.evaluate(&d.x, Some(block), "base points' blocks")?;
-            let result =
-                sobol::analyze(stand.problem.problem(), &d.x, &y, d.second_order, &report.bootstrap()?).map_err(Failure::input)?;
+            let result = sobol::analyze(stand.problem.problem(), &d.x, &y, d.second_order, &report.bootstrap()?)
+                .map_err(Failure::input)?;
             for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
                 if o.base_rows_dropped > 0 {
-                    eprintln!("note: {name}: {} of {} base points dropped with their blocks (a non-finite value)", o.base_rows_dropped, design.n);
+                    eprintln!(
+                        "note: {name}: {} of {} base points dropped with their blocks (a non-finite value)",
+                        o.base_rows_dropped, design.n
+                    );
                 }
                 stand.report_flat(name, (0..d.x.cols()).filter(|&j| o.st[j] == 0.0 && o.s1[j] == 0.0));
             }
@@ -345,11 +352,14 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
             let stand = Stand::load(stand)?;
             let x = dgsm::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
             let g = stand.gradients(&x)?;
-            let result =
-                dgsm::analyze(stand.problem.problem(), &x, &g.values, &g.gradients, &report.bootstrap()?).map_err(Failure::input)?;
+            let result = dgsm::analyze(stand.problem.problem(), &x, &g.values, &g.gradients, &report.bootstrap()?)
+                .map_err(Failure::input)?;
             for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
                 if o.points_dropped > 0 {
-                    eprintln!("note: {name}: {} of {} points dropped (a non-finite value or derivative)", o.points_dropped, design.n);
+                    eprintln!(
+                        "note: {name}: {} of {} points dropped (a non-finite value or derivative)",
+                        o.points_dropped, design.n
+                    );
                 }
                 stand.report_flat(name, o.flat.iter().copied());
             }
@@ -358,7 +368,9 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
         }
         Command::Sample { method } => {
             let (factors, out) = match method {
-                SampleMethod::Morris { factors, out, .. } | SampleMethod::Sobol { factors, out, .. } | SampleMethod::Dgsm { factors, out, .. } => (factors, out),
+                SampleMethod::Morris { factors, out, .. }
+                | SampleMethod::Sobol { factors, out, .. }
+                | SampleMethod::Dgsm { factors, out, .. } => (factors, out),
             };
             let mut outs = Outputs::new();
             let table = crate::file_output(&out.output).map(|p| outs.add(p)).transpose()?;
@@ -432,7 +444,12 @@ fn analyze(method: &AnalyzeMethod) -> Result<(), Failure> {
                 .map(|p| {
                     let g = read_matrix(p, Columns::Exactly(&names), true)?.1;
                     if g.rows() != x.rows() {
-                        return Err(Failure::input(format!("{}: {} rows for the {} rows of the design", p.display(), g.rows(), x.rows())));
+                        return Err(Failure::input(format!(
+                            "{}: {} rows for the {} rows of the design",
+                            p.display(),
+                            g.rows(),
+                            x.rows()
+                        )));
                     }
                     Ok(g)
                 })
@@ -489,7 +506,13 @@ impl FactorArgs {
 
 impl MorrisDesign {
     fn options(&self, seed: u64) -> morris::MorrisOptions {
-        morris::MorrisOptions { levels: self.levels, jump: self.jump, trajectories: self.trajectories, pool: self.pool, seed }
+        morris::MorrisOptions {
+            levels: self.levels,
+            jump: self.jump,
+            trajectories: self.trajectories,
+            pool: self.pool,
+            seed,
+        }
     }
 }
 
@@ -552,7 +575,11 @@ impl Stand {
             None if args.sigma.is_some() => return Err(Failure::input("--sigma needs --observations")),
             None => None,
         };
-        let specs: Vec<&str> = if args.objective.is_empty() { vec!["loglik"] } else { args.objective.iter().map(String::as_str).collect() };
+        let specs: Vec<&str> = if args.objective.is_empty() {
+            vec!["loglik"]
+        } else {
+            args.objective.iter().map(String::as_str).collect()
+        };
         let mut named: Vec<Named> = Vec::new();
         for spec in specs {
             for n in parse_objective(spec, &inputs, likelihood.as_ref())? {
@@ -630,15 +657,25 @@ impl Stand {
             })
             .collect();
         if !lines.is_empty() {
-            eprintln!("note: {name}: {} factor{} with no effect at any point sampled:\n{}", lines.len(), if lines.len() == 1 { "" } else { "s" }, lines.join("\n"));
+            eprintln!(
+                "note: {name}: {} factor{} with no effect at any point sampled:\n{}",
+                lines.len(),
+                if lines.len() == 1 { "" } else { "s" },
+                lines.join("\n")
+            );
         }
     }
 }
 
 /// The log-likelihood of `points`, with the standard deviations of `--sigma` and of the
 /// `err_VARIABLE` / `sigma:VARIABLE` rows of the factor tables (their defaults).
-fn likelihood(points: Vec<threepg_core::Observation>, sigma: Option<&str>, space: &ParameterSpace) -> Result<threepg_diff::LogLikelihood, Failure> {
-    let mut pairs: Vec<String> = sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()).map(String::from).collect();
+fn likelihood(
+    points: Vec<threepg_core::Observation>,
+    sigma: Option<&str>,
+    space: &ParameterSpace,
+) -> Result<threepg_diff::LogLikelihood, Failure> {
+    let mut pairs: Vec<String> =
+        sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()).map(String::from).collect();
     for (var, value) in error_sigmas(space) {
         if !pairs.iter().any(|p| p.split('=').next().map(str::trim) == Some(var.name())) {
             pairs.push(format!("{}={value}", var.name()));
@@ -651,7 +688,11 @@ fn likelihood(points: Vec<threepg_core::Observation>, sigma: Option<&str>, space
 }
 
 /// Parses one `--objective` (see [`OBJECTIVE_HELP`]) into its named targets.
-fn parse_objective(spec: &str, inputs: &Inputs<f64>, ll: Option<&threepg_diff::LogLikelihood>) -> Result<Vec<Named>, Failure> {
+fn parse_objective(
+    spec: &str,
+    inputs: &Inputs<f64>,
+    ll: Option<&threepg_diff::LogLikelihood>,
+) -> Result<Vec<Named>, Failure> {
     let bad = |why: String| Failure::input(format!("--objective `{spec}`: {why}"));
     if let Some(rest) = spec.strip_prefix("loglik").filter(|r| r.is_empty() || r.starts_with(':')) {
         let ll = ll.ok_or_else(|| bad("a log-likelihood needs --observations".into()))?;
@@ -661,7 +702,8 @@ fn parse_objective(spec: &str, inputs: &Inputs<f64>, ll: Option<&threepg_diff::L
             "each" => Ok(terms),
             v => {
                 let name = format!("loglik:{v}");
-                let var = Var::from_name(v).ok_or_else(|| bad(format!("unknown output variable `{v}` (`threepg variables` lists them)")))?;
+                let var = Var::from_name(v)
+                    .ok_or_else(|| bad(format!("unknown output variable `{v}` (`threepg variables` lists them)")))?;
                 match terms.into_iter().find(|t| t.name == name) {
                     Some(t) => Ok(vec![t]),
                     // a single observed variable: its term is the total
@@ -679,9 +721,11 @@ fn parse_objective(spec: &str, inputs: &Inputs<f64>, ll: Option<&threepg_diff::L
         Some(("variable", b)) => (None, b),
         _ => (None, spec),
     };
-    let (what, when) = body.split_once('@').ok_or_else(|| bad("expected NAME[:SPECIES]@WHEN, mean:NAME@MONTHS or loglik".into()))?;
+    let (what, when) =
+        body.split_once('@').ok_or_else(|| bad("expected NAME[:SPECIES]@WHEN, mean:NAME@MONTHS or loglik".into()))?;
     let (name, species) = what.split_once(':').unwrap_or((what, ""));
-    let variable = Var::from_name(name).ok_or_else(|| bad(format!("unknown output variable `{name}` (`threepg variables` lists them)")))?;
+    let variable = Var::from_name(name)
+        .ok_or_else(|| bad(format!("unknown output variable `{name}` (`threepg variables` lists them)")))?;
     let species = match species {
         "" => 0,
         s => inputs.species.iter().position(|x| x.name == s).ok_or_else(|| bad(format!("unknown species `{s}`")))?,
@@ -693,7 +737,14 @@ fn parse_objective(spec: &str, inputs: &Inputs<f64>, ll: Option<&threepg_diff::L
             let months = match when.split_once("..") {
                 Some((from, to)) => {
                     let (to, step) = match to.split_once('/') {
-                        Some((t, s)) => (t, s.trim().parse::<usize>().ok().filter(|&s| s > 0).ok_or_else(|| bad(format!("step `{s}` is not a positive whole number")))?),
+                        Some((t, s)) => (
+                            t,
+                            s.trim()
+                                .parse::<usize>()
+                                .ok()
+                                .filter(|&s| s > 0)
+                                .ok_or_else(|| bad(format!("step `{s}` is not a positive whole number")))?,
+                        ),
                         None => (to, 1),
                     };
                     let (a, b) = (row(from)?, row(to)?);
@@ -722,7 +773,8 @@ enum Columns<'a> {
 /// and empty cells are accepted (as NaN or ±Inf); otherwise every value must be finite.
 fn read_matrix(path: &Path, columns: Columns, nonfinite: bool) -> Result<(Vec<String>, Matrix), Failure> {
     let file = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| Failure::input(format!("{file}: {}", crate::files::describe(&e))))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| Failure::input(format!("{file}: {}", crate::files::describe(&e))))?;
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
     let header: Vec<String> = match lines.next() {
         Some((_, l)) => l.split(',').map(|h| h.trim().trim_matches('"').to_string()).collect(),
@@ -730,18 +782,29 @@ fn read_matrix(path: &Path, columns: Columns, nonfinite: bool) -> Result<(Vec<St
     };
     for (i, h) in header.iter().enumerate() {
         if h.is_empty() || header[..i].contains(h) {
-            return Err(Failure::input(format!("{file}, row 1, column {}: {}", i + 1, if h.is_empty() { "empty column name".to_string() } else { format!("`{h}` is used twice") })));
+            return Err(Failure::input(format!(
+                "{file}, row 1, column {}: {}",
+                i + 1,
+                if h.is_empty() { "empty column name".to_string() } else { format!("`{h}` is used twice") }
+            )));
         }
     }
     let order: Vec<usize> = match columns {
         Columns::Any => (0..header.len()).collect(),
         Columns::Exactly(names) => {
             if let Some(extra) = header.iter().find(|h| !names.contains(h)) {
-                return Err(Failure::input(format!("{file}, row 1: column `{extra}` is not a factor of --factors ({})", names.join(", "))));
+                return Err(Failure::input(format!(
+                    "{file}, row 1: column `{extra}` is not a factor of --factors ({})",
+                    names.join(", ")
+                )));
             }
             let missing: Vec<&str> = names.iter().filter(|n| !header.contains(n)).map(String::as_str).collect();
             if !missing.is_empty() {
-                return Err(Failure::input(format!("{file}, row 1: no column for the factor{} {}", if missing.len() == 1 { "" } else { "s" }, missing.join(", "))));
+                return Err(Failure::input(format!(
+                    "{file}, row 1: no column for the factor{} {}",
+                    if missing.len() == 1 { "" } else { "s" },
+                    missing.join(", ")
+                )));
             }
             names.iter().map(|n| header.iter().position(|h| h == n).unwrap_or(0)).collect()
         }
@@ -751,7 +814,12 @@ fn read_matrix(path: &Path, columns: Columns, nonfinite: bool) -> Result<(Vec<St
     for (i, line) in lines {
         let cells: Vec<&str> = line.split(',').map(|c| c.trim().trim_matches('"')).collect();
         if cells.len() != header.len() {
-            return Err(Failure::input(format!("{file}, row {}: {} cells for {} columns", i + 1, cells.len(), header.len())));
+            return Err(Failure::input(format!(
+                "{file}, row {}: {} cells for {} columns",
+                i + 1,
+                cells.len(),
+                header.len()
+            )));
         }
         for &c in &order {
             let cell = cells[c];
@@ -760,7 +828,12 @@ fn read_matrix(path: &Path, columns: Columns, nonfinite: bool) -> Result<(Vec<St
                 "Inf" | "inf" if nonfinite => f64::INFINITY,
                 "-Inf" | "-inf" if nonfinite => f64::NEG_INFINITY,
                 _ => cell.parse::<f64>().ok().filter(|v| v.is_finite() || nonfinite).ok_or_else(|| {
-                    Failure::input(format!("{file}, row {}, column \"{}\": `{cell}` is not a {}number", i + 1, header[c], if nonfinite { "" } else { "finite " }))
+                    Failure::input(format!(
+                        "{file}, row {}, column \"{}\": `{cell}` is not a {}number",
+                        i + 1,
+                        header[c],
+                        if nonfinite { "" } else { "finite " }
+                    ))
                 })?,
             };
             data.push(value);
@@ -782,7 +855,11 @@ fn write_matrix(w: &mut dyn Write, names: &[String], x: &Matrix) -> std::io::Res
 }
 
 /// Writes `write` to output `table` of `outs`, or to standard output.
-fn write_with(outs: &Outputs, table: Option<Output>, write: impl Fn(&mut dyn Write) -> std::io::Result<()>) -> Result<(), Failure> {
+fn write_with(
+    outs: &Outputs,
+    table: Option<Output>,
+    write: impl Fn(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Failure> {
     match table {
         Some(t) => outs.write(t, |w| write(w)),
         None => write_stdout(write),
@@ -824,7 +901,13 @@ fn draw(outs: &Outputs, files: &Files, problem: &Problem, panels: Vec<Panel>, ba
     figure::draw(outs.path(pic), outs.shown(pic), &names, &panels, size).map_err(Failure::internal)
 }
 
-fn write_morris(outs: &Outputs, files: &Files, problem: &Problem, objectives: &[String], r: &morris::MorrisResult) -> Result<(), Failure> {
+fn write_morris(
+    outs: &Outputs,
+    files: &Files,
+    problem: &Problem,
+    objectives: &[String],
+    r: &morris::MorrisResult,
+) -> Result<(), Failure> {
     write_table(outs, files, problem, objectives, &["mu", "mu_star", "sigma", "mu_star_conf"], |o, j| {
         let x = &r.objectives[o];
         vec![x.stats.mu[j], x.stats.mu_star[j], x.stats.sigma[j], x.mu_star_conf[j]]
@@ -840,7 +923,13 @@ fn write_morris(outs: &Outputs, files: &Files, problem: &Problem, objectives: &[
     draw(outs, files, problem, panels, false)
 }
 
-fn write_sobol(outs: &Outputs, files: &Files, problem: &Problem, objectives: &[String], r: &sobol::SobolResult) -> Result<(), Failure> {
+fn write_sobol(
+    outs: &Outputs,
+    files: &Files,
+    problem: &Problem,
+    objectives: &[String],
+    r: &sobol::SobolResult,
+) -> Result<(), Failure> {
     write_table(outs, files, problem, objectives, &["S1", "S1_conf", "ST", "ST_conf"], |o, j| {
         let x = &r.objectives[o];
         vec![x.s1[j], x.s1_conf[j], x.st[j], x.st_conf[j]]
@@ -859,7 +948,13 @@ fn write_sobol(outs: &Outputs, files: &Files, problem: &Problem, objectives: &[S
     draw(outs, files, problem, panels, true)
 }
 
-fn write_dgsm(outs: &Outputs, files: &Files, problem: &Problem, objectives: &[String], r: &dgsm::DgsmResult) -> Result<(), Failure> {
+fn write_dgsm(
+    outs: &Outputs,
+    files: &Files,
+    problem: &Problem,
+    objectives: &[String],
+    r: &dgsm::DgsmResult,
+) -> Result<(), Failure> {
     write_table(outs, files, problem, objectives, &["nu", "nu_scaled", "ST_upper"], |o, j| {
         let x = &r.objectives[o];
         vec![x.nu[j], x.nu_scaled[j], x.st_upper[j]]

@@ -88,7 +88,13 @@ fn upper(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-fn plane<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, names: &[String], mu_star: &[f64], sigma: &[f64]) -> DrawResult<DB> {
+fn plane<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    names: &[String],
+    mu_star: &[f64],
+    sigma: &[f64],
+) -> DrawResult<DB> {
     let (x1, y1) = (upper(mu_star.iter().copied()), upper(sigma.iter().copied()));
     let (xs, ys) = (tick_step(x1), tick_step(y1));
     let mut chart = ChartBuilder::on(area)
@@ -135,7 +141,12 @@ fn area_y<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> i32 {
     area.get_base_pixel().1
 }
 
-fn bars<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, names: &[String], series: &[Bars]) -> DrawResult<DB> {
+fn bars<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    names: &[String],
+    series: &[Bars],
+) -> DrawResult<DB> {
     let Some(first) = series.first() else { return Ok(()) };
     let mut order: Vec<usize> = (0..names.len()).collect();
     order.sort_by(|&a, &b| first.values[b].total_cmp(&first.values[a]).then(a.cmp(&b)));
@@ -174,13 +185,19 @@ fn bars<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, names: &
                 continue;
             }
             let colour = COLOURS[s % COLOURS.len()];
-            chart.draw_series(std::iter::once(Rectangle::new([(0.0, lo), (v.max(0.0), hi)], colour.mix(0.8).filled())))?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(0.0, lo), (v.max(0.0), hi)],
+                colour.mix(0.8).filled(),
+            )))?;
             if c.is_finite() && c > 0.0 {
                 let mid = 0.5 * (lo + hi);
                 let whisker = [((v - c).max(0.0), mid), (v + c, mid)];
                 chart.draw_series(LineSeries::new(whisker, BLACK.stroke_width(1)))?;
                 for x in [(v - c).max(0.0), v + c] {
-                    chart.draw_series(LineSeries::new([(x, mid - 0.3 * height), (x, mid + 0.3 * height)], BLACK.stroke_width(1)))?;
+                    chart.draw_series(LineSeries::new(
+                        [(x, mid - 0.3 * height), (x, mid + 0.3 * height)],
+                        BLACK.stroke_width(1),
+                    ))?;
                 }
             }
         }

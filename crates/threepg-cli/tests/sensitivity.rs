@@ -60,8 +60,21 @@ fn morris_on_the_example_writes_its_table_and_figure_and_names_the_flat_factor()
     fs::write(&f, FACTORS).unwrap();
     let (t, p) = (dir.path().join("morris.csv"), dir.path().join("morris.png"));
     let o = ok(threepg(&[
-        "sensitivity", "morris", "--example", "--factors", s(&f), "--objective", "biom_stem@last",
-        "--trajectories", "12", "--levels", "6", "--output", s(&t), "--plot", s(&p),
+        "sensitivity",
+        "morris",
+        "--example",
+        "--factors",
+        s(&f),
+        "--objective",
+        "biom_stem@last",
+        "--trajectories",
+        "12",
+        "--levels",
+        "6",
+        "--output",
+        s(&t),
+        "--plot",
+        s(&p),
     ]));
     let (header, rows) = table(&t);
     assert_eq!(header, "factor,mu,mu_star,sigma,mu_star_conf");
@@ -84,7 +97,23 @@ fn results_depend_on_the_seed_only_not_on_the_thread_count() {
     let run = |threads: &str, seed: &str, method: &str| {
         let o = Command::new(BIN)
             .env("RAYON_NUM_THREADS", threads)
-            .args(["sensitivity", method, "--example", "--factors", s(&f), "--objective", "biom_stem@last", "--objective", "mean:dbh@2001-12..2029-12/12", "--n", "16", "--seed", seed, "--resamples", "50"])
+            .args([
+                "sensitivity",
+                method,
+                "--example",
+                "--factors",
+                s(&f),
+                "--objective",
+                "biom_stem@last",
+                "--objective",
+                "mean:dbh@2001-12..2029-12/12",
+                "--n",
+                "16",
+                "--seed",
+                seed,
+                "--resamples",
+                "50",
+            ])
             .output()
             .unwrap();
         String::from_utf8(ok(o).stdout).unwrap()
@@ -94,7 +123,11 @@ fn results_depend_on_the_seed_only_not_on_the_thread_count() {
         assert_eq!(one, run("2", "5", method), "{method}");
         assert_ne!(one, run("2", "6", method), "{method}: another seed, another design");
         let header = one.lines().next().unwrap();
-        let expected = if method == "sobol" { "objective,factor,S1,S1_conf,ST,ST_conf" } else { "objective,factor,nu,nu_scaled,ST_upper" };
+        let expected = if method == "sobol" {
+            "objective,factor,S1,S1_conf,ST,ST_conf"
+        } else {
+            "objective,factor,nu,nu_scaled,ST_upper"
+        };
         assert_eq!(header, expected);
         assert_eq!(one.lines().filter(|l| l.starts_with("mean:dbh@")).count(), 3, "{one}");
     }
@@ -106,7 +139,19 @@ fn sample_and_analyze_as_separate_steps() {
     let f = dir.path().join("f.csv");
     fs::write(&f, "param_name,default,min,max\na,0.5,0,2\nb,1,1,3\n").unwrap();
     let design = dir.path().join("design.csv");
-    ok(threepg(&["sensitivity", "sample", "morris", "--factors", s(&f), "--trajectories", "8", "--levels", "4", "--output", s(&design)]));
+    ok(threepg(&[
+        "sensitivity",
+        "sample",
+        "morris",
+        "--factors",
+        s(&f),
+        "--trajectories",
+        "8",
+        "--levels",
+        "4",
+        "--output",
+        s(&design),
+    ]));
     let text = fs::read_to_string(&design).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("a,b"));
@@ -123,7 +168,21 @@ fn sample_and_analyze_as_separate_steps() {
     let vfile = dir.path().join("values.csv");
     fs::write(&vfile, values).unwrap();
     let out = dir.path().join("morris.csv");
-    ok(threepg(&["sensitivity", "analyze", "morris", "--factors", s(&f), "--design", s(&design), "--values", s(&vfile), "--output", s(&out), "--plot", s(&dir.path().join("m.svg"))]));
+    ok(threepg(&[
+        "sensitivity",
+        "analyze",
+        "morris",
+        "--factors",
+        s(&f),
+        "--design",
+        s(&design),
+        "--values",
+        s(&vfile),
+        "--output",
+        s(&out),
+        "--plot",
+        s(&dir.path().join("m.svg")),
+    ]));
     let (header, rows) = table(&out);
     assert_eq!(header, "factor,mu,mu_star,sigma,mu_star_conf");
     // a is linear: every effect is 3 per unit, 6 per range of 2, so mu = mu* = 6 and sigma = 0
@@ -135,15 +194,45 @@ fn sample_and_analyze_as_separate_steps() {
 
     // the design's columns must be the factors
     fs::write(&f, "param_name,default,min,max\na,0.5,0,2\nc,1,1,3\n").unwrap();
-    let o = threepg(&["sensitivity", "analyze", "morris", "--factors", s(&f), "--design", s(&design), "--values", s(&vfile)]);
+    let o = threepg(&[
+        "sensitivity",
+        "analyze",
+        "morris",
+        "--factors",
+        s(&f),
+        "--design",
+        s(&design),
+        "--values",
+        s(&vfile),
+    ]);
     assert_input_error(&o, &["design.csv, row 1: column `b` is not a factor of --factors (a, c)"]);
     // the values must have one row per design row
     fs::write(&f, "param_name,default,min,max\na,0.5,0,2\nb,1,1,3\n").unwrap();
     fs::write(&vfile, "y\n1\n2\n").unwrap();
-    let o = threepg(&["sensitivity", "analyze", "morris", "--factors", s(&f), "--design", s(&design), "--values", s(&vfile)]);
+    let o = threepg(&[
+        "sensitivity",
+        "analyze",
+        "morris",
+        "--factors",
+        s(&f),
+        "--design",
+        s(&design),
+        "--values",
+        s(&vfile),
+    ]);
     assert_input_error(&o, &["values.csv: 2 rows of values for the 24 rows of the design"]);
     fs::write(&vfile, "y\n1\nx\n").unwrap();
-    let o = threepg(&["sensitivity", "analyze", "morris", "--factors", s(&f), "--design", s(&design), "--values", s(&vfile)]);
+    let o = threepg(&[
+        "sensitivity",
+        "analyze",
+        "morris",
+        "--factors",
+        s(&f),
+        "--design",
+        s(&design),
+        "--values",
+        s(&vfile),
+    ]);
     assert_input_error(&o, &["values.csv, row 3, column \"y\": `x` is not a number"]);
 }
 
@@ -164,7 +253,19 @@ fn non_finite_points_are_reported_and_strict_makes_them_an_error() {
     fs::write(&f, "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_dbh,1,0,2\n").unwrap();
     let obs = dir.path().join("obs.csv");
     fs::write(&obs, "date,dbh,height\n2010-12,25,20\n2020-12,30,24\n").unwrap();
-    let args = ["sensitivity", "morris", "--example", "--factors", s(&f), "--observations", s(&obs), "--trajectories", "20", "--levels", "4"];
+    let args = [
+        "sensitivity",
+        "morris",
+        "--example",
+        "--factors",
+        s(&f),
+        "--observations",
+        s(&obs),
+        "--trajectories",
+        "20",
+        "--levels",
+        "4",
+    ];
     let o = ok(threepg(&args));
     let e = stderr(&o);
     assert!(e.contains("note: observed variables without a --sigma are left out of the likelihood: height"), "{e}");

@@ -32,7 +32,12 @@ pub enum Objective {
     LogLikelihood(LogLikelihood),
     /// The sum or mean (`reduce`) of the output `variable` of `species` over the output rows
     /// `months` (a row listed twice counts twice). A masked cell among them gives NaN.
-    Outputs { species: usize, variable: Var, months: Vec<usize>, reduce: Reduce },
+    Outputs {
+        species: usize,
+        variable: Var,
+        months: Vec<usize>,
+        reduce: Reduce,
+    },
 }
 
 /// How [`Objective::Outputs`] combines its months.
@@ -263,7 +268,12 @@ fn finish<R: Real>(acc: Accumulate<'_, R>, objective: &Objective) -> R {
 }
 
 /// The observer that accumulates `objective` during a run of `inputs`.
-fn accumulator<'a, R: Real>(inputs: &Inputs<R>, objective: &Objective, sigmas: &'a [R], nan_cells: NanCells) -> Accumulate<'a, R> {
+fn accumulator<'a, R: Real>(
+    inputs: &Inputs<R>,
+    objective: &Objective,
+    sigmas: &'a [R],
+    nan_cells: NanCells,
+) -> Accumulate<'a, R> {
     let n_m = inputs.n_months();
     let mut acc = Accumulate {
         targets: vec![],

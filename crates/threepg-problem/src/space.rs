@@ -209,14 +209,7 @@ impl ParameterSpace {
                     };
                     let default = default.ok_or_else(|| incomplete("default", "a default value within its range"))?;
                     space.push_factor(
-                        Factor {
-                        name: name.clone(),
-                        default,
-                        lower,
-                        upper,
-                        prior,
-                        origin: Some(at.clone()),
-                        },
+                        Factor { name: name.clone(), default, lower, upper, prior, origin: Some(at.clone()) },
                         outside,
                     )?;
                 }

@@ -75,10 +75,8 @@ fn suggest(name: &str, targets: &[Target]) -> Option<String> {
         known.push(format!("sigma:{}", v.name()));
     }
     let lower = head.to_lowercase();
-    let best = known
-        .iter()
-        .map(|k| (strsim::damerau_levenshtein(&lower, &k.to_lowercase()), k))
-        .min_by_key(|(d, _)| *d)?;
+    let best =
+        known.iter().map(|k| (strsim::damerau_levenshtein(&lower, &k.to_lowercase()), k)).min_by_key(|(d, _)| *d)?;
     let close = best.0 <= 2.max(head.len() / 4) && best.0 < head.len();
     match tail {
         _ if !close => None,
@@ -110,7 +108,11 @@ fn apply(inputs: &mut Inputs<f64>, targets: &mut [Target], wrt: &Wrt, value: f64
         for t in targets.iter_mut() {
             set |= t.set_sigma(*variable, value);
         }
-        return if set { Ok(()) } else { Err(format!("{wrt}: no target has a standard deviation for `{}`", variable.name())) };
+        return if set {
+            Ok(())
+        } else {
+            Err(format!("{wrt}: no target has a standard deviation for `{}`", variable.name()))
+        };
     }
     threepg_diff::set(inputs, &mut targets[0], wrt, value)
 }
@@ -147,16 +149,34 @@ impl StandObjective {
             .iter()
             .map(|f| resolve_any(&f.name, &inputs, &targets).map_err(|r| unknown(&f.name, &f.origin, r)))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(StandObjective { inputs, targets, wrt, options: RunOptions::default(), mode: Mode::Reverse, kernel: Kernel::Libm })
+        Ok(StandObjective {
+            inputs,
+            targets,
+            wrt,
+            options: RunOptions::default(),
+            mode: Mode::Reverse,
+            kernel: Kernel::Libm,
+        })
     }
 
     /// The objective `target` of `inputs` with the coordinates `wrt` (checked).
     pub fn with_wrt(inputs: &Inputs<f64>, target: &Target, wrt: Vec<Wrt>) -> Result<Self, EvalError> {
         for (index, w) in wrt.iter().enumerate() {
-            threepg_diff::get(inputs, target, w).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
+            threepg_diff::get(inputs, target, w).map_err(|reason| EvalError::Factor {
+                index,
+                factor: w.to_string(),
+                reason,
+            })?;
         }
         let targets = vec![target.clone()];
-        Ok(StandObjective { inputs: inputs.clone(), targets, wrt, options: RunOptions::default(), mode: Mode::Reverse, kernel: Kernel::Libm })
+        Ok(StandObjective {
+            inputs: inputs.clone(),
+            targets,
+            wrt,
+            options: RunOptions::default(),
+            mode: Mode::Reverse,
+            kernel: Kernel::Libm,
+        })
     }
 
     /// The same objective with bulk evaluations on `kernel`'s lanes ([`Kernel::Libm`] by
@@ -201,7 +221,11 @@ impl StandObjective {
         check_dim(self.wrt.len(), x)?;
         let (mut inputs, mut targets) = (self.inputs.clone(), self.targets.clone());
         for (index, (w, &v)) in self.wrt.iter().zip(x).enumerate() {
-            apply(&mut inputs, &mut targets, w, v).map_err(|reason| EvalError::Factor { index, factor: w.to_string(), reason })?;
+            apply(&mut inputs, &mut targets, w, v).map_err(|reason| EvalError::Factor {
+                index,
+                factor: w.to_string(),
+                reason,
+            })?;
         }
         Ok((inputs, targets))
     }
@@ -250,10 +274,16 @@ impl StandObjective {
 
     /// The values of the first `n` targets at up to `P::N` points in one pass of the model on
     /// lanes: per point, one result per target.
-    fn lane_values<P: Pack>(&self, points: &[Vec<f64>], n: usize) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
+    fn lane_values<P: Pack>(
+        &self,
+        points: &[Vec<f64>],
+        n: usize,
+    ) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
         type Applied = (Inputs<f64>, Vec<Vec<f64>>);
-        let applied: Vec<Result<Applied, EvalError>> =
-            points.iter().map(|x| self.at(x).map(|(i, t)| (i, t[..n].iter().map(|t| t.sigmas().1).collect()))).collect();
+        let applied: Vec<Result<Applied, EvalError>> = points
+            .iter()
+            .map(|x| self.at(x).map(|(i, t)| (i, t[..n].iter().map(|t| t.sigmas().1).collect())))
+            .collect();
         let ok: Vec<&Applied> = applied.iter().filter_map(|r| r.as_ref().ok()).collect();
         let Some(&first) = ok.first() else {
             return applied.into_iter().map(|r| r.map(|_| Vec::new())).collect();
@@ -264,7 +294,9 @@ impl StandObjective {
         let sigmas: Vec<Vec<P>> =
             (0..n).map(|t| (0..first.1[t].len()).map(|k| P::gather(|i| lane(i).1[t][k])).collect()).collect();
         let y = match pack::<P>(&runs, 0) {
-            Ok(packed) => threepg_diff::evaluate_all(&packed, &self.options, &self.targets[..n], &sigmas, NanCells::Propagate),
+            Ok(packed) => {
+                threepg_diff::evaluate_all(&packed, &self.options, &self.targets[..n], &sigmas, NanCells::Propagate)
+            }
             Err(e) => return applied.into_iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
         };
         let mut k = 0;
@@ -282,21 +314,31 @@ impl StandObjective {
     /// threads of `bulk`.
     /// Points where every target is [`StandObjective::hopeless`] are not run (their results
     /// are −∞, non-finite); the others are packed onto lanes in order.
-    fn bulk_values(&self, points: &[Vec<f64>], n: usize, bulk: &Bulk) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
+    fn bulk_values(
+        &self,
+        points: &[Vec<f64>],
+        n: usize,
+        bulk: &Bulk,
+    ) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
         let skipped: Vec<bool> = points.iter().map(|x| self.skipped(x, n)).collect();
         let run: Vec<Vec<f64>> = points.iter().zip(&skipped).filter(|(_, &s)| !s).map(|(x, _)| x.clone()).collect();
         let mut values = bulk
             .install(|| match self.kernel {
-                Kernel::Libm => {
-                    run.par_chunks(ExactLane::N).flat_map_iter(|c| self.lane_values::<ExactLane>(c, n)).collect::<Vec<_>>()
-                }
-                Kernel::Vector => {
-                    run.par_chunks(FastLane::N).flat_map_iter(|c| self.lane_values::<FastLane>(c, n)).collect::<Vec<_>>()
-                }
+                Kernel::Libm => run
+                    .par_chunks(ExactLane::N)
+                    .flat_map_iter(|c| self.lane_values::<ExactLane>(c, n))
+                    .collect::<Vec<_>>(),
+                Kernel::Vector => run
+                    .par_chunks(FastLane::N)
+                    .flat_map_iter(|c| self.lane_values::<FastLane>(c, n))
+                    .collect::<Vec<_>>(),
             })
             .into_iter();
         let never = || vec![Err(EvalError::NonFinite { value: f64::NEG_INFINITY }); n];
-        skipped.iter().map(|&s| if s { Ok(never()) } else { values.next().expect("one result per point run") }).collect()
+        skipped
+            .iter()
+            .map(|&s| if s { Ok(never()) } else { values.next().expect("one result per point run") })
+            .collect()
     }
 
     /// The values of every target at every point, from one run per point (on the batch
@@ -314,14 +356,20 @@ impl StandObjective {
         check_dim(self.wrt.len(), grad)?;
         let result = self.at(x).and_then(|(inputs, targets)| {
             let target = &targets[k];
-            let own: Vec<usize> = (0..self.wrt.len()).filter(|&j| threepg_diff::get(&inputs, target, &self.wrt[j]).is_ok()).collect();
+            let own: Vec<usize> =
+                (0..self.wrt.len()).filter(|&j| threepg_diff::get(&inputs, target, &self.wrt[j]).is_ok()).collect();
             let wrt: Vec<Wrt> = own.iter().map(|&j| self.wrt[j].clone()).collect();
             // every `wrt` was checked when the objective was built and `at` applied them: an
             // error here names the first one the inputs no longer have
-            let g = threepg_diff::gradient_nan(&inputs, &self.options, &wrt, target, self.mode, NanCells::Propagate).map_err(|reason| {
-                let index = own.iter().copied().find(|&j| threepg_diff::get(&inputs, target, &self.wrt[j]).is_err()).unwrap_or(0);
-                EvalError::Factor { index, factor: self.wrt[index].to_string(), reason }
-            })?;
+            let g = threepg_diff::gradient_nan(&inputs, &self.options, &wrt, target, self.mode, NanCells::Propagate)
+                .map_err(|reason| {
+                    let index = own
+                        .iter()
+                        .copied()
+                        .find(|&j| threepg_diff::get(&inputs, target, &self.wrt[j]).is_err())
+                        .unwrap_or(0);
+                    EvalError::Factor { index, factor: self.wrt[index].to_string(), reason }
+                })?;
             Ok((g, own))
         });
         match result {

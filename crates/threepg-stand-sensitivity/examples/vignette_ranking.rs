@@ -67,12 +67,17 @@ fn main() -> Result<(), String> {
     };
     let ours = column(ours, "factor", "mu_star")?;
     let theirs = column(theirs, "parameter", "mu.star")?;
-    let mut both: Vec<&String> = ours.keys().filter(|k| ours[*k] > 0.0 && theirs.get(*k).is_some_and(|v| *v > 0.0)).collect();
+    let mut both: Vec<&String> =
+        ours.keys().filter(|k| ours[*k] > 0.0 && theirs.get(*k).is_some_and(|v| *v > 0.0)).collect();
     both.sort();
     let a: Vec<f64> = both.iter().map(|k| ours[*k]).collect();
     let b: Vec<f64> = both.iter().map(|k| theirs[*k]).collect();
-    println!("factors non-zero in threepg: {}, in the vignette: {}, in both: {}",
-        ours.values().filter(|v| **v > 0.0).count(), theirs.values().filter(|v| **v > 0.0).count(), both.len());
+    println!(
+        "factors non-zero in threepg: {}, in the vignette: {}, in both: {}",
+        ours.values().filter(|v| **v > 0.0).count(),
+        theirs.values().filter(|v| **v > 0.0).count(),
+        both.len()
+    );
     println!("Spearman rank correlation of mu* over those: {:.3}", spearman(&a, &b));
     let (t1, t2) = (top(&ours, 10), top(&theirs, 10));
     let common: Vec<&String> = t1.iter().filter(|k| t2.contains(k)).collect();

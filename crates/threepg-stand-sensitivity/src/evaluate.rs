@@ -33,7 +33,8 @@ pub struct Named {
 /// the same standard deviations, so that the terms add up to the total).
 pub fn likelihood_terms(ll: &LogLikelihood) -> Vec<Named> {
     let mut out = vec![Named { name: "loglik".into(), target: Target::LogLikelihood(ll.clone()) }];
-    let observed: Vec<_> = ll.sigmas.iter().map(|s| s.0).filter(|v| ll.observations.iter().any(|o| o.variable == *v)).collect();
+    let observed: Vec<_> =
+        ll.sigmas.iter().map(|s| s.0).filter(|v| ll.observations.iter().any(|o| o.variable == *v)).collect();
     if observed.len() > 1 {
         for v in observed {
             let observations = ll.observations.iter().filter(|o| o.variable == v).copied().collect();
@@ -239,7 +240,11 @@ impl StandProblem {
                 values.push(v);
             }
         }
-        Ok(Gradients { values: matrix(n, k, values), gradients: grads.into_iter().map(|g| matrix(n, d, g)).collect(), nonfinite })
+        Ok(Gradients {
+            values: matrix(n, k, values),
+            gradients: grads.into_iter().map(|g| matrix(n, d, g)).collect(),
+            nonfinite,
+        })
     }
 }
 

@@ -39,9 +39,15 @@ fn likelihood(inputs: &Inputs<f64>) -> LogLikelihood {
 fn objectives(inputs: &Inputs<f64>) -> Vec<Named> {
     let last = inputs.n_months() - 1;
     let mut named = likelihood_terms(&likelihood(inputs));
-    named.push(Named { name: "biom_stem@last".into(), target: Target::Output { species: 0, variable: Var::biom_stem, month: last } });
+    named.push(Named {
+        name: "biom_stem@last".into(),
+        target: Target::Output { species: 0, variable: Var::biom_stem, month: last },
+    });
     let months: Vec<usize> = (12..=last).step_by(12).collect();
-    named.push(Named { name: "mean:npp".into(), target: Target::Outputs { species: 0, variable: Var::npp, months, reduce: Reduce::Mean } });
+    named.push(Named {
+        name: "mean:npp".into(),
+        target: Target::Outputs { species: 0, variable: Var::npp, months, reduce: Reduce::Mean },
+    });
     named
 }
 
@@ -53,7 +59,8 @@ fn problem(kernel: Kernel) -> (Inputs<f64>, StandProblem) {
 }
 
 fn morris_design(p: &StandProblem, trajectories: usize) -> Matrix {
-    morris::sample(p.problem(), &morris::MorrisOptions { trajectories, levels: 8, seed: 7, ..Default::default() }).unwrap()
+    morris::sample(p.problem(), &morris::MorrisOptions { trajectories, levels: 8, seed: 7, ..Default::default() })
+        .unwrap()
 }
 
 /// The target `t` at the point `x` as one plain `f64` run computes it.
@@ -109,8 +116,11 @@ fn morris_is_independent_of_thread_count_chunk_size_and_kernel_lanes() {
         let (_, p) = problem(kernel);
         let x = morris_design(&p, 12);
         let run = |threads, chunk| {
-            let y = p.evaluate(&x, &EvalOptions { bulk: Bulk { threads }, chunk, ..Default::default() }).unwrap().values;
-            let r = morris::analyze(p.problem(), &x, &y, &BootstrapOptions { num_resamples: 100, ..Default::default() }).unwrap();
+            let y =
+                p.evaluate(&x, &EvalOptions { bulk: Bulk { threads }, chunk, ..Default::default() }).unwrap().values;
+            let r =
+                morris::analyze(p.problem(), &x, &y, &BootstrapOptions { num_resamples: 100, ..Default::default() })
+                    .unwrap();
             (y, r)
         };
         let (y1, r1) = run(1, 5);
@@ -131,7 +141,8 @@ fn fast_math_stays_within_1e12_of_exact() {
     let (_, exact) = problem(Kernel::Libm);
     let (_, fast) = problem(Kernel::Vector);
     let x = morris_design(&exact, 4);
-    let (a, b) = (exact.evaluate(&x, &EvalOptions::default()).unwrap(), fast.evaluate(&x, &EvalOptions::default()).unwrap());
+    let (a, b) =
+        (exact.evaluate(&x, &EvalOptions::default()).unwrap(), fast.evaluate(&x, &EvalOptions::default()).unwrap());
     for (u, v) in a.values.as_slice().iter().zip(b.values.as_slice()) {
         assert!((u - v).abs() <= 1e-12 * u.abs().max(1.0), "{u} vs {v}");
     }
@@ -154,11 +165,23 @@ fn dgsm_derivatives_are_the_reverse_mode_gradients_of_threepg_diff() {
                     columns.push(j);
                 }
             }
-            let r = threepg_diff::gradient_nan(&at, &RunOptions::default(), &wrt, &target, Mode::Reverse, NanCells::Propagate).unwrap();
+            let r = threepg_diff::gradient_nan(
+                &at,
+                &RunOptions::default(),
+                &wrt,
+                &target,
+                Mode::Reverse,
+                NanCells::Propagate,
+            )
+            .unwrap();
             assert_eq!(g.values.get(i, o).to_bits(), r.value.to_bits());
             for j in 0..x.cols() {
                 let expected = columns.iter().position(|&c| c == j).map_or(0.0, |k| r.gradient[k]);
-                assert_eq!(g.gradients[o].get(i, j).to_bits(), expected.to_bits(), "point {i}, objective {o}, factor {j}");
+                assert_eq!(
+                    g.gradients[o].get(i, j).to_bits(),
+                    expected.to_bits(),
+                    "point {i}, objective {o}, factor {j}"
+                );
             }
         }
     }
@@ -183,10 +206,15 @@ fn flat_factors_have_their_reasons() {
 fn non_finite_points_are_counted_and_morris_drops_their_trajectories() {
     let inputs = fixtures::example();
     // a sigma of 0 at the bottom of its range gives an infinite log-likelihood
-    let space = ParameterSpace::from_csv("param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_dbh,1,0,2\n", "f").unwrap();
+    let space =
+        ParameterSpace::from_csv("param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_dbh,1,0,2\n", "f").unwrap();
     let ll = likelihood_terms(&likelihood(&inputs)).remove(0);
     let p = StandProblem::new(&inputs, &[ll], &space, RunOptions::default(), Kernel::Libm).unwrap();
-    let x = morris::sample(p.problem(), &morris::MorrisOptions { trajectories: 40, levels: 4, seed: 1, ..Default::default() }).unwrap();
+    let x = morris::sample(
+        p.problem(),
+        &morris::MorrisOptions { trajectories: 40, levels: 4, seed: 1, ..Default::default() },
+    )
+    .unwrap();
     let e = p.evaluate(&x, &EvalOptions::default()).unwrap();
     let zero_sigma = (0..x.rows()).filter(|&i| x.get(i, 1) == 0.0).count();
     assert!(zero_sigma > 0 && zero_sigma < x.rows());
@@ -199,13 +227,18 @@ fn non_finite_points_are_counted_and_morris_drops_their_trajectories() {
 #[test]
 fn trajectories_with_a_zero_error_sigma_are_not_run_and_the_analysis_is_the_same() {
     // the sigmas' ranges start at 0: the likelihood is -inf there whatever the model gives
-    let factors = "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\npFS20,0.15,0.1,0.3\nerr_dbh,1,0,2\nerr_biom_stem,3,0,6\n";
+    let factors =
+        "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\npFS20,0.15,0.1,0.3\nerr_dbh,1,0,2\nerr_biom_stem,3,0,6\n";
     let inputs = fixtures::example();
     let space = ParameterSpace::from_csv(factors, "factors.csv").unwrap();
     let ll = likelihood(&inputs);
     let named = [Named { name: "loglik".into(), target: Target::LogLikelihood(ll.clone()) }];
     let p = StandProblem::new(&inputs, &named, &space, RunOptions::default(), Kernel::Libm).unwrap();
-    let x = morris::sample(p.problem(), &morris::MorrisOptions { trajectories: 20, levels: 8, seed: 3, ..Default::default() }).unwrap();
+    let x = morris::sample(
+        p.problem(),
+        &morris::MorrisOptions { trajectories: 20, levels: 8, seed: 3, ..Default::default() },
+    )
+    .unwrap();
     let all = p.evaluate(&x, &EvalOptions::default()).unwrap();
     let some = p.evaluate(&x, &EvalOptions { blocks: Some(x.cols() + 1), ..Default::default() }).unwrap();
     assert_eq!(all.not_run, 0);
@@ -217,11 +250,17 @@ fn trajectories_with_a_zero_error_sigma_are_not_run_and_the_analysis_is_the_same
         if zero {
             assert!(all.values.get(i, 0).is_nan());
         } else {
-            assert_eq!(all.values.get(i, 0).to_bits(), single_run(&inputs, p.wrt(), &named[0].target, x.row(i)).to_bits());
+            assert_eq!(
+                all.values.get(i, 0).to_bits(),
+                single_run(&inputs, p.wrt(), &named[0].target, x.row(i)).to_bits()
+            );
         }
     }
     let boot = BootstrapOptions { num_resamples: 50, seed: 1, ..Default::default() };
-    let (a, b) = (morris::analyze(p.problem(), &x, &all.values, &boot).unwrap(), morris::analyze(p.problem(), &x, &some.values, &boot).unwrap());
+    let (a, b) = (
+        morris::analyze(p.problem(), &x, &all.values, &boot).unwrap(),
+        morris::analyze(p.problem(), &x, &some.values, &boot).unwrap(),
+    );
     assert!(a.objectives[0].trajectories_dropped > 0 && a.objectives[0].trajectories_dropped < 18);
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }
