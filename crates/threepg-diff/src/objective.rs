@@ -193,7 +193,7 @@ impl<R: Real> Observer<R> for Accumulate<'_, R> {
             if times > 0 {
                 let x = R::select(view.masked(*s), R::cst(f64::NAN), view.value(*s, *v));
                 for _ in 0..times {
-                    self.sum = self.sum + x;
+                    self.sum += x;
                 }
             }
             return;

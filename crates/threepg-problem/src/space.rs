@@ -274,7 +274,7 @@ impl ParameterSpace {
     fn push_factor(&mut self, f: Factor, outside: OutsideDefault) -> Result<(), SpaceError> {
         let at = self.check_new(&f.name, &f.origin)?;
         let name = f.name.clone();
-        if !(f.lower < f.upper) || !f.lower.is_finite() || !f.upper.is_finite() {
+        if !f.lower.is_finite() || !f.upper.is_finite() || f.lower >= f.upper {
             return Err(SpaceError::EmptyRange { at, name, min: f.lower, max: f.upper });
         }
         if outside == OutsideDefault::Error && !(f.lower..=f.upper).contains(&f.default) {

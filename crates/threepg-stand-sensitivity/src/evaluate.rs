@@ -172,7 +172,7 @@ impl StandProblem {
         let mut data = Vec::with_capacity(rows * k);
         for &d in &dropped {
             match d {
-                true => data.extend(std::iter::repeat_n(f64::NAN, k)),
+                true => data.extend(std::iter::repeat(f64::NAN).take(k)),
                 false => data.extend_from_slice(run.next().unwrap_or(&[])),
             }
         }
@@ -191,7 +191,7 @@ impl StandProblem {
             .chunks(size)
             .flat_map(|block| {
                 let drop = (0..self.names.len()).all(|o| block.iter().any(|r| r[o]));
-                std::iter::repeat_n(drop, block.len())
+                std::iter::repeat(drop).take(block.len())
             })
             .collect()
     }
@@ -201,7 +201,9 @@ impl StandProblem {
     pub fn gradients(&self, design: &Matrix, options: &EvalOptions) -> Result<Gradients, EvalError> {
         let (n, k, d) = (design.rows(), self.names.len(), self.problem.dim());
         let done = std::sync::atomic::AtomicUsize::new(0);
-        let rows: Vec<Result<Vec<(f64, Vec<f64>)>, EvalError>> = options.bulk.install(|| {
+        /// Per objective, the value and the gradient at one row.
+        type Row = Result<Vec<(f64, Vec<f64>)>, EvalError>;
+        let rows: Vec<Row> = options.bulk.install(|| {
             design
                 .iter_rows()
                 .collect::<Vec<_>>()
