@@ -115,6 +115,16 @@ impl fmt::Display for Wrt {
 
 /// The slot of the inputs (or of the objective's standard deviations `sigmas`, one per entry
 /// of `sigma_vars`) that `wrt` names.
+/// The input that `wrt` denotes in `inputs`, of any number type (a packed batch of lanes
+/// included): every `Wrt` but an error sigma, which belongs to an objective
+/// ([`crate::set`] sets those).
+pub fn input_slot<'a, R: Real>(inputs: &'a mut Inputs<R>, wrt: &Wrt) -> Result<&'a mut R, String> {
+    if let Wrt::Sigma { variable } = wrt {
+        return Err(format!("{wrt}: the standard deviation of `{}` is the objective's, not an input", variable.name()));
+    }
+    slot(inputs, &mut [], &[], wrt)
+}
+
 pub(crate) fn slot<'a, R: Real>(
     inputs: &'a mut Inputs<R>,
     sigmas: &'a mut [R],

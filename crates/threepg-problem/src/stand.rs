@@ -273,32 +273,54 @@ impl StandObjective {
     }
 
     /// The values of the first `n` targets at up to `P::N` points in one pass of the model on
-    /// lanes: per point, one result per target.
+    /// lanes: per point, one result per target. `packed` holds the stand on every lane (as
+    /// [`pack`] makes it from copies of [`StandObjective::inputs`]); the points' coordinates are
+    /// written into their lanes (padding lanes get the first point), which is what packing the
+    /// stands with the points applied gives, without copying the stand per point.
     fn lane_values<P: Pack>(
         &self,
+        packed: &mut Inputs<P>,
         points: &[Vec<f64>],
         n: usize,
     ) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
-        type Applied = (Inputs<f64>, Vec<Vec<f64>>);
-        let applied: Vec<Result<Applied, EvalError>> = points
+        // per point, the sigmas of each target (error sigmas are the targets', not inputs)
+        let applied: Vec<Result<Vec<Vec<f64>>, EvalError>> = points
             .iter()
-            .map(|x| self.at(x).map(|(i, t)| (i, t[..n].iter().map(|t| t.sigmas().1).collect())))
+            .map(|x| {
+                check_dim(self.wrt.len(), x)?;
+                let mut targets = self.targets[..n].to_vec();
+                for (w, &v) in self.wrt.iter().zip(x) {
+                    if let Wrt::Sigma { variable } = w {
+                        for t in targets.iter_mut() {
+                            t.set_sigma(*variable, v);
+                        }
+                    }
+                }
+                Ok(targets.iter().map(|t| t.sigmas().1).collect())
+            })
             .collect();
-        let ok: Vec<&Applied> = applied.iter().filter_map(|r| r.as_ref().ok()).collect();
-        let Some(&first) = ok.first() else {
+        let ok: Vec<(usize, &Vec<Vec<f64>>)> =
+            applied.iter().enumerate().filter_map(|(i, r)| r.as_ref().ok().map(|s| (i, s))).collect();
+        let Some(&(_, first)) = ok.first() else {
             return applied.into_iter().map(|r| r.map(|_| Vec::new())).collect();
         };
-        // padding lanes compute the first point again and are discarded
-        let lane = |i: usize| ok.get(i).copied().unwrap_or(first);
-        let runs: Vec<Inputs<f64>> = (0..P::N).map(|i| lane(i).0.clone()).collect();
-        let sigmas: Vec<Vec<P>> =
-            (0..n).map(|t| (0..first.1[t].len()).map(|k| P::gather(|i| lane(i).1[t][k])).collect()).collect();
-        let y = match pack::<P>(&runs, 0) {
-            Ok(packed) => {
-                threepg_diff::evaluate_all(&packed, &self.options, &self.targets[..n], &sigmas, NanCells::Propagate)
+        let lane = |l: usize| ok.get(l).copied().unwrap_or(ok[0]);
+        for (j, w) in self.wrt.iter().enumerate() {
+            if matches!(w, Wrt::Sigma { .. }) {
+                continue;
             }
-            Err(e) => return applied.into_iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
-        };
+            match threepg_diff::wrt::input_slot(packed, w) {
+                Ok(slot) => *slot = P::gather(|l| points[lane(l).0][j]),
+                // every `wrt` was checked when the objective was built
+                Err(reason) => {
+                    let e = EvalError::Factor { index: j, factor: w.to_string(), reason };
+                    return applied.into_iter().map(|_| Err(e.clone())).collect();
+                }
+            }
+        }
+        let sigmas: Vec<Vec<P>> =
+            (0..n).map(|t| (0..first[t].len()).map(|k| P::gather(|l| lane(l).1[t][k])).collect()).collect();
+        let y = threepg_diff::evaluate_all(packed, &self.options, &self.targets[..n], &sigmas, NanCells::Propagate);
         let mut k = 0;
         applied
             .into_iter()
@@ -307,6 +329,23 @@ impl StandObjective {
                 k += 1;
                 Ok(y.iter().map(|v| finite(v.lane(k - 1))).collect())
             })
+            .collect()
+    }
+
+    /// [`StandObjective::lane_values`] of `points`, `P::N` at a time on the current thread
+    /// pool, each worker with its own packed copy of the stand.
+    fn on_lanes<P: Pack>(&self, points: &[Vec<f64>], n: usize) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
+        if points.is_empty() {
+            return Vec::new();
+        }
+        let template = match pack::<P>(&vec![self.inputs.clone(); P::N], 0) {
+            Ok(packed) => packed,
+            Err(e) => return points.iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
+        };
+        points
+            .par_chunks(P::N)
+            .map_init(|| template.clone(), |packed, c| self.lane_values::<P>(packed, c, n))
+            .flatten_iter()
             .collect()
     }
 
@@ -324,14 +363,8 @@ impl StandObjective {
         let run: Vec<Vec<f64>> = points.iter().zip(&skipped).filter(|(_, &s)| !s).map(|(x, _)| x.clone()).collect();
         let mut values = bulk
             .install(|| match self.kernel {
-                Kernel::Libm => run
-                    .par_chunks(ExactLane::N)
-                    .flat_map_iter(|c| self.lane_values::<ExactLane>(c, n))
-                    .collect::<Vec<_>>(),
-                Kernel::Vector => run
-                    .par_chunks(FastLane::N)
-                    .flat_map_iter(|c| self.lane_values::<FastLane>(c, n))
-                    .collect::<Vec<_>>(),
+                Kernel::Libm => self.on_lanes::<ExactLane>(&run, n),
+                Kernel::Vector => self.on_lanes::<FastLane>(&run, n),
             })
             .into_iter();
         let never = || vec![Err(EvalError::NonFinite { value: f64::NEG_INFINITY }); n];
