@@ -78,8 +78,10 @@ mod argmin_adapter {
         assert!((x - 0.05).abs() < 2e-3, "alphaCx {x}");
         // argmin asked for a cost and a gradient at (nearly) every point: one sweep each
         let evaluations = res.problem().problem.as_ref().unwrap().evaluations() as u64;
-        let counts = res.state().get_func_counts();
-        let (costs, gradients) = (counts["cost_count"], counts["gradient_count"]);
+        let counts = &res.problem().counts;
+        let count = |key: &str| counts.get(key).copied().unwrap_or(0);
+        let (costs, gradients) = (count("cost_count"), count("gradient_count"));
+        assert!(costs + gradients > 0, "argmin's counts: {counts:?}");
         assert!(
             evaluations <= costs.max(gradients) + 1 && evaluations < costs + gradients,
             "{evaluations} sweeps for {costs} costs and {gradients} gradients"
@@ -131,7 +133,8 @@ mod nuts_adapter {
             0.0
         });
         let post = Posterior::new(&space, flat);
-        let d = draws(NutsDensity::new(post), &[0.0], 300, 600);
+        // not at z = 0, where the flat posterior has a zero gradient (nuts-rs rejects such a start)
+        let d = draws(NutsDensity::new(post), &[0.3], 300, 600);
         let x: Vec<Vec<f64>> = d.iter().map(|z| space.from_unbounded(z)).collect();
         assert!(x.iter().all(|x| (1.0..=3.0).contains(&x[0])));
         let m = mean(&x, 0);
