@@ -948,7 +948,9 @@ macro_rules! kernels {
         /// where the CPU lacks its features.
         pub mod by_isa {
             use super::{detected, variants, Isa};
-            $(pub fn $name<const N: usize>(variant: Isa, $($a: &[f64; N]),+) -> Option<[f64; N]> {
+            $(#[doc = concat!("`", stringify!($name), "` computed by `variant`; `None` where the CPU lacks")]
+            #[doc = "its features."]
+            pub fn $name<const N: usize>(variant: Isa, $($a: &[f64; N]),+) -> Option<[f64; N]> {
                 // SAFETY: the CPU has the features of the variant (checked against `detected`)
                 match (variant, detected()) {
                     (Isa::Portable, _) => Some(variants::$name::portable($($a),+)),

@@ -26,8 +26,11 @@ use threepg_core::{Mask, Real};
 
 /// The elementary functions of [`Lanes`]: which implementation computes `exp`, `ln`, `powf`, ...
 pub trait MathKernel: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static {
+    /// Lane-wise `exp`.
     fn exp<const N: usize>(x: &[f64; N]) -> [f64; N];
+    /// Lane-wise natural logarithm.
     fn ln<const N: usize>(x: &[f64; N]) -> [f64; N];
+    /// Lane-wise `x ** y` (C `pow`).
     fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N];
     /// Runs a hot block of the model ([`Real::vectorized`]): as it is for [`Libm`], whose
     /// per-lane C library calls gain nothing from wider instructions; compiled for AVX-512 or
@@ -97,10 +100,12 @@ pub struct Lanes<const N: usize, K = Libm>(pub [f64; N], pub PhantomData<K>);
 pub struct LaneMask<const N: usize>(pub [u64; N]);
 
 impl<const N: usize, K> Lanes<N, K> {
+    /// Lanes holding the values `x`.
     #[inline(always)]
     pub fn new(x: [f64; N]) -> Self {
         Lanes(x, PhantomData)
     }
+    /// Lanes holding `f(i)` in lane `i`.
     #[inline(always)]
     pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         Lanes::new(std::array::from_fn(f))

@@ -41,6 +41,7 @@
 //! assert_eq!(out.n_runs(), 10);
 //! println!("{:?}", out.get(3, 0));
 //! ```
+#![warn(missing_docs)]
 
 pub mod kernels;
 pub mod lanes;
@@ -118,6 +119,7 @@ pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
 /// How to run a batch.
 #[derive(Clone, Copy)]
 pub struct BatchOptions<'a> {
+    /// Runs advanced together per lane group (SIMD width).
     pub lanes: LaneWidth,
     /// The elementary-function kernel ([`Kernel::Libm`] by default).
     pub kernel: Kernel,
@@ -125,7 +127,9 @@ pub struct BatchOptions<'a> {
     pub threads: usize,
     /// Runs per task handed to a thread (rounded up to a multiple of the lane count).
     pub task_runs: usize,
+    /// Options of every run (as for `threepg_core::run`).
     pub run_options: RunOptions,
+    /// Called with the progress of the batch, if set.
     pub progress: Option<Progress<'a>>,
     /// The instruction-set variant of [`Kernel::Vector`]'s kernels and hot blocks for this
     /// batch's runs (`None`: the widest this CPU has). Every variant computes the same bits;
@@ -165,7 +169,12 @@ impl fmt::Debug for BatchOptions<'_> {
 #[derive(Debug, Clone, PartialEq)]
 pub enum BatchError {
     /// Run `run` cannot share lanes with the other runs of the batch.
-    Incompatible { run: usize, reason: String },
+    Incompatible {
+        /// Index of the run in the batch (0-based).
+        run: usize,
+        /// What differs from run 0.
+        reason: String,
+    },
     /// A requested cell does not exist.
     Request(String),
     /// The parameter table does not fit the base inputs.
@@ -173,7 +182,12 @@ pub enum BatchError {
     /// The thread pool could not be built.
     Threads(String),
     /// The CPU lacks the instructions of the requested variant.
-    Isa { requested: kernels::Isa, widest: kernels::Isa },
+    Isa {
+        /// The variant asked for.
+        requested: kernels::Isa,
+        /// The widest variant this CPU supports.
+        widest: kernels::Isa,
+    },
 }
 
 impl fmt::Display for BatchError {
@@ -206,8 +220,11 @@ pub enum Month {
 /// One kept output cell of every run: variable `var` of species `species` (0-based) in `month`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cell {
+    /// Species index (0-based).
     pub species: usize,
+    /// Output variable.
     pub var: Var,
+    /// Output row.
     pub month: Month,
 }
 
@@ -221,6 +238,7 @@ pub struct Reduced {
 }
 
 impl Reduced {
+    /// Number of runs.
     pub fn n_runs(&self) -> usize {
         if self.cells.is_empty() {
             0

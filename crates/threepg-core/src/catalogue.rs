@@ -13,7 +13,9 @@ pub struct ParameterInfo {
     pub name: &'static str,
     /// r3PG's default (the original 3-PG *Eucalyptus globulus* set).
     pub default: f64,
+    /// Unit, as r3PG writes it.
     pub unit: &'static str,
+    /// One-line description.
     pub description: &'static str,
 }
 
@@ -22,10 +24,15 @@ pub struct ParameterInfo {
 pub struct OutputInfo {
     /// r3PG's output group index (1..10) and slot within the group.
     pub group_id: u8,
+    /// Slot within the output group (1-based).
     pub variable_id: u8,
+    /// r3PG's output name.
     pub name: &'static str,
+    /// r3PG's output group name (`stand`, `stocks`, ...).
     pub group: &'static str,
+    /// Unit, as r3PG writes it.
     pub unit: &'static str,
+    /// One-line description.
     pub description: &'static str,
 }
 

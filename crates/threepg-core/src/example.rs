@@ -28,6 +28,7 @@ pub const CLIMATE_NORMAL: [[f64; 12]; 7] = [
 
 /// First and last simulated month of the example.
 pub const FROM: YearMonth = YearMonth { year: 2000, month: 1 };
+/// Last simulated month of the example.
 pub const TO: YearMonth = YearMonth { year: 2029, month: 12 };
 
 /// The *Picea abies* parameters of the example.

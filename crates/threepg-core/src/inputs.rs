@@ -12,12 +12,14 @@ use std::fmt;
 /// A calendar month.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct YearMonth {
+    /// Calendar year.
     pub year: i32,
     /// 1..=12
     pub month: u32,
 }
 
 impl YearMonth {
+    /// The month `month` (1..=12) of `year`.
     pub fn new(year: i32, month: u32) -> Self {
         Self { year, month }
     }
@@ -61,9 +63,13 @@ pub enum HeightModel {
 /// The six settings of `run_3PG`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Settings {
+    /// Light interception model (setting 1: 3-PGpjs, 2: 3-PGmix).
     pub light_model: SubModel,
+    /// Transpiration model (setting 1: 3-PGpjs, 2: 3-PGmix).
     pub transp_model: SubModel,
+    /// Physiological modifier model (setting 1: 3-PGpjs, 2: 3-PGmix).
     pub phys_model: SubModel,
+    /// Height and live-crown-length allometry.
     pub height_model: HeightModel,
     /// Weibull size-distribution bias correction.
     pub correct_bias: bool,
@@ -157,7 +163,9 @@ pub struct Site<R> {
     pub soil_class: i32,
     /// Initial, minimum and maximum available soil water, mm.
     pub asw_i: R,
+    /// Minimum available soil water (mm).
     pub asw_min: R,
+    /// Maximum available soil water (mm).
     pub asw_max: R,
     /// First simulated month (month 1 of the output holds the initial state).
     pub from: YearMonth,
@@ -172,23 +180,32 @@ pub struct Thinning<R> {
     pub stems_n: R,
     /// Mass of a removed tree relative to the mean tree, for stem, root and foliage.
     pub stem: R,
+    /// Relative mass of a removed tree's roots.
     pub root: R,
+    /// Relative mass of a removed tree's foliage.
     pub foliage: R,
 }
 
 /// One species or cohort (a row of r3PG's `species` table with its parameter columns).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Species<R> {
+    /// Species name, as in r3PG's tables.
     pub name: String,
+    /// Planting month.
     pub planted: YearMonth,
     /// Site fertility rating FR, 0..1.
     pub fertility: R,
     /// Stems (trees/ha) and stocks (t DM/ha) at the simulation start (or when planted later).
     pub stems_n: R,
+    /// Stem biomass at the start (t DM/ha).
     pub biom_stem: R,
+    /// Root biomass at the start (t DM/ha).
     pub biom_root: R,
+    /// Foliage biomass at the start (t DM/ha).
     pub biom_foliage: R,
+    /// The 82 species parameters.
     pub parameters: Parameters<R>,
+    /// The 30 size-distribution coefficients.
     pub size_dist: SizeDist<R>,
     /// Thinning events in age order.
     pub thinning: Vec<Thinning<R>>,
@@ -200,7 +217,9 @@ pub struct Species<R> {
 pub struct Climate<R> {
     /// Mean daily minimum, maximum and mean temperature, °C.
     pub tmp_min: Vec<R>,
+    /// Mean daily maximum temperature (°C).
     pub tmp_max: Vec<R>,
+    /// Mean daily temperature (°C).
     pub tmp_ave: Vec<R>,
     /// Precipitation, mm/month.
     pub prcp: Vec<R>,
@@ -222,6 +241,7 @@ impl<R> Climate<R> {
         self.srad.len()
     }
 
+    /// Whether there are no months.
     pub fn is_empty(&self) -> bool {
         self.srad.is_empty()
     }
@@ -230,9 +250,13 @@ impl<R> Climate<R> {
 /// Everything one run needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs<R> {
+    /// The site.
     pub site: Site<R>,
+    /// The species or cohorts.
     pub species: Vec<Species<R>>,
+    /// The monthly climate.
     pub climate: Climate<R>,
+    /// The six settings.
     pub settings: Settings,
 }
 
@@ -263,6 +287,7 @@ impl<R: Real> Inputs<R> {
         Ok(row as usize)
     }
 
+    /// The calendar month of row `ii` (0-based).
     pub fn date(&self, ii: usize) -> YearMonth {
         self.site.from.plus(ii as i64)
     }
@@ -351,9 +376,11 @@ mod tests {
 /// observations), matched to the output row of its calendar month.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation {
+    /// Calendar month of the observation.
     pub date: YearMonth,
     /// Species index (0-based, in the order of the species table).
     pub species: usize,
+    /// The observed output variable.
     pub variable: crate::catalogue::Var,
     /// In the variable's unit (`threepg variables`).
     pub value: f64,

@@ -8,9 +8,13 @@ use crate::state::Cohort;
 
 /// Month-level inputs of the δ13C diagnostics.
 pub struct IsotopeClimate<R> {
+    /// Days in the month.
     pub days: R,
+    /// Mean air temperature (°C).
     pub tmp_ave: R,
+    /// Atmospheric CO2 (ppm).
     pub co2: R,
+    /// δ13C of atmospheric CO2 (‰).
     pub d13catm: R,
     /// Air pressure, kPa.
     pub air_pressure: R,

@@ -22,6 +22,7 @@
 //! type of many runs may compile for the CPU's widest SIMD instructions (`threepg-batch` does,
 //! chosen at run time). For that the process functions are `#[inline(always)]`: all of the
 //! step is then compiled into the caller's instruction set.
+#![warn(missing_docs)]
 
 pub mod allocation;
 pub mod catalogue;

@@ -11,16 +11,25 @@ use crate::state::{Cohort, MonthTables, Water};
 /// The climate of the month, as written to the output (group 1).
 #[derive(Debug, Clone, Copy)]
 pub struct ClimateRow<R> {
+    /// Mean daily minimum temperature (°C).
     pub tmp_min: R,
+    /// Mean daily maximum temperature (°C).
     pub tmp_max: R,
+    /// Mean daily temperature (°C).
     pub tmp_ave: R,
+    /// Frost days in the month.
     pub frost_days: R,
+    /// Solar radiation (MJ m⁻² d⁻¹).
     pub solar_rad: R,
     /// Day length, s.
     pub day_length: R,
+    /// Precipitation (mm/month).
     pub prcp: R,
+    /// Mean daytime vapour pressure deficit (mbar).
     pub vpd_day: R,
+    /// Atmospheric CO2 (ppm).
     pub co2: R,
+    /// δ13C of atmospheric CO2 (‰).
     pub d13catm: R,
 }
 
@@ -29,10 +38,15 @@ pub struct ClimateRow<R> {
 pub struct MonthView<'a, R> {
     /// Output row, 0-based (0 = initial state).
     pub index: usize,
+    /// Calendar month of the row.
     pub date: YearMonth,
+    /// State of every species/cohort.
     pub cohorts: &'a [Cohort<R>],
+    /// Age- and climate-dependent values of every species/cohort.
     pub tables: &'a [MonthTables<R>],
+    /// Stand-level water balance.
     pub water: &'a Water<R>,
+    /// Climate of the month.
     pub climate: ClimateRow<R>,
     /// Whether the Weibull outputs (Dweibullscale … CVwsDistribution) were computed; r3PG
     /// leaves them undefined without the bias correction, and so they are NaN here.
@@ -175,6 +189,7 @@ impl<R: Real> MonthView<'_, R> {
 
 /// Receives the state at the end of every month of a run.
 pub trait Observer<R: Real> {
+    /// Called once per output row with the state at the end of that month.
     fn month(&mut self, view: &MonthView<'_, R>);
 }
 
@@ -182,7 +197,9 @@ pub trait Observer<R: Real> {
 /// (`f64` runs). Masked cells (not planted yet or no trees) are `None` through [`Self::get`].
 #[derive(Debug, Clone, Default)]
 pub struct FullOutput {
+    /// Number of species/cohorts.
     pub n_species: usize,
+    /// Calendar month of every output row.
     pub dates: Vec<YearMonth>,
     /// `[month][species][variable]`, flattened.
     values: Vec<f64>,
@@ -190,6 +207,7 @@ pub struct FullOutput {
 }
 
 impl FullOutput {
+    /// An empty output, to be filled by a run.
     pub fn new() -> Self {
         Self::default()
     }

@@ -61,14 +61,21 @@ pub trait Real:
     /// is known to be lane-invariant).
     fn first(self) -> f64;
 
+    /// Natural exponential.
     fn exp(self) -> Self;
+    /// Natural logarithm.
     fn ln(self) -> Self;
     /// `self ** e` as a C library `pow` call.
     fn powf(self, e: Self) -> Self;
+    /// Square root.
     fn sqrt(self) -> Self;
+    /// Sine (radians).
     fn sin(self) -> Self;
+    /// Cosine (radians).
     fn cos(self) -> Self;
+    /// Arc cosine (radians).
     fn acos(self) -> Self;
+    /// Arc tangent (radians).
     fn atan(self) -> Self;
     /// acos as glibc's vector math library (libmvec) computes it. gfortran vectorises r3PG's
     /// 12-month solar tables and calls libmvec there; using the same function makes the day
@@ -81,17 +88,24 @@ pub trait Real:
     fn atan_vector_libm(self) -> Self {
         self.atan()
     }
+    /// Absolute value.
     fn abs(self) -> Self;
     /// Truncation toward zero, Fortran `int()` (piecewise constant: zero derivative).
     fn trunc(self) -> Self;
     /// Rounding half away from zero, Fortran `NINT()` (piecewise constant: zero derivative).
     fn round(self) -> Self;
 
+    /// Lane-wise `self < o`.
     fn lt(self, o: Self) -> Self::Mask;
+    /// Lane-wise `self <= o`.
     fn le(self, o: Self) -> Self::Mask;
+    /// Lane-wise `self > o`.
     fn gt(self, o: Self) -> Self::Mask;
+    /// Lane-wise `self >= o`.
     fn ge(self, o: Self) -> Self::Mask;
+    /// Lane-wise `self == o`.
     fn eq(self, o: Self) -> Self::Mask;
+    /// Lane-wise `self != o`.
     fn ne(self, o: Self) -> Self::Mask;
     /// Lane-wise `if m { a } else { b }`. The lanes of the branch not taken are discarded
     /// whatever they hold (NaN, Inf).
@@ -304,7 +318,9 @@ impl<R: Real, const N: usize> PowCache<R, N> {
 /// A hot part of the model for [`Real::vectorized`]: `run` and what it calls are
 /// `#[inline(always)]`, so that all of it is compiled into the caller's instruction set.
 pub trait Block {
+    /// What the block returns.
     type Output;
+    /// Runs the block.
     fn run(self) -> Self::Output;
 }
 

@@ -23,13 +23,21 @@ pub fn gamma_stirling<R: Real>(x: R) -> R {
 
 /// Species-level inputs of the size routine that do not change within a month.
 pub struct SizeContext<'a, R> {
+    /// Parameters of every species.
     pub pars: &'a [&'a Parameters<R>],
+    /// Size-distribution coefficients of every species.
     pub size_dist: &'a [&'a SizeDist<R>],
+    /// Exponent of pFS = pfs_const · DBH^pfs_power, per species.
     pub pfs_power: &'a [R],
+    /// Coefficient of pFS = pfs_const · DBH^pfs_power, per species.
     pub pfs_const: &'a [R],
+    /// Age of every species this month (years).
     pub age: &'a [f64],
+    /// Wood basic density of every species this month (t DM/m³).
     pub wood_density: &'a [R],
+    /// Height and live-crown-length allometry.
     pub height_model: HeightModel,
+    /// Whether the Weibull bias correction is on.
     pub correct_bias: bool,
 }
 
@@ -202,8 +210,11 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
 
 /// r3PG's two consecutive calls of the size routine (competition recomputed before each).
 pub struct TwoCalls<'a, 'c, R: Real> {
+    /// The cohorts whose sizes are computed.
     pub sp: &'a mut [Cohort<R>],
+    /// Their month-level inputs.
     pub cx: &'a SizeContext<'c, R>,
+    /// Cached powers, one per cohort.
     pub powers: &'a mut [SizePowers<R>],
 }
 

@@ -10,101 +10,174 @@ use crate::real::Real;
 #[derive(Debug, Clone, Copy)]
 pub struct Cohort<R> {
     // stand
+    /// Living stems (trees/ha).
     pub stems_n: R,
+    /// Stand basal area of the cohort (m²/ha).
     pub basal_area: R,
+    /// Share of the stand's total basal area (fraction, BA/ΣBA).
     pub basal_area_prop: R,
+    /// Mean diameter at breast height (cm).
     pub dbh: R,
+    /// Mean tree height (m).
     pub height: R,
+    /// Mean live-crown length (m).
     pub crown_length: R,
+    /// Mean crown width (m).
     pub crown_width: R,
+    /// Standing stem volume (m³/ha).
     pub volume: R,
+    /// Mean annual volume increment: cumulative volume over age (m³/ha/yr).
     pub volume_mai: R,
+    /// Change of stem volume in the month (m³/ha).
     pub volume_change: R,
+    /// Cumulative volume production: standing, thinned and died (m³/ha).
     pub volume_cum: R,
     /// Volume at the last bookkeeping point (not an output).
     pub volume_old: R,
     // canopy
+    /// Canopy layer of the cohort, 1 = top (3-PGmix light model).
     pub layer_id: R,
+    /// Leaf area index (m²/m²).
     pub lai: R,
+    /// Leaf area index of the foliage above this cohort's crowns (m²/m²).
     pub lai_above: R,
+    /// Leaf area of a mean tree over its crown surface area (dimensionless).
     pub lai_sa_ratio: R,
+    /// Fraction of the canopy layer's volume filled by crowns.
     pub canopy_vol_frac: R,
+    /// Fraction of the ground under crowns (0..1).
     pub canopy_cover: R,
+    /// Vertical canopy-structure factor λv of the 3-PGmix light model.
     pub lambda_v: R,
+    /// Horizontal canopy-structure factor λh of the 3-PGmix light model.
     pub lambda_h: R,
+    /// Aerodynamic resistance of the canopy to vapour transfer (s/m).
     pub aero_resist: R,
+    /// Vapour pressure deficit at the cohort's crown (mbar).
     pub vpd_sp: R,
     // stocks
+    /// Stem biomass, branches and bark included (t DM/ha).
     pub biom_stem: R,
+    /// Root biomass (t DM/ha).
     pub biom_root: R,
+    /// Foliage biomass (t DM/ha).
     pub biom_foliage: R,
     /// Mean stem mass per tree, kg.
     pub biom_tree: R,
+    /// Foliage litterfall in the month (t DM/ha).
     pub biom_loss_foliage: R,
+    /// Root turnover in the month (t DM/ha).
     pub biom_loss_root: R,
+    /// Foliage growth in the month (t DM/ha).
     pub biom_incr_foliage: R,
+    /// Root growth in the month (t DM/ha).
     pub biom_incr_root: R,
+    /// Stem growth in the month (t DM/ha).
     pub biom_incr_stem: R,
+    /// Foliage still to be rebuilt from NPP after leaf-out, deciduous species (t DM/ha).
     pub biom_foliage_debt: R,
     // modifiers computed from the state
+    /// Vapour pressure deficit growth modifier (0..1).
     pub f_vpd: R,
+    /// Soil water growth modifier (0..1).
     pub f_sw: R,
+    /// Site fertility (nutrition) growth modifier (0..1).
     pub f_nutr: R,
+    /// Physiological modifier of conductance and quantum efficiency: VPD, soil water and age combined (0..1).
     pub f_phys: R,
     // production
+    /// Gross primary production in the month (t DM/ha).
     pub gpp: R,
     /// NPP after the water-balance scaling, before the foliage debt (output `npp`).
     pub npp_f: R,
+    /// Absorbed photosynthetically active radiation (MJ m⁻² month⁻¹).
     pub apar: R,
+    /// Fraction of the incident PAR absorbed by this cohort.
     pub fi: R,
+    /// Canopy quantum efficiency after the modifiers (mol C/mol PAR).
     pub alpha_c: R,
+    /// Light-use efficiency of GPP: GPP per absorbed PAR (g DM/MJ).
     pub epsilon_gpp: R,
+    /// Light-use efficiency of NPP: NPP per absorbed PAR (g DM/MJ).
     pub epsilon_npp: R,
+    /// Stem growth per absorbed PAR (g DM/MJ).
     pub epsilon_biom_stem: R,
+    /// Fraction of NPP allocated to stems.
     pub npp_fract_stem: R,
+    /// Fraction of NPP allocated to foliage.
     pub npp_fract_foliage: R,
+    /// Fraction of NPP allocated to roots.
     pub npp_fract_root: R,
+    /// Foliage:stem partitioning ratio pFS (dimensionless).
     pub pfs: R,
     // water
+    /// Canopy conductance (m/s).
     pub conduct_canopy: R,
+    /// Rain intercepted by the canopy and evaporated (mm/month).
     pub prcp_interc: R,
+    /// Fraction of rainfall intercepted by the canopy.
     pub prcp_interc_fract: R,
+    /// Water-use efficiency: NPP per evapotranspiration, single-species stands only (g DM/mm).
     pub wue: R,
+    /// Water-use efficiency of transpiration: NPP per transpired water (g DM/mm).
     pub wue_transp: R,
+    /// Canopy transpiration (mm/month).
     pub transp_veg: R,
     // mortality
+    /// Self-thinning limit of mean stem mass per tree at the current stocking (kg/tree).
     pub biom_tree_max: R,
+    /// Stems lost to self-thinning in the month (trees/ha).
     pub mort_thinn: R,
+    /// Stems lost to background (age/stress) mortality in the month (trees/ha).
     pub mort_stress: R,
     /// Index (0-based) of the next thinning event, as a number so that it can differ by lane.
     pub thin_next: R,
     // δ13C
+    /// Canopy conductance for CO2, molar (mol m⁻² s⁻¹).
     pub gc_mol: R,
+    /// Canopy conductance for water vapour, molar (mol m⁻² s⁻¹).
     pub gw_mol: R,
+    /// δ13C of new photosynthate (‰).
     pub d13c_new_ps: R,
+    /// δ13C of tissue such as stem wood (‰).
     pub d13c_tissue: R,
     /// Intercellular CO2, mol/mol (output in ppm).
     pub inter_ci: R,
     // size distribution
+    /// Size-distribution (Weibull) parameters and bias corrections of the cohort.
     pub bias: Bias<R>,
 }
 
 /// Outputs of the size-distribution correction (r3PG's `bias_scale`).
 #[derive(Debug, Clone, Copy)]
 pub struct Bias<R> {
+    /// Scale of the Weibull distribution of DBH (cm).
     pub d_scale: R,
+    /// Shape of the Weibull distribution of DBH (dimensionless).
     pub d_shape: R,
+    /// Location of the Weibull distribution of DBH (cm).
     pub d_location: R,
+    /// Scale of the Weibull distribution of stem mass per tree (kg/tree).
     pub ws_scale: R,
+    /// Shape of the Weibull distribution of stem mass per tree (dimensionless).
     pub ws_shape: R,
+    /// Location of the Weibull distribution of stem mass per tree (kg/tree).
     pub ws_location: R,
+    /// Coefficient of variation of DBH (fraction).
     pub cv_dbh: R,
+    /// Coefficient of variation of stem mass per tree (fraction).
     pub cv_ws: R,
+    /// Relative bias of DBH derived from the mean stem mass (fraction).
     pub ws_rel: R,
+    /// Relative bias of pFS derived from the mean DBH (fraction).
     pub pfs_rel: R,
+    /// Relative bias of mean height derived from the mean DBH (fraction).
     pub height_rel_bias: R,
+    /// Relative bias of mean basal area per tree derived from the mean DBH (fraction).
     pub basal_area_rel: R,
+    /// Relative bias of live-crown length derived from the mean DBH (fraction).
     pub lcl_rel: R,
+    /// Relative bias of crown width derived from the mean DBH (fraction).
     pub crown_rel: R,
     /// Height relative to the stems-weighted mean height (output `height_rel`).
     pub height_rel: R,
@@ -241,12 +314,17 @@ impl<R: Real> Cohort<R> {
 pub struct Water<R> {
     /// Available soil water at the end of the month, mm.
     pub asw: R,
+    /// Soil surface conductance (m/s; 3-PGmix transpiration model).
     pub conduct_soil: R,
+    /// Soil evaporation (mm/month).
     pub evapotra_soil: R,
+    /// Runoff and drainage: water above the maximum ASW (mm/month).
     pub prcp_runoff: R,
     /// Water added to keep ASW at its minimum (kept from the last month it happened).
     pub irrig_supl: R,
+    /// Evapotranspiration: transpiration, interception and soil evaporation (mm/month).
     pub evapo_transp: R,
+    /// Factor scaling transpiration down when soil water cannot meet demand (0..1).
     pub f_transp_scale: R,
     /// Pooled runoff (always 0 in r3PG 0.1.7).
     pub water_runoff_polled: R,
@@ -258,16 +336,28 @@ pub struct Water<R> {
 pub struct MonthTables<R> {
     /// Age (years) and the age one month earlier (same in month 1).
     pub age: f64,
+    /// Age one month earlier, years.
     pub age_m: f64,
+    /// Specific leaf area (m²/kg).
     pub sla: R,
+    /// Fraction of stem biomass in branches and bark.
     pub frac_bb: R,
+    /// Wood basic density (t DM/m³).
     pub wood_density: R,
+    /// Background mortality rate of stems (%/year).
     pub gamma_n: R,
+    /// Foliage litterfall rate (1/month).
     pub gamma_f: R,
+    /// Age growth modifier (0..1).
     pub f_age: R,
+    /// Temperature growth modifier (0..1).
     pub f_tmp: R,
+    /// Temperature modifier of canopy conductance (1 unless 3-PGmix phys_model).
     pub f_tmp_gc: R,
+    /// Frost growth modifier (0..1).
     pub f_frost: R,
+    /// CO2 modifier of canopy quantum efficiency (dimensionless).
     pub f_calpha: R,
+    /// CO2 modifier of canopy conductance (dimensionless).
     pub f_cg: R,
 }

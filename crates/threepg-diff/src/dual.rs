@@ -13,7 +13,9 @@ use threepg_core::Real;
 /// A value with `N` directional derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dual<const N: usize> {
+    /// The value (the same bits as the `f64` model's).
     pub v: f64,
+    /// The `N` derivatives of the value (tangents along the seed directions).
     pub d: [f64; N],
 }
 

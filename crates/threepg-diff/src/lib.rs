@@ -20,6 +20,7 @@
 //! let wrt = [Wrt::parameter("alphaCx", 0), Wrt::initial("stems_n", 0), Wrt::climate("srad", 50)];
 //! let (value, grad) = gradient(&inputs, &wrt, &objective, Mode::Reverse).unwrap();
 //! ```
+#![warn(missing_docs)]
 
 /// The comparisons and `select` of a number type that carries derivatives: branches are decided
 /// on the value alone, and `select` passes the chosen operand through with its derivatives (the
@@ -98,6 +99,7 @@ pub struct Gradient {
     pub runs: usize,
     /// Reverse mode: nodes on the tape and their memory, bytes.
     pub tape_nodes: usize,
+    /// Memory of the tape (bytes).
     pub tape_bytes: usize,
 }
 

@@ -14,6 +14,7 @@ pub use threepg_core::Observation;
 /// computes as NaN.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogLikelihood {
+    /// The observations.
     pub observations: Vec<Observation>,
     /// One standard deviation per observed variable.
     pub sigmas: Vec<(Var, f64)>,
@@ -25,17 +26,25 @@ pub enum Objective {
     /// The output `variable` of `species` in output row `month` (0 = initial state). A masked
     /// cell (r3PG's NA) gives NaN.
     Output {
+        /// Species index (0-based).
         species: usize,
+        /// Output variable.
         variable: Var,
+        /// Output row (0 = initial state).
         month: usize,
     },
+    /// The Gaussian log-likelihood of observations.
     LogLikelihood(LogLikelihood),
     /// The sum or mean (`reduce`) of the output `variable` of `species` over the output rows
     /// `months` (a row listed twice counts twice). A masked cell among them gives NaN.
     Outputs {
+        /// Species index (0-based).
         species: usize,
+        /// Output variable.
         variable: Var,
+        /// Output rows (0 = initial state).
         months: Vec<usize>,
+        /// Sum or mean.
         reduce: Reduce,
     },
 }

@@ -1,5 +1,5 @@
 //! The local partial derivatives of the elementary operations, shared by the forward
-//! ([`crate::Dual`]) and reverse ([`crate::Var`]) modes so that both apply exactly the same
+//! ([`crate::Dual`]) and reverse ([`crate::TapeVar`]) modes so that both apply exactly the same
 //! derivative at every point, kinks and singular points included (see `docs/gradients.md`).
 //!
 //! Each function takes the operand values and the (already computed, bitwise f64) result and
@@ -76,11 +76,13 @@ pub fn sqrt(_x: f64, r: f64) -> f64 {
     0.5 / r
 }
 
+/// `sin(x)`: cos x.
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
     x.cos()
 }
 
+/// `cos(x)`: −sin x.
 #[inline(always)]
 pub fn cos(x: f64) -> f64 {
     -x.sin()
@@ -92,6 +94,7 @@ pub fn acos(x: f64) -> f64 {
     -1.0 / (1.0 - x * x).sqrt()
 }
 
+/// `atan(x)`: 1/(1 + x²).
 #[inline(always)]
 pub fn atan(x: f64) -> f64 {
     1.0 / (1.0 + x * x)

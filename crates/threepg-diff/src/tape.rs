@@ -56,6 +56,7 @@ fn with_tape<T>(f: impl FnOnce(&mut Vec<Node>) -> T) -> T {
 /// A value recorded on the thread's tape (or a constant).
 #[derive(Clone, Copy, Debug)]
 pub struct TapeVar {
+    /// The value (the same bits as the `f64` model's).
     pub v: f64,
     idx: u32,
 }

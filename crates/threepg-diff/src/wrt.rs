@@ -10,38 +10,76 @@ use threepg_core::{Inputs, Real, Var};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Wrt {
     /// One of the 82 species parameters by r3PG name (`alphaCx`, `pFS20`, ...).
-    Parameter { name: String, species: usize },
+    Parameter {
+        /// r3PG's parameter name.
+        name: String,
+        /// Species index (0-based).
+        species: usize,
+    },
     /// One of the 30 size-distribution coefficients by r3PG name (`Dscale0`, ...).
-    SizeDist { name: String, species: usize },
+    SizeDist {
+        /// r3PG's coefficient name.
+        name: String,
+        /// Species index (0-based).
+        species: usize,
+    },
     /// A site value: `latitude`, `altitude` (truncated by r3PG: zero derivative), `asw_i`,
     /// `asw_min`, `asw_max`.
-    Site { name: String },
+    Site {
+        /// Name of the site value.
+        name: String,
+    },
     /// An initial-state value of a species: `fertility`, `stems_n`, `biom_stem`, `biom_root`,
     /// `biom_foliage`; `asw_i` is accepted too (a site value, the species is ignored).
-    Initial { name: String, species: usize },
+    Initial {
+        /// Name of the initial-state value.
+        name: String,
+        /// Species index (0-based).
+        species: usize,
+    },
     /// A value of a thinning event: `age` (a threshold: zero derivative), `stems_n`, `stem`,
     /// `root`, `foliage`.
-    Thinning { species: usize, event: usize, field: String },
+    Thinning {
+        /// Species index (0-based).
+        species: usize,
+        /// Thinning event of the species (0-based, in age order).
+        event: usize,
+        /// Name of the field.
+        field: String,
+    },
     /// One month (row of the climate table, 0 = the initial-state month) of a climate series:
     /// `tmp_min`, `tmp_max`, `tmp_ave`, `prcp`, `srad`, `frost_days`, `vpd_day`, `co2`, `d13catm`.
-    Climate { variable: String, month: usize },
+    Climate {
+        /// Name of the climate series.
+        variable: String,
+        /// Row of the climate table (0 = the initial-state month).
+        month: usize,
+    },
     /// The standard deviation of an observed variable in a log-likelihood objective.
-    Sigma { variable: Var },
+    Sigma {
+        /// The observed variable whose σ it is.
+        variable: Var,
+    },
 }
 
 impl Wrt {
+    /// The species parameter `name` of `species`.
     pub fn parameter(name: &str, species: usize) -> Self {
         Wrt::Parameter { name: name.into(), species }
     }
+    /// The initial-state value `name` of `species`.
     pub fn initial(name: &str, species: usize) -> Self {
         Wrt::Initial { name: name.into(), species }
     }
+    /// The site value `name`.
     pub fn site(name: &str) -> Self {
         Wrt::Site { name: name.into() }
     }
+    /// Climate series `variable` in row `month`.
     pub fn climate(variable: &str, month: usize) -> Self {
         Wrt::Climate { variable: variable.into(), month }
     }
+    /// The σ of observed `variable`.
     pub fn sigma(variable: Var) -> Self {
         Wrt::Sigma { variable }
     }

@@ -67,11 +67,21 @@ impl fmt::Display for Location {
 pub enum InputError {
     /// A table file is missing or unreadable, or it is not well-formed CSV.
     #[error("{path}: {message}")]
-    Read { path: String, message: String },
+    Read {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A table, row, column or value that r3PG's input preparation rejects, or that one of our
     /// stricter checks rejects because the model would compute nonsense (NaN, Inf) from it.
     #[error("{location}: {message}")]
-    Invalid { location: Location, message: String },
+    Invalid {
+        /// Table, row, column or parameter of the problem.
+        location: Location,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl InputError {

@@ -16,6 +16,7 @@
 //! }
 //! # Ok::<(), threepg_io::InputError>(())
 //! ```
+#![warn(missing_docs)]
 
 mod climate;
 mod error;
@@ -44,6 +45,7 @@ use threepg_core::{Inputs, Parameters, Settings, SizeDist};
 /// Prepared inputs, with the warnings r3PG would give (implausible values) and ours.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prepared {
+    /// The model's inputs, ready to run.
     pub inputs: Inputs<f64>,
     /// One line each, naming the place: `"climate.csv, row 14, column \"srad\": ..."`.
     pub warnings: Vec<String>,

@@ -40,6 +40,7 @@ pub struct Row {
     /// The row number the user sees: the header is row 1, so for a CSV file this is the line
     /// where the record starts.
     pub number: usize,
+    /// The parsed cells, one per column.
     pub cells: Vec<Cell>,
     /// The cells as written (for messages that quote what the user typed, e.g. `01.2000`).
     pub texts: Vec<String>,
@@ -50,18 +51,26 @@ pub struct Row {
 pub struct Table {
     /// Where the table came from, as error messages name it: `"site.csv"`, `"input.xlsx:site"`.
     pub source: String,
+    /// The column names.
     pub headers: Vec<String>,
+    /// The data rows.
     pub rows: Vec<Row>,
 }
 
 /// The input tables of one run, as r3PG's `run_3PG` takes them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tables {
+    /// The `site` table (one row).
     pub site: Table,
+    /// The `species` table (one row per species or cohort).
     pub species: Table,
+    /// The `climate` table (monthly rows).
     pub climate: Table,
+    /// The `thinning` table, if any.
     pub thinning: Option<Table>,
+    /// The `parameters` table (defaults where absent).
     pub parameters: Option<Table>,
+    /// The `size_dist` table, if any.
     pub size_dist: Option<Table>,
 }
 
