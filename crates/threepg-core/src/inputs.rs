@@ -19,6 +19,37 @@ pub struct YearMonth {
 }
 
 impl YearMonth {
+    /// Parses `YYYY-MM`, `YYYY-M` or a valid date `YYYY-MM-DD` into its calendar month (the
+    /// one parser of months in threepg: tables, observations, `--at` and objectives).
+    pub fn parse(s: &str) -> Option<YearMonth> {
+        let parts: Vec<&str> = s.split('-').collect();
+        let number = |p: &str, max_len: usize| {
+            (!p.is_empty() && p.len() <= max_len && p.bytes().all(|b| b.is_ascii_digit()))
+                .then(|| p.parse::<u32>().ok())
+                .flatten()
+        };
+        let (year, month) = match parts.as_slice() {
+            [y, m] | [y, m, _] => (number(y, 4)?, number(m, 2)?),
+            _ => return None,
+        };
+        if year == 0 || !(1..=12).contains(&month) {
+            return None;
+        }
+        if let [_, _, d] = parts.as_slice() {
+            let leap = year % 4 == 0 && (year % 100 != 0 || year % 400 == 0);
+            let days = match month {
+                2 if leap => 29,
+                2 => 28,
+                4 | 6 | 9 | 11 => 30,
+                _ => 31,
+            };
+            if !(1..=days).contains(&number(d, 2)?) {
+                return None;
+            }
+        }
+        Some(YearMonth::new(year as i32, month))
+    }
+
     /// The month `month` (1..=12) of `year`.
     pub fn new(year: i32, month: u32) -> Self {
         Self { year, month }
@@ -276,10 +307,7 @@ impl<R: Real> Inputs<R> {
             "first" => return Ok(0),
             date => date,
         };
-        let month = date
-            .split_once('-')
-            .and_then(|(y, m)| Some(YearMonth::new(y.parse().ok()?, m.parse().ok().filter(|m| (1..=12).contains(m))?)))
-            .ok_or_else(|| format!("`{date}` is not last, first or YYYY-MM"))?;
+        let month = YearMonth::parse(date).ok_or_else(|| format!("`{date}` is not last, first or YYYY-MM"))?;
         let row = month.index() - self.site.from.index();
         if row < 0 || row >= n as i64 {
             return Err(format!("{date} is not a simulated month ({}..{})", self.date(0), self.date(n - 1)));

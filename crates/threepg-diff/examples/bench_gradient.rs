@@ -55,12 +55,8 @@ fn main() {
     let Some(shared) = shared::dir() else { return };
     let inputs = shared::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-    let obs = std::fs::read_to_string(shared.join("data/solling/observ_solling.csv")).unwrap();
-    let err = std::fs::read_to_string(shared.join("data/solling/error_solling.csv")).unwrap();
-    let ll = LogLikelihood {
-        observations: LogLikelihood::observations_from_csv(&obs, &names).unwrap(),
-        sigmas: LogLikelihood::sigmas_from_csv(&err).unwrap(),
-    };
+    let observations = threepg_io::read_observations(&shared.join("data/solling/observ_solling.csv"), &names).unwrap();
+    let ll = LogLikelihood { observations, sigmas: shared::solling_sigmas(&shared) };
     let objective = Objective::LogLikelihood(ll.clone());
     let opt = RunOptions::default();
     let mut w26: Vec<Wrt> = VIGNETTE_20.iter().map(|n| Wrt::parameter(n, 0)).collect();

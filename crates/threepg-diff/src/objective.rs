@@ -1,7 +1,7 @@
 //! Scalar objectives of a run: one output value, or the Gaussian log-likelihood of
 //! observations (the r3PG vignette's calibration target).
 
-use threepg_core::{run, Inputs, Mask, MonthView, Observer, Real, RunOptions, Var, YearMonth};
+use threepg_core::{run, Inputs, Mask, MonthView, Observer, Real, RunOptions, Var};
 
 pub use threepg_core::Observation;
 
@@ -76,86 +76,6 @@ impl Objective {
             }
         }
         false
-    }
-}
-
-fn split_line(line: &str) -> Vec<String> {
-    line.split(',').map(|f| f.trim().trim_matches('"').to_string()).collect()
-}
-
-fn parse_date(s: &str) -> Option<YearMonth> {
-    let (y, m) = s.split_once('-')?;
-    let m: u32 = m.get(..2).unwrap_or(m).parse().ok()?;
-    (1..=12).contains(&m).then_some(YearMonth::new(y.parse().ok()?, m))
-}
-
-impl LogLikelihood {
-    /// Reads an observation table: a `date` column (`YYYY-MM`), an optional `species` column
-    /// (name; without it every row is species 0), then one column per output variable (r3PG
-    /// names). Empty or `NA` cells are missing. Columns that are not output variables are an
-    /// error. Plain comma-separated text, no quoted commas. Rows are numbered as a spreadsheet
-    /// shows them (the header is row 1).
-    pub fn observations_from_csv(text: &str, species_names: &[String]) -> Result<Vec<Observation>, String> {
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let header = split_line(lines.next().ok_or("empty observation table")?);
-        let date_col = header.iter().position(|h| h == "date").ok_or("observation table: no `date` column")?;
-        let species_col = header.iter().position(|h| h == "species");
-        let mut vars = Vec::new();
-        for (i, h) in header.iter().enumerate() {
-            if i == date_col || Some(i) == species_col {
-                continue;
-            }
-            let v = Var::from_name(h).ok_or_else(|| format!("observation table: `{h}` is not an output variable"))?;
-            vars.push((i, v));
-        }
-        let mut out = Vec::new();
-        for (i, line) in lines.enumerate() {
-            let row = i + 2;
-            let f = split_line(line);
-            let field = |i: usize| f.get(i).map(String::as_str).unwrap_or("");
-            let date = parse_date(field(date_col))
-                .ok_or_else(|| format!("row {row}, column \"date\": `{}` is not YYYY-MM", field(date_col)))?;
-            let species = match species_col {
-                None => 0,
-                Some(c) => species_names
-                    .iter()
-                    .position(|n| n == field(c))
-                    .ok_or_else(|| format!("row {row}, column \"species\": unknown species `{}`", field(c)))?,
-            };
-            for &(i, variable) in &vars {
-                let s = field(i);
-                if s.is_empty() || s == "NA" {
-                    continue;
-                }
-                let value: f64 = s
-                    .parse()
-                    .map_err(|_| format!("row {row}, column \"{}\": `{s}` is not a number", variable.name()))?;
-                out.push(Observation { date, species, variable, value });
-            }
-        }
-        Ok(out)
-    }
-
-    /// Reads standard deviations from a table like the vignette's `error_solling.csv`:
-    /// columns `param_name` (`err_<variable>`) and `default`.
-    pub fn sigmas_from_csv(text: &str) -> Result<Vec<(Var, f64)>, String> {
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let header = split_line(lines.next().ok_or("empty error table")?);
-        let name = header.iter().position(|h| h == "param_name").ok_or("error table: no `param_name` column")?;
-        let value = header.iter().position(|h| h == "default").ok_or("error table: no `default` column")?;
-        let mut out = Vec::new();
-        for line in lines {
-            let f = split_line(line);
-            let n = f.get(name).map(String::as_str).unwrap_or("");
-            let var = n
-                .strip_prefix("err_")
-                .and_then(Var::from_name)
-                .ok_or_else(|| format!("error table: `{n}` is not err_<output variable>"))?;
-            let v: f64 =
-                f.get(value).and_then(|s| s.parse().ok()).ok_or_else(|| format!("error table: no number for `{n}`"))?;
-            out.push((var, v));
-        }
-        Ok(out)
     }
 }
 

@@ -25,12 +25,8 @@ fn case(name: &str) -> Option<(PathBuf, Inputs<f64>)> {
 
 fn solling_likelihood(shared: &std::path::Path, inputs: &Inputs<f64>) -> LogLikelihood {
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-    let obs = std::fs::read_to_string(shared.join("data/solling/observ_solling.csv")).unwrap();
-    let err = std::fs::read_to_string(shared.join("data/solling/error_solling.csv")).unwrap();
-    LogLikelihood {
-        observations: LogLikelihood::observations_from_csv(&obs, &names).unwrap(),
-        sigmas: LogLikelihood::sigmas_from_csv(&err).unwrap(),
-    }
+    let observations = threepg_io::read_observations(&shared.join("data/solling/observ_solling.csv"), &names).unwrap();
+    LogLikelihood { observations, sigmas: shared::solling_sigmas(shared) }
 }
 
 /// The f64 objective with `wrt` set to `x`.

@@ -270,7 +270,7 @@ impl Table {
             Cell::Empty => String::new(),
             Cell::Number(_) => self.text(row, col).to_string(),
             Cell::Text(s) => {
-                if let Some(ym) = parse_year_month(s) {
+                if let Some(ym) = YearMonth::parse(s) {
                     return Ok(ym);
                 }
                 s.clone()
@@ -283,36 +283,6 @@ impl Table {
         };
         Err(InputError::invalid(self.at(row, col), format!("{what}; write the month as YYYY-MM, e.g. 2001-01")))
     }
-}
-
-/// Parses `YYYY-MM`, `YYYY-M` or a valid date `YYYY-MM-DD` into its calendar month.
-fn parse_year_month(s: &str) -> Option<YearMonth> {
-    let parts: Vec<&str> = s.split('-').collect();
-    let number = |p: &str, max_len: usize| {
-        (!p.is_empty() && p.len() <= max_len && p.bytes().all(|b| b.is_ascii_digit()))
-            .then(|| p.parse::<u32>().ok())
-            .flatten()
-    };
-    let (year, month) = match parts.as_slice() {
-        [y, m] | [y, m, _] => (number(y, 4)?, number(m, 2)?),
-        _ => return None,
-    };
-    if year == 0 || !(1..=12).contains(&month) {
-        return None;
-    }
-    if let [_, _, d] = parts.as_slice() {
-        let leap = year % 4 == 0 && (year % 100 != 0 || year % 400 == 0);
-        let days = match month {
-            2 if leap => 29,
-            2 => 28,
-            4 | 6 | 9 | 11 => 30,
-            _ => 31,
-        };
-        if !(1..=days).contains(&number(d, 2)?) {
-            return None;
-        }
-    }
-    Some(YearMonth::new(year as i32, month))
 }
 
 /// Turns byte offsets of a text, visited in increasing order, into line numbers (1-based) of the
@@ -371,11 +341,11 @@ mod tests {
 
     #[test]
     fn year_months() {
-        assert_eq!(parse_year_month("2001-01"), Some(YearMonth::new(2001, 1)));
-        assert_eq!(parse_year_month("2001-1"), Some(YearMonth::new(2001, 1)));
-        assert_eq!(parse_year_month("2000-02-29"), Some(YearMonth::new(2000, 2)));
+        assert_eq!(YearMonth::parse("2001-01"), Some(YearMonth::new(2001, 1)));
+        assert_eq!(YearMonth::parse("2001-1"), Some(YearMonth::new(2001, 1)));
+        assert_eq!(YearMonth::parse("2000-02-29"), Some(YearMonth::new(2000, 2)));
         for bad in ["2001-13", "2001", "2001/01", "01-2001x", "2001-02-29", "2001-01-01-01", "-2001-01", "2001-00"] {
-            assert_eq!(parse_year_month(bad), None, "{bad}");
+            assert_eq!(YearMonth::parse(bad), None, "{bad}");
         }
     }
 }

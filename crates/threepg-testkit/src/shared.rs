@@ -143,3 +143,16 @@ pub fn settings_arg(case: &Path) -> String {
         .collect::<Vec<_>>()
         .join(",")
 }
+
+/// The standard deviations of the vignette's error table (`data/solling/error_solling.csv`:
+/// `param_name` = `err_<variable>`, `default` = σ), in its row order.
+pub fn solling_sigmas(shared: &Path) -> Vec<(threepg_core::Var, f64)> {
+    read(&shared.join("data/solling/error_solling.csv"))
+        .iter()
+        .map(|row| {
+            let name = &row["param_name"];
+            let var = name.strip_prefix("err_").and_then(threepg_core::Var::from_name);
+            (var.unwrap_or_else(|| panic!("error_solling.csv: `{name}` is not err_<variable>")), num(&row["default"]))
+        })
+        .collect()
+}
