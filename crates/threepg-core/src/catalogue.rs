@@ -72,6 +72,12 @@ macro_rules! parameter_struct {
                 vec![$( self.$name, )*]
             }
 
+            /// A table of another number type built entry by entry: `f` gets each entry's
+            /// accessor (to read that entry of one or several tables, e.g. one per SIMD lane).
+            pub fn build<S>(mut f: impl FnMut(&dyn Fn(&Self) -> R) -> S) -> $Struct<S> {
+                $Struct { $( $name: f(&|t: &Self| t.$name), )* }
+            }
+
             /// Applies `f` to every value (e.g. to lift `f64` parameters into another number type).
             pub fn map<S>(&self, mut f: impl FnMut(R) -> S) -> $Struct<S> {
                 $Struct { $( $name: f(self.$name), )* }

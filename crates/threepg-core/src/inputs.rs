@@ -324,55 +324,71 @@ impl<R: Real> Inputs<R> {
 impl Inputs<f64> {
     /// The same inputs in another number type.
     pub fn lift<R: Real>(&self) -> Inputs<R> {
-        let v = |x: &Vec<f64>| x.iter().map(|&x| R::cst(x)).collect::<Vec<R>>();
-        Inputs {
-            site: Site {
-                latitude: R::cst(self.site.latitude),
-                altitude: R::cst(self.site.altitude),
-                soil_class: self.site.soil_class,
-                asw_i: R::cst(self.site.asw_i),
-                asw_min: R::cst(self.site.asw_min),
-                asw_max: R::cst(self.site.asw_max),
-                from: self.site.from,
-            },
-            species: self
-                .species
-                .iter()
-                .map(|s| Species {
-                    name: s.name.clone(),
-                    planted: s.planted,
-                    fertility: R::cst(s.fertility),
-                    stems_n: R::cst(s.stems_n),
-                    biom_stem: R::cst(s.biom_stem),
-                    biom_root: R::cst(s.biom_root),
-                    biom_foliage: R::cst(s.biom_foliage),
-                    parameters: s.parameters.map(R::cst),
-                    size_dist: s.size_dist.map(R::cst),
-                    thinning: s
-                        .thinning
-                        .iter()
-                        .map(|t| Thinning {
-                            age: R::cst(t.age),
-                            stems_n: R::cst(t.stems_n),
-                            stem: R::cst(t.stem),
-                            root: R::cst(t.root),
-                            foliage: R::cst(t.foliage),
+        Inputs::gather(std::slice::from_ref(self), |value| R::cst(value(self)))
+    }
+
+    /// Inputs of another number type built number by number from `runs` (at least one), with
+    /// the structure of the first (its species, thinning events, months, settings; the
+    /// caller checks that the others have the same): each number is `value(get)`, where `get`
+    /// reads that number of a run. The one list of the inputs' numbers: [`Inputs::lift`] (one
+    /// run) and threepg-batch's `pack` (one run per SIMD lane) are built on it.
+    ///
+    /// # Panics
+    /// If `runs` is empty (a programming error).
+    pub fn gather<R>(runs: &[Inputs<f64>], value: impl Fn(&dyn Fn(&Inputs<f64>) -> f64) -> R) -> Inputs<R> {
+        let r0 = &runs[0];
+        let series = |f: &dyn Fn(&Climate<f64>) -> &Vec<f64>| -> Vec<R> {
+            (0..f(&r0.climate).len()).map(|m| value(&|r| f(&r.climate)[m])).collect()
+        };
+        let species = (0..r0.species.len())
+            .map(|s| {
+                let sp0 = &r0.species[s];
+                let thinning = |e: usize, f: &dyn Fn(&Thinning<f64>) -> f64| value(&|r| f(&r.species[s].thinning[e]));
+                Species {
+                    name: sp0.name.clone(),
+                    planted: sp0.planted,
+                    fertility: value(&|r| r.species[s].fertility),
+                    stems_n: value(&|r| r.species[s].stems_n),
+                    biom_stem: value(&|r| r.species[s].biom_stem),
+                    biom_root: value(&|r| r.species[s].biom_root),
+                    biom_foliage: value(&|r| r.species[s].biom_foliage),
+                    parameters: Parameters::build(|get| value(&|r| get(&r.species[s].parameters))),
+                    size_dist: SizeDist::build(|get| value(&|r| get(&r.species[s].size_dist))),
+                    thinning: (0..sp0.thinning.len())
+                        .map(|e| Thinning {
+                            age: thinning(e, &|t| t.age),
+                            stems_n: thinning(e, &|t| t.stems_n),
+                            stem: thinning(e, &|t| t.stem),
+                            root: thinning(e, &|t| t.root),
+                            foliage: thinning(e, &|t| t.foliage),
                         })
                         .collect(),
-                })
-                .collect(),
-            climate: Climate {
-                tmp_min: v(&self.climate.tmp_min),
-                tmp_max: v(&self.climate.tmp_max),
-                tmp_ave: v(&self.climate.tmp_ave),
-                prcp: v(&self.climate.prcp),
-                srad: v(&self.climate.srad),
-                frost_days: v(&self.climate.frost_days),
-                vpd_day: v(&self.climate.vpd_day),
-                co2: v(&self.climate.co2),
-                d13catm: v(&self.climate.d13catm),
+                }
+            })
+            .collect();
+        Inputs {
+            site: Site {
+                latitude: value(&|r| r.site.latitude),
+                altitude: value(&|r| r.site.altitude),
+                soil_class: r0.site.soil_class,
+                asw_i: value(&|r| r.site.asw_i),
+                asw_min: value(&|r| r.site.asw_min),
+                asw_max: value(&|r| r.site.asw_max),
+                from: r0.site.from,
             },
-            settings: self.settings,
+            species,
+            climate: Climate {
+                tmp_min: series(&|c| &c.tmp_min),
+                tmp_max: series(&|c| &c.tmp_max),
+                tmp_ave: series(&|c| &c.tmp_ave),
+                prcp: series(&|c| &c.prcp),
+                srad: series(&|c| &c.srad),
+                frost_days: series(&|c| &c.frost_days),
+                vpd_day: series(&|c| &c.vpd_day),
+                co2: series(&|c| &c.co2),
+                d13catm: series(&|c| &c.d13catm),
+            },
+            settings: r0.settings,
         }
     }
 }
