@@ -11,29 +11,6 @@ use std::time::Instant;
 use threepg_core::{RunOptions, PARAMETERS};
 use threepg_diff::*;
 
-pub const VIGNETTE_20: [&str; 20] = [
-    "nWS",
-    "aWS",
-    "nHB",
-    "nHC",
-    "Tmin",
-    "fN0",
-    "aH",
-    "fNn",
-    "rhoMax",
-    "pRn",
-    "rAge",
-    "Tmax",
-    "thinPower",
-    "alphaCx",
-    "Topt",
-    "gammaN1",
-    "rhoMin",
-    "mS",
-    "MaxAge",
-    "pFS20",
-];
-
 /// Median seconds of `f` over enough repetitions to fill about `budget` seconds.
 fn time(budget: f64, mut f: impl FnMut()) -> f64 {
     let t0 = Instant::now();
@@ -59,7 +36,7 @@ fn main() {
     let ll = LogLikelihood { observations, sigmas: shared::solling_sigmas(&shared) };
     let objective = Objective::LogLikelihood(ll.clone());
     let opt = RunOptions::default();
-    let mut w26: Vec<Wrt> = VIGNETTE_20.iter().map(|n| Wrt::parameter(n, 0)).collect();
+    let mut w26: Vec<Wrt> = shared::VIGNETTE_20.iter().map(|n| Wrt::parameter(n, 0)).collect();
     w26.extend(ll.sigmas.iter().map(|s| Wrt::sigma(s.0)));
     let w82: Vec<Wrt> = PARAMETERS.iter().map(|p| Wrt::parameter(p.name, 0)).collect();
 

@@ -128,29 +128,6 @@ fn params(names: &[&str], species: usize) -> Vec<Wrt> {
     names.iter().map(|n| Wrt::parameter(n, species)).collect()
 }
 
-const VIGNETTE_20: [&str; 20] = [
-    "nWS",
-    "aWS",
-    "nHB",
-    "nHC",
-    "Tmin",
-    "fN0",
-    "aH",
-    "fNn",
-    "rhoMax",
-    "pRn",
-    "rAge",
-    "Tmax",
-    "thinPower",
-    "alphaCx",
-    "Topt",
-    "gammaN1",
-    "rhoMin",
-    "mS",
-    "MaxAge",
-    "pFS20",
-];
-
 /// Branches: 3-PGpjs light/transpiration/physiology, the 14-event thinning schedule (events
 /// whose target is above the current stems are consumed without cutting, the others cut),
 /// stress mortality every leafy month (gammaN > 0, `min(·, N)`), the water-balance clamps,
@@ -159,7 +136,7 @@ const VIGNETTE_20: [&str; 20] = [
 fn solling_loglikelihood_vignette_parameters_and_sigmas() {
     let Some((shared, inputs)) = case("solling_vignette_s1") else { return };
     let ll = solling_likelihood(&shared, &inputs);
-    let mut wrt = params(&VIGNETTE_20, 0);
+    let mut wrt = params(&shared::VIGNETTE_20, 0);
     wrt.extend(ll.sigmas.iter().map(|s| Wrt::sigma(s.0)));
     let g = check(
         "solling_vignette_s1, log-likelihood, 20 vignette parameters + 6 sigma",

@@ -156,3 +156,27 @@ pub fn solling_sigmas(shared: &Path) -> Vec<(threepg_core::Var, f64)> {
         })
         .collect()
 }
+
+/// The 20 parameters the r3PG vignette calibrates for Solling (the top of its Morris ranking).
+pub const VIGNETTE_20: [&str; 20] = [
+    "nWS",
+    "aWS",
+    "nHB",
+    "nHC",
+    "Tmin",
+    "fN0",
+    "aH",
+    "fNn",
+    "rhoMax",
+    "pRn",
+    "rAge",
+    "Tmax",
+    "thinPower",
+    "alphaCx",
+    "Topt",
+    "gammaN1",
+    "rhoMin",
+    "mS",
+    "MaxAge",
+    "pFS20",
+];
