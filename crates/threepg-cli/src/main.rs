@@ -5,6 +5,7 @@
 //! 1 internal error.
 
 mod batch;
+mod calibrate;
 mod example;
 mod files;
 mod gradient;
@@ -35,6 +36,14 @@ climate.csv, and optionally thinning.csv, parameters.csv, size_dist.csv, setting
 .xlsx workbook with sheets site, species, climate and optionally thinning, parameters,
 sizeDist (or size_dist) and settings, with r3PG's column names. Settings not given take
 r3PG's defaults (1,1,1,1,0,0); --settings overrides a settings table.";
+
+const CALIBRATE_HELP: &str = "Writes into --output-dir: estimate.csv and starts.csv (adam, lbfgs), or
+draws.csv, summary.csv (as arviz.summary) and posterior.zarr (ArviZ InferenceData: groups
+posterior, sample_stats, observed_data) for dezs and nuts. Prints the RMSE per observed variable.
+
+Example (the r3PG vignette's Solling calibration):
+  threepg calibrate solling/ --observations observ_solling.csv \\
+      --priors param_solling.csv,error_solling.csv --allow-outside-defaults --method lbfgs";
 
 #[derive(Subcommand)]
 enum Command {
@@ -131,6 +140,10 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
+    /// Calibrate parameters against observations: Adam or L-BFGS point estimates, DEzs or NUTS
+    /// posterior draws with convergence diagnostics and an ArviZ-readable store.
+    #[command(after_help = CALIBRATE_HELP)]
+    Calibrate(calibrate::CalibrateArgs),
     /// Global sensitivity analysis of outputs or the log-likelihood: Morris, Sobol, DGSM (and
     /// their designs and analyses as separate steps).
     Sensitivity {
@@ -474,6 +487,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
             outs.commit()
         }
         Command::Sensitivity { command } => sensitivity::execute(command),
+        Command::Calibrate(args) => calibrate::execute(args),
         Command::Example { dir } => example::write(dir),
         Command::Variables => write_stdout(|w| {
             writeln!(w, "group\tvariable\tunit\tdescription")?;

@@ -471,29 +471,7 @@ fn warn_sobol(warnings: &[sobol::Warning]) {
 impl FactorArgs {
     /// The joined tables as a parameter space.
     fn space(&self) -> Result<ParameterSpace, Failure> {
-        let outside = if self.allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
-        let mut space = ParameterSpace::default();
-        for path in &self.factors {
-            let table = ParameterSpace::read_with(path, outside).map_err(|e| match e {
-                SpaceError::DefaultOutside { .. } => Failure::input(format!(
-                    "{e} (the sensitivity methods sample the range and never use a factor's default: \
-                     --allow-outside-defaults accepts the table)"
-                )),
-                e => Failure::input(e),
-            })?;
-            space = space.join(table).map_err(Failure::input)?;
-        }
-        for f in space.defaults_outside() {
-            let at = f.origin.as_ref().map(|o| format!("{o}: ")).unwrap_or_default();
-            eprintln!(
-                "warning: {at}the default of `{}` ({}) lies outside its range [{}, {}]; it is not used (the range is sampled)",
-                f.name,
-                f.default,
-                f.lower,
-                f.upper
-            );
-        }
-        Ok(space)
+        read_space(&self.factors, self.allow_outside_defaults, "the sensitivity methods sample the range")
     }
 
     /// The factors alone (for `sample` and `analyze`, which run no model).
@@ -555,6 +533,31 @@ impl Report {
         }
         Ok(BootstrapOptions { num_resamples: self.resamples, conf_level: self.conf_level, seed: self.seed })
     }
+}
+
+/// The factor or prior tables `paths`, joined in order. A default outside its range is an error
+/// unless `allow` (then a warning saying that `use`, e.g. "the sensitivity methods sample the
+/// range", so that the default is not used).
+pub(crate) fn read_space(paths: &[PathBuf], allow: bool, why_unused: &str) -> Result<ParameterSpace, Failure> {
+    let outside = if allow { OutsideDefault::Allow } else { OutsideDefault::Error };
+    let mut space = ParameterSpace::default();
+    for path in paths {
+        let table = ParameterSpace::read_with(path, outside).map_err(|e| match e {
+            SpaceError::DefaultOutside { .. } => Failure::input(format!(
+                "{e} ({why_unused} and never use such a default: --allow-outside-defaults accepts the table)"
+            )),
+            e => Failure::input(e),
+        })?;
+        space = space.join(table).map_err(Failure::input)?;
+    }
+    for f in space.defaults_outside() {
+        let at = f.origin.as_ref().map(|o| format!("{o}: ")).unwrap_or_default();
+        eprintln!(
+            "warning: {at}the default of `{}` ({}) lies outside its range [{}, {}]; it is not used",
+            f.name, f.default, f.lower, f.upper
+        );
+    }
+    Ok(space)
 }
 
 /// A stand with its factors and objectives, ready to evaluate designs.
@@ -669,7 +672,7 @@ impl Stand {
 
 /// The log-likelihood of `points`, with the standard deviations of `--sigma` and of the
 /// `err_VARIABLE` / `sigma:VARIABLE` rows of the factor tables (their defaults).
-fn likelihood(
+pub(crate) fn likelihood(
     points: Vec<threepg_core::Observation>,
     sigma: Option<&str>,
     space: &ParameterSpace,

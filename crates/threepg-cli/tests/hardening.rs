@@ -3,27 +3,12 @@
 //! must be checked before any work, and the messages and notes that tell a user what happened.
 //! Everything here runs on the built-in example (no reference data needed).
 
+mod common;
+use common::{assert_input_error, s, stderr, stdout, threepg, BIN};
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-
-const BIN: &str = env!("CARGO_BIN_EXE_threepg");
-
-fn threepg(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// The files of `dir` whose names start with `.` (threepg's temporaries).
 fn temporaries(dir: &Path) -> Vec<PathBuf> {
@@ -47,15 +32,6 @@ fn example_table() -> String {
     let o = threepg(&["run", "--example"]);
     assert!(o.status.success());
     stdout(&o)
-}
-
-fn assert_input_error(o: &Output, needles: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "exit code {:?}: {e}", o.status.code());
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
-    assert!(!e.contains("panicked"), "{e}");
 }
 
 #[test]

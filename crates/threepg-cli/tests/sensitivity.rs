@@ -2,36 +2,16 @@
 //! analyze steps on a function evaluated here, reproducibility, and bad input (exit 2 naming
 //! the file, row and column).
 
+mod common;
+use common::{assert_input_error, s, stderr, threepg, BIN};
+
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_threepg");
-
-fn threepg(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn ok(o: Output) -> Output {
     assert!(o.status.success(), "exit {:?}: {}", o.status.code(), stderr(&o));
     o
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn assert_input_error(o: &Output, needles: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "exit code {:?}: {e}", o.status.code());
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
-    assert!(!e.contains("panicked"), "{e}");
 }
 
 const FACTORS: &str = "param_name,default,min,max

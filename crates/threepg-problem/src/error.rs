@@ -107,6 +107,14 @@ pub enum SpaceError {
         /// The first definition.
         first: Origin,
     },
+    /// A name chosen from the tables that is not one of their factors (rows with a range).
+    #[error("`{name}` is not a row with a range in the tables{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+    NotAFactor {
+        /// The name as given.
+        name: String,
+        /// The closest factor's name, if one is close.
+        suggestion: Option<String>,
+    },
     /// A name that the model does not know.
     #[error("{at}, column \"param_name\": unknown factor `{name}`{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     UnknownName {

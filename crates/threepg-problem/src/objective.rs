@@ -54,6 +54,22 @@ pub trait Objective: Sync {
     }
 }
 
+/// A reference to an objective is the objective (so that many starts or chains share one).
+impl<O: Objective + ?Sized> Objective for &O {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn value(&self, x: &[f64]) -> Result<f64, EvalError> {
+        (**self).value(x)
+    }
+    fn value_and_gradient(&self, x: &[f64], grad: &mut [f64]) -> Result<f64, EvalError> {
+        (**self).value_and_gradient(x, grad)
+    }
+    fn values(&self, points: &[Vec<f64>], bulk: &Bulk) -> Vec<Result<f64, EvalError>> {
+        (**self).values(points, bulk)
+    }
+}
+
 /// Checks that `x` has `dim` coordinates.
 pub fn check_dim(dim: usize, x: &[f64]) -> Result<(), EvalError> {
     if x.len() == dim {

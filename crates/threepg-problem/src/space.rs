@@ -334,6 +334,34 @@ impl ParameterSpace {
         x.len() == self.dim() && self.factors.iter().zip(x).all(|(f, x)| (f.lower..=f.upper).contains(x))
     }
 
+    /// The space with only the factors named in `names` as coordinates (in the tables' order);
+    /// the other factors become fixed values at their defaults. A name that is not a factor is
+    /// an error with the closest factor's name.
+    pub fn select(&self, names: &[String]) -> Result<Self, SpaceError> {
+        for name in names {
+            if !self.factors.iter().any(|f| &f.name == name) {
+                let suggestion = self
+                    .factors
+                    .iter()
+                    .map(|f| (strsim::damerau_levenshtein(&name.to_lowercase(), &f.name.to_lowercase()), &f.name))
+                    .min_by_key(|(d, _)| *d)
+                    .filter(|(d, n)| *d <= n.len().max(2) / 2)
+                    .map(|(_, n)| n.clone());
+                return Err(SpaceError::NotAFactor { name: name.clone(), suggestion });
+            }
+        }
+        let (chosen, others): (Vec<&Factor>, Vec<&Factor>) = self.factors.iter().partition(|f| names.contains(&f.name));
+        let fixed = others.into_iter().map(|f| Fixed {
+            name: f.name.clone(),
+            value: Some(f.default),
+            origin: f.origin.clone(),
+        });
+        Ok(ParameterSpace {
+            factors: chosen.into_iter().cloned().collect(),
+            fixed: self.fixed.iter().cloned().chain(fixed).collect(),
+        })
+    }
+
     /// The point of the unit cube `u ∈ [0, 1]ᵈ` mapped linearly onto the box (for designs of
     /// sensitivity methods).
     pub fn from_unit(&self, u: &[f64]) -> Vec<f64> {

@@ -198,6 +198,11 @@ impl StandObjective {
         &self.targets
     }
 
+    /// The run options.
+    pub fn options(&self) -> &RunOptions {
+        &self.options
+    }
+
     /// The same objective with run options (r3PG's first-call behaviour, ...).
     pub fn with_options(mut self, options: RunOptions) -> Self {
         self.options = options;
@@ -216,8 +221,8 @@ impl StandObjective {
         &self.wrt
     }
 
-    /// The stand and targets with the point `x` applied.
-    fn at(&self, x: &[f64]) -> Result<(Inputs<f64>, Vec<Target>), EvalError> {
+    /// The stand and targets with the point `x` applied (e.g. to run the model at an estimate).
+    pub fn at(&self, x: &[f64]) -> Result<(Inputs<f64>, Vec<Target>), EvalError> {
         check_dim(self.wrt.len(), x)?;
         let (mut inputs, mut targets) = (self.inputs.clone(), self.targets.clone());
         for (index, (w, &v)) in self.wrt.iter().zip(x).enumerate() {

@@ -17,21 +17,9 @@ use threepg_sensitivity::{morris, sobol, testfns, BootstrapOptions, Factor, Matr
 const TOLERANCE: f64 = 1e-12;
 const SOBOL_G_A: [f64; 8] = [0.0, 1.0, 4.5, 9.0, 99.0, 99.0, 99.0, 99.0];
 
-fn python() -> Option<String> {
-    match std::env::var("THREEPG_PYTHON") {
-        Ok(p) if !p.is_empty() => Some(p),
-        _ => {
-            let required = std::env::var("THREEPG_REQUIRE_PYTHON").is_ok_and(|v| v == "1");
-            assert!(!required, "THREEPG_REQUIRE_PYTHON=1 but THREEPG_PYTHON (a Python with SALib >= 1.6) is not set");
-            eprintln!(
-                "\n*** SKIPPED: the comparison with Python SALib needs THREEPG_PYTHON, a Python interpreter \
-                 with SALib >= 1.6 (e.g. python3 -m venv /tmp/venv && /tmp/venv/bin/pip install SALib; \
-                 THREEPG_PYTHON=/tmp/venv/bin/python). Set THREEPG_REQUIRE_PYTHON=1 to make this a failure. ***\n"
-            );
-            None
-        }
-    }
-}
+/// What the comparison needs, for `threepg_testkit::python::interpreter`'s message.
+const NEEDS: &str = "the comparison with Python SALib (a Python with SALib >= 1.6: python3 -m venv /tmp/venv && \
+                     /tmp/venv/bin/pip install SALib)";
 
 fn write_matrix(path: &Path, m: &Matrix) {
     let text: String =
@@ -128,7 +116,7 @@ fn check(what: &str, ours: f64, salib: f64) -> f64 {
 
 #[test]
 fn point_estimates_agree_with_salib() {
-    let Some(python) = python() else { return };
+    let Some(python) = threepg_testkit::python::interpreter(NEEDS) else { return };
     let dir = reference_data(&python);
     let bootstrap = BootstrapOptions { num_resamples: 100, ..Default::default() };
     let mut compared = 0;

@@ -27,6 +27,17 @@ pub fn gaussian_logp(mean: &[f64], sd: &[f64], x: &[f64], grad: &mut [f64]) -> f
     f
 }
 
+/// A bivariate normal with means `mean`, standard deviations `sd` and correlation `rho`: its
+/// log-density at `x` (normalised) and gradient (`-Σ⁻¹(x − μ)`), for samplers' known answers.
+pub fn correlated_gaussian_logp(mean: [f64; 2], sd: [f64; 2], rho: f64, x: &[f64], grad: &mut [f64]) -> f64 {
+    let (u, v) = ((x[0] - mean[0]) / sd[0], (x[1] - mean[1]) / sd[1]);
+    let k = 1.0 - rho * rho;
+    let q = (u * u - 2.0 * rho * u * v + v * v) / k;
+    grad[0] = -(u - rho * v) / (k * sd[0]);
+    grad[1] = -(v - rho * u) / (k * sd[1]);
+    -(2.0 * std::f64::consts::PI).ln() - sd[0].ln() - sd[1].ln() - 0.5 * k.ln() - 0.5 * q
+}
+
 /// Central finite differences of `f` at `x` with relative step `h` (absolute where |xᵢ| < 1).
 pub fn finite_differences(f: &mut dyn FnMut(&[f64]) -> f64, x: &[f64], h: f64) -> Vec<f64> {
     let mut p = x.to_vec();

@@ -10,10 +10,13 @@
 //!   clone without the reference data still exercises gradients, batches and objectives.
 //! - [`analytic`]: plain functions with known answers (Rosenbrock, Gaussian) for the methods.
 //! - [`rng`]: the one seeded random number generator of the tests.
+//! - [`python`]: the Python interpreter (`THREEPG_PYTHON`) of the comparisons with Python
+//!   packages (SALib, ArviZ), skipped visibly without it (`THREEPG_REQUIRE_PYTHON=1`: a failure).
 
 #![warn(missing_docs)]
 
 pub mod analytic;
 pub mod fixtures;
+pub mod python;
 pub mod rng;
 pub mod shared;

@@ -1,0 +1,90 @@
+//! The draws of a sampler: chains of points in the model's (natural) coordinates, with the log
+//! density of each draw and the sampler's per-draw statistics (acceptance, divergences, step
+//! size, ...), laid out as ArviZ's `posterior` and `sample_stats` groups (dims `chain`, `draw`).
+
+use std::fmt::Write as _;
+
+/// One chain: `values[d * dim + q]` is quantity `q` at draw `d`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Chain {
+    /// The draws, draw-major (`dim` values per draw), in natural coordinates.
+    pub values: Vec<f64>,
+    /// The log posterior density of each draw (ArviZ's `lp`), on the sampler's coordinates.
+    pub log_density: Vec<f64>,
+    /// Named per-draw statistics (ArviZ's `sample_stats`: `acceptance_rate`, `diverging`,
+    /// `step_size`, `tree_depth`, `n_steps`, ...), each with one value per draw.
+    pub stats: Vec<(String, Vec<f64>)>,
+}
+
+impl Chain {
+    /// The number of draws, given the number of quantities.
+    pub fn len(&self, dim: usize) -> usize {
+        self.values.len().checked_div(dim).unwrap_or(0)
+    }
+
+    /// The statistic named `name`, if the sampler records it.
+    pub fn stat(&self, name: &str) -> Option<&[f64]> {
+        self.stats.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
+    }
+}
+
+/// The chains of one sampler run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Draws {
+    /// The quantities, in the order of each draw's values.
+    pub names: Vec<String>,
+    /// The chains (all of the same length).
+    pub chains: Vec<Chain>,
+}
+
+impl Draws {
+    /// The number of quantities.
+    pub fn dim(&self) -> usize {
+        self.names.len()
+    }
+
+    /// The number of draws per chain (the shortest chain's).
+    pub fn draws(&self) -> usize {
+        self.chains.iter().map(|c| c.len(self.dim())).min().unwrap_or(0)
+    }
+
+    /// Quantity `q` as one vector of draws per chain (what the diagnostics take).
+    pub fn quantity(&self, q: usize) -> Vec<Vec<f64>> {
+        let (dim, n) = (self.dim(), self.draws());
+        self.chains.iter().map(|c| (0..n).map(|d| c.values[d * dim + q]).collect()).collect()
+    }
+
+    /// Every draw of every chain, chain after chain (e.g. for posterior predictions).
+    pub fn points(&self) -> Vec<Vec<f64>> {
+        let (dim, n) = (self.dim(), self.draws());
+        self.chains.iter().flat_map(|c| (0..n).map(move |d| c.values[d * dim..(d + 1) * dim].to_vec())).collect()
+    }
+
+    /// The draws as a long CSV table: `chain,draw,<names...>,lp,<stats...>`, one row per draw.
+    pub fn to_csv(&self) -> String {
+        let (dim, n) = (self.dim(), self.draws());
+        let stat_names: Vec<&str> =
+            self.chains.first().map(|c| c.stats.iter().map(|(s, _)| s.as_str()).collect()).unwrap_or_default();
+        let mut out = String::from("chain,draw");
+        for name in self.names.iter().map(String::as_str).chain(["lp"]).chain(stat_names.iter().copied()) {
+            out.push(',');
+            out.push_str(name);
+        }
+        out.push('\n');
+        for (c, chain) in self.chains.iter().enumerate() {
+            for d in 0..n {
+                let _ = write!(out, "{c},{d}");
+                for v in &chain.values[d * dim..(d + 1) * dim] {
+                    let _ = write!(out, ",{v:?}");
+                }
+                let _ = write!(out, ",{:?}", chain.log_density.get(d).copied().unwrap_or(f64::NAN));
+                for name in &stat_names {
+                    let v = chain.stat(name).and_then(|s| s.get(d)).copied().unwrap_or(f64::NAN);
+                    let _ = write!(out, ",{v:?}");
+                }
+                out.push('\n');
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,202 @@
+//! The no-U-turn sampler (Hoffman & Gelman 2014, JMLR 15; with multinomial trajectory sampling,
+//! Betancourt 2017) of nuts-rs, the sampler behind nutpie: step size adapted by dual averaging
+//! towards a target acceptance rate, a diagonal mass matrix adapted from the draws and
+//! gradients of the tuning phase (Seyboldt's nutpie scheme). Chains run in parallel, each on its
+//! own random stream, so the draws depend on the seed only.
+//!
+//! The density is a [`threepg_problem::Objective`] on unbounded coordinates (usually a
+//! [`threepg_problem::Posterior`]); a point where it is not finite ends the trajectory as a
+//! divergence.
+
+use crate::draws::{Chain, Draws};
+use crate::CalibrationError;
+use nuts_rs::{sample_sequentially, CpuMath, DiagNutsSettings};
+use rayon::prelude::*;
+use std::sync::Mutex;
+use threepg_problem::adapters::nuts::NutsDensity;
+use threepg_problem::{seed, Bulk, EvalError, Objective};
+
+/// NUTS settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NutsOptions {
+    /// Chains (default 4), run in parallel.
+    pub chains: usize,
+    /// Tuning draws per chain, discarded (default 1000).
+    pub tune: u64,
+    /// Draws per chain kept (default 1000).
+    pub draws: u64,
+    /// The acceptance rate the step size is adapted to (default 0.8, as Stan and nutpie).
+    pub target_accept: f64,
+    /// The tree depth at most: at most `2^max_depth` leapfrog steps per draw (default 10).
+    pub max_depth: u64,
+    /// The seed of every chain's random stream.
+    pub seed: u64,
+}
+
+impl Default for NutsOptions {
+    fn default() -> Self {
+        NutsOptions { chains: 4, tune: 1000, draws: 1000, target_accept: 0.8, max_depth: 10, seed: 0 }
+    }
+}
+
+/// What a chain reports after each draw (for a progress bar).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NutsProgress {
+    /// The chain.
+    pub chain: usize,
+    /// Draws done in this chain, tuning included.
+    pub done: u64,
+    /// Whether the chain is still tuning.
+    pub tuning: bool,
+    /// Divergent draws after tuning in this chain so far.
+    pub divergences: usize,
+}
+
+/// The draws and what the sampler did.
+#[derive(Debug, Clone)]
+pub struct NutsRun {
+    /// The kept draws, in the objective's coordinates unless mapped by the caller; sample
+    /// statistics `diverging`, `step_size` and `n_steps` (leapfrog steps) per draw.
+    pub draws: Draws,
+    /// Divergent draws after tuning, per chain.
+    pub divergences: Vec<usize>,
+    /// Evaluations of the density and its gradient (all chains, tuning included).
+    pub evaluations: usize,
+}
+
+/// An objective that remembers the values it computed since it was last cleared, so that the
+/// log density of each draw (a point the trajectory evaluated) is known without evaluating it
+/// again.
+struct Recording<'a, O: ?Sized> {
+    objective: &'a O,
+    seen: Mutex<Vec<(Vec<f64>, f64)>>,
+    evaluations: std::sync::atomic::AtomicUsize,
+}
+
+impl<O: Objective + ?Sized> Recording<'_, O> {
+    /// The log density recorded at `x` (bitwise), or computed if it was not.
+    fn take(&self, x: &[f64]) -> f64 {
+        let mut seen = self.seen.lock().unwrap_or_else(|p| p.into_inner());
+        let found = seen.iter().rev().find(|(p, _)| p.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits()));
+        let value = match found {
+            Some((_, v)) => *v,
+            None => self.objective.value(x).unwrap_or(f64::NEG_INFINITY),
+        };
+        seen.clear();
+        value
+    }
+}
+
+impl<O: Objective + ?Sized> Objective for Recording<'_, O> {
+    fn dim(&self) -> usize {
+        self.objective.dim()
+    }
+    fn value(&self, x: &[f64]) -> Result<f64, EvalError> {
+        self.objective.value(x)
+    }
+    fn value_and_gradient(&self, x: &[f64], grad: &mut [f64]) -> Result<f64, EvalError> {
+        self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let r = self.objective.value_and_gradient(x, grad);
+        if let Ok(v) = r {
+            self.seen.lock().unwrap_or_else(|p| p.into_inner()).push((x.to_vec(), v));
+        }
+        r
+    }
+}
+
+impl NutsOptions {
+    fn settings(&self) -> Result<DiagNutsSettings, CalibrationError> {
+        if self.chains == 0 || self.draws == 0 {
+            return Err(CalibrationError::Options("nuts: chains and draws must be at least 1".into()));
+        }
+        if !(self.target_accept > 0.0 && self.target_accept < 1.0) {
+            return Err(CalibrationError::Options("nuts: the target acceptance rate must be in (0, 1)".into()));
+        }
+        if self.max_depth == 0 {
+            return Err(CalibrationError::Options("nuts: the maximum tree depth must be at least 1".into()));
+        }
+        let mut settings = DiagNutsSettings { num_tune: self.tune, num_draws: self.draws, ..Default::default() };
+        settings.maxdepth = self.max_depth;
+        settings.adapt_options.step_size_settings.target_accept = self.target_accept;
+        Ok(settings)
+    }
+}
+
+/// Samples `objective` with NUTS, chain `c` starting at `starts[c]` (one start per chain, in
+/// the objective's coordinates); `names` name the coordinates. `progress` is called from the
+/// chains' threads after every draw.
+pub fn sample<O: Objective + ?Sized>(
+    objective: &O,
+    names: &[String],
+    starts: &[Vec<f64>],
+    options: &NutsOptions,
+    bulk: &Bulk,
+    progress: &(dyn Fn(NutsProgress) + Sync),
+) -> Result<NutsRun, CalibrationError> {
+    let settings = options.settings()?;
+    if starts.len() != options.chains {
+        return Err(CalibrationError::Options(format!(
+            "nuts: {} chains need {} starts, got {}",
+            options.chains,
+            options.chains,
+            starts.len()
+        )));
+    }
+    let dim = objective.dim();
+    let chains: Vec<Result<(Chain, usize, usize), CalibrationError>> = bulk.install(|| {
+        starts
+            .par_iter()
+            .enumerate()
+            .map(|(c, start)| run_chain(objective, c, start, settings, options, progress))
+            .collect()
+    });
+    let mut draws = Draws { names: names.to_vec(), chains: Vec::with_capacity(options.chains) };
+    let (mut divergences, mut evaluations) = (Vec::new(), 0);
+    for chain in chains {
+        let (chain, diverging, evals) = chain?;
+        debug_assert_eq!(chain.values.len(), dim * options.draws as usize);
+        draws.chains.push(chain);
+        divergences.push(diverging);
+        evaluations += evals;
+    }
+    Ok(NutsRun { draws, divergences, evaluations })
+}
+
+fn run_chain<O: Objective + ?Sized>(
+    objective: &O,
+    c: usize,
+    start: &[f64],
+    settings: DiagNutsSettings,
+    options: &NutsOptions,
+    progress: &(dyn Fn(NutsProgress) + Sync),
+) -> Result<(Chain, usize, usize), CalibrationError> {
+    let what = format!("chain {c}");
+    objective.value(start).map_err(|source| CalibrationError::Start { what: what.clone(), source })?;
+    let recording = Recording { objective, seen: Mutex::new(Vec::new()), evaluations: Default::default() };
+    let mut rng = seed::stream(options.seed, c as u64);
+    let total = options.tune + options.draws;
+    let sampler =
+        sample_sequentially(CpuMath::new(NutsDensity::new(&recording)), settings, start, total, c as u64, &mut rng)
+            .map_err(|e| CalibrationError::Sampler(format!("{what}: {e}")))?;
+    let mut chain = Chain::default();
+    let mut stats: [Vec<f64>; 3] = Default::default();
+    let mut divergences = 0;
+    for (i, draw) in sampler.enumerate() {
+        let (position, info) = draw.map_err(|e| CalibrationError::Sampler(format!("{what}: {e}")))?;
+        let lp = recording.take(&position);
+        let tuning = (i as u64) < options.tune;
+        if !tuning {
+            divergences += usize::from(info.diverging);
+            chain.values.extend_from_slice(&position);
+            chain.log_density.push(lp);
+            for (s, v) in
+                stats.iter_mut().zip([f64::from(u8::from(info.diverging)), info.step_size, info.num_steps as f64])
+            {
+                s.push(v);
+            }
+        }
+        progress(NutsProgress { chain: c, done: i as u64 + 1, tuning, divergences });
+    }
+    chain.stats = ["diverging", "step_size", "n_steps"].iter().map(|s| s.to_string()).zip(stats).collect();
+    Ok((chain, divergences, recording.evaluations.into_inner()))
+}

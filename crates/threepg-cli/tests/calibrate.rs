@@ -1,0 +1,227 @@
+//! `threepg calibrate` on the built-in example with observations simulated at known parameter
+//! values: the optimisers recover them, the samplers' outputs are complete and reproducible, a
+//! DEzs run resumed from its checkpoint equals an uninterrupted one, and bad input exits 2
+//! naming the place, writing nothing.
+
+mod common;
+use common::{assert_input_error, s, stderr, stdout, threepg};
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// The example stand, and year-end observations of stem biomass and dbh simulated with
+/// alphaCx = 0.05 and pFS20 = 0.2 (set through a parameter-set table).
+fn setup(dir: &Path) -> (PathBuf, PathBuf) {
+    let stand = dir.join("stand");
+    assert!(threepg(&["example", s(&stand)]).status.success());
+    let sets = dir.join("truth.csv");
+    fs::write(&sets, "alphaCx,pFS20\n0.05,0.2\n").unwrap();
+    let out = threepg(&[
+        "run",
+        s(&stand),
+        "--parameter-sets",
+        s(&sets),
+        "--variables",
+        "biom_stem,dbh",
+        "--at",
+        &decembers(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // run,species,variable,date,value (long) -> date,biom_stem,dbh
+    let text = stdout(&out);
+    let mut header = text.lines().next().unwrap().split(',').map(str::to_string).collect::<Vec<_>>();
+    header.iter_mut().for_each(|h| *h = h.trim().to_string());
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap_or_else(|| panic!("{name} in {header:?}"));
+    let (date, var, value) = (col("date"), col("variable"), col("value"));
+    let mut rows: Vec<(String, String, String)> = Vec::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let d = f[date][..7].to_string();
+        match rows.iter_mut().find(|r| r.0 == d) {
+            Some(r) => {
+                if f[var] == "dbh" {
+                    r.2 = f[value].into()
+                } else {
+                    r.1 = f[value].into()
+                }
+            }
+            None if f[var] == "dbh" => rows.push((d, String::new(), f[value].into())),
+            None => rows.push((d, f[value].into(), String::new())),
+        }
+    }
+    let obs = dir.join("observations.csv");
+    let body: String = rows.iter().map(|(d, b, h)| format!("{d},{b},{h}\n")).collect();
+    fs::write(&obs, format!("date,biom_stem,dbh\n{body}")).unwrap();
+    (stand, obs)
+}
+
+fn decembers() -> String {
+    (2000..2030).map(|y| format!("{y}-12")).collect::<Vec<_>>().join(",")
+}
+
+const PRIORS: &str = "param_name,default,min,max
+alphaCx,0.06,0.03,0.08
+pFS20,0.3,0.1,0.5
+err_biom_stem,1,0.05,5
+err_dbh,0.2,0.01,2
+";
+
+fn priors(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+/// `parameter -> estimate` of estimate.csv.
+fn estimates(out: &Path) -> Vec<(String, f64)> {
+    let text = fs::read_to_string(out.join("estimate.csv")).unwrap();
+    assert!(text.starts_with("parameter,estimate,start,min,max,loglik_gradient\n"), "{text}");
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_string(), f[1].parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn optimisers_recover_the_parameters_that_made_the_observations() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (stand, obs) = setup(tmp.path());
+    let pri = priors(tmp.path(), "priors.csv", PRIORS);
+    for method in ["lbfgs", "adam"] {
+        let out = tmp.path().join(method);
+        let mut args = vec!["calibrate", s(&stand), "--observations", s(&obs), "--priors", s(&pri), "--method", method];
+        args.extend(["--parameters", "alphaCx,pFS20", "--estimate", "mle", "-o", s(&out)]);
+        if method == "adam" {
+            args.extend(["--learning-rate", "0.02", "--iterations", "3000", "--starts", "3", "--seed", "4"]);
+        }
+        let o = threepg(&args);
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let est = estimates(&out);
+        assert_eq!(est.iter().map(|e| e.0.as_str()).collect::<Vec<_>>(), ["alphaCx", "pFS20"]);
+        // L-BFGS converges; Adam's fixed-length steps end within a few of them
+        let tolerance = if method == "lbfgs" { 1e-4 } else { 1e-3 };
+        assert!((est[0].1 - 0.05).abs() < tolerance, "{method}: alphaCx {}", est[0].1);
+        assert!((est[1].1 - 0.2).abs() < 20.0 * tolerance, "{method}: pFS20 {}", est[1].1);
+        let starts = fs::read_to_string(out.join("starts.csv")).unwrap();
+        assert_eq!(starts.lines().count(), if method == "adam" { 4 } else { 2 }, "{starts}");
+        let said = stdout(&o);
+        assert!(said.contains("RMSE") && said.contains("biom_stem"), "{said}");
+    }
+}
+
+#[test]
+fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (stand, obs) = setup(tmp.path());
+    let pri = priors(tmp.path(), "priors.csv", PRIORS);
+    let base = |method: &str, out: &Path| {
+        let mut a: Vec<String> =
+            ["calibrate", s(&stand), "--observations", s(&obs), "--priors", s(&pri), "--method", method]
+                .iter()
+                .map(|x| x.to_string())
+                .collect();
+        a.extend(["--parameters", "alphaCx,pFS20,err_biom_stem", "--seed", "9", "-o", s(out)].map(String::from));
+        a
+    };
+    let run = |args: Vec<String>| {
+        let o = threepg(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", stderr(&o));
+        o
+    };
+    // NUTS: 2 short chains
+    let nuts_out = tmp.path().join("nuts");
+    let mut a = base("nuts", &nuts_out);
+    a.extend(["--chains", "2", "--tune", "100", "--draws", "100"].map(String::from));
+    let o = run(a);
+    let draws = fs::read_to_string(nuts_out.join("draws.csv")).unwrap();
+    assert!(draws.starts_with("chain,draw,alphaCx,pFS20,err_biom_stem,lp,diverging,step_size,n_steps\n"), "{draws}");
+    assert_eq!(draws.lines().count(), 1 + 200);
+    let summary = fs::read_to_string(nuts_out.join("summary.csv")).unwrap();
+    assert!(summary.starts_with(",mean,sd,hdi_3%,hdi_97%,mcse_mean,mcse_sd,ess_bulk,ess_tail,r_hat\n"), "{summary}");
+    assert_eq!(summary.lines().count(), 4);
+    assert!(nuts_out.join("posterior.zarr/posterior/alphaCx/.zarray").exists());
+    assert!(stdout(&o).contains("R-hat"));
+    // the posterior of alphaCx sits at the truth (the observations are exact, sigma small)
+    let alpha: Vec<f64> = draws.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
+    assert!((mean - 0.05).abs() < 2e-3, "posterior mean alphaCx {mean}");
+
+    // DEzs: 400 generations at once, and 400 as 150 + resume, with a checkpoint
+    let whole = tmp.path().join("whole");
+    let mut a = base("dezs", &whole);
+    a.extend(["--iterations", "400"].map(String::from));
+    run(a);
+    let ckpt = tmp.path().join("dezs.ckpt");
+    let split = tmp.path().join("split");
+    let mut a = base("dezs", &split);
+    a.extend(
+        ["--iterations", "150", "--burnin", "200", "--checkpoint", s(&ckpt), "--checkpoint-every", "50"]
+            .map(String::from),
+    );
+    let o = run(a);
+    assert!(ckpt.exists());
+    assert!(stderr(&o).contains("no draws yet"), "{}", stderr(&o));
+    assert!(!split.join("draws.csv").exists());
+    let mut a = base("dezs", &split);
+    a.extend(["--iterations", "400", "--checkpoint", s(&ckpt)].map(String::from));
+    let o = run(a);
+    assert!(stderr(&o).contains("resuming"), "{}", stderr(&o));
+    assert_eq!(fs::read(whole.join("draws.csv")).unwrap(), fs::read(split.join("draws.csv")).unwrap());
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (stand, obs) = setup(tmp.path());
+    let pri = priors(tmp.path(), "priors.csv", PRIORS);
+    let out = tmp.path().join("out");
+    let call = |extra: &[&str], priors: &Path, obs: &Path| {
+        let mut a = vec!["calibrate", s(&stand), "--observations", s(obs), "--priors", s(priors), "-o", s(&out)];
+        a.extend_from_slice(extra);
+        threepg(&a)
+    };
+    // a sigma range that reaches 0
+    let zero = priors(tmp.path(), "zero.csv", "param_name,default,min,max\nalphaCx,0.06,0.03,0.08\nerr_dbh,0.2,0,2\n");
+    assert_input_error(&call(&["--method", "lbfgs"], &zero, &obs), &["zero.csv, row 3", "err_dbh", "reaches 0"]);
+    // an unknown parameter chosen
+    assert_input_error(
+        &call(&["--method", "lbfgs", "--parameters", "alphaC"], &pri, &obs),
+        &["--parameters", "did you mean `alphaCx`"],
+    );
+    // an observation outside the simulated months, and an unknown variable
+    let late = tmp.path().join("late.csv");
+    fs::write(&late, "date,biom_stem\n2031-12,100\n").unwrap();
+    assert_input_error(
+        &call(&["--method", "lbfgs"], &pri, &late),
+        &["late.csv", "2031-12", "outside the simulated months"],
+    );
+    let unknown = tmp.path().join("unknown.csv");
+    fs::write(&unknown, "date,biomass\n2010-12,100\n").unwrap();
+    assert_input_error(&call(&["--method", "lbfgs"], &pri, &unknown), &["unknown.csv", "biomass"]);
+    // a start outside the prior
+    let outside =
+        priors(tmp.path(), "outside.csv", "param_name,default,min,max\nalphaCx,0.1,0.03,0.08\nerr_dbh,0.2,0.01,2\n");
+    let o = call(&["--method", "lbfgs", "--start", "defaults", "--allow-outside-defaults"], &outside, &obs);
+    assert_input_error(&o, &["--start defaults", "alphaCx"]);
+    // a checkpoint for a method without one, and a checkpoint of another problem
+    assert_input_error(&call(&["--method", "nuts", "--checkpoint", "x.ckpt"], &pri, &obs), &["--checkpoint"]);
+    let ckpt = tmp.path().join("c.ckpt");
+    let o = call(
+        &["--method", "dezs", "--iterations", "20", "--checkpoint", s(&ckpt), "--parameters", "alphaCx,pFS20"],
+        &pri,
+        &obs,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    fs::remove_dir_all(&out).unwrap();
+    let o = call(
+        &["--method", "dezs", "--iterations", "40", "--checkpoint", s(&ckpt), "--parameters", "alphaCx"],
+        &pri,
+        &obs,
+    );
+    assert_input_error(&o, &["c.ckpt"]);
+    // nothing was written by the failures
+    assert!(!out.join("draws.csv").exists() && !out.join("estimate.csv").exists());
+}
