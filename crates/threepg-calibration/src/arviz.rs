@@ -177,3 +177,65 @@ fn write_store(root: &Path, groups: &[Group], attributes: &[(&str, String)]) -> 
     }
     write_json(&root.join(".zmetadata"), &json!({ "zarr_consolidated_format": 1, "metadata": consolidated }))
 }
+
+/// Reads the `posterior` group (and `lp` of `sample_stats`) of a store as [`write_zarr`] writes
+/// it: uncompressed little-endian `f8` arrays of shape `(chain, draw)` in one chunk. Quantities
+/// come in the order of their names; other layouts (compressed, chunked) are an error saying so.
+pub fn read_zarr(path: &Path) -> Result<Draws, CalibrationError> {
+    let shown = path.display().to_string();
+    let bad = |what: String| CalibrationError::Draws(format!("{shown}: {what}"));
+    let meta_path = path.join(".zmetadata");
+    let text = std::fs::read_to_string(&meta_path).map_err(|e| bad(format!("no consolidated metadata ({e})")))?;
+    let meta: Value = serde_json::from_str(&text).map_err(|e| bad(format!(".zmetadata is not JSON ({e})")))?;
+    let meta =
+        meta.get("metadata").and_then(Value::as_object).ok_or_else(|| bad(".zmetadata has no `metadata`".into()))?;
+    let read = |group: &str, name: &str| -> Result<(usize, usize, Vec<f64>), CalibrationError> {
+        let zarray =
+            meta.get(&format!("{group}/{name}/.zarray")).ok_or_else(|| bad(format!("no array {group}/{name}")))?;
+        let shape: Vec<usize> = zarray["shape"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|v| v.as_u64()).map(|v| v as usize).collect())
+            .unwrap_or_default();
+        let simple = zarray["dtype"] == "<f8"
+            && zarray["compressor"].is_null()
+            && zarray["chunks"] == zarray["shape"]
+            && shape.len() == 2;
+        if !simple {
+            return Err(bad(format!("{group}/{name} is not an uncompressed (chain, draw) float64 array in one chunk, as threepg writes them")));
+        }
+        let chunk = path.join(group).join(name).join("0.0");
+        let bytes = std::fs::read(&chunk).map_err(|e| bad(format!("{group}/{name}: {e}")))?;
+        if bytes.len() != shape[0] * shape[1] * 8 {
+            return Err(bad(format!("{group}/{name}: the chunk has {} bytes for shape {shape:?}", bytes.len())));
+        }
+        let values = bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))).collect();
+        Ok((shape[0], shape[1], values))
+    };
+    let mut names: Vec<String> = meta
+        .keys()
+        .filter_map(|k| k.strip_prefix("posterior/")?.strip_suffix("/.zarray").map(str::to_string))
+        .filter(|n| n != "chain" && n != "draw")
+        .collect();
+    names.sort();
+    if names.is_empty() {
+        return Err(bad("the posterior group has no quantities".into()));
+    }
+    let (chains, n, lp) = read("sample_stats", "lp")?;
+    let mut draws = Draws { names: names.clone(), chains: (0..chains).map(|_| crate::Chain::default()).collect() };
+    for (c, chain) in draws.chains.iter_mut().enumerate() {
+        chain.log_density = lp[c * n..(c + 1) * n].to_vec();
+        chain.values = vec![0.0; n * names.len()];
+    }
+    for (q, name) in names.iter().enumerate() {
+        let (c_, n_, values) = read("posterior", name)?;
+        if (c_, n_) != (chains, n) {
+            return Err(bad(format!("posterior/{name} has shape ({c_}, {n_}), lp ({chains}, {n})")));
+        }
+        for (c, chain) in draws.chains.iter_mut().enumerate() {
+            for d in 0..n {
+                chain.values[d * names.len() + q] = values[c * n + d];
+            }
+        }
+    }
+    Ok(draws)
+}

@@ -2,6 +2,7 @@
 //! density of each draw and the sampler's per-draw statistics (acceptance, divergences, step
 //! size, ...), laid out as ArviZ's `posterior` and `sample_stats` groups (dims `chain`, `draw`).
 
+use crate::CalibrationError;
 use std::fmt::Write as _;
 
 /// One chain: `values[d * dim + q]` is quantity `q` at draw `d`.
@@ -86,5 +87,63 @@ impl Draws {
             }
         }
         out
+    }
+}
+
+impl Draws {
+    /// Reads draws written by [`Draws::to_csv`] (`file` names the table in errors): the columns
+    /// between `draw` and `lp` are the quantities, those after `lp` the statistics; the rows of
+    /// each chain in order.
+    pub fn from_csv(text: &str, file: &str) -> Result<Draws, CalibrationError> {
+        let bad = |row: usize, what: String| CalibrationError::Draws(format!("{file}, row {row}: {what}"));
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').map(str::trim).collect();
+        let lp = header.iter().position(|h| *h == "lp");
+        let Some(lp) = lp.filter(|&lp| header.len() > 2 && header[0] == "chain" && header[1] == "draw" && lp > 2)
+        else {
+            return Err(bad(1, "the header is not `chain,draw,<quantities...>,lp[,<statistics...>]`".into()));
+        };
+        let names: Vec<String> = header[2..lp].iter().map(|s| s.to_string()).collect();
+        let stat_names: Vec<String> = header[lp + 1..].iter().map(|s| s.to_string()).collect();
+        let mut draws = Draws { names, chains: Vec::new() };
+        for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let row = i + 2;
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            if fields.len() != header.len() {
+                return Err(bad(row, format!("{} fields, the header has {}", fields.len(), header.len())));
+            }
+            let number = |k: usize| {
+                fields[k]
+                    .parse::<f64>()
+                    .map_err(|_| bad(row, format!("column \"{}\": `{}` is not a number", header[k], fields[k])))
+            };
+            let chain: usize = fields[0]
+                .parse()
+                .map_err(|_| bad(row, format!("column \"chain\": `{}` is not a chain number", fields[0])))?;
+            if chain > draws.chains.len() {
+                return Err(bad(
+                    row,
+                    format!("column \"chain\": chain {chain} comes before chain {}", draws.chains.len()),
+                ));
+            }
+            if chain == draws.chains.len() {
+                draws.chains.push(Chain {
+                    stats: stat_names.iter().map(|n| (n.clone(), Vec::new())).collect(),
+                    ..Chain::default()
+                });
+            }
+            let c = &mut draws.chains[chain];
+            for k in 2..lp {
+                c.values.push(number(k)?);
+            }
+            c.log_density.push(number(lp)?);
+            for (j, k) in (lp + 1..header.len()).enumerate() {
+                c.stats[j].1.push(number(k)?);
+            }
+        }
+        if draws.chains.is_empty() {
+            return Err(bad(2, "no draws".into()));
+        }
+        Ok(draws)
     }
 }

@@ -38,6 +38,9 @@ pub enum CalibrationError {
     /// The sampler library failed (e.g. a start where the gradient is zero or not finite).
     #[error("sampler: {0}")]
     Sampler(String),
+    /// A file of draws that cannot be read (the message names the file, row and column).
+    #[error("{0}")]
+    Draws(String),
     /// The optimiser library failed.
     #[error("optimiser: {0}")]
     Optimiser(String),

@@ -29,6 +29,7 @@ mod error;
 pub mod lbfgs;
 pub mod nuts;
 pub mod optimise;
+pub mod predictive;
 pub mod prior;
 pub mod summary;
 

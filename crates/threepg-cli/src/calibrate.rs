@@ -132,6 +132,9 @@ pub struct CalibrateArgs {
     /// DEzs: generations between checkpoints.
     #[arg(long, default_value_t = 1000)]
     checkpoint_every: u64,
+    /// Samplers: a figure of every chain's trace and the marginal histograms (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// The folder of the results (created).
     #[arg(long, short, default_value = "calibration")]
     output_dir: PathBuf,
@@ -278,6 +281,12 @@ fn calibration_error(e: threepg_calibration::CalibrationError) -> Failure {
 pub fn execute(args: &CalibrateArgs) -> Result<(), Failure> {
     if args.checkpoint.is_some() && args.method != Method::Dezs {
         return Err(Failure::input("--checkpoint: only the DEzs sampler writes checkpoints (the long runs)"));
+    }
+    if let Some(p) = &args.plot {
+        if matches!(args.method, Method::Adam | Method::Lbfgs) {
+            return Err(Failure::input("--plot: the trace figure is for the samplers (dezs, nuts)"));
+        }
+        crate::check_plot_path(p)?;
     }
     if args.starts == 0 {
         return Err(Failure::input("--starts must be at least 1"));
@@ -448,6 +457,7 @@ fn sample_and_write(
     let posterior = Posterior::new(space, &problem.likelihood);
     let names = problem.names();
     let draws_file = outs.add(&args.output_dir.join("draws.csv"))?;
+    let picture = args.plot.as_deref().map(|p| outs.add(p)).transpose()?;
     let summary_file = outs.add(&args.output_dir.join("summary.csv"))?;
     let (draws, evaluations, extra) = match args.method {
         Method::Nuts => run_nuts(args, space, &posterior, &names)?,
@@ -476,6 +486,9 @@ fn sample_and_write(
             .collect(),
     };
     let table = Summary::new(&natural);
+    if let Some(pic) = picture {
+        crate::calibration_plot::traces(outs.path(pic), outs.shown(pic), &natural).map_err(Failure::internal)?;
+    }
     outs.write(draws_file, |w| w.write_all(natural.to_csv().as_bytes()))?;
     outs.write(summary_file, |w| w.write_all(table.to_csv().as_bytes()))?;
     let observed = Observed { variables: observed_variables(&problem.observations, &problem.inputs) };

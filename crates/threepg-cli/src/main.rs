@@ -6,11 +6,13 @@
 
 mod batch;
 mod calibrate;
+mod calibration_plot;
 mod example;
 mod files;
 mod gradient;
 mod output;
 mod plot;
+mod predict;
 mod select;
 mod sensitivity;
 mod sensitivity_plot;
@@ -144,6 +146,12 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
     /// posterior draws with convergence diagnostics and an ArviZ-readable store.
     #[command(after_help = CALIBRATE_HELP)]
     Calibrate(calibrate::CalibrateArgs),
+    /// Posterior predictive bands: the stand run at posterior draws, quantiles of outputs per
+    /// month as a table and a figure with the observations.
+    #[command(
+        after_help = "Example:\n  threepg predict solling/ --draws cal-nuts/posterior.zarr --observations observ_solling.csv --plot bands.png -o bands.csv"
+    )]
+    Predict(predict::PredictArgs),
     /// Global sensitivity analysis of outputs or the log-likelihood: Morris, Sobol, DGSM (and
     /// their designs and analyses as separate steps).
     Sensitivity {
@@ -488,6 +496,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
         }
         Command::Sensitivity { command } => sensitivity::execute(command),
         Command::Calibrate(args) => calibrate::execute(args),
+        Command::Predict(args) => predict::execute(args),
         Command::Example { dir } => example::write(dir),
         Command::Variables => write_stdout(|w| {
             writeln!(w, "group\tvariable\tunit\tdescription")?;

@@ -28,6 +28,35 @@ impl Observations {
     }
 }
 
+/// Draws a figure with `$draw` (a closure-like `|root| expression` taking a `&DrawingArea` of
+/// either backend and returning `Result<(), String>`) into `$path`, a `.png` or `.svg` of
+/// `$size` pixels; errors name `$shown`. (A macro, because the drawing code is generic over
+/// plotters' backends.)
+#[macro_export]
+macro_rules! render {
+    ($path:expr, $shown:expr, $size:expr, |$root:ident| $draw:expr) => {{
+        use plotters::prelude::{BitMapBackend, IntoDrawingArea, SVGBackend};
+        $crate::plot::register_vendored_font();
+        let (path, shown): (&std::path::Path, &std::path::Path) = ($path, $shown);
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let result: Result<(), String> = match ext.as_str() {
+            "png" => {
+                let root = BitMapBackend::new(path, $size).into_drawing_area();
+                let $root = &root;
+                $draw.and_then(|_| root.present().map_err(|e| e.to_string()))
+            }
+            "svg" => {
+                let root = SVGBackend::new(path, $size).into_drawing_area();
+                let $root = &root;
+                $draw.and_then(|_| root.present().map_err(|e| e.to_string()))
+            }
+            _ => return Err(format!("{}: plots are written as .png or .svg", shown.display())),
+        };
+        // the backends' errors are debug text (`ImageError(IoError(Os {..}))`): say it in words
+        result.map_err(|_| format!("drawing {}: the picture could not be written (is the disk full?)", shown.display()))
+    }};
+}
+
 /// Makes the vendored font plotters' "sans-serif" (once per process).
 pub(crate) fn register_vendored_font() {
     REGISTER.call_once(|| {
@@ -37,7 +66,7 @@ pub(crate) fn register_vendored_font() {
 }
 
 /// Decimal year of the middle of a month (for the time axis).
-fn year_of(d: YearMonth) -> f64 {
+pub(crate) fn year_of(d: YearMonth) -> f64 {
     d.year as f64 + (d.month as f64 - 0.5) / 12.0
 }
 
@@ -52,24 +81,10 @@ pub fn draw(
     obs: &Observations,
     size: (u32, u32),
 ) -> Result<(), String> {
-    register_vendored_font();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let result = match ext.as_str() {
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            panels(&root, out, species, vars, obs).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            panels(&root, out, species, vars, obs).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        _ => return Err(format!("{}: plots are written as .png or .svg", shown.display())),
-    };
-    // the backends' errors are debug text (`ImageError(IoError(Os {..}))`): say it in words
-    result.map_err(|_| format!("drawing {}: the picture could not be written (is the disk full?)", shown.display()))
+    crate::render!(path, shown, size, |root| panels(root, out, species, vars, obs))
 }
 
-const COLOURS: [RGBColor; 6] = [
+pub(crate) const COLOURS: [RGBColor; 6] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -161,7 +176,7 @@ fn panels<DB: DrawingBackend>(
 /// extremes show whole. A flat series (all values equal to within round-off, as `height_rel`
 /// of a single species) gets a range of ±10 % around its value (±1 around 0), so that its ticks
 /// differ.
-fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
     if !lo.is_finite() {
         return (0.0, 1.0);

@@ -2,7 +2,7 @@
 //! horizontal bars with confidence whiskers for Sobol and DGSM indices. One panel per
 //! objective; PNG or SVG with the font and the axis ticks of [`crate::plot`].
 
-use crate::plot::{register_vendored_font, tick_label, tick_step};
+use crate::plot::{tick_label, tick_step};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -46,20 +46,7 @@ pub fn default_size(panels: usize, kind_is_bars: bool) -> (u32, u32) {
 
 /// Draws `panels` (factor names `names`) to `path` (`.png` or `.svg`); messages name `shown`.
 pub fn draw(path: &Path, shown: &Path, names: &[String], panels: &[Panel], size: (u32, u32)) -> Result<(), String> {
-    register_vendored_font();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let result = match ext.as_str() {
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            all(&root, names, panels).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            all(&root, names, panels).and_then(|_| root.present().map_err(|e| e.to_string()))
-        }
-        _ => return Err(format!("{}: plots are written as .png or .svg", shown.display())),
-    };
-    result.map_err(|_| format!("drawing {}: the picture could not be written (is the disk full?)", shown.display()))
+    crate::render!(path, shown, size, |root| all(root, names, panels))
 }
 
 fn all<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, names: &[String], panels: &[Panel]) -> Result<(), String> {
