@@ -710,6 +710,15 @@ impl DezsState {
         Ok(state)
     }
 
+    /// The options a checkpoint file was written with (to resume it with the same ones, e.g. a
+    /// burn-in that was chosen from the first run's length), without checking the rest.
+    pub fn options_of(path: &Path) -> Result<DezsOptions, CalibrationError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| checkpoint_error(&label, e.to_string()))?;
+        let state: DezsState = serde_json::from_str(&text).map_err(|e| checkpoint_error(&label, e.to_string()))?;
+        Ok(state.options)
+    }
+
     /// [`DezsState::resume`] from the checkpoint file `path`.
     pub fn load<O: Objective + ?Sized>(
         path: &Path,

@@ -119,7 +119,8 @@ pub struct CalibrateArgs {
     /// NUTS: draws kept per chain.
     #[arg(long, default_value_t = 1000)]
     draws: u64,
-    /// DEzs: generations not kept (default: the first half).
+    /// DEzs: generations not kept (default: the first half, or the burn-in of the checkpoint
+    /// resumed).
     #[arg(long)]
     burnin: Option<u64>,
     /// The seed of every random stream.
@@ -612,12 +613,14 @@ fn run_dezs<O: Objective>(
     names: &[String],
 ) -> Result<Sampled, Failure> {
     let iterations = args.iterations.unwrap_or(10_000);
-    let options = DezsOptions {
-        chains: args.chains.unwrap_or(3),
-        burnin: args.burnin.unwrap_or(iterations / 2),
-        seed: args.seed,
-        ..DezsOptions::default()
+    // the burn-in: given, or that of the checkpoint being resumed, or half the generations
+    let resumed = args.checkpoint.as_deref().filter(|p| p.exists());
+    let burnin = match (args.burnin, resumed) {
+        (Some(b), _) => b,
+        (None, Some(p)) => DezsState::options_of(p).map_err(calibration_error)?.burnin,
+        (None, None) => iterations / 2,
     };
+    let options = DezsOptions { chains: args.chains.unwrap_or(3), burnin, seed: args.seed, ..DezsOptions::default() };
     // (a run that a checkpoint continues may stop before its burn-in ends)
     if options.burnin >= iterations && args.checkpoint.is_none() {
         return Err(Failure::input(format!("--burnin {} leaves none of the {iterations} generations", options.burnin)));

@@ -149,16 +149,16 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
     assert!((mean - 0.05).abs() < 2e-3, "posterior mean alphaCx {mean}");
 
-    // DEzs: 400 generations at once, and 400 as 150 + resume, with a checkpoint
+    // DEzs: 400 generations at once, and 400 as 100 + resume, with a checkpoint
     let whole = tmp.path().join("whole");
     let mut a = base("dezs", &whole);
-    a.extend(["--iterations", "400"].map(String::from));
+    a.extend(["--iterations", "400", "--burnin", "120"].map(String::from));
     run(a);
     let ckpt = tmp.path().join("dezs.ckpt");
     let split = tmp.path().join("split");
     let mut a = base("dezs", &split);
     a.extend(
-        ["--iterations", "150", "--burnin", "200", "--checkpoint", s(&ckpt), "--checkpoint-every", "50"]
+        ["--iterations", "100", "--burnin", "120", "--checkpoint", s(&ckpt), "--checkpoint-every", "50"]
             .map(String::from),
     );
     let o = run(a);
@@ -166,6 +166,7 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     assert!(stderr(&o).contains("no draws yet"), "{}", stderr(&o));
     assert!(!split.join("draws.csv").exists());
     let mut a = base("dezs", &split);
+    // without --burnin the resumed run takes the checkpoint's (120), not half of 400
     a.extend(["--iterations", "400", "--checkpoint", s(&ckpt)].map(String::from));
     let o = run(a);
     assert!(stderr(&o).contains("resuming"), "{}", stderr(&o));
