@@ -17,13 +17,16 @@ use crate::CalibrationError;
 use argmin::core::{Executor, State, TerminationReason, TerminationStatus};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use threepg_problem::adapters::argmin::ArgminProblem;
 use threepg_problem::{Bulk, EvalError, Objective};
 
-/// `objective / scale`.
+/// `objective / scale`, counting the evaluations (argmin's own count is lost when its line
+/// search fails).
 struct Scaled<'a, O: ?Sized> {
     objective: &'a O,
     scale: f64,
+    evaluations: AtomicUsize,
 }
 
 impl<O: Objective + ?Sized> Objective for Scaled<'_, O> {
@@ -31,14 +34,17 @@ impl<O: Objective + ?Sized> Objective for Scaled<'_, O> {
         self.objective.dim()
     }
     fn value(&self, x: &[f64]) -> Result<f64, EvalError> {
+        self.evaluations.fetch_add(1, Ordering::Relaxed);
         Ok(self.objective.value(x)? / self.scale)
     }
     fn value_and_gradient(&self, x: &[f64], grad: &mut [f64]) -> Result<f64, EvalError> {
+        self.evaluations.fetch_add(1, Ordering::Relaxed);
         let v = self.objective.value_and_gradient(x, grad)?;
         grad.iter_mut().for_each(|g| *g /= self.scale);
         Ok(v / self.scale)
     }
     fn values(&self, points: &[Vec<f64>], bulk: &Bulk) -> Vec<Result<f64, EvalError>> {
+        self.evaluations.fetch_add(points.len(), Ordering::Relaxed);
         self.objective.values(points, bulk).into_iter().map(|v| v.map(|v| v / self.scale)).collect()
     }
 }
@@ -85,13 +91,14 @@ pub fn maximize<O: Objective + ?Sized>(
         .with_tolerance_grad(stopping.gradient_norm / scale)
         .and_then(|s| s.with_tolerance_cost(stopping.relative_change * first.abs().max(1.0) / scale))
         .map_err(optimiser)?;
-    let problem = ArgminProblem::maximize(Scaled { objective, scale });
+    let scaled = Scaled { objective, scale, evaluations: AtomicUsize::new(0) };
+    let problem = ArgminProblem::maximize(&scaled);
     let result = Executor::new(problem, solver)
         .configure(|s| s.param(start.to_vec()).max_iters(stopping.max_iterations as u64))
         .ctrlc(false)
         .run()
         .map_err(optimiser)?;
-    let evaluations = result.problem().problem.as_ref().map_or(0, ArgminProblem::evaluations);
+    let evaluations = scaled.evaluations.load(Ordering::Relaxed);
     let state = result.state();
     let x = state.get_best_param().cloned().unwrap_or_else(|| start.to_vec());
     let iterations = state.get_iter() as usize;
