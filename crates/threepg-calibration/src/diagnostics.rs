@@ -116,28 +116,10 @@ impl Matrix {
     }
 }
 
-/// numpy's sum of a contiguous array: pairwise, with eight accumulators in blocks of at most 128
-/// (`pairwise_sum` in numpy's `loops_utils.h`), so that the sums here round as numpy's do.
+/// numpy's sum of a contiguous array (pairwise, as `threepg-sensitivity` sums for SALib), so
+/// that the sums here round as ArviZ's do.
 fn sum(x: &[f64]) -> f64 {
-    let n = x.len();
-    if n < 8 {
-        x.iter().fold(0.0, |s, &v| s + v)
-    } else if n <= 128 {
-        let mut r = [0.0; 8];
-        r.copy_from_slice(&x[..8]);
-        let blocks = n - n % 8;
-        for chunk in x[8..blocks].chunks_exact(8) {
-            for (r, &v) in r.iter_mut().zip(chunk) {
-                *r += v;
-            }
-        }
-        let res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
-        x[blocks..].iter().fold(res, |s, &v| s + v)
-    } else {
-        let half = n / 2;
-        let half = half - half % 8;
-        sum(&x[..half]) + sum(&x[half..])
-    }
+    threepg_sensitivity::bootstrap::sum_pairwise(x)
 }
 
 /// numpy's mean (NaN for no values).

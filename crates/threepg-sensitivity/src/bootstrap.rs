@@ -95,7 +95,7 @@ impl Resamples {
 /// array): blocks of up to 128 values summed in eight interleaved accumulators, larger arrays
 /// split in halves (multiples of 8). Using NumPy's order makes estimates that cancel to nearly
 /// zero agree with SALib's to the last digits, not only to rounding noise.
-pub(crate) fn sum_pairwise(a: &[f64]) -> f64 {
+pub fn sum_pairwise(a: &[f64]) -> f64 {
     let n = a.len();
     if n < 8 {
         a.iter().fold(0.0, |s, &x| s + x)
