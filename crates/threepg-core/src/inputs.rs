@@ -183,87 +183,173 @@ impl Settings {
     }
 }
 
-/// The site (r3PG's `site` table).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Site<R> {
-    /// Latitude, degrees (north positive).
-    pub latitude: R,
-    /// Altitude, m a.s.l. (r3PG truncates it to an integer).
-    pub altitude: R,
-    /// −1 (use SWconst/SWpower), 0 (no soil-water effect), 1 sand … 4 clay.
-    pub soil_class: i32,
-    /// Initial, minimum and maximum available soil water, mm.
-    pub asw_i: R,
-    /// Minimum available soil water (mm).
-    pub asw_min: R,
-    /// Maximum available soil water (mm).
-    pub asw_max: R,
-    /// First simulated month (month 1 of the output holds the initial state).
-    pub from: YearMonth,
+/// Declares an input struct whose numbers of type `$T` are listed once, here, and generates
+/// from that list their names (`$NAMES`, in declaration order) and the lookups by name that the
+/// command line, the gradients and the parameter spaces use.
+macro_rules! named_numbers {
+    (
+        $(#[$meta:meta])*
+        pub struct $S:ident<R> {
+            numbers: $T:ty, $NAMES:ident;
+            $( $(#[$fmeta:meta])* $f:ident, )*
+        }
+        $( others { $( $(#[$ometa:meta])* $o:ident: $ot:ty, )* } )?
+    ) => {
+        $(#[$meta])*
+        pub struct $S<R> {
+            $( $(#[$fmeta])* pub $f: $T, )*
+            $( $( $(#[$ometa])* pub $o: $ot, )* )?
+        }
+
+        impl<R> $S<R> {
+            /// The names of the numbers, in declaration order.
+            pub const $NAMES: &'static [&'static str] = &[$( stringify!($f), )*];
+
+            /// The number named `name`, if there is one.
+            pub fn number(&self, name: &str) -> Option<&$T> {
+                match name {
+                    $( stringify!($f) => Some(&self.$f), )*
+                    _ => None,
+                }
+            }
+
+            /// The reader of the number named `name`, if there is one (to look a name up once
+            /// and read that number of many values).
+            pub fn accessor(name: &str) -> Option<fn(&Self) -> &$T> {
+                match name {
+                    $( stringify!($f) => Some(|x: &Self| &x.$f), )*
+                    _ => None,
+                }
+            }
+
+            /// A mutable reference to the number named `name`, if there is one.
+            pub fn number_mut(&mut self, name: &str) -> Option<&mut $T> {
+                match name {
+                    $( stringify!($f) => Some(&mut self.$f), )*
+                    _ => None,
+                }
+            }
+
+            /// The value whose numbers are `number(name)` for each of the names, with the
+            /// other fields as given.
+            pub fn from_numbers(
+                mut number: impl FnMut(&'static str) -> $T,
+                $( $( $o: $ot, )* )?
+            ) -> Self {
+                Self { $( $f: number(stringify!($f)), )* $( $( $o, )* )? }
+            }
+        }
+
+        impl<R> $S<R>
+        where
+            $( $( $ot: Clone, )* )?
+        {
+            /// `f(self.x, other.x)` for every number `x`, the other fields from `self`.
+            #[inline(always)]
+            pub fn zip_with(&self, other: &Self, mut f: impl FnMut(&$T, &$T) -> $T) -> Self {
+                Self { $( $f: f(&self.$f, &other.$f), )* $( $( $o: self.$o.clone(), )* )? }
+            }
+        }
+    };
 }
 
-/// One thinning event of a species (a row of r3PG's `thinning` table).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Thinning<R> {
-    /// Stand age (years) from which the event is carried out.
-    pub age: R,
-    /// Stems left after thinning, trees/ha.
-    pub stems_n: R,
-    /// Mass of a removed tree relative to the mean tree, for stem, root and foliage.
-    pub stem: R,
-    /// Relative mass of a removed tree's roots.
-    pub root: R,
-    /// Relative mass of a removed tree's foliage.
-    pub foliage: R,
+named_numbers! {
+    /// The site (r3PG's `site` table).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Site<R> {
+        numbers: R, NUMBERS;
+        /// Latitude, degrees (north positive).
+        latitude,
+        /// Altitude, m a.s.l. (r3PG truncates it to an integer).
+        altitude,
+        /// Initial available soil water, mm.
+        asw_i,
+        /// Minimum available soil water (mm).
+        asw_min,
+        /// Maximum available soil water (mm).
+        asw_max,
+    }
+    others {
+        /// −1 (use SWconst/SWpower), 0 (no soil-water effect), 1 sand … 4 clay.
+        soil_class: i32,
+        /// First simulated month (month 1 of the output holds the initial state).
+        from: YearMonth,
+    }
 }
 
-/// One species or cohort (a row of r3PG's `species` table with its parameter columns).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Species<R> {
-    /// Species name, as in r3PG's tables.
-    pub name: String,
-    /// Planting month.
-    pub planted: YearMonth,
-    /// Site fertility rating FR, 0..1.
-    pub fertility: R,
-    /// Stems (trees/ha) and stocks (t DM/ha) at the simulation start (or when planted later).
-    pub stems_n: R,
-    /// Stem biomass at the start (t DM/ha).
-    pub biom_stem: R,
-    /// Root biomass at the start (t DM/ha).
-    pub biom_root: R,
-    /// Foliage biomass at the start (t DM/ha).
-    pub biom_foliage: R,
-    /// The 82 species parameters.
-    pub parameters: Parameters<R>,
-    /// The 30 size-distribution coefficients.
-    pub size_dist: SizeDist<R>,
-    /// Thinning events in age order.
-    pub thinning: Vec<Thinning<R>>,
+named_numbers! {
+    /// One thinning event of a species (a row of r3PG's `thinning` table).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Thinning<R> {
+        numbers: R, FIELDS;
+        /// Stand age (years) from which the event is carried out.
+        age,
+        /// Stems left after thinning, trees/ha.
+        stems_n,
+        /// Mass of a removed tree relative to the mean tree, for stem, root and foliage.
+        stem,
+        /// Relative mass of a removed tree's roots.
+        root,
+        /// Relative mass of a removed tree's foliage.
+        foliage,
+    }
 }
 
-/// Monthly climate, one entry per simulated month (entry 0 is the initial-state month, whose
-/// values only appear in the output).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Climate<R> {
-    /// Mean daily minimum, maximum and mean temperature, °C.
-    pub tmp_min: Vec<R>,
-    /// Mean daily maximum temperature (°C).
-    pub tmp_max: Vec<R>,
-    /// Mean daily temperature (°C).
-    pub tmp_ave: Vec<R>,
-    /// Precipitation, mm/month.
-    pub prcp: Vec<R>,
-    /// Solar radiation, MJ m⁻² d⁻¹.
-    pub srad: Vec<R>,
-    /// Frost days per month.
-    pub frost_days: Vec<R>,
-    /// Mean daytime vapour pressure deficit, mbar.
-    pub vpd_day: Vec<R>,
-    /// Atmospheric CO2, ppm.
-    pub co2: Vec<R>,
-    /// δ13C of atmospheric CO2, ‰.
-    pub d13catm: Vec<R>,
+named_numbers! {
+    /// One species or cohort (a row of r3PG's `species` table with its parameter columns).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Species<R> {
+        numbers: R, INITIAL;
+        /// Site fertility rating FR, 0..1.
+        fertility,
+        /// Stems (trees/ha) at the simulation start (or when planted later).
+        stems_n,
+        /// Stem biomass at the start (t DM/ha).
+        biom_stem,
+        /// Root biomass at the start (t DM/ha).
+        biom_root,
+        /// Foliage biomass at the start (t DM/ha).
+        biom_foliage,
+    }
+    others {
+        /// Species name, as in r3PG's tables.
+        name: String,
+        /// Planting month.
+        planted: YearMonth,
+        /// The 82 species parameters.
+        parameters: Parameters<R>,
+        /// The 30 size-distribution coefficients.
+        size_dist: SizeDist<R>,
+        /// Thinning events in age order.
+        thinning: Vec<Thinning<R>>,
+    }
+}
+
+named_numbers! {
+    /// Monthly climate, one entry per simulated month (entry 0 is the initial-state month, whose
+    /// values only appear in the output).
+    #[derive(Debug, Clone, PartialEq, Default)]
+    pub struct Climate<R> {
+        numbers: Vec<R>, VARIABLES;
+        /// Mean daily minimum temperature, °C.
+        tmp_min,
+        /// Mean daily maximum temperature (°C).
+        tmp_max,
+        /// Mean daily temperature (°C).
+        tmp_ave,
+        /// Precipitation, mm/month.
+        prcp,
+        /// Solar radiation, MJ m⁻² d⁻¹.
+        srad,
+        /// Frost days per month.
+        frost_days,
+        /// Mean daytime vapour pressure deficit, mbar.
+        vpd_day,
+        /// Atmospheric CO2, ppm.
+        co2,
+        /// δ13C of atmospheric CO2, ‰.
+        d13catm,
+    }
 }
 
 impl<R> Climate<R> {
@@ -330,8 +416,11 @@ impl Inputs<f64> {
     /// Inputs of another number type built number by number from `runs` (at least one), with
     /// the structure of the first (its species, thinning events, months, settings; the
     /// caller checks that the others have the same): each number is `value(get)`, where `get`
-    /// reads that number of a run. The one list of the inputs' numbers: [`Inputs::lift`] (one
-    /// run) and threepg-batch's `pack` (one run per SIMD lane) are built on it.
+    /// reads that number of a run. Every number is reached through the lists of
+    /// [`Site::NUMBERS`], [`Species::INITIAL`], [`Thinning::FIELDS`], [`Climate::VARIABLES`] and
+    /// the parameter catalogues, so a field added to a declaration is carried here too;
+    /// [`Inputs::lift`] (one run) and threepg-batch's `pack` (one run per SIMD lane) are built on
+    /// it.
     ///
     /// # Panics
     /// If `runs` is empty (a programming error).
@@ -343,51 +432,40 @@ impl Inputs<f64> {
         let species = (0..r0.species.len())
             .map(|s| {
                 let sp0 = &r0.species[s];
-                let thinning = |e: usize, f: &dyn Fn(&Thinning<f64>) -> f64| value(&|r| f(&r.species[s].thinning[e]));
-                Species {
-                    name: sp0.name.clone(),
-                    planted: sp0.planted,
-                    fertility: value(&|r| r.species[s].fertility),
-                    stems_n: value(&|r| r.species[s].stems_n),
-                    biom_stem: value(&|r| r.species[s].biom_stem),
-                    biom_root: value(&|r| r.species[s].biom_root),
-                    biom_foliage: value(&|r| r.species[s].biom_foliage),
-                    parameters: Parameters::build(|get| value(&|r| get(&r.species[s].parameters))),
-                    size_dist: SizeDist::build(|get| value(&|r| get(&r.species[s].size_dist))),
-                    thinning: (0..sp0.thinning.len())
-                        .map(|e| Thinning {
-                            age: thinning(e, &|t| t.age),
-                            stems_n: thinning(e, &|t| t.stems_n),
-                            stem: thinning(e, &|t| t.stem),
-                            root: thinning(e, &|t| t.root),
-                            foliage: thinning(e, &|t| t.foliage),
+                Species::from_numbers(
+                    |name| {
+                        let get = Species::accessor(name).expect("a number of Species");
+                        value(&|r| *get(&r.species[s]))
+                    },
+                    sp0.name.clone(),
+                    sp0.planted,
+                    Parameters::build(|get| value(&|r| get(&r.species[s].parameters))),
+                    SizeDist::build(|get| value(&|r| get(&r.species[s].size_dist))),
+                    (0..sp0.thinning.len())
+                        .map(|e| {
+                            Thinning::from_numbers(|name| {
+                                let get = Thinning::accessor(name).expect("a number of Thinning");
+                                value(&|r| *get(&r.species[s].thinning[e]))
+                            })
                         })
                         .collect(),
-                }
+                )
             })
             .collect();
         Inputs {
-            site: Site {
-                latitude: value(&|r| r.site.latitude),
-                altitude: value(&|r| r.site.altitude),
-                soil_class: r0.site.soil_class,
-                asw_i: value(&|r| r.site.asw_i),
-                asw_min: value(&|r| r.site.asw_min),
-                asw_max: value(&|r| r.site.asw_max),
-                from: r0.site.from,
-            },
+            site: Site::from_numbers(
+                |name| {
+                    let get = Site::accessor(name).expect("a number of Site");
+                    value(&|r| *get(&r.site))
+                },
+                r0.site.soil_class,
+                r0.site.from,
+            ),
             species,
-            climate: Climate {
-                tmp_min: series(&|c| &c.tmp_min),
-                tmp_max: series(&|c| &c.tmp_max),
-                tmp_ave: series(&|c| &c.tmp_ave),
-                prcp: series(&|c| &c.prcp),
-                srad: series(&|c| &c.srad),
-                frost_days: series(&|c| &c.frost_days),
-                vpd_day: series(&|c| &c.vpd_day),
-                co2: series(&|c| &c.co2),
-                d13catm: series(&|c| &c.d13catm),
-            },
+            climate: Climate::from_numbers(|name| {
+                let get = Climate::accessor(name).expect("a climate series");
+                series(&|c| get(c))
+            }),
             settings: r0.settings,
         }
     }
@@ -413,6 +491,64 @@ mod tests {
         assert!(s.set("lightmodel", 1).unwrap_err().contains("unknown setting"));
         s.set("height_model", 2).unwrap();
         assert_eq!(s.values(), [1, 1, 1, 2, 0, 0]);
+    }
+
+    /// Every named number of two runs: `(name, value in run a, value in run b)`.
+    fn named(i: &Inputs<f64>) -> Vec<(String, f64)> {
+        let mut v: Vec<(String, f64)> = Vec::new();
+        v.extend(Site::<f64>::NUMBERS.iter().map(|n| (format!("site:{n}"), *i.site.number(n).unwrap())));
+        for (s, sp) in i.species.iter().enumerate() {
+            v.extend(Species::<f64>::INITIAL.iter().map(|n| (format!("{s}:{n}"), *sp.number(n).unwrap())));
+            for (e, t) in sp.thinning.iter().enumerate() {
+                v.extend(Thinning::<f64>::FIELDS.iter().map(|n| (format!("{s}:{e}:{n}"), *t.number(n).unwrap())));
+            }
+        }
+        for n in Climate::<f64>::VARIABLES {
+            v.extend(i.climate.number(n).unwrap().iter().enumerate().map(|(m, x)| (format!("{n}:{m}"), *x)));
+        }
+        v
+    }
+
+    #[test]
+    fn gather_carries_every_named_number_of_every_run() {
+        let mut a = crate::example::inputs();
+        a.species[0].thinning = vec![Thinning { age: 20.0, stems_n: 500.0, stem: 0.9, root: 0.9, foliage: 0.9 }];
+        // give every named number of run b its own value, through the names
+        let mut b = a.clone();
+        let mut k = 0.0;
+        let mut next = || {
+            k += 1.0;
+            k
+        };
+        for n in Site::<f64>::NUMBERS {
+            *b.site.number_mut(n).unwrap() = next();
+        }
+        for n in Species::<f64>::INITIAL {
+            *b.species[0].number_mut(n).unwrap() = next();
+        }
+        for n in Thinning::<f64>::FIELDS {
+            *b.species[0].thinning[0].number_mut(n).unwrap() = next();
+        }
+        for n in Climate::<f64>::VARIABLES {
+            for x in b.climate.number_mut(n).unwrap() {
+                *x = next();
+            }
+        }
+        let expected_b = named(&b);
+        assert!(expected_b.len() > 20 && expected_b.iter().zip(&named(&a)).all(|(x, y)| x.1 != y.1));
+        let runs = [a.clone(), b];
+        let first = Inputs::gather(&runs, |get| get(&runs[0]));
+        let second = Inputs::gather(&runs, |get| get(&runs[1]));
+        assert_eq!(named(&first), named(&a));
+        assert_eq!(named(&second), expected_b);
+        assert_eq!(first, a.lift::<f64>());
+        // the lookups by name reach the same fields as the declarations
+        assert_eq!(a.site.number("asw_max"), Some(&a.site.asw_max));
+        assert_eq!(a.site.number("soil_class"), None);
+        assert_eq!(Climate::<f64>::accessor("prcp").unwrap()(&a.climate), &a.climate.prcp);
+        let t = a.species[0].thinning[0];
+        let zipped = t.zip_with(&Thinning { age: 1.0, stems_n: 2.0, stem: 3.0, root: 4.0, foliage: 5.0 }, |x, y| x + y);
+        assert_eq!(zipped, Thinning { age: 21.0, stems_n: 502.0, stem: 3.9, root: 4.9, foliage: 5.9 });
     }
 }
 

@@ -166,37 +166,48 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 
     fn run<O: Observer<R>>(&self, options: &RunOptions, observer: &mut O) {
-        let mut stand = Stand::initial(self);
-        observer.month(&stand.view(0));
-        stand.b_cor = R::Mask::splat(options.first_call);
+        let mut run = Run::initial(self);
+        observer.month(&run.view(0));
+        run.stand.b_cor = R::Mask::splat(options.first_call);
         for r in 1..self.inputs.n_months() {
-            stand.step(r);
-            observer.month(&stand.view(r));
+            run.step(r);
+            observer.month(&run.view(r));
         }
     }
 }
 
-/// The state of a run between months, with the per-run constants it needs and buffers reused
-/// from month to month. Each method is one process of r3PG's monthly step, in its order.
-struct Stand<'s, 'a, R: Real> {
-    sim: &'s Simulation<'a, R>,
+/// Per-run constants of every species, in the layout the processes take (views of the
+/// [`Simulation`]'s, and the site's effective minimum soil water).
+struct Constants<'s, 'a, R: Real> {
     pars: Vec<&'s Parameters<R>>,
     size_dist: Vec<&'a SizeDist<R>>,
     pfs_power: Vec<R>,
     pfs_const: Vec<R>,
+    /// min(asw_min, asw_max), mm.
     asw_min: R,
+}
+
+/// The state of the stand between months: what one month hands to the next.
+struct Stand<R: Real> {
     cohorts: Vec<Cohort<R>>,
     water: Water<R>,
     /// Calendar month of the current row.
     month: usize,
+    /// Lanes whose sizes must be corrected (r3PG's `b_cor`).
+    b_cor: R::Mask,
+}
+
+/// Values of the current month only, in buffers reused from month to month (no allocation in
+/// the month loop).
+struct Scratch<R: Real> {
+    /// The state-independent values of every species this month.
     tables: Vec<MonthTables<R>>,
+    /// Copies of the tables' wood density and age, as the size routine reads them.
     wood_density: Vec<R>,
     age: Vec<f64>,
     powers: Vec<size::SizePowers<R>>,
     /// The cohorts before a size correction of some lanes only.
     sizes_before: Vec<Cohort<R>>,
-    /// Lanes whose sizes must be corrected (r3PG's `b_cor`).
-    b_cor: R::Mask,
     dormant_now: Vec<R::Mask>,
     dormant_before: Vec<R::Mask>,
     npp: Vec<R>,
@@ -205,7 +216,16 @@ struct Stand<'s, 'a, R: Real> {
     shares: Vec<R>,
 }
 
-impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
+/// One run in progress: the simulation's constants, the stand's state and this month's
+/// scratch values. Each method is one process of r3PG's monthly step, in its order.
+struct Run<'s, 'a, R: Real> {
+    sim: &'s Simulation<'a, R>,
+    constants: Constants<'s, 'a, R>,
+    stand: Stand<R>,
+    scratch: Scratch<R>,
+}
+
+impl<'s, 'a, R: Real> Run<'s, 'a, R> {
     /// The initial state (output row 0).
     fn initial(sim: &'s Simulation<'a, R>) -> Self {
         let c = R::cst;
@@ -214,45 +234,51 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         let site = &inputs.site;
         let n = inputs.species.len();
         let month = site.from.month as usize;
-        let mut stand = Stand {
+        let mut run = Run {
             sim,
-            pars: sim.consts.iter().map(|k| &k.pars).collect(),
-            size_dist: inputs.species.iter().map(|s| &s.size_dist).collect(),
-            pfs_power: sim.consts.iter().map(|k| k.pfs_power).collect(),
-            pfs_const: sim.consts.iter().map(|k| k.pfs_const).collect(),
-            asw_min: R::select(site.asw_min.gt(site.asw_max), site.asw_max, site.asw_min),
-            cohorts: vec![Cohort::zero(); n],
-            water: Water {
-                asw: zero,
-                conduct_soil: zero,
-                evapotra_soil: zero,
-                prcp_runoff: zero,
-                irrig_supl: zero,
-                evapo_transp: zero,
-                f_transp_scale: zero,
-                water_runoff_polled: zero,
+            constants: Constants {
+                pars: sim.consts.iter().map(|k| &k.pars).collect(),
+                size_dist: inputs.species.iter().map(|s| &s.size_dist).collect(),
+                pfs_power: sim.consts.iter().map(|k| k.pfs_power).collect(),
+                pfs_const: sim.consts.iter().map(|k| k.pfs_const).collect(),
+                asw_min: R::select(site.asw_min.gt(site.asw_max), site.asw_max, site.asw_min),
             },
-            month,
-            tables: Vec::with_capacity(n),
-            wood_density: vec![zero; n],
-            age: vec![0.0; n],
-            powers: vec![size::SizePowers::default(); n],
-            sizes_before: Vec::with_capacity(n),
-            b_cor: R::Mask::splat(false),
-            dormant_now: Vec::with_capacity(n),
-            dormant_before: Vec::with_capacity(n),
-            npp: Vec::with_capacity(n),
-            bap: Vec::with_capacity(n),
-            shares: Vec::with_capacity(n),
+            stand: Stand {
+                cohorts: vec![Cohort::zero(); n],
+                water: Water {
+                    asw: zero,
+                    conduct_soil: zero,
+                    evapotra_soil: zero,
+                    prcp_runoff: zero,
+                    irrig_supl: zero,
+                    evapo_transp: zero,
+                    f_transp_scale: zero,
+                    water_runoff_polled: zero,
+                },
+                month,
+                b_cor: R::Mask::splat(false),
+            },
+            scratch: Scratch {
+                tables: Vec::with_capacity(n),
+                wood_density: vec![zero; n],
+                age: vec![0.0; n],
+                powers: vec![size::SizePowers::default(); n],
+                sizes_before: Vec::with_capacity(n),
+                dormant_now: Vec::with_capacity(n),
+                dormant_before: Vec::with_capacity(n),
+                npp: Vec::with_capacity(n),
+                bap: Vec::with_capacity(n),
+                shares: Vec::with_capacity(n),
+            },
         };
-        stand.water.asw = site.asw_i.min(site.asw_max).max(stand.asw_min);
-        stand.load_tables(0);
+        run.stand.water.asw = site.asw_i.min(site.asw_max).max(run.constants.asw_min);
+        run.load_tables(0);
         for s in 0..n {
-            let (co, t, p) = (&mut stand.cohorts[s], &stand.tables[s], stand.pars[s]);
+            let (co, t, p) = (&mut run.stand.cohorts[s], &run.scratch.tables[s], run.constants.pars[s]);
             if t.age >= 0.0 {
                 set_stocks(co, &inputs.species[s]);
             }
-            let d = stand.sim.dormant(s, month);
+            let d = run.sim.dormant(s, month);
             co.biom_foliage_debt = R::select(d, co.biom_foliage, co.biom_foliage_debt);
             co.biom_foliage = co.biom_foliage.set_where(d, zero);
             if t.age >= 0.0 {
@@ -262,40 +288,40 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
                 co.lai = co.biom_foliage * t.sla * c(0.1);
             }
         }
-        let competition = size::competition(&stand.cohorts, &stand.wood_density);
-        for (co, p) in stand.cohorts.iter_mut().zip(&stand.pars) {
+        let competition = size::competition(&run.stand.cohorts, &run.scratch.wood_density);
+        for (co, p) in run.stand.cohorts.iter_mut().zip(&run.constants.pars) {
             co.height = size::initial_height(inputs.settings.height_model, p, co.dbh, competition);
         }
-        stand.correct_sizes(R::Mask::splat(true));
-        for ((co, p), t) in stand.cohorts.iter_mut().zip(&stand.pars).zip(&stand.tables) {
+        run.correct_sizes(R::Mask::splat(true));
+        for ((co, p), t) in run.stand.cohorts.iter_mut().zip(&run.constants.pars).zip(&run.scratch.tables) {
             co.volume = volume(co, p, t);
             co.volume_cum = co.volume;
             co.volume_old = co.volume;
             co.volume_mai = co.volume_cum / c(t.age);
         }
-        set_basal_area_prop(&mut stand.cohorts);
-        stand
+        set_basal_area_prop(&mut run.stand.cohorts);
+        run
     }
 
     /// The state-independent values of output row `r` (and their copies the size routine reads).
     #[inline(always)]
     fn load_tables(&mut self, r: usize) {
-        self.sim.tables_into(&mut self.tables, r, self.month);
-        for (s, x) in self.tables.iter().enumerate() {
-            self.wood_density[s] = x.wood_density;
-            self.age[s] = x.age;
+        self.sim.tables_into(&mut self.scratch.tables, r, self.stand.month);
+        for (s, x) in self.scratch.tables.iter().enumerate() {
+            self.scratch.wood_density[s] = x.wood_density;
+            self.scratch.age[s] = x.age;
         }
     }
 
     /// One month, row `r` ≥ 1 (compiled for the CPU's widest SIMD where `R` holds many runs).
     fn step(&mut self, r: usize) {
-        R::vectorized(MonthStep { stand: self, r });
+        R::vectorized(MonthStep { run: self, r });
     }
 
     /// One month, row `r` ≥ 1, in r3PG's order.
     #[inline(always)]
     fn step_body(&mut self, r: usize) {
-        self.month = self.month % 12 + 1;
+        self.stand.month = self.stand.month % 12 + 1;
         self.load_tables(r);
         self.new_cohorts();
         self.dormancy();
@@ -313,7 +339,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         self.management();
         self.stress_mortality();
         self.self_thinning();
-        set_basal_area_prop(&mut self.cohorts);
+        set_basal_area_prop(&mut self.stand.cohorts);
         self.efficiencies();
     }
 
@@ -323,16 +349,16 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         MonthView {
             index: r,
             date: self.sim.inputs.date(r),
-            cohorts: &self.cohorts,
-            tables: &self.tables,
-            water: &self.water,
+            cohorts: &self.stand.cohorts,
+            tables: &self.scratch.tables,
+            water: &self.stand.water,
             climate: ClimateRow {
                 tmp_min: cl.tmp_min[r],
                 tmp_max: cl.tmp_max[r],
                 tmp_ave: cl.tmp_ave[r],
                 frost_days: cl.frost_days[r],
                 solar_rad: cl.srad[r],
-                day_length: self.sim.day_length[self.month - 1],
+                day_length: self.sim.day_length[self.stand.month - 1],
                 prcp: cl.prcp[r],
                 vpd_day: cl.vpd_day[r],
                 co2: cl.co2[r],
@@ -346,39 +372,45 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     fn correct_sizes(&mut self, mask: R::Mask) {
         let settings = self.sim.inputs.settings;
         let cx = SizeContext {
-            pars: &self.pars,
-            size_dist: &self.size_dist,
-            pfs_power: &self.pfs_power,
-            pfs_const: &self.pfs_const,
-            age: &self.age,
-            wood_density: &self.wood_density,
+            pars: &self.constants.pars,
+            size_dist: &self.constants.size_dist,
+            pfs_power: &self.constants.pfs_power,
+            pfs_const: &self.constants.pfs_const,
+            age: &self.scratch.age,
+            wood_density: &self.scratch.wood_density,
             height_model: settings.height_model,
             correct_bias: settings.correct_bias,
         };
-        correct_sizes_masked(&mut self.cohorts, &cx, mask, &mut self.powers, &mut self.sizes_before);
+        correct_sizes_masked(
+            &mut self.stand.cohorts,
+            &cx,
+            mask,
+            &mut self.scratch.powers,
+            &mut self.scratch.sizes_before,
+        );
     }
 
     /// The size correction where something changed the stand (`b_cor`), then clears the flag.
     #[inline(always)]
     fn correct_sizes_if_needed(&mut self) {
-        if self.b_cor.any() {
-            self.correct_sizes(self.b_cor);
-            self.b_cor = R::Mask::splat(false);
+        if self.stand.b_cor.any() {
+            self.correct_sizes(self.stand.b_cor);
+            self.stand.b_cor = R::Mask::splat(false);
         }
     }
 
     #[inline(always)]
     fn update_tree_mass_and_lai(&mut self) {
-        update_tree_mass_and_lai(&mut self.cohorts, &self.tables);
+        update_tree_mass_and_lai(&mut self.stand.cohorts, &self.scratch.tables);
     }
 
     /// Cohorts whose age is exactly 0 this month get their tabled stems and stocks.
     #[inline(always)]
     fn new_cohorts(&mut self) {
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
-            if self.tables[s].age == 0.0 {
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
+            if self.scratch.tables[s].age == 0.0 {
                 set_stocks(co, &self.sim.inputs.species[s]);
-                self.b_cor = R::Mask::splat(true);
+                self.stand.b_cor = R::Mask::splat(true);
             }
         }
     }
@@ -387,19 +419,19 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     #[inline(always)]
     fn dormancy(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
-        let n = self.cohorts.len();
-        self.dormant_now.clear();
-        self.dormant_now.extend((0..n).map(|s| self.sim.dormant(s, self.month)));
-        self.dormant_before.clear();
-        self.dormant_before.extend((0..n).map(|s| self.sim.dormant(s, self.month - 1)));
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
-            let leaf_out = !self.dormant_now[s] & self.dormant_before[s];
-            co.lai = R::select(leaf_out, co.biom_foliage_debt * self.tables[s].sla * c(0.1), co.lai);
-            let leaf_fall = self.dormant_now[s] & !self.dormant_before[s];
+        let n = self.stand.cohorts.len();
+        self.scratch.dormant_now.clear();
+        self.scratch.dormant_now.extend((0..n).map(|s| self.sim.dormant(s, self.stand.month)));
+        self.scratch.dormant_before.clear();
+        self.scratch.dormant_before.extend((0..n).map(|s| self.sim.dormant(s, self.stand.month - 1)));
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
+            let leaf_out = !self.scratch.dormant_now[s] & self.scratch.dormant_before[s];
+            co.lai = R::select(leaf_out, co.biom_foliage_debt * self.scratch.tables[s].sla * c(0.1), co.lai);
+            let leaf_fall = self.scratch.dormant_now[s] & !self.scratch.dormant_before[s];
             co.biom_foliage_debt = R::select(leaf_fall, co.biom_foliage, co.biom_foliage_debt);
             co.biom_foliage = co.biom_foliage.set_where(leaf_fall, zero);
             co.lai = co.lai.set_where(leaf_fall, zero);
-            self.b_cor = self.b_cor | leaf_out | leaf_fall;
+            self.stand.b_cor = self.stand.b_cor | leaf_out | leaf_fall;
         }
     }
 
@@ -408,16 +440,17 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     fn light(&mut self, r: usize) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let cl = &self.sim.inputs.climate;
-        let month = self.month;
+        let month = self.stand.month;
         match self.sim.inputs.settings.light_model {
             SubModel::Pjs => {
-                for (s, co) in self.cohorts.iter_mut().enumerate() {
+                for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
                     // r3PG passes one month's radiation and days where arrays over species
                     // are expected: species s reads the values s rows (months) later, and
                     // past the end of the tables (which hold 0 in its build).
                     let srad = cl.srad.get(r + s).copied().unwrap_or(zero);
                     let d = if month + s <= 12 { c(days_in_month(month + s)) } else { zero };
-                    let (cover, apar) = light::pjs(self.tables[s].age_m, self.pars[s], co.lai, srad, d);
+                    let (cover, apar) =
+                        light::pjs(self.scratch.tables[s].age_m, self.constants.pars[s], co.lai, srad, d);
                     co.canopy_cover = cover;
                     co.apar = apar;
                     co.vpd_sp = cl.vpd_day[r];
@@ -425,9 +458,9 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             }
             SubModel::Mix => {
                 let days = c(days_in_month(month));
-                light::mix(&mut self.cohorts, &self.pars, cl.srad[r], self.sim.zenith[month - 1], days);
+                light::mix(&mut self.stand.cohorts, &self.constants.pars, cl.srad[r], self.sim.zenith[month - 1], days);
                 let ln2 = c(2.0f64.ln());
-                for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
+                for (co, p) in self.stand.cohorts.iter_mut().zip(&self.constants.pars) {
                     co.vpd_sp = cl.vpd_day[r] * (co.lai_above * (-ln2) / p.cVPD).exp();
                 }
             }
@@ -439,11 +472,11 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     fn production(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let inputs = self.sim.inputs;
-        water::aero_resistance(&mut self.cohorts, &self.pars);
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
-            let (k, p, t) = (&self.sim.consts[s], self.pars[s], &mut self.tables[s]);
+        water::aero_resistance(&mut self.stand.cohorts, &self.constants.pars);
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
+            let (k, p, t) = (&self.sim.consts[s], self.constants.pars[s], &mut self.scratch.tables[s]);
             co.f_vpd = modifiers::vpd(p.CoeffCond, co.vpd_sp);
-            co.f_sw = modifiers::soil_water(self.water.asw, inputs.site.asw_max, k.sw_const, k.sw_power);
+            co.f_sw = modifiers::soil_water(self.stand.water.asw, inputs.site.asw_max, k.sw_const, k.sw_power);
             co.f_nutr = k.f_nutr;
             match inputs.settings.phys_model {
                 SubModel::Pjs => {
@@ -460,25 +493,30 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Conductance, transpiration, interception, the soil-water bucket, and the scaling of
-    /// production to the water actually used (NPP into `self.npp`).
+    /// production to the water actually used (NPP into `self.scratch.npp`).
     #[inline(always)]
     fn water_balance(&mut self, r: usize) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let inputs = self.sim.inputs;
         let (cl, site) = (&inputs.climate, &inputs.site);
-        let days = c(days_in_month(self.month));
-        let dl = self.sim.day_length[self.month - 1];
-        let lai_total = water::canopy_conductance(&mut self.cohorts, &self.pars, &self.tables, &mut self.shares);
-        let w = &mut self.water;
+        let days = c(days_in_month(self.stand.month));
+        let dl = self.sim.day_length[self.stand.month - 1];
+        let lai_total = water::canopy_conductance(
+            &mut self.stand.cohorts,
+            &self.constants.pars,
+            &self.scratch.tables,
+            &mut self.scratch.shares,
+        );
+        let w = &mut self.stand.water;
         w.conduct_soil = water::soil_conductance(w.asw, site.asw_max);
         w.evapotra_soil = match inputs.settings.transp_model {
             SubModel::Pjs => {
-                water::transpiration_pjs(&mut self.cohorts, &self.pars, cl.srad[r], dl, days);
+                water::transpiration_pjs(&mut self.stand.cohorts, &self.constants.pars, cl.srad[r], dl, days);
                 zero
             }
             SubModel::Mix => water::transpiration_mix(
-                &mut self.cohorts,
-                &self.pars,
+                &mut self.stand.cohorts,
+                &self.constants.pars,
                 cl.srad[r],
                 cl.vpd_day[r],
                 dl,
@@ -486,15 +524,21 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
                 w.conduct_soil,
             ),
         };
-        let transp_total = self.cohorts.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
-        let interc_total = water::interception(&mut self.cohorts, &self.pars, cl.prcp[r], lai_total, &self.shares);
-        water::bucket(w, cl.prcp[r], transp_total, interc_total, self.asw_min, site.asw_max);
+        let transp_total = self.stand.cohorts.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
+        let interc_total = water::interception(
+            &mut self.stand.cohorts,
+            &self.constants.pars,
+            cl.prcp[r],
+            lai_total,
+            &self.scratch.shares,
+        );
+        water::bucket(w, cl.prcp[r], transp_total, interc_total, self.constants.asw_min, site.asw_max);
         let scale = w.f_transp_scale;
         let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
         let factor = (w.evapo_transp - interc_total) / transp_total;
-        let single = self.cohorts.len() == 1;
-        self.npp.clear();
-        for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
+        let single = self.stand.cohorts.len() == 1;
+        self.scratch.npp.clear();
+        for (co, p) in self.stand.cohorts.iter_mut().zip(&self.constants.pars) {
             let npp_s = co.gpp * p.Y * scale;
             co.gpp = co.gpp * scale;
             co.npp_f = npp_s;
@@ -502,7 +546,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             let wue = c(100.0) * npp_s / w.evapo_transp;
             co.wue = if single { wue.or_zero(w.evapo_transp.ne(zero)) } else { zero };
             co.wue_transp = (c(100.0) * npp_s / co.transp_veg).or_zero(co.transp_veg.gt(zero));
-            self.npp.push(npp_s);
+            self.scratch.npp.push(npp_s);
         }
         w.evapotra_soil = R::select(rescale, factor * w.evapotra_soil, w.evapotra_soil);
     }
@@ -512,13 +556,13 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     fn isotopes(&mut self, r: usize) {
         let cl = &self.sim.inputs.climate;
         let icl = IsotopeClimate {
-            days: R::cst(days_in_month(self.month)),
+            days: R::cst(days_in_month(self.stand.month)),
             tmp_ave: cl.tmp_ave[r],
             co2: cl.co2[r],
             d13catm: cl.d13catm[r],
             air_pressure: self.sim.air_pressure,
         };
-        for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
+        for (co, p) in self.stand.cohorts.iter_mut().zip(&self.constants.pars) {
             isotopes::discrimination(co, p, &icl);
         }
     }
@@ -526,15 +570,22 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     /// Partitioning of NPP, litterfall, root turnover and the foliage debt.
     #[inline(always)]
     fn growth(&mut self) {
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
-            let p = self.pars[s];
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
+            let p = self.constants.pars[s];
             let (root, stem, foliage) =
                 allocation::partitioning(p, self.sim.inputs.species[s].fertility, co.f_phys, co.pfs);
             co.npp_fract_root = root;
             co.npp_fract_stem = stem;
             co.npp_fract_foliage = foliage;
-            let first_dormant = !self.dormant_before[s];
-            allocation::grow(co, p, self.npp[s], self.tables[s].gamma_f, self.dormant_now[s], first_dormant);
+            let first_dormant = !self.scratch.dormant_before[s];
+            allocation::grow(
+                co,
+                p,
+                self.scratch.npp[s],
+                self.scratch.tables[s].gamma_f,
+                self.scratch.dormant_now[s],
+                first_dormant,
+            );
         }
     }
 
@@ -542,7 +593,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     #[inline(always)]
     fn volume(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
-        for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
+        for ((co, p), t) in self.stand.cohorts.iter_mut().zip(&self.constants.pars).zip(&self.scratch.tables) {
             co.volume = volume(co, p, t);
             let change = (co.volume - co.volume_old).set_where(co.lai.eq(zero), zero);
             co.volume_change = change.set_where(change.le(zero), zero);
@@ -555,16 +606,17 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     /// The due thinning events; then sizes and the volume bookkeeping point where trees went.
     #[inline(always)]
     fn management(&mut self) {
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
             let events = &self.sim.inputs.species[s].thinning;
             if !events.is_empty() {
-                self.b_cor = self.b_cor | thinning::apply(co, events, self.tables[s].age, self.dormant_now[s]);
+                self.stand.b_cor = self.stand.b_cor
+                    | thinning::apply(co, events, self.scratch.tables[s].age, self.scratch.dormant_now[s]);
             }
         }
-        if self.b_cor.any() {
+        if self.stand.b_cor.any() {
             self.update_tree_mass_and_lai();
             self.correct_sizes_if_needed();
-            for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
+            for ((co, p), t) in self.stand.cohorts.iter_mut().zip(&self.constants.pars).zip(&self.scratch.tables) {
                 co.volume = volume(co, p, t);
                 co.volume_old = co.volume;
             }
@@ -574,10 +626,16 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     /// Density-independent mortality, then sizes where trees died.
     #[inline(always)]
     fn stress_mortality(&mut self) {
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
-            self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], self.tables[s].gamma_n, self.dormant_now[s]);
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
+            self.stand.b_cor = self.stand.b_cor
+                | mortality::stress(
+                    co,
+                    self.constants.pars[s],
+                    self.scratch.tables[s].gamma_n,
+                    self.scratch.dormant_now[s],
+                );
         }
-        if self.b_cor.any() {
+        if self.stand.b_cor.any() {
             self.update_tree_mass_and_lai();
             self.correct_sizes_if_needed();
         }
@@ -586,14 +644,20 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     /// Self-thinning, then sizes where trees died.
     #[inline(always)]
     fn self_thinning(&mut self) {
-        let ba_total = self.cohorts.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
-        self.bap.clear();
-        self.bap.extend(self.cohorts.iter().map(|s| s.basal_area / ba_total));
-        for (s, co) in self.cohorts.iter_mut().enumerate() {
-            co.basal_area_prop = self.bap[s];
-            self.b_cor = self.b_cor | mortality::self_thinning(co, self.pars[s], self.bap[s], self.dormant_now[s]);
+        let ba_total = self.stand.cohorts.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
+        self.scratch.bap.clear();
+        self.scratch.bap.extend(self.stand.cohorts.iter().map(|s| s.basal_area / ba_total));
+        for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
+            co.basal_area_prop = self.scratch.bap[s];
+            self.stand.b_cor = self.stand.b_cor
+                | mortality::self_thinning(
+                    co,
+                    self.constants.pars[s],
+                    self.scratch.bap[s],
+                    self.scratch.dormant_now[s],
+                );
         }
-        if self.b_cor.any() {
+        if self.stand.b_cor.any() {
             self.update_tree_mass_and_lai();
             self.correct_sizes_if_needed();
         }
@@ -603,7 +667,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     #[inline(always)]
     fn efficiencies(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
-        for co in self.cohorts.iter_mut() {
+        for co in self.stand.cohorts.iter_mut() {
             let no_light = co.apar.eq(zero);
             co.epsilon_gpp = (c(100.0) * co.gpp / co.apar).set_where(no_light, zero);
             co.epsilon_npp = (c(100.0) * co.npp_f / co.apar).set_where(no_light, zero);
@@ -612,9 +676,9 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 }
 
-/// [`Stand::step`] as a [`Block`] (the size routine inside is a block of its own).
+/// [`Run::step`] as a [`Block`] (the size routine inside is a block of its own).
 struct MonthStep<'x, 's, 'a, R: Real> {
-    stand: &'x mut Stand<'s, 'a, R>,
+    run: &'x mut Run<'s, 'a, R>,
     r: usize,
 }
 
@@ -622,7 +686,7 @@ impl<R: Real> Block for MonthStep<'_, '_, '_, R> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        self.stand.step_body(self.r)
+        self.run.step_body(self.r)
     }
 }
 

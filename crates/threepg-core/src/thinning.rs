@@ -19,13 +19,7 @@ fn event_at<R: Real>(events: &[Thinning<R>], idx: R) -> Option<Thinning<R>> {
     let mut e = *first;
     for (k, ev) in events.iter().enumerate().skip(1) {
         let here = idx.eq(R::cst(k as f64));
-        e = Thinning {
-            age: R::select(here, ev.age, e.age),
-            stems_n: R::select(here, ev.stems_n, e.stems_n),
-            stem: R::select(here, ev.stem, e.stem),
-            root: R::select(here, ev.root, e.root),
-            foliage: R::select(here, ev.foliage, e.foliage),
-        };
+        e = ev.zip_with(&e, |a, b| R::select(here, *a, *b));
     }
     Some(e)
 }

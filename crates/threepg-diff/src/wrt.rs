@@ -1,7 +1,7 @@
 //! What a gradient is taken with respect to.
 
 use std::fmt;
-use threepg_core::{Inputs, Real, Var};
+use threepg_core::{Climate, Inputs, Real, Site, Species, Thinning, Var};
 
 /// One differentiable input of a run (or of the objective).
 ///
@@ -183,22 +183,18 @@ pub(crate) fn slot<'a, R: Real>(
                 .get_mut(name)
                 .ok_or_else(|| format!("{wrt}: unknown size-distribution coefficient `{name}`"))
         }
-        Wrt::Site { name } => site_slot(inputs, name)
-            .ok_or_else(|| format!("{wrt}: unknown site value `{name}` (latitude, altitude, asw_i, asw_min, asw_max)")),
+        Wrt::Site { name } => inputs
+            .site
+            .number_mut(name)
+            .ok_or_else(|| format!("{wrt}: unknown site value `{name}` ({})", Site::<R>::NUMBERS.join(", "))),
         Wrt::Initial { name, species } => {
             if name == "asw_i" {
                 return Ok(&mut inputs.site.asw_i);
             }
             let s = sp(*species)?;
-            let x = &mut inputs.species[s];
-            match name.as_str() {
-                "fertility" => Ok(&mut x.fertility),
-                "stems_n" => Ok(&mut x.stems_n),
-                "biom_stem" => Ok(&mut x.biom_stem),
-                "biom_root" => Ok(&mut x.biom_root),
-                "biom_foliage" => Ok(&mut x.biom_foliage),
-                _ => Err(format!("{wrt}: unknown initial value `{name}` (fertility, stems_n, biom_stem, biom_root, biom_foliage, asw_i)")),
-            }
+            inputs.species[s].number_mut(name).ok_or_else(|| {
+                format!("{wrt}: unknown initial value `{name}` ({}, asw_i)", Species::<R>::INITIAL.join(", "))
+            })
         }
         Wrt::Thinning { species, event, field } => {
             let s = sp(*species)?;
@@ -207,30 +203,15 @@ pub(crate) fn slot<'a, R: Real>(
             let e = inputs.species[s].thinning.get_mut(*event).ok_or_else(|| {
                 format!("thinning:{name}:{event}:{field}: {name} has {n_ev} thinning events, numbered from 0 in order of age")
             })?;
-            match field.as_str() {
-                "age" => Ok(&mut e.age),
-                "stems_n" => Ok(&mut e.stems_n),
-                "stem" => Ok(&mut e.stem),
-                "root" => Ok(&mut e.root),
-                "foliage" => Ok(&mut e.foliage),
-                _ => Err(format!("{wrt}: unknown thinning field `{field}` (age, stems_n, stem, root, foliage)")),
-            }
+            e.number_mut(field).ok_or_else(|| {
+                format!("{wrt}: unknown thinning field `{field}` ({})", Thinning::<R>::FIELDS.join(", "))
+            })
         }
         Wrt::Climate { variable, month } => {
             let n = inputs.climate.len();
-            let c = &mut inputs.climate;
-            let series = match variable.as_str() {
-                "tmp_min" => &mut c.tmp_min,
-                "tmp_max" => &mut c.tmp_max,
-                "tmp_ave" => &mut c.tmp_ave,
-                "prcp" => &mut c.prcp,
-                "srad" => &mut c.srad,
-                "frost_days" => &mut c.frost_days,
-                "vpd_day" => &mut c.vpd_day,
-                "co2" => &mut c.co2,
-                "d13catm" => &mut c.d13catm,
-                _ => return Err(format!("{wrt}: unknown climate variable `{variable}`")),
-            };
+            let series = inputs.climate.number_mut(variable).ok_or_else(|| {
+                format!("{wrt}: unknown climate variable `{variable}` ({})", Climate::<R>::VARIABLES.join(", "))
+            })?;
             series.get_mut(*month).ok_or_else(|| format!("{wrt}: the climate has {n} months"))
         }
         Wrt::Sigma { variable } => match sigma_vars.iter().position(|v| v == variable) {
@@ -238,16 +219,4 @@ pub(crate) fn slot<'a, R: Real>(
             None => Err(format!("{wrt}: the objective has no standard deviation for `{}`", variable.name())),
         },
     }
-}
-
-fn site_slot<'a, R>(inputs: &'a mut Inputs<R>, name: &str) -> Option<&'a mut R> {
-    let s = &mut inputs.site;
-    Some(match name {
-        "latitude" => &mut s.latitude,
-        "altitude" => &mut s.altitude,
-        "asw_i" => &mut s.asw_i,
-        "asw_min" => &mut s.asw_min,
-        "asw_max" => &mut s.asw_max,
-        _ => return None,
-    })
 }

@@ -26,7 +26,7 @@ use crate::objective::{check_dim, Bulk, Objective};
 use crate::space::ParameterSpace;
 use rayon::prelude::*;
 use threepg_batch::{pack::pack, Kernel, Lanes, Libm, Pack, Vector};
-use threepg_core::{Inputs, RunOptions, PARAMETERS, SIZE_DIST};
+use threepg_core::{Inputs, RunOptions, Site, Species, PARAMETERS, SIZE_DIST};
 use threepg_diff::{Mode, NanCells, Objective as Target, Wrt};
 
 /// Points per pass of the model in a bulk evaluation: eight with the C library's functions,
@@ -68,8 +68,8 @@ fn suggest(name: &str, targets: &[Target]) -> Option<String> {
     };
     let mut known: Vec<String> = PARAMETERS.iter().map(|p| p.name.to_string()).collect();
     known.extend(SIZE_DIST.iter().map(|p| format!("size_dist:{}", p.name)));
-    known.extend(["latitude", "altitude", "asw_i", "asw_min", "asw_max"].map(|s| format!("site:{s}")));
-    known.extend(["fertility", "stems_n", "biom_stem", "biom_root", "biom_foliage"].map(|s| format!("initial:{s}")));
+    known.extend(Site::<f64>::NUMBERS.iter().map(|s| format!("site:{s}")));
+    known.extend(Species::<f64>::INITIAL.iter().map(|s| format!("initial:{s}")));
     for v in targets.iter().flat_map(|t| t.sigmas().0) {
         known.push(format!("err_{}", v.name()));
         known.push(format!("sigma:{}", v.name()));

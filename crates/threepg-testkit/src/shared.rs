@@ -73,53 +73,30 @@ pub fn resolved_inputs(case: &Path) -> Inputs<f64> {
     let species = species_rows
         .iter()
         .enumerate()
-        .map(|(i, r)| Species {
-            name: names[i].clone(),
-            planted: YearMonth::new(num(&r["year_p"]) as i32, num(&r["month_p"]) as u32),
-            fertility: num(&r["fertility"]),
-            stems_n: num(&r["stems_n"]),
-            biom_stem: num(&r["biom_stem"]),
-            biom_root: num(&r["biom_root"]),
-            biom_foliage: num(&r["biom_foliage"]),
-            parameters: Parameters::from_slice(&pars[i]),
-            size_dist: SizeDist::from_slice(&sd[i]),
-            thinning: thin
-                .iter()
-                .filter(|t| t["species"] == names[i] && !t["age"].is_empty())
-                .map(|t| Thinning {
-                    age: num(&t["age"]),
-                    stems_n: num(&t["stems_n"]),
-                    stem: num(&t["stem"]),
-                    root: num(&t["root"]),
-                    foliage: num(&t["foliage"]),
-                })
-                .collect(),
+        .map(|(i, r)| {
+            Species::from_numbers(
+                |name| num(&r[name]),
+                names[i].clone(),
+                YearMonth::new(num(&r["year_p"]) as i32, num(&r["month_p"]) as u32),
+                Parameters::from_slice(&pars[i]),
+                SizeDist::from_slice(&sd[i]),
+                thin.iter()
+                    .filter(|t| t["species"] == names[i] && !t["age"].is_empty())
+                    .map(|t| Thinning::from_numbers(|field| num(&t[field])))
+                    .collect(),
+            )
         })
         .collect();
     let clim = read(&res.join("climate.csv"));
     let col = |k: &str| clim.iter().map(|r| num(&r[k])).collect::<Vec<f64>>();
     Inputs {
-        site: Site {
-            latitude: num(&site["latitude"]),
-            altitude: num(&site["altitude"]),
-            soil_class: num(&site["soil_class"]) as i32,
-            asw_i: num(&site["asw_i"]),
-            asw_min: num(&site["asw_min"]),
-            asw_max: num(&site["asw_max"]),
-            from: YearMonth::new(num(&site["year_i"]) as i32, num(&site["month_i"]) as u32),
-        },
+        site: Site::from_numbers(
+            |name| num(&site[name]),
+            num(&site["soil_class"]) as i32,
+            YearMonth::new(num(&site["year_i"]) as i32, num(&site["month_i"]) as u32),
+        ),
         species,
-        climate: Climate {
-            tmp_min: col("tmp_min"),
-            tmp_max: col("tmp_max"),
-            tmp_ave: col("tmp_ave"),
-            prcp: col("prcp"),
-            srad: col("srad"),
-            frost_days: col("frost_days"),
-            vpd_day: col("vpd_day"),
-            co2: col("co2"),
-            d13catm: col("d13catm"),
-        },
+        climate: Climate::from_numbers(col),
         settings,
     }
 }
