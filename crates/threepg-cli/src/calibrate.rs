@@ -1,6 +1,7 @@
-//! `threepg calibrate INPUT --observations OBS --priors TABLES --method adam|lbfgs|dezs|nuts`:
-//! point estimates (from one or many starts) or posterior draws of the parameters in the prior
-//! tables, against the Gaussian log-likelihood of the observations. The methods are
+//! `threepg calibrate INPUT --observations OBS [--stand INPUT=OBS ...] --priors TABLES --method
+//! adam|lbfgs|dezs|nuts`: point estimates (from one or many starts) or posterior draws of the
+//! parameters in the prior tables, against the Gaussian log-likelihood of the observations of
+//! one stand or of several sharing the parameters (their sigmas shared or per stand). The methods are
 //! `threepg-calibration`'s, the log density the problem layer's 3-PG objective; this module
 //! parses, calls and writes.
 
@@ -23,7 +24,8 @@ use threepg_calibration::summary::Summary;
 use threepg_calibration::{prior, Draws};
 use threepg_core::{Inputs, Observation, RunOptions};
 use threepg_diff::Objective as Target;
-use threepg_problem::{Bulk, Objective, ParameterSpace, Posterior, StandObjective};
+use threepg_problem::joint::split;
+use threepg_problem::{Bulk, Joint, Objective, ParameterSpace, Part, Posterior, StandObjective};
 
 /// The calibration methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -46,6 +48,15 @@ pub enum EstimateKind {
     Map,
     /// Maximum likelihood within the prior ranges.
     Mle,
+}
+
+/// Whether several stands share their error sigmas.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SigmaSharing {
+    /// One sigma per observed variable for all stands.
+    Shared,
+    /// Every stand its own sigmas: the err_ rows are copied per stand as err_VARIABLE@STAND.
+    PerStand,
 }
 
 /// Where the first start (optimisers) lies.
@@ -79,6 +90,15 @@ pub struct CalibrateArgs {
     /// are fixed at their defaults.
     #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
     parameters: Vec<String>,
+    /// Another stand calibrated with the same parameters, INPUT=OBSERVATIONS (its input folder
+    /// or workbook, and its observations); repeat for more stands. --settings and the other input
+    /// options apply to every stand. The stands are labelled by their folder or file names.
+    #[arg(long = "stand", value_name = "INPUT=OBSERVATIONS")]
+    stands: Vec<String>,
+    /// With several stands: one error sigma per observed variable for all of them, or one per
+    /// stand.
+    #[arg(long, value_enum, default_value = "shared")]
+    sigmas: SigmaSharing,
     /// Leave out observations outside the simulated months (with a note) instead of failing.
     #[arg(long)]
     ignore_outside: bool,
@@ -145,17 +165,29 @@ pub struct CalibrateArgs {
     math: Math,
 }
 
-/// The stand, its observations and the calibrated space.
-struct Problem {
+/// One calibrated stand: its label, inputs, observations and log-likelihood on its own
+/// coordinates.
+struct Stand {
+    label: String,
     inputs: Inputs<f64>,
     observations: Vec<Observation>,
+}
+
+/// The stands, their observations and the calibrated (joint) space.
+struct Problem {
+    stands: Vec<Stand>,
     space: ParameterSpace,
-    likelihood: StandObjective,
+    likelihood: Joint<StandObjective>,
+}
+
+/// A stand's label: its folder or file name.
+fn label_of(input: &Path) -> String {
+    let name = input.file_stem().or(input.file_name()).map(|n| n.to_string_lossy().into_owned());
+    name.filter(|n| !n.is_empty() && n != ".").unwrap_or_else(|| input.display().to_string())
 }
 
 impl Problem {
     fn load(args: &CalibrateArgs) -> Result<Self, Failure> {
-        let inputs = crate::load(&args.input)?;
         let space = crate::sensitivity::read_space(&args.priors, args.allow_outside_defaults, "calibration")?;
         let space = if args.parameters.is_empty() {
             space
@@ -166,8 +198,7 @@ impl Problem {
             return Err(Failure::input("--priors: no row has a range (min and max): nothing to calibrate"));
         }
         for f in space.factors() {
-            let sigma = f.name.starts_with("err_") || f.name.starts_with("sigma:");
-            if sigma && f.lower <= 0.0 {
+            if is_sigma(&f.name) && f.lower <= 0.0 {
                 let at = f.origin.as_ref().map(|o| format!("{o}, column \"min\": ")).unwrap_or_default();
                 return Err(Failure::input(format!(
                     "{at}the error sigma `{}` has range [{}, {}], which reaches 0 or below (the likelihood is not finite there)",
@@ -175,43 +206,89 @@ impl Problem {
                 )));
             }
         }
-        let observations = read_observations(&args.observations, &inputs, args.ignore_outside)?;
-        let ll = crate::sensitivity::likelihood(observations.clone(), args.sigma.as_deref(), &space)?;
+        // the first stand (INPUT or --example with --observations), then every --stand
+        let first_label =
+            args.input.input.as_deref().filter(|_| !args.input.example).map_or("example".into(), label_of);
+        let mut given = vec![(first_label, args.input.clone(), args.observations.clone())];
+        for spec in &args.stands {
+            let Some((input, obs)) = spec.split_once('=').filter(|(i, o)| !i.is_empty() && !o.is_empty()) else {
+                return Err(Failure::input(format!("--stand `{spec}`: expected INPUT=OBSERVATIONS")));
+            };
+            let input = PathBuf::from(input);
+            let stand_args = InputArgs { input: Some(input.clone()), example: false, ..args.input.clone() };
+            given.push((label_of(&input), stand_args, PathBuf::from(obs)));
+        }
+        for (k, (label, ..)) in given.iter().enumerate() {
+            if given[..k].iter().any(|(l, ..)| l == label) {
+                return Err(Failure::input(format!(
+                    "--stand: two stands are labelled `{label}` (labels are the folder or file names); give them distinct names"
+                )));
+            }
+        }
+        let labels: Vec<String> = given.iter().map(|(l, ..)| l.clone()).collect();
+        let per_stand = args.sigmas == SigmaSharing::PerStand && given.len() > 1;
+        let (joint, locals) = split(&space, &labels, |f| per_stand && is_sigma(&f.name))
+            .map_err(|e| Failure::input(format!("--priors: {e}")))?;
         let kernel = match args.math {
             Math::Exact => Kernel::Libm,
             Math::Fast => Kernel::Vector,
         };
-        let likelihood = StandObjective::new(&inputs, &Target::LogLikelihood(ll), &space)
-            .map_err(Failure::input)?
-            .with_options(RunOptions { first_call: args.input.first_call })
-            .with_kernel(kernel);
-        Ok(Problem { inputs, observations, space, likelihood })
+        let mut stands = Vec::new();
+        let mut parts = Vec::new();
+        for ((label, input_args, obs), (local, coordinates)) in given.into_iter().zip(locals) {
+            let inputs = crate::load(&input_args)?;
+            let observations = read_observations(&obs, &inputs, args.ignore_outside)?;
+            let ll = crate::sensitivity::likelihood(observations.clone(), args.sigma.as_deref(), &local)?;
+            let objective = StandObjective::new(&inputs, &Target::LogLikelihood(ll), &local)
+                .map_err(|e| {
+                    Failure::input(if labels.len() > 1 { format!("stand {label}: {e}") } else { e.to_string() })
+                })?
+                .with_options(RunOptions { first_call: args.input.first_call })
+                .with_kernel(kernel);
+            parts.push(Part { objective, coordinates });
+            stands.push(Stand { label, inputs, observations });
+        }
+        let likelihood = Joint::new(joint.dim(), parts).map_err(Failure::internal)?;
+        Ok(Problem { stands, space: joint, likelihood })
     }
 
     fn names(&self) -> Vec<String> {
         self.space.factors().iter().map(|f| f.name.clone()).collect()
     }
 
-    /// Root mean square error per observed variable of the model at the natural point `x`.
+    /// Root mean square error per stand and observed variable of the model at the natural
+    /// point `x` (the variable's name, prefixed by the stand's label when there are several).
     fn rmse(&self, x: &[f64]) -> Result<Vec<(String, f64, usize)>, Failure> {
-        let (inputs, _) = self.likelihood.at(x).map_err(Failure::input)?;
-        let mut out = threepg_core::FullOutput::new();
-        threepg_core::run(&inputs, self.likelihood.options(), &mut out);
-        let from = inputs.site.from.index();
         let mut per: Vec<(String, f64, usize)> = Vec::new();
-        for o in &self.observations {
-            let m = (o.date.index() - from) as usize;
-            let sim = out.get(m, o.species, o.variable).unwrap_or(f64::NAN);
-            let name = o.variable.name().to_string();
-            match per.iter_mut().find(|p| p.0 == name) {
-                Some(p) => {
-                    p.1 += (sim - o.value).powi(2);
-                    p.2 += 1;
+        for (stand, part) in self.stands.iter().zip(self.likelihood.parts()) {
+            let local: Vec<f64> = part.coordinates.iter().map(|&i| x[i]).collect();
+            let (inputs, _) = part.objective.at(&local).map_err(Failure::input)?;
+            let mut out = threepg_core::FullOutput::new();
+            threepg_core::run(&inputs, part.objective.options(), &mut out);
+            let from = inputs.site.from.index();
+            for o in &stand.observations {
+                let m = (o.date.index() - from) as usize;
+                let sim = out.get(m, o.species, o.variable).unwrap_or(f64::NAN);
+                let name = self.labelled(stand, o.variable.name());
+                match per.iter_mut().find(|p| p.0 == name) {
+                    Some(p) => {
+                        p.1 += (sim - o.value).powi(2);
+                        p.2 += 1;
+                    }
+                    None => per.push((name, (sim - o.value).powi(2), 1)),
                 }
-                None => per.push((name, (sim - o.value).powi(2), 1)),
             }
         }
         Ok(per.into_iter().map(|(n, s, k)| (n, (s / k as f64).sqrt(), k)).collect())
+    }
+
+    /// `name`, prefixed by the stand's label when there are several stands.
+    fn labelled(&self, stand: &Stand, name: &str) -> String {
+        if self.stands.len() > 1 {
+            format!("{}: {name}", stand.label)
+        } else {
+            name.to_string()
+        }
     }
 
     /// The coordinates whose likelihood gradient is exactly zero at every point of `at`
@@ -226,6 +303,27 @@ impl Problem {
         }
         self.names().into_iter().zip(zero).filter(|(_, z)| *z).map(|(n, _)| n).collect()
     }
+
+    /// The observed values by variable, each labelled by its month and species (and stand).
+    fn observed_variables(&self) -> Vec<(String, Vec<(String, f64)>)> {
+        let mut out: Vec<(String, Vec<(String, f64)>)> = Vec::new();
+        for stand in &self.stands {
+            for o in &stand.observations {
+                let label = self.labelled(stand, &format!("{} {}", o.date, stand.inputs.species[o.species].name));
+                let name = o.variable.name().to_string();
+                match out.iter_mut().find(|(n, _)| *n == name) {
+                    Some((_, v)) => v.push((label, o.value)),
+                    None => out.push((name, vec![(label, o.value)])),
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Whether a prior row is an error sigma.
+fn is_sigma(name: &str) -> bool {
+    name.starts_with("err_") || name.starts_with("sigma:")
 }
 
 /// The observations, all inside the simulated months: one outside is an error, or with
@@ -408,17 +506,15 @@ fn optimise_and_write(
         }
         Ok(())
     })?;
-    let what = match args.estimate {
-        EstimateKind::Map => "log posterior",
-        EstimateKind::Mle => "log-likelihood",
+    let value = match args.estimate {
+        EstimateKind::Map => format!("log posterior {:.6}, log-likelihood {loglik:.6}", best.value),
+        EstimateKind::Mle => format!("log-likelihood {loglik:.6}"),
     };
     println!(
-        "{:?}: best of {} start{} (start {best_start}): {what} {:.6}, log-likelihood {:.6}, {} iterations, stopped by {}",
+        "{:?}: best of {} start{} (start {best_start}): {value}, {} iterations, stopped by {}",
         args.method,
         starts.len(),
         if starts.len() == 1 { "" } else { "s" },
-        best.value,
-        loglik,
         best.iterations,
         best.stop
     );
@@ -492,7 +588,7 @@ fn sample_and_write(
     }
     outs.write(draws_file, |w| w.write_all(natural.to_csv().as_bytes()))?;
     outs.write(summary_file, |w| w.write_all(table.to_csv().as_bytes()))?;
-    let observed = Observed { variables: observed_variables(&problem.observations, &problem.inputs) };
+    let observed = Observed { variables: problem.observed_variables() };
     let store = args.output_dir.join("posterior.zarr");
     let attributes = [
         ("inference_library", "threepg".to_string()),
@@ -553,19 +649,6 @@ fn best_draw(draws: &Draws) -> Vec<f64> {
         }
     }
     best.1
-}
-
-fn observed_variables(observations: &[Observation], inputs: &Inputs<f64>) -> Vec<(String, Vec<(String, f64)>)> {
-    let mut out: Vec<(String, Vec<(String, f64)>)> = Vec::new();
-    for o in observations {
-        let label = format!("{} {}", o.date, inputs.species[o.species].name);
-        let name = o.variable.name().to_string();
-        match out.iter_mut().find(|(n, _)| *n == name) {
-            Some((_, v)) => v.push((label, o.value)),
-            None => out.push((name, vec![(label, o.value)])),
-        }
-    }
-    out
 }
 
 type Sampled = (Draws, u64, String);

@@ -172,7 +172,7 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
     Parameters,
 }
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 struct InputArgs {
     /// Input folder or .xlsx workbook.
     #[arg(required_unless_present = "example")]

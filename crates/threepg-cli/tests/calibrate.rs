@@ -14,18 +14,17 @@ use std::path::{Path, PathBuf};
 fn setup(dir: &Path) -> (PathBuf, PathBuf) {
     let stand = dir.join("stand");
     assert!(threepg(&["example", s(&stand)]).status.success());
+    let obs = observe(dir, &stand, "observations.csv", 0.0);
+    (stand, obs)
+}
+
+/// Year-end observations of `stand`'s stem biomass and dbh simulated with alphaCx = 0.05 and
+/// pFS20 = 0.2, stem biomass off by +noise, −noise, +noise, … t/ha.
+fn observe(dir: &Path, stand: &Path, name: &str, noise: f64) -> PathBuf {
     let sets = dir.join("truth.csv");
     fs::write(&sets, "alphaCx,pFS20\n0.05,0.2\n").unwrap();
-    let out = threepg(&[
-        "run",
-        s(&stand),
-        "--parameter-sets",
-        s(&sets),
-        "--variables",
-        "biom_stem,dbh",
-        "--at",
-        &decembers(),
-    ]);
+    let out =
+        threepg(&["run", s(stand), "--parameter-sets", s(&sets), "--variables", "biom_stem,dbh", "--at", &decembers()]);
     assert!(out.status.success(), "{}", stderr(&out));
     // run,species,variable,date,value (long) -> date,biom_stem,dbh
     let text = stdout(&out);
@@ -49,10 +48,18 @@ fn setup(dir: &Path) -> (PathBuf, PathBuf) {
             None => rows.push((d, f[value].into(), String::new())),
         }
     }
-    let obs = dir.join("observations.csv");
-    let body: String = rows.iter().map(|(d, b, h)| format!("{d},{b},{h}\n")).collect();
+    let obs = dir.join(name);
+    let body: String = rows
+        .iter()
+        .enumerate()
+        .map(|(k, (d, b, h))| {
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let b = if noise == 0.0 { b.clone() } else { format!("{:?}", b.parse::<f64>().unwrap() + sign * noise) };
+            format!("{d},{b},{h}\n")
+        })
+        .collect();
     fs::write(&obs, format!("date,biom_stem,dbh\n{body}")).unwrap();
-    (stand, obs)
+    obs
 }
 
 fn decembers() -> String {
@@ -110,6 +117,67 @@ fn optimisers_recover_the_parameters_that_made_the_observations() {
         let said = stdout(&o);
         assert!(said.contains("RMSE") && said.contains("biom_stem"), "{said}");
     }
+}
+
+#[test]
+fn several_stands_share_the_parameters_and_have_their_own_sigmas() {
+    let tmp = tempfile::tempdir().unwrap();
+    let north = tmp.path().join("north");
+    assert!(threepg(&["example", s(&north)]).status.success());
+    // a second stand: the same, on a better site
+    let south = tmp.path().join("south");
+    assert!(threepg(&["example", s(&south)]).status.success());
+    let species = fs::read_to_string(south.join("species.csv")).unwrap();
+    assert!(species.contains(",0.5,1500,"), "{species}");
+    fs::write(south.join("species.csv"), species.replace(",0.5,1500,", ",0.8,1500,")).unwrap();
+    let (obs_n, obs_s) = (observe(tmp.path(), &north, "north.csv", 0.5), observe(tmp.path(), &south, "south.csv", 3.0));
+    let pri = priors(tmp.path(), "priors.csv", PRIORS);
+    let calibrate = |sigmas: &str, out: &Path| {
+        let stand = format!("{}={}", s(&south), s(&obs_s));
+        let mut a = vec!["calibrate", s(&north), "--observations", s(&obs_n), "--stand", &stand, "--priors", s(&pri)];
+        a.extend(["--parameters", "alphaCx,pFS20,err_biom_stem", "--sigmas", sigmas, "--method", "lbfgs"]);
+        a.extend(["--estimate", "mle", "--starts", "3", "-o", s(out)]);
+        let o = threepg(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (estimates(out), stdout(&o))
+    };
+    let (est, said) = calibrate("per-stand", &tmp.path().join("per"));
+    let names: Vec<&str> = est.iter().map(|e| e.0.as_str()).collect();
+    assert_eq!(names, ["alphaCx", "pFS20", "err_biom_stem@north", "err_biom_stem@south"]);
+    assert!((est[0].1 - 0.05).abs() < 2e-3, "alphaCx {}", est[0].1);
+    // the maximum-likelihood sigma is the RMSE of each stand's residuals (about the noise)
+    let rmse = |stand: &str| -> f64 {
+        let line = said.lines().find(|l| l.trim_start().starts_with(&format!("{stand}: biom_stem:"))).unwrap();
+        line.split("-> ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    assert!((est[2].1 - rmse("north")).abs() < 1e-3, "north sigma {} RMSE {}", est[2].1, rmse("north"));
+    assert!((est[3].1 - rmse("south")).abs() < 1e-3, "south sigma {} RMSE {}", est[3].1, rmse("south"));
+    assert!((est[2].1 - 0.5).abs() < 0.1 && (est[3].1 - 3.0).abs() < 0.6, "{est:?}");
+    // shared: one sigma for both, between the two
+    let (est, _) = calibrate("shared", &tmp.path().join("shared"));
+    assert_eq!(est.iter().map(|e| e.0.as_str()).collect::<Vec<_>>(), ["alphaCx", "pFS20", "err_biom_stem"]);
+    assert!(est[2].1 > 1.0 && est[2].1 < 2.9, "shared sigma {}", est[2].1);
+    // a --stand without its observations, and two stands of one label
+    let out = tmp.path().join("bad");
+    let call = |stand: &str| {
+        threepg(&[
+            "calibrate",
+            s(&north),
+            "--observations",
+            s(&obs_n),
+            "--stand",
+            stand,
+            "--priors",
+            s(&pri),
+            "--method",
+            "lbfgs",
+            "-o",
+            s(&out),
+        ])
+    };
+    assert_input_error(&call(s(&south)), &["--stand", "INPUT=OBSERVATIONS"]);
+    assert_input_error(&call(&format!("{}={}", s(&north), s(&obs_n))), &["two stands are labelled `north`"]);
+    assert!(!out.join("estimate.csv").exists());
 }
 
 #[test]

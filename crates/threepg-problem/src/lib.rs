@@ -9,7 +9,8 @@
 //! - [`Objective`]: a scalar function of a parameter vector with its value, value and gradient,
 //!   and a bulk form for many points; [`FnObjective`] for plain functions, [`Posterior`] for a
 //!   log posterior on the unbounded coordinates, [`StandObjective`] for 3-PG (the only part
-//!   that knows about stands);
+//!   that knows about stands), [`Joint`] for several stands sharing parameters ([`joint::split`]
+//!   makes their spaces);
 //! - [`EvalError`]: a failed evaluation, recoverable (a non-finite stand: a rejected proposal
 //!   or divergence) or not; [`SpaceError`]: a table that does not make a space (file, row,
 //!   column);
@@ -34,12 +35,14 @@
 
 pub mod adapters;
 pub mod error;
+pub mod joint;
 pub mod objective;
 pub mod seed;
 pub mod space;
 pub mod stand;
 
 pub use error::{EvalError, Origin, SpaceError};
+pub use joint::{Joint, Part};
 pub use objective::{Bulk, FnObjective, Objective, Posterior};
 pub use space::{Factor, Fixed, OutsideDefault, ParameterSpace, Prior};
 pub use stand::StandObjective;

@@ -251,6 +251,19 @@ impl ParameterSpace {
         Ok(self)
     }
 
+    /// A space of factors and fixed values taken from spaces already checked (a default
+    /// outside its range was accepted there), each name once.
+    pub(crate) fn assembled(factors: Vec<Factor>, fixed: Vec<Fixed>) -> Result<Self, SpaceError> {
+        let mut space = ParameterSpace::default();
+        for f in factors {
+            space.push_factor(f, OutsideDefault::Allow)?;
+        }
+        for f in fixed {
+            space.push_fixed(f)?;
+        }
+        Ok(space)
+    }
+
     fn origin_of(&self, name: &str) -> Option<Origin> {
         let f = self.factors.iter().find(|f| f.name == name).map(|f| f.origin.clone());
         let x = self.fixed.iter().find(|f| f.name == name).map(|f| f.origin.clone());
