@@ -41,7 +41,7 @@ impl Default for NutsOptions {
 
 /// What a chain reports after each draw (for a progress bar).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NutsProgress {
+pub struct NutsProgress<'a> {
     /// The chain.
     pub chain: usize,
     /// Draws done in this chain, tuning included.
@@ -50,6 +50,8 @@ pub struct NutsProgress {
     pub tuning: bool,
     /// Divergent draws after tuning in this chain so far.
     pub divergences: usize,
+    /// The draw, once tuning is over (in the objective's coordinates): for a running R-hat.
+    pub draw: Option<&'a [f64]>,
 }
 
 /// The draws and what the sampler did.
@@ -131,7 +133,7 @@ pub fn sample<O: Objective + ?Sized>(
     starts: &[Vec<f64>],
     options: &NutsOptions,
     bulk: &Bulk,
-    progress: &(dyn Fn(NutsProgress) + Sync),
+    progress: &(dyn Fn(NutsProgress<'_>) + Sync),
 ) -> Result<NutsRun, CalibrationError> {
     let settings = options.settings()?;
     if starts.len() != options.chains {
@@ -168,7 +170,7 @@ fn run_chain<O: Objective + ?Sized>(
     start: &[f64],
     settings: DiagNutsSettings,
     options: &NutsOptions,
-    progress: &(dyn Fn(NutsProgress) + Sync),
+    progress: &(dyn Fn(NutsProgress<'_>) + Sync),
 ) -> Result<(Chain, usize, usize), CalibrationError> {
     let what = format!("chain {c}");
     objective.value(start).map_err(|source| CalibrationError::Start { what: what.clone(), source })?;
@@ -195,7 +197,8 @@ fn run_chain<O: Objective + ?Sized>(
                 s.push(v);
             }
         }
-        progress(NutsProgress { chain: c, done: i as u64 + 1, tuning, divergences });
+        let draw = (!tuning).then_some(&position[..]);
+        progress(NutsProgress { chain: c, done: i as u64 + 1, tuning, divergences, draw });
     }
     chain.stats = ["diverging", "step_size", "n_steps"].iter().map(|s| s.to_string()).zip(stats).collect();
     Ok((chain, divergences, recording.evaluations.into_inner()))

@@ -112,6 +112,19 @@ impl Summary {
         Summary { hdi_prob, rows }
     }
 
+    /// The largest R-hat of the table, without computing the rest of it (for a running
+    /// R-hat during sampling): NaN when any quantity's is NaN (fewer than 4 draws per chain, a
+    /// single chain, a NaN draw).
+    pub fn max_r_hat(draws: &Draws) -> f64 {
+        (0..draws.dim()).map(|q| diagnostics::rhat_as_summary(&draws.quantity(q))).fold(f64::NEG_INFINITY, |a, r| {
+            if a.is_nan() || r.is_nan() {
+                f64::NAN
+            } else {
+                a.max(r)
+            }
+        })
+    }
+
     /// The row of the quantity `name`.
     pub fn row(&self, name: &str) -> Option<&SummaryRow> {
         self.rows.iter().find(|r| r.name == name)

@@ -97,13 +97,30 @@ fn nuts_samples_a_box_through_its_transform() {
 fn nuts_reports_progress_and_rejects_bad_starts() {
     let options = NutsOptions { chains: 2, tune: 20, draws: 30, seed: 1, ..NutsOptions::default() };
     let calls = std::sync::atomic::AtomicUsize::new(0);
+    // the draws as the progress reports them, per chain (for a running R-hat)
+    let seen = std::sync::Mutex::new(vec![Vec::new(), Vec::new()]);
     let progress = |p: nuts::NutsProgress| {
         assert!(p.chain < 2 && p.done <= 50 && p.tuning == (p.done <= 20));
+        assert_eq!(p.draw.is_some(), !p.tuning);
+        if let Some(d) = p.draw {
+            seen.lock().unwrap()[p.chain].extend_from_slice(d);
+        }
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     };
     let starts = vec![vec![0.1, 0.2], vec![-0.3, 1.0]];
-    nuts::sample(&correlated(), &names(2), &starts, &options, &Bulk::default(), &progress).unwrap();
+    let run = nuts::sample(&correlated(), &names(2), &starts, &options, &Bulk::default(), &progress).unwrap();
     assert_eq!(calls.into_inner(), 100);
+    let seen = seen.into_inner().unwrap();
+    for (c, chain) in run.draws.chains.iter().enumerate() {
+        assert_eq!(chain.values, seen[c], "chain {c}");
+    }
+    let table = threepg_calibration::summary::Summary::new(&run.draws);
+    let worst = table.rows.iter().map(|r| r.r_hat).fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst.is_finite() && worst > 0.9);
+    assert_eq!(threepg_calibration::summary::Summary::max_r_hat(&run.draws), worst);
+    let mut short = run.draws.clone();
+    short.chains.iter_mut().for_each(|c| c.values.truncate(3 * 2));
+    assert!(threepg_calibration::summary::Summary::max_r_hat(&short).is_nan());
     let e = nuts::sample(&correlated(), &names(2), &starts[..1], &options, &Bulk::default(), &|_| {}).unwrap_err();
     assert!(e.to_string().contains("2 chains need 2 starts"), "{e}");
     let nan = FnObjective::new(2, |_: &[f64], g: &mut [f64]| {

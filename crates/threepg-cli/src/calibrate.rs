@@ -13,6 +13,7 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use threepg_batch::Kernel;
 use threepg_calibration::adam::AdamOptions;
 use threepg_calibration::arviz::{write_zarr, Observed};
@@ -21,7 +22,7 @@ use threepg_calibration::lbfgs::LbfgsOptions;
 use threepg_calibration::nuts::{self, NutsOptions};
 use threepg_calibration::optimise::{self, Estimate, Method as Optimiser, MultiStart, Stopping};
 use threepg_calibration::summary::Summary;
-use threepg_calibration::{prior, Draws};
+use threepg_calibration::{prior, Chain, Draws};
 use threepg_core::{Inputs, Observation, RunOptions};
 use threepg_diff::Objective as Target;
 use threepg_problem::joint::split;
@@ -357,6 +358,36 @@ fn read_observations(path: &Path, inputs: &Inputs<f64>, ignore_outside: bool) ->
     Ok(points)
 }
 
+/// True at most once a second (to recompute a running R-hat for a progress bar).
+#[derive(Default)]
+struct Throttle(Mutex<Option<std::time::Instant>>);
+
+impl Throttle {
+    fn due(&self) -> bool {
+        let mut last = lock(&self.0);
+        let now = std::time::Instant::now();
+        let due = !matches!(*last, Some(t) if now.duration_since(t).as_secs_f64() < 1.0);
+        if due {
+            *last = Some(now);
+        }
+        due
+    }
+}
+
+/// The lock's value, also after a panic elsewhere (a progress display has nothing to protect).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A running R-hat as a progress bar shows it (`–` until there are 4 draws per chain).
+fn shown(r_hat: f64) -> String {
+    if r_hat.is_nan() {
+        "–".into()
+    } else {
+        format!("{r_hat:.3}")
+    }
+}
+
 /// A progress bar on standard error when it is a terminal.
 fn bar(total: u64, unit: &str) -> ProgressBar {
     let target =
@@ -672,12 +703,23 @@ fn run_nuts<O: Objective>(
         prior::around_centre(space, options.chains, 0.5, args.seed, 1).iter().map(|x| space.to_unbounded(x)).collect();
     let total = options.chains as u64 * (options.tune + options.draws);
     let bar = bar(total, "draws");
-    let divergences = std::sync::Mutex::new(vec![0usize; options.chains]);
+    let divergences = Mutex::new(vec![0usize; options.chains]);
+    // the draws so far in the model's coordinates, for the running R-hat
+    let so_far = Mutex::new(Draws { names: names.to_vec(), chains: vec![Chain::default(); options.chains] });
+    let (every, r_hat) = (Throttle::default(), Mutex::new(f64::NAN));
     let progress = |p: nuts::NutsProgress| {
         bar.inc(1);
-        let mut d = divergences.lock().unwrap_or_else(|e| e.into_inner());
+        let mut draws = lock(&so_far);
+        if let Some(z) = p.draw {
+            draws.chains[p.chain].values.extend(space.from_unbounded(z));
+        }
+        let mut r = lock(&r_hat);
+        if p.draw.is_some() && every.due() {
+            *r = Summary::max_r_hat(&draws);
+        }
+        let mut d = lock(&divergences);
         d[p.chain] = p.divergences;
-        bar.set_message(format!("{} divergences", d.iter().sum::<usize>()));
+        bar.set_message(format!("{} divergences, R-hat {}", d.iter().sum::<usize>(), shown(*r)));
     };
     let run =
         nuts::sample(posterior, names, &starts, &options, &Bulk::default(), &progress).map_err(calibration_error)?;
@@ -726,10 +768,17 @@ fn run_dezs<O: Objective>(
     let bar = bar(iterations, "generations");
     bar.set_position(state.iteration());
     let mut saved: Result<(), Failure> = Ok(());
+    let (every, mut r_hat) = (Throttle::default(), f64::NAN);
     state
         .run(posterior, remaining, &bulk, |p| {
             bar.set_position(p.iteration);
-            bar.set_message(format!("acceptance {:.3}", p.acceptance_rate));
+            if every.due() {
+                r_hat = p
+                    .state
+                    .draws(names.to_vec(), |z| space.from_unbounded(z))
+                    .map_or(f64::NAN, |d| Summary::max_r_hat(&d));
+            }
+            bar.set_message(format!("acceptance {:.3}, R-hat {}", p.acceptance_rate, shown(r_hat)));
             if let Some(path) = &args.checkpoint {
                 if p.iteration % args.checkpoint_every == 0 && saved.is_ok() {
                     saved = p.state.save(path).map_err(calibration_error);
