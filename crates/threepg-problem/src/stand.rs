@@ -25,7 +25,8 @@ use crate::error::{finite, EvalError, Origin, SpaceError};
 use crate::objective::{check_dim, Bulk, Objective};
 use crate::space::ParameterSpace;
 use rayon::prelude::*;
-use threepg_batch::{pack::pack, Kernel, Lanes, Libm, Pack, Vector};
+use std::sync::OnceLock;
+use threepg_batch::{pack::pack, BatchError, Kernel, Lanes, Libm, Pack, Vector};
 use threepg_core::{Inputs, RunOptions, Site, Species, PARAMETERS, SIZE_DIST};
 use threepg_diff::{Mode, NanCells, Objective as Target, Wrt};
 
@@ -44,6 +45,16 @@ pub struct StandObjective {
     options: RunOptions,
     mode: Mode,
     kernel: Kernel,
+    /// The stand packed on every lane of each kernel's lanes, made at the first bulk
+    /// evaluation and copied by every later one (the points are written into the copies).
+    packed: Packed,
+}
+
+/// [`StandObjective::inputs`] on every lane of [`ExactLane`] and [`FastLane`], or why not.
+#[derive(Debug, Clone, Default)]
+struct Packed {
+    exact: OnceLock<Result<Inputs<ExactLane>, BatchError>>,
+    fast: OnceLock<Result<Inputs<FastLane>, BatchError>>,
 }
 
 /// The `Wrt` that `name` denotes for these inputs and this target: a `Wrt` specification
@@ -156,6 +167,7 @@ impl StandObjective {
             options: RunOptions::default(),
             mode: Mode::Reverse,
             kernel: Kernel::Libm,
+            packed: Packed::default(),
         })
     }
 
@@ -176,6 +188,7 @@ impl StandObjective {
             options: RunOptions::default(),
             mode: Mode::Reverse,
             kernel: Kernel::Libm,
+            packed: Packed::default(),
         })
     }
 
@@ -339,11 +352,16 @@ impl StandObjective {
 
     /// [`StandObjective::lane_values`] of `points`, `P::N` at a time on the current thread
     /// pool, each worker with its own packed copy of the stand.
-    fn on_lanes<P: Pack>(&self, points: &[Vec<f64>], n: usize) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
+    fn on_lanes<P: Pack>(
+        &self,
+        template: &OnceLock<Result<Inputs<P>, BatchError>>,
+        points: &[Vec<f64>],
+        n: usize,
+    ) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
         if points.is_empty() {
             return Vec::new();
         }
-        let template = match pack::<P>(&vec![self.inputs.clone(); P::N], 0) {
+        let template = match template.get_or_init(|| pack::<P>(&vec![self.inputs.clone(); P::N], 0)) {
             Ok(packed) => packed,
             Err(e) => return points.iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
         };
@@ -368,8 +386,8 @@ impl StandObjective {
         let run: Vec<Vec<f64>> = points.iter().zip(&skipped).filter(|(_, &s)| !s).map(|(x, _)| x.clone()).collect();
         let mut values = bulk
             .install(|| match self.kernel {
-                Kernel::Libm => self.on_lanes::<ExactLane>(&run, n),
-                Kernel::Vector => self.on_lanes::<FastLane>(&run, n),
+                Kernel::Libm => self.on_lanes(&self.packed.exact, &run, n),
+                Kernel::Vector => self.on_lanes(&self.packed.fast, &run, n),
             })
             .into_iter();
         let never = || vec![Err(EvalError::NonFinite { value: f64::NEG_INFINITY }); n];
