@@ -120,7 +120,7 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
     let mut worst = Vec::new();
     for (name, base) in stands() {
         for first_call in [false, true] {
-            let ro = RunOptions { first_call };
+            let ro = RunOptions { first_call, ..RunOptions::default() };
             let mut want = FullOutput::new();
             threepg_core::run(&base, &ro, &mut want);
             // 11 runs: the reference run unperturbed at positions 0, 5 and 10 (lanes 0 and 1 of

@@ -4,6 +4,8 @@
 //! to 10 and 9 digits, and its results depend on that in the last digits.
 #![allow(clippy::approx_constant)]
 
+use crate::corrections::Corrections;
+
 /// π as r3PG writes it (relative error 1.3e-10).
 pub const PI: f64 = 3.141592654;
 /// ln 2 as r3PG writes it (relative error 6.3e-10).
@@ -26,6 +28,48 @@ pub const DAYS_IN_MONTH: [f64; 12] = [31.0, 28.0, 31.0, 30.0, 31.0, 30.0, 31.0, 
 /// Days in calendar month `m` (1..=12).
 pub fn days_in_month(m: usize) -> f64 {
     DAYS_IN_MONTH[m - 1]
+}
+
+/// The calendar month before month `m` (1..=12), as the dormancy test sees it: r3PG's `m − 1`,
+/// which is "month 0" for January; with [`Corrections::D11`] December (12).
+#[inline(always)]
+pub fn previous_month(m: usize, corrections: Corrections) -> usize {
+    if m == 1 && corrections.has(Corrections::D11) {
+        12
+    } else {
+        m - 1
+    }
+}
+
+/// π: r3PG's [`PI`], or with [`Corrections::D13`] the double nearest π.
+#[inline(always)]
+pub fn pi(corrections: Corrections) -> f64 {
+    if corrections.has(Corrections::D13) {
+        std::f64::consts::PI
+    } else {
+        PI
+    }
+}
+
+/// ln 2: r3PG's [`LN2`], or with [`Corrections::D13`] the double nearest ln 2.
+#[inline(always)]
+pub fn ln2(corrections: Corrections) -> f64 {
+    if corrections.has(Corrections::D13) {
+        std::f64::consts::LN_2
+    } else {
+        LN2
+    }
+}
+
+/// e as the base of the 3-PGmix layer light's `pow`: r3PG's [`E_LIGHT`], or with
+/// [`Corrections::D13`] the double nearest e.
+#[inline(always)]
+pub fn e_light(corrections: Corrections) -> f64 {
+    if corrections.has(Corrections::D13) {
+        std::f64::consts::E
+    } else {
+        E_LIGHT
+    }
 }
 
 /// e as r3PG's 3-PGmix light model writes it, as the base of a `pow` (4.9e-15 above the double

@@ -27,6 +27,7 @@
 pub mod allocation;
 pub mod catalogue;
 pub mod constants;
+pub mod corrections;
 pub mod example;
 pub mod inputs;
 pub mod isotopes;
@@ -43,6 +44,7 @@ pub mod thinning;
 pub mod water;
 
 pub use catalogue::{OutputInfo, ParameterInfo, Parameters, SizeDist, Var, OUTPUTS, PARAMETERS, SIZE_DIST};
+pub use corrections::Corrections;
 pub use inputs::{Climate, HeightModel, Inputs, Observation, Settings, Site, Species, SubModel, Thinning, YearMonth};
 pub use model::{run, RunOptions};
 pub use output::{FullOutput, MonthView, Observer};

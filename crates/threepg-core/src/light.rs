@@ -2,7 +2,8 @@
 //! the 3-PGmix canopy-layer model (Forrester et al. 2014, For. Ecosyst. 1:17).
 
 use crate::catalogue::Parameters;
-use crate::constants::PI;
+use crate::constants::{days_in_month, e_light, pi};
+use crate::corrections::Corrections;
 use crate::real::{Mask, Real};
 use crate::state::Cohort;
 
@@ -20,13 +21,31 @@ pub fn pjs<R: Real>(age_m: f64, p: &Parameters<R>, lai: R, srad: R, days: R) -> 
     (cover, rad * intercepted * cover)
 }
 
+/// The radiation (MJ m⁻² d⁻¹) and day count that the 3-PGpjs light of species `s` (0-based)
+/// uses in output row `r`, calendar month `month`.
+///
+/// r3PG passes one month's radiation and days where arrays over species are expected
+/// (Fortran sequence association, D1): species `s` reads the values `s` rows (months) later,
+/// and past the end of the tables 0 (what its build holds there). With
+/// [`Corrections::D1`] every species reads the current month's values, as the one stand of
+/// 3-PGpjs does (Sands & Landsberg 2002: APAR = Q · days · …, of the month simulated).
+#[inline(always)]
+pub fn pjs_month_radiation<R: Real>(srad: &[R], r: usize, month: usize, s: usize, corrections: Corrections) -> (R, R) {
+    let zero = R::cst(0.0);
+    let s = if corrections.has(Corrections::D1) { 0 } else { s };
+    let rad = srad.get(r + s).copied().unwrap_or(zero);
+    let days = if month + s <= 12 { R::cst(days_in_month(month + s)) } else { zero };
+    (rad, days)
+}
+
 /// Crown surface area (m²) and volume (m³) of a crown of width `w` and length `l` for r3PG's
 /// crown shapes (1 cone, 2 ellipsoid, 3 half-ellipsoid, 4 rectangular; other codes: 0).
-/// The ellipsoid surfaces use Thomsen's approximation with p = 1.6075.
+/// The ellipsoid surfaces use Thomsen's approximation with p = 1.6075; π is r3PG's truncated
+/// value unless `corrections` has D13.
 #[inline(always)]
-pub fn crown_geometry<R: Real>(shape: R, w: R, l: R) -> (R, R) {
+pub fn crown_geometry<R: Real>(shape: R, w: R, l: R, corrections: Corrections) -> (R, R) {
     let c = R::cst;
-    let pi = c(PI);
+    let pi = c(pi(corrections));
     let p = c(1.6075);
     let half_w = w / c(2.0);
     // Thomsen's ellipsoid surface with semi-axes (half_w, half_w, b)
@@ -130,9 +149,16 @@ fn layer_sum<R: Real>(x: &[R], layer: &[R]) -> Vec<R> {
 /// lambda_h, apar, fi and lai_above of every cohort.
 ///
 /// `zenith` is the month's solar zenith angle in degrees, `srad` the radiation
-/// (MJ m⁻² d⁻¹) and `days` the days of the month.
+/// (MJ m⁻² d⁻¹) and `days` the days of the month; `corrections` (D13) chooses the constants.
 #[inline(always)]
-pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zenith: R, days: R) {
+pub fn mix<R: Real>(
+    sp: &mut [Cohort<R>],
+    pars: &[&Parameters<R>],
+    srad: R,
+    zenith: R,
+    days: R,
+    corrections: Corrections,
+) {
     let n = sp.len();
     let c = R::cst;
     let zero = c(0.0);
@@ -145,7 +171,7 @@ pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zeni
     let mut crown_sa = vec![zero; n];
     let mut crown_vol = vec![zero; n];
     for i in 0..n {
-        let (sa, v) = crown_geometry(pars[i].crownshape.trunc(), sp[i].crown_width, sp[i].crown_length);
+        let (sa, v) = crown_geometry(pars[i].crownshape.trunc(), sp[i].crown_width, sp[i].crown_length, corrections);
         crown_sa[i] = sa.or_zero(leafy[i]);
         crown_vol[i] = v.or_zero(leafy[i]);
         let ratio = sp[i].lai * c(10000.0) / sp[i].stems_n / crown_sa[i];
@@ -206,6 +232,7 @@ pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zeni
     // radiation passes down the layers, tallest first
     let mut rad = srad * days;
     let mut apar_l = vec![zero; n];
+    let e = c(e_light(corrections));
     for l in 1..=n {
         let lf = c(l as f64);
         let active = lf.le(n_layers);
@@ -215,7 +242,7 @@ pub fn mix<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], srad: R, zeni
         let mut absorbed = c(-f64::MAX);
         for i in 0..n {
             let in_layer = layer[i].eq(lf);
-            let a = rad * (c(1.0) - c(crate::constants::E_LIGHT).powf(-kl_l[i]));
+            let a = rad * (c(1.0) - e.powf(-kl_l[i]));
             apar_l[i] = R::select(in_layer, a, apar_l[i]);
             absorbed = R::select(in_layer & apar_l[i].gt(absorbed), apar_l[i], absorbed);
         }
@@ -258,12 +285,17 @@ mod tests {
 
     #[test]
     fn crown_shapes_match_hand_values() {
-        let (sa, v) = crown_geometry(4.0, 2.0, 3.0);
+        use crate::constants::PI;
+        let none = Corrections::NONE;
+        let (sa, v) = crown_geometry(4.0, 2.0, 3.0, none);
         assert_eq!((sa, v), (2.0 * 2.0 * 2.0 + 2.0 * 3.0 * 4.0, 12.0));
-        let (sa, v) = crown_geometry(1.0, 2.0, 3.0);
+        let (sa, v) = crown_geometry(1.0, 2.0, 3.0, none);
         assert!((sa - (PI + PI * 10f64.sqrt())).abs() < 1e-12);
         assert!((v - PI * 12.0 / 12.0).abs() < 1e-12);
-        assert_eq!(crown_geometry(7.0, 2.0, 3.0), (0.0, 0.0));
+        assert_eq!(crown_geometry(7.0, 2.0, 3.0, none), (0.0, 0.0));
+        // D13: the exact π, r3PG's differs from it by 1.3e-10 relative
+        let (_, v) = crown_geometry(1.0, 2.0, 3.0, Corrections::D13);
+        assert_eq!(v, std::f64::consts::PI * 4.0 * 3.0 / 12.0);
     }
 
     #[test]

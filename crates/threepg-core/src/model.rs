@@ -5,7 +5,8 @@
 
 use crate::allocation;
 use crate::catalogue::{Parameters, SizeDist};
-use crate::constants::days_in_month;
+use crate::constants::{days_in_month, previous_month};
+use crate::corrections::Corrections;
 use crate::inputs::{Inputs, SubModel};
 use crate::isotopes::{self, IsotopeClimate};
 use crate::light;
@@ -26,6 +27,9 @@ pub struct RunOptions {
     /// true and forces an extra size correction at the start of month 2. Later calls, and so
     /// every calibration loop, do not: the default (`false`) matches those.
     pub first_call: bool,
+    /// Corrections of r3PG's behaviours that look wrong (`docs/r3pg-differences.md`); the
+    /// default, none, is r3PG bit for bit.
+    pub corrections: Corrections,
 }
 
 /// Whether calendar month `m` (0 = December of the year before, r3PG's "month − 1" of January)
@@ -64,7 +68,7 @@ struct SpeciesConstants<R> {
 /// The inputs must have been validated (see the `threepg-io` crate); the model itself does
 /// not check them and computes what r3PG computes, NaN included.
 pub fn run<R: Real, O: Observer<R>>(inputs: &Inputs<R>, options: &RunOptions, observer: &mut O) {
-    Simulation::new(inputs).run(options, observer);
+    Simulation::new(inputs, options.corrections).run(options, observer);
 }
 
 struct Simulation<'a, R: Real> {
@@ -73,10 +77,11 @@ struct Simulation<'a, R: Real> {
     day_length: [R; 12],
     zenith: [R; 12],
     air_pressure: R,
+    corrections: Corrections,
 }
 
 impl<'a, R: Real> Simulation<'a, R> {
-    fn new(inputs: &'a Inputs<R>) -> Self {
+    fn new(inputs: &'a Inputs<R>, corrections: Corrections) -> Self {
         let c = R::cst;
         let site = &inputs.site;
         let consts = inputs
@@ -105,13 +110,14 @@ impl<'a, R: Real> Simulation<'a, R> {
                 }
             })
             .collect();
-        let day_length = solar::day_length_fraction(site.latitude).map(|d| c(86400.0) * d);
+        let day_length = solar::day_length_fraction(site.latitude, corrections).map(|d| c(86400.0) * d);
         Simulation {
             inputs,
             consts,
             day_length,
-            zenith: solar::solar_zenith_angle(site.latitude),
+            zenith: solar::solar_zenith_angle(site.latitude, corrections),
             air_pressure: c(101.3) * (-c(1.0) * site.altitude.trunc() / c(8200.0)).exp(),
+            corrections,
         }
     }
 
@@ -133,6 +139,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn tables_into(&self, out: &mut Vec<MonthTables<R>>, r: usize, month: usize) {
         let cl = &self.inputs.climate;
         let c = R::cst;
+        let fix = self.corrections;
         out.clear();
         // a plain loop, not an iterator adapter, so that the whole of it is inlined into the
         // month step (see `Real::vectorized`)
@@ -145,10 +152,10 @@ impl<'a, R: Real> Simulation<'a, R> {
             out.push(MonthTables {
                 age,
                 age_m,
-                sla: modifiers::age_curve(am, p.SLA0, p.SLA1, p.tSLA, c(2.0)),
-                frac_bb: modifiers::age_curve(am, p.fracBB0, p.fracBB1, p.tBB, c(1.0)),
-                wood_density: modifiers::age_curve(am, p.rhoMin, p.rhoMax, p.tRho, c(1.0)),
-                gamma_n: modifiers::age_curve(c(age), p.gammaN0, p.gammaN1, p.tgammaN, p.ngammaN),
+                sla: modifiers::age_curve(am, p.SLA0, p.SLA1, p.tSLA, c(2.0), fix),
+                frac_bb: modifiers::age_curve(am, p.fracBB0, p.fracBB1, p.tBB, c(1.0), fix),
+                wood_density: modifiers::age_curve(am, p.rhoMin, p.rhoMax, p.tRho, c(1.0), fix),
+                gamma_n: modifiers::age_curve(c(age), p.gammaN0, p.gammaN1, p.tgammaN, p.ngammaN, fix),
                 gamma_f: modifiers::litterfall_rate(am, p.gammaF1, p.gammaF0, p.tgammaF),
                 f_age: modifiers::age(am, p),
                 f_tmp: modifiers::temperature(cl.tmp_ave[r], p.Tmin, p.Topt, p.Tmax),
@@ -158,7 +165,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 } else {
                     c(1.0)
                 },
-                f_frost: modifiers::frost(p.kF, cl.frost_days[r], c(days_in_month(month))),
+                f_frost: modifiers::frost(p.kF, cl.frost_days[r], c(days_in_month(month)), fix),
                 f_calpha,
                 f_cg,
             });
@@ -252,13 +259,12 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             if t.age >= 0.0 {
                 set_stocks(co, &inputs.species[s]);
             }
-            let d = stand.sim.dormant(s, month);
-            co.biom_foliage_debt = R::select(d, co.biom_foliage, co.biom_foliage_debt);
-            co.biom_foliage = co.biom_foliage.set_where(d, zero);
+            foliage_into_debt(co, stand.sim.dormant(s, month));
             if t.age >= 0.0 {
                 co.biom_tree = co.biom_stem * c(1000.0) / co.stems_n;
                 co.dbh = (co.biom_tree / p.aWS).powf(c(1.0) / p.nWS);
-                co.basal_area = co.dbh.sq() / c(4.0) * c(crate::constants::PI) * co.stems_n / c(10000.0);
+                co.basal_area =
+                    co.dbh.sq() / c(4.0) * c(crate::constants::pi(sim.corrections)) * co.stems_n / c(10000.0);
                 co.lai = co.biom_foliage * t.sla * c(0.1);
             }
         }
@@ -313,6 +319,9 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         self.management();
         self.stress_mortality();
         self.self_thinning();
+        if self.sim.corrections.has(Corrections::D8) {
+            self.restate_volume();
+        }
         set_basal_area_prop(&mut self.cohorts);
         self.efficiencies();
     }
@@ -354,6 +363,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             wood_density: &self.wood_density,
             height_model: settings.height_model,
             correct_bias: settings.correct_bias,
+            corrections: self.sim.corrections,
         };
         correct_sizes_masked(&mut self.cohorts, &cx, mask, &mut self.powers, &mut self.sizes_before);
     }
@@ -378,6 +388,9 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             if self.tables[s].age == 0.0 {
                 set_stocks(co, &self.sim.inputs.species[s]);
+                if self.sim.corrections.has(Corrections::D16) {
+                    plant(co, &self.tables[s], self.sim.dormant(s, self.month));
+                }
                 self.b_cor = R::Mask::splat(true);
             }
         }
@@ -391,7 +404,8 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         self.dormant_now.clear();
         self.dormant_now.extend((0..n).map(|s| self.sim.dormant(s, self.month)));
         self.dormant_before.clear();
-        self.dormant_before.extend((0..n).map(|s| self.sim.dormant(s, self.month - 1)));
+        let before = previous_month(self.month, self.sim.corrections);
+        self.dormant_before.extend((0..n).map(|s| self.sim.dormant(s, before)));
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             let leaf_out = !self.dormant_now[s] & self.dormant_before[s];
             co.lai = R::select(leaf_out, co.biom_foliage_debt * self.tables[s].sla * c(0.1), co.lai);
@@ -406,17 +420,13 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     /// Absorbed radiation and the VPD each cohort sees.
     #[inline(always)]
     fn light(&mut self, r: usize) {
-        let (c, zero) = (R::cst, R::cst(0.0));
+        let c = R::cst;
         let cl = &self.sim.inputs.climate;
         let month = self.month;
         match self.sim.inputs.settings.light_model {
             SubModel::Pjs => {
                 for (s, co) in self.cohorts.iter_mut().enumerate() {
-                    // r3PG passes one month's radiation and days where arrays over species
-                    // are expected: species s reads the values s rows (months) later, and
-                    // past the end of the tables (which hold 0 in its build).
-                    let srad = cl.srad.get(r + s).copied().unwrap_or(zero);
-                    let d = if month + s <= 12 { c(days_in_month(month + s)) } else { zero };
+                    let (srad, d) = light::pjs_month_radiation(&cl.srad, r, month, s, self.sim.corrections);
                     let (cover, apar) = light::pjs(self.tables[s].age_m, self.pars[s], co.lai, srad, d);
                     co.canopy_cover = cover;
                     co.apar = apar;
@@ -425,7 +435,8 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             }
             SubModel::Mix => {
                 let days = c(days_in_month(month));
-                light::mix(&mut self.cohorts, &self.pars, cl.srad[r], self.sim.zenith[month - 1], days);
+                let zenith = self.sim.zenith[month - 1];
+                light::mix(&mut self.cohorts, &self.pars, cl.srad[r], zenith, days, self.sim.corrections);
                 let ln2 = c(2.0f64.ln());
                 for (co, p) in self.cohorts.iter_mut().zip(&self.pars) {
                     co.vpd_sp = cl.vpd_day[r] * (co.lai_above * (-ln2) / p.cVPD).exp();
@@ -439,7 +450,7 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     fn production(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let inputs = self.sim.inputs;
-        water::aero_resistance(&mut self.cohorts, &self.pars);
+        water::aero_resistance(&mut self.cohorts, &self.pars, self.sim.corrections);
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             let (k, p, t) = (&self.sim.consts[s], self.pars[s], &mut self.tables[s]);
             co.f_vpd = modifiers::vpd(p.CoeffCond, co.vpd_sp);
@@ -484,10 +495,18 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
                 dl,
                 days,
                 w.conduct_soil,
+                self.sim.corrections,
             ),
         };
         let transp_total = self.cohorts.iter().fold(zero, |a, s| a + s.transp_veg) + w.evapotra_soil;
-        let interc_total = water::interception(&mut self.cohorts, &self.pars, cl.prcp[r], lai_total, &self.shares);
+        let interc_total = water::interception(
+            &mut self.cohorts,
+            &self.pars,
+            cl.prcp[r],
+            lai_total,
+            &self.shares,
+            self.sim.corrections,
+        );
         water::bucket(w, cl.prcp[r], transp_total, interc_total, self.asw_min, site.asw_max);
         let scale = w.f_transp_scale;
         let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
@@ -539,13 +558,24 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     }
 
     /// Stand volume and its increment (before thinning and mortality, as r3PG).
+    ///
+    /// r3PG clamps the increment at 0 and sets it to 0 without leaves (D8); with
+    /// [`Corrections::D8`] it is the signed change from the end of the last month, which
+    /// [`Stand::restate_volume`] then sets after mortality too, so that `volume_cum` sums the
+    /// growth only: standing plus thinned plus dead volume, as the catalogue defines it.
     #[inline(always)]
     fn volume(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
+        let signed = self.sim.corrections.has(Corrections::D8);
         for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
             co.volume = volume(co, p, t);
-            let change = (co.volume - co.volume_old).set_where(co.lai.eq(zero), zero);
-            co.volume_change = change.set_where(change.le(zero), zero);
+            let change = co.volume - co.volume_old;
+            co.volume_change = if signed {
+                change
+            } else {
+                let change = change.set_where(co.lai.eq(zero), zero);
+                change.set_where(change.le(zero), zero)
+            };
             co.volume_cum += co.volume_change;
             co.volume_old = co.volume;
             co.volume_mai = co.volume_cum / c(t.age);
@@ -558,16 +588,24 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             let events = &self.sim.inputs.species[s].thinning;
             if !events.is_empty() {
-                self.b_cor = self.b_cor | thinning::apply(co, events, self.tables[s].age, self.dormant_now[s]);
+                let (age, dormant) = (self.tables[s].age, self.dormant_now[s]);
+                self.b_cor = self.b_cor | thinning::apply(co, events, age, dormant, self.sim.corrections);
             }
         }
         if self.b_cor.any() {
             self.update_tree_mass_and_lai();
             self.correct_sizes_if_needed();
-            for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
-                co.volume = volume(co, p, t);
-                co.volume_old = co.volume;
-            }
+            self.restate_volume();
+        }
+    }
+
+    /// The standing volume of the current stocks and sizes, which the next increment starts
+    /// from (after thinning; with [`Corrections::D8`] after mortality too).
+    #[inline(always)]
+    fn restate_volume(&mut self) {
+        for ((co, p), t) in self.cohorts.iter_mut().zip(&self.pars).zip(&self.tables) {
+            co.volume = volume(co, p, t);
+            co.volume_old = co.volume;
         }
     }
 
@@ -575,7 +613,8 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     #[inline(always)]
     fn stress_mortality(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
-            self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], self.tables[s].gamma_n, self.dormant_now[s]);
+            let (gamma_n, dormant) = (self.tables[s].gamma_n, self.dormant_now[s]);
+            self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], gamma_n, dormant, self.sim.corrections);
         }
         if self.b_cor.any() {
             self.update_tree_mass_and_lai();
@@ -632,6 +671,24 @@ fn set_stocks<R: Real>(co: &mut Cohort<R>, input: &crate::inputs::Species<R>) {
     co.biom_stem = input.biom_stem;
     co.biom_foliage = input.biom_foliage;
     co.biom_root = input.biom_root;
+}
+
+/// Where `dormant`, the foliage goes into the debt (a cohort that starts, or with D16 is
+/// planted, in its leafless season).
+#[inline(always)]
+fn foliage_into_debt<R: Real>(co: &mut Cohort<R>, dormant: R::Mask) {
+    co.biom_foliage_debt = R::select(dormant, co.biom_foliage, co.biom_foliage_debt);
+    co.biom_foliage = co.biom_foliage.set_where(dormant, R::cst(0.0));
+}
+
+/// [`Corrections::D16`]: a cohort planted this month (its tabled stocks just set) gets what the
+/// initial state gives a cohort, its foliage into the debt if leafless, its mean stem mass and
+/// LAI, before this month's size correction and light. r3PG sets these only at the end of the
+/// month, so a new cohort absorbs no light in its first month but loses litter and roots.
+#[inline(always)]
+fn plant<R: Real>(co: &mut Cohort<R>, t: &MonthTables<R>, dormant: R::Mask) {
+    foliage_into_debt(co, dormant);
+    update_tree_mass_and_lai(std::slice::from_mut(co), std::slice::from_ref(t));
 }
 
 /// Mean stem mass per tree (kg; 0 without trees) and LAI from the current stocks.

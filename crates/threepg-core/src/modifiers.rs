@@ -4,16 +4,19 @@
 //! All modifiers are dimensionless, 0..1 except where noted.
 
 use crate::catalogue::Parameters;
-use crate::constants::LN2;
+use crate::constants::ln2;
+use crate::corrections::Corrections;
 use crate::real::Real;
 
-/// The generic age curve `gx + (g0 − gx) · exp(−ln2 · (x/tg)^n)`, or `gx` when `tg = 0`.
+/// The generic age curve `gx + (g0 − gx) · exp(−ln2 · (x/tg)^n)`, or `gx` when `tg = 0`
+/// (ln 2 truncated as r3PG's unless `corrections` has D13).
 ///
 /// Used for SLA (n = 2), branch+bark fraction and wood density (n = 1) and the stress
 /// mortality rate gammaN (n = ngammaN).
 #[inline(always)]
-pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R) -> R {
-    R::select_with(tg.ne(R::cst(0.0)), || gx + (g0 - gx) * (-(R::cst(LN2) * (x / tg).powf(n))).exp(), || gx)
+pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R, corrections: Corrections) -> R {
+    let ln2 = R::cst(ln2(corrections));
+    R::select_with(tg.ne(R::cst(0.0)), || gx + (g0 - gx) * (-(ln2 * (x / tg).powf(n))).exp(), || gx)
 }
 
 /// Monthly litterfall rate gammaF (1/month) at age `x` (years):
@@ -39,10 +42,18 @@ pub fn temperature<R: Real>(t: R, tmin: R, topt: R, tmax: R) -> R {
     v.set_where(t.le(tmin) | t.ge(tmax), R::cst(0.0))
 }
 
-/// Frost modifier `1 − kF · frost_days / days_in_month` (no floor: kF > 1 can make it negative).
+/// Frost modifier `1 − kF · frost_days / days_in_month` (Landsberg & Waring 1997). r3PG has no
+/// floor, so kF > 1 can make it negative (D7); with [`Corrections::D7`] it is
+/// `max(0, 1 − kF · frost_days / days)`, in 0..1 as every growth modifier of 3-PG
+/// (Landsberg & Waring 1997: "modifiers … vary between 0 and 1").
 #[inline(always)]
-pub fn frost<R: Real>(kf: R, frost_days: R, days: R) -> R {
-    R::cst(1.0) - kf * (frost_days / days)
+pub fn frost<R: Real>(kf: R, frost_days: R, days: R, corrections: Corrections) -> R {
+    let f = R::cst(1.0) - kf * (frost_days / days);
+    if corrections.has(Corrections::D7) {
+        f.set_where(f.lt(R::cst(0.0)), R::cst(0.0))
+    } else {
+        f
+    }
 }
 
 /// CO2 modifiers of canopy quantum efficiency and of conductance (Almeida et al. 2007), with
@@ -128,9 +139,11 @@ mod tests {
     #[test]
     fn age_curve_halfway_and_switch() {
         // SLA at tSLA is the mean of SLA0 and SLA1 (to r3PG's truncated ln 2).
-        let v = age_curve(2.5, 11.0, 4.0, 2.5, 2.0);
-        assert!((v - 7.5).abs() < 1e-8);
-        assert_eq!(age_curve(2.5, 11.0, 4.0, 0.0, 2.0), 4.0);
+        let v = age_curve(2.5, 11.0, 4.0, 2.5, 2.0, Corrections::NONE);
+        assert!((v - 7.5).abs() < 1e-8 && v != 7.5);
+        // with the exact ln 2 (D13), to the last bits
+        assert!((age_curve(2.5, 11.0, 4.0, 2.5, 2.0, Corrections::D13) - 7.5).abs() < 1e-14);
+        assert_eq!(age_curve(2.5, 11.0, 4.0, 0.0, 2.0, Corrections::NONE), 4.0);
     }
 
     #[test]
@@ -148,6 +161,9 @@ mod tests {
         assert!((soil_water(30.0, 100.0, 0.7, 9.0) - 0.5).abs() < 1e-15);
         assert_eq!(nutrition(0.3, 0.5, 0.0), 1.0);
         assert!((nutrition(0.5, 0.5, 1.0) - 0.75).abs() < 1e-15);
-        assert_eq!(frost(0.5, 14.0, 28.0), 0.75);
+        assert_eq!(frost(0.5, 14.0, 28.0, Corrections::NONE), 0.75);
+        assert_eq!(frost(3.0, 14.0, 28.0, Corrections::NONE), -0.5);
+        assert_eq!(frost(3.0, 14.0, 28.0, Corrections::D7), 0.0);
+        assert_eq!(frost(0.5, 14.0, 28.0, Corrections::D7), 0.75);
     }
 }

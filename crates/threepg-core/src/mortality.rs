@@ -2,6 +2,7 @@
 //! density-dependent self-thinning by the −3/2 power rule (Sands & Landsberg 2002).
 
 use crate::catalogue::Parameters;
+use crate::corrections::Corrections;
 use crate::real::{Mask, Real};
 use crate::state::Cohort;
 
@@ -45,10 +46,23 @@ impl<R: Real> Stocks<R> {
 /// Stress mortality of a cohort in a leafy month with gammaN > 0 (%/year):
 /// `min(gammaN · N / 12 / 100, N)` trees die. Returns the lanes where trees were removed.
 /// In dormant months the output is 0; otherwise r3PG keeps the last value.
+///
+/// r3PG also applies it to a cohort without trees, whose loss per tree is 0/0 = NaN (D4);
+/// with [`Corrections::D4`] such a cohort loses nothing (no trees, no mortality: the mean
+/// tree's loss `m · W / N` of Sands & Landsberg 2002 applies only where N > 0).
 #[inline(always)]
-pub fn stress<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, gamma_n: R, dormant: R::Mask) -> R::Mask {
+pub fn stress<R: Real>(
+    s: &mut Cohort<R>,
+    p: &Parameters<R>,
+    gamma_n: R,
+    dormant: R::Mask,
+    corrections: Corrections,
+) -> R::Mask {
     let zero = R::cst(0.0);
-    let active = !dormant & gamma_n.gt(zero);
+    let mut active = !dormant & gamma_n.gt(zero);
+    if corrections.has(Corrections::D4) {
+        active = active & s.stems_n.gt(zero);
+    }
     if active.any() {
         let dead = (gamma_n * s.stems_n / R::cst(12.0) / R::cst(100.0)).min(s.stems_n);
         Stocks::of(s).without(p, dead).store(s, active);
@@ -134,15 +148,23 @@ mod tests {
         s.biom_stem = 120.0;
         s.biom_root = 24.0;
         s.biom_foliage = 6.0;
-        let did = stress(&mut s, &p, 2.0, false);
+        let did = stress(&mut s, &p, 2.0, false, Corrections::NONE);
         assert!(did);
         assert_eq!(s.mort_stress, 2.0); // 2 %/year of 1200 trees in one month
         assert_eq!(s.stems_n, 1198.0);
         assert!((s.biom_stem - (120.0 - 0.5 * 2.0 * 0.1)).abs() < 1e-12);
         assert_eq!(s.biom_foliage, 6.0);
         // dormant: no mortality, output 0
-        let did = stress(&mut s, &p, 2.0, true);
+        let did = stress(&mut s, &p, 2.0, true, Corrections::NONE);
         assert!(!did);
         assert_eq!(s.mort_stress, 0.0);
+        // a cohort without trees: NaN stocks, or (D4) nothing removed
+        let mut empty = Cohort::<f64>::zero();
+        empty.biom_stem = 1.0;
+        let mut nan = empty;
+        assert!(stress(&mut nan, &p, 2.0, false, Corrections::NONE));
+        assert!(nan.biom_stem.is_nan());
+        assert!(!stress(&mut empty, &p, 2.0, false, Corrections::D4));
+        assert_eq!((empty.biom_stem, empty.mort_stress), (1.0, 0.0));
     }
 }

@@ -3,7 +3,8 @@
 //! correction (Duursma & Robinson 2003; Forrester et al. 2021). r3PG's `s_sizeDist_correct`.
 
 use crate::catalogue::{Parameters, SizeDist};
-use crate::constants::PI;
+use crate::constants::{pi, PI};
+use crate::corrections::Corrections;
 use crate::inputs::HeightModel;
 use crate::real::{Block, Mask, PowCache, Real};
 use crate::state::{Bias, Cohort};
@@ -19,6 +20,36 @@ pub fn gamma_stirling<R: Real>(x: R) -> R {
         * (c(1.0) + c(1.0) / (c(12.0) * x) + c(1.0) / (c(288.0) * x.sq())
             - c(139.0) / (c(51840.0) * x.powf(c(3.0)))
             - c(571.0) / (c(2488320.0) * x.powf(c(4.0))))
+}
+
+/// Γ(x) for x > 0 to double precision (relative error below 1e-14): Stirling's series of
+/// ln Γ to the x⁻⁹ term (Abramowitz & Stegun 1964, 6.1.41) at x + 10, brought back by the
+/// recurrence Γ(x) = Γ(x + 10) / (x (x + 1) ⋯ (x + 9)) (A&S 6.1.15). The correction D13's Γ.
+#[inline(always)]
+pub fn gamma<R: Real>(x: R) -> R {
+    let c = R::cst;
+    let mut product = x;
+    for k in 1..10 {
+        product = product * (x + c(k as f64));
+    }
+    let y = x + c(10.0);
+    let inv = c(1.0) / y;
+    let inv2 = inv * inv;
+    let series = inv
+        * (c(1.0 / 12.0)
+            + inv2 * (c(-1.0 / 360.0) + inv2 * (c(1.0 / 1260.0) + inv2 * (c(-1.0 / 1680.0) + inv2 * c(1.0 / 1188.0)))));
+    let ln_gamma_y = (y - c(0.5)) * y.ln() - y + c(0.5 * (2.0 * std::f64::consts::PI).ln()) + series;
+    ln_gamma_y.exp() / product
+}
+
+/// Γ of the Weibull moments: r3PG's [`gamma_stirling`], or [`gamma`] with D13.
+#[inline(always)]
+fn weibull_gamma<R: Real>(x: R, corrections: Corrections) -> R {
+    if corrections.has(Corrections::D13) {
+        gamma(x)
+    } else {
+        gamma_stirling(x)
+    }
 }
 
 /// Species-level inputs of the size routine that do not change within a month.
@@ -39,6 +70,8 @@ pub struct SizeContext<'a, R> {
     pub height_model: HeightModel,
     /// Whether the Weibull bias correction is on.
     pub correct_bias: bool,
+    /// The corrections of the run (D10 relative height, D13 constants and Γ).
+    pub corrections: Corrections,
 }
 
 /// The powers of one cohort's size routine that repeat from call to call (one site each).
@@ -101,23 +134,28 @@ fn weibull<R: Real>(
     loc_co: [R; 5],
     logs: [R; 4],
     fallback_centre: R,
+    corrections: Corrections,
 ) -> Weibull<R> {
     let c = R::cst;
     let [ln_d, ln_rh, ln_age, ln_c] = logs;
     let scale = weibull_regression(scale_co, ln_d, ln_rh, ln_age, ln_c);
     let shape = weibull_regression(shape_co, ln_d, ln_rh, ln_age, ln_c);
-    let g1 = gamma_stirling(c(1.0) + c(1.0) / shape);
+    let g1 = weibull_gamma(c(1.0) + c(1.0) / shape, corrections);
     let loc = weibull_regression(loc_co, ln_d, ln_rh, ln_age, ln_c);
     let no_location = loc_co.iter().fold(R::Mask::splat(true), |m, &x| m & x.eq(c(0.0)));
     let loc = R::select(no_location, fallback_centre - c(1.0) - scale * g1, loc);
     let loc = loc.set_where(loc.lt(c(0.01)), c(0.01));
     let mean = loc + scale * g1;
-    let var = scale.sq() * (gamma_stirling(c(1.0) + c(2.0) / shape) - g1.sq());
+    let var = scale.sq() * (weibull_gamma(c(1.0) + c(2.0) / shape, corrections) - g1.sq());
     Weibull { scale, shape, location: loc, cv: var.powf(c(0.5)) / mean }
 }
 
 /// One call of r3PG's size routine for every cohort: relative height (from the heights before
 /// the call), bias terms, then dbh, basal area, height, crown length, crown width and pFS.
+///
+/// The relative height is `H / H̄` with `H̄ = Σ H N / Σ N`; where H̄ is 0 (every height 0, the
+/// default aH = 0) r3PG has 0/0 = NaN (D10), and with [`Corrections::D10`] 1: each cohort is
+/// as tall as the mean.
 ///
 /// `competition` is the stand competition index; `lai_total` is taken from the cohorts;
 /// `powers` remembers each cohort's powers between calls.
@@ -129,10 +167,16 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
     let hn = sp.iter().fold(zero, |a, s| a + s.height * s.stems_n);
     let n_sum = sp.iter().fold(zero, |a, s| a + s.stems_n);
     let mean_h = hn / n_sum;
+    let pi = c(pi(cx.corrections));
     for (i, s) in sp.iter_mut().enumerate() {
         let p = cx.pars[i];
         let d = cx.size_dist[i];
         let height_rel = s.height / mean_h;
+        let height_rel = if cx.corrections.has(Corrections::D10) {
+            R::select(mean_h.gt(zero), height_rel, c(1.0))
+        } else {
+            height_rel
+        };
         // the bias terms are updated in place (a copy of them costs more than their arithmetic
         // for wide lanes)
         let b = &mut s.bias;
@@ -145,6 +189,7 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
                 [d.Dlocation0, d.DlocationB, d.Dlocationrh, d.Dlocationt, d.DlocationC],
                 logs,
                 s.dbh.round(),
+                cx.corrections,
             );
             let ww = weibull(
                 [d.wsscale0, d.wsscaleB, d.wsscalerh, d.wsscalet, d.wsscaleC],
@@ -152,6 +197,7 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
                 [d.wslocation0, d.wslocationB, d.wslocationrh, d.wslocationt, d.wslocationC],
                 logs,
                 s.biom_tree.round() / c(10.0),
+                cx.corrections,
             );
             b.d_scale = dw.scale;
             b.d_shape = dw.shape;
@@ -193,7 +239,7 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
         let pw = &mut powers[i];
         let b = &s.bias;
         s.dbh = pw.pow(site::DBH, s.biom_tree / p.aWS, one / p.nWS) * (one + b.ws_rel);
-        s.basal_area = (s.dbh.sq() / c(4.0) * c(PI) * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
+        s.basal_area = (s.dbh.sq() / c(4.0) * pi * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
         let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, b, pw);
         s.height = height;
         let width = (p.aK
@@ -286,6 +332,23 @@ mod tests {
         assert!((g - 1.0).abs() > 4e-4 && (g - 1.0).abs() < 6e-4, "{g}");
         let g = gamma_stirling(3.0_f64);
         assert!((g - 2.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn exact_gamma_to_double_precision() {
+        let sqrt_pi = std::f64::consts::PI.sqrt();
+        for (x, want) in [
+            (1.0, 1.0),
+            (2.0, 1.0),
+            (1.5, sqrt_pi / 2.0),
+            (0.5, sqrt_pi),
+            (3.0, 2.0),
+            (1.1, 0.951_350_769_866_873_2),
+            (4.5, 11.631_728_396_567_45),
+        ] {
+            let g = gamma(x);
+            assert!((g - want).abs() <= 1e-14 * want, "Γ({x}) = {g}, want {want}");
+        }
     }
 
     #[test]

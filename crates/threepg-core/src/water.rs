@@ -5,16 +5,19 @@
 //! Water fluxes in mm/month (= kg m⁻² month⁻¹); conductances in m/s.
 
 use crate::catalogue::Parameters;
-use crate::constants::{E20, LAMBDA, LN2, MAX_SOIL_COND, RHO_AIR, VPD_CONV};
+use crate::constants::{ln2, E20, LAMBDA, MAX_SOIL_COND, RHO_AIR, VPD_CONV};
+use crate::corrections::Corrections;
 use crate::real::Real;
 use crate::state::{Cohort, MonthTables, Water};
 
 /// Within-canopy aerodynamic resistance (s/m) of each cohort (3-PGmix):
-/// `1/BL + (5 ΣLAI − 1/BL) exp(−ln2 (H/(Hmax/2))²)`, `1/BL` for the tallest, 0 without leaves.
+/// `1/BL + (5 ΣLAI − 1/BL) exp(−ln2 (H/(Hmax/2))²)`, `1/BL` for the tallest, 0 without leaves
+/// (ln 2 as r3PG's unless `corrections` has D13).
 #[inline(always)]
-pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
+pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], corrections: Corrections) {
     let c = R::cst;
     let zero = c(0.0);
+    let ln2 = c(ln2(corrections));
     let mut h_max = c(-f64::MAX);
     for s in sp.iter() {
         h_max = R::select(s.lai.gt(zero) & s.height.gt(h_max), s.height, h_max);
@@ -26,7 +29,7 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>]) {
         let r = R::select_with(
             s.height.eq(h_max),
             || inv_bl,
-            || inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(c(LN2) * (s.height / (h_max / c(2.0))).sq())).exp(),
+            || inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(ln2 * (s.height / (h_max / c(2.0))).sq())).exp(),
         );
         s.aero_resist = r.set_where(s.lai.eq(zero), zero);
     }
@@ -85,7 +88,7 @@ pub fn transpiration_pjs<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>],
 
 /// 3-PGmix transpiration (net radiation shared by fi, aerodynamic resistance per cohort, no
 /// clamp) and soil evaporation (resistance 5 ΣLAI; r3PG uses the first species' Qa and Qb).
-/// Returns the soil evaporation.
+/// Returns the soil evaporation. `corrections` (D13) chooses ln 2.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn transpiration_mix<R: Real>(
@@ -96,6 +99,7 @@ pub fn transpiration_mix<R: Real>(
     dl: R,
     days: R,
     conduct_soil: R,
+    corrections: Corrections,
 ) -> R {
     let c = R::cst;
     let zero = c(0.0);
@@ -108,7 +112,7 @@ pub fn transpiration_mix<R: Real>(
         let t = penman_monteith(days, s.conduct_canopy, rn, def_term, div, dl).set_where(s.lai.eq(zero), zero);
         s.transp_veg = R::select(none, zero, t);
     }
-    let vpd_soil = vpd_day * (lai_total * (-c(LN2)) / c(5.0)).exp();
+    let vpd_soil = vpd_day * (lai_total * (-c(ln2(corrections))) / c(5.0)).exp();
     let leafy = lai_total.gt(zero);
     let def_open = c(RHO_AIR) * c(LAMBDA) * (c(VPD_CONV) * vpd_soil);
     let def_so = R::select(leafy, def_open / (c(5.0) * lai_total), def_open);
@@ -120,13 +124,28 @@ pub fn transpiration_mix<R: Real>(
 
 /// Rainfall interception of each cohort: MaxIntcptn · min(1, ΣLAI/LAImaxIntcptn) · LAI share
 /// when LAImaxIntcptn > 0, else the constant fraction MaxIntcptn. Returns the total (mm).
+///
+/// r3PG's constant fraction is not weighted by the LAI share (D3), so n species intercept n
+/// times MaxIntcptn. With [`Corrections::D3`] it is `MaxIntcptn · LAI share`: the limit of the
+/// LAI-dependent form as LAImaxIntcptn → 0⁺ (3-PGpjs, Sands & Landsberg 2002, for one species;
+/// the share as 3-PGmix, Forrester & Tang 2016, weights it), so a stand intercepts at most
+/// MaxIntcptn and a leafless cohort nothing.
 #[inline(always)]
-pub fn interception<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], prcp: R, lai_total: R, shares: &[R]) -> R {
+pub fn interception<R: Real>(
+    sp: &mut [Cohort<R>],
+    pars: &[&Parameters<R>],
+    prcp: R,
+    lai_total: R,
+    shares: &[R],
+    corrections: Corrections,
+) -> R {
     let zero = R::cst(0.0);
     let mut total = zero;
+    let weighted = corrections.has(Corrections::D3);
     for (i, (s, p)) in sp.iter_mut().zip(pars).enumerate() {
         let by_lai = p.MaxIntcptn * R::cst(1.0).min(lai_total / p.LAImaxIntcptn) * shares[i];
-        s.prcp_interc_fract = R::select(p.LAImaxIntcptn.gt(zero), by_lai, p.MaxIntcptn);
+        let constant = if weighted { p.MaxIntcptn * shares[i] } else { p.MaxIntcptn };
+        s.prcp_interc_fract = R::select(p.LAImaxIntcptn.gt(zero), by_lai, constant);
         s.prcp_interc = prcp * s.prcp_interc_fract;
         total += s.prcp_interc;
     }
@@ -203,7 +222,11 @@ mod tests {
         let mut sp = vec![Cohort::<f64>::zero(); 2];
         let p = Parameters::defaults();
         let pars = [&p, &p];
-        let total = interception(&mut sp, &pars, 100.0, 0.0, &[0.0, 0.0]);
+        let total = interception(&mut sp, &pars, 100.0, 0.0, &[0.0, 0.0], Corrections::NONE);
         assert_eq!(total, 30.0); // two species, 0.15 each: r3PG's double counting
+                                 // D3: weighted by the LAI shares, the stand intercepts MaxIntcptn, a leafless one nothing
+        let total = interception(&mut sp, &pars, 100.0, 4.0, &[0.25, 0.75], Corrections::D3);
+        assert!((total - 15.0).abs() < 1e-12, "{total}");
+        assert_eq!(interception(&mut sp, &pars, 100.0, 0.0, &[0.0, 0.0], Corrections::D3), 0.0);
     }
 }

@@ -96,7 +96,7 @@ fn runs_are_deterministic_and_independent_of_earlier_runs() {
     let mut a = FullOutput::new();
     let mut b = FullOutput::new();
     run(&inputs, &RunOptions::default(), &mut a);
-    run(&inputs, &RunOptions { first_call: true }, &mut FullOutput::new());
+    run(&inputs, &RunOptions { first_call: true, ..RunOptions::default() }, &mut FullOutput::new());
     run(&inputs, &RunOptions::default(), &mut b);
     for m in 0..a.n_months() {
         for &v in Var::ALL {

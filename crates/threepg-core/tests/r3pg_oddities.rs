@@ -113,7 +113,7 @@ fn d5_first_call_changes_nothing_without_bias_or_mixture() {
     let inputs = example();
     let run_with = |first_call| {
         let mut out = FullOutput::new();
-        run(&inputs, &RunOptions { first_call }, &mut out);
+        run(&inputs, &RunOptions { first_call, ..RunOptions::default() }, &mut out);
         (1..out.n_months()).map(|m| out.get(m, 0, Var::dbh).unwrap()).collect::<Vec<_>>()
     };
     assert_eq!(run_with(false), run_with(true));

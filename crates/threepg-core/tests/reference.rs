@@ -85,7 +85,7 @@ fn every_reference_case_matches_r3pg() {
                 continue;
             }
             let mut out = FullOutput::new();
-            run(&inputs, &RunOptions { first_call }, &mut out);
+            run(&inputs, &RunOptions { first_call, ..RunOptions::default() }, &mut out);
             let (failures, worst, n, not_bitwise) = compare(&out, &names, &table);
             total_not_bitwise += not_bitwise;
             println!(

@@ -42,7 +42,7 @@ pub(crate) fn prepare_site(table: &Table, warnings: &mut Vec<String>) -> Result<
             format!("latitude {latitude} is outside [-90, 90]", latitude = Num(latitude)),
         ));
     }
-    let day_length = threepg_core::solar::day_length_fraction(latitude);
+    let day_length = threepg_core::solar::day_length_fraction(latitude, threepg_core::Corrections::NONE);
     if let Some(m) = day_length.iter().position(|&d| d <= 0.0) {
         return Err(InputError::invalid(
             latitude_at,
