@@ -28,7 +28,7 @@ impl Corrections {
     pub const D1: Corrections = Corrections(1 << 1);
     /// D3: interception with LAImaxIntcptn ≤ 0 is MaxIntcptn weighted by the LAI share.
     pub const D3: Corrections = Corrections(1 << 3);
-    /// D4: stress mortality of a cohort without trees removes nothing (no 0/0).
+    /// D4: a cohort without trees neither grows nor dies (no 0/0).
     pub const D4: Corrections = Corrections(1 << 4);
     /// D7: the frost modifier is floored at 0.
     pub const D7: Corrections = Corrections(1 << 7);
@@ -45,7 +45,8 @@ impl Corrections {
     /// D15: every due thinning event of a month is applied in that month; the foliage debt is
     /// thinned in leafy months too.
     pub const D15: Corrections = Corrections(1 << 15);
-    /// D16: a new cohort's LAI and mean tree mass are set in the month it is planted.
+    /// D16: a new cohort enters at the end of its planting month with its tabled stocks (no
+    /// litterfall, root turnover nor mortality that month, nothing of the months before).
     pub const D16: Corrections = Corrections(1 << 16);
     /// Every correction there is.
     pub const ALL: Corrections = Corrections(

@@ -259,7 +259,9 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             if t.age >= 0.0 {
                 set_stocks(co, &inputs.species[s]);
             }
-            foliage_into_debt(co, stand.sim.dormant(s, month));
+            let d = stand.sim.dormant(s, month);
+            co.biom_foliage_debt = R::select(d, co.biom_foliage, co.biom_foliage_debt);
+            co.biom_foliage = co.biom_foliage.set_where(d, zero);
             if t.age >= 0.0 {
                 co.biom_tree = co.biom_stem * c(1000.0) / co.stems_n;
                 co.dbh = (co.biom_tree / p.aWS).powf(c(1.0) / p.nWS);
@@ -387,10 +389,10 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     fn new_cohorts(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             if self.tables[s].age == 0.0 {
-                set_stocks(co, &self.sim.inputs.species[s]);
                 if self.sim.corrections.has(Corrections::D16) {
-                    plant(co, &self.tables[s], self.sim.dormant(s, self.month));
+                    *co = Cohort::zero(); // the state of the months before it existed goes
                 }
+                set_stocks(co, &self.sim.inputs.species[s]);
                 self.b_cor = R::Mask::splat(true);
             }
         }
@@ -552,8 +554,9 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
             co.npp_fract_root = root;
             co.npp_fract_stem = stem;
             co.npp_fract_foliage = foliage;
-            let first_dormant = !self.dormant_before[s];
-            allocation::grow(co, p, self.npp[s], self.tables[s].gamma_f, self.dormant_now[s], first_dormant);
+            let first_dormant = self.dormant_now[s] & !self.dormant_before[s];
+            let resting = mortality::resting(co, self.dormant_now[s], self.tables[s].age, self.sim.corrections);
+            allocation::grow(co, p, self.npp[s], self.tables[s].gamma_f, resting, first_dormant);
         }
     }
 
@@ -613,8 +616,8 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
     #[inline(always)]
     fn stress_mortality(&mut self) {
         for (s, co) in self.cohorts.iter_mut().enumerate() {
-            let (gamma_n, dormant) = (self.tables[s].gamma_n, self.dormant_now[s]);
-            self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], gamma_n, dormant, self.sim.corrections);
+            let resting = mortality::resting(co, self.dormant_now[s], self.tables[s].age, self.sim.corrections);
+            self.b_cor = self.b_cor | mortality::stress(co, self.pars[s], self.tables[s].gamma_n, resting);
         }
         if self.b_cor.any() {
             self.update_tree_mass_and_lai();
@@ -630,7 +633,8 @@ impl<'s, 'a, R: Real> Stand<'s, 'a, R> {
         self.bap.extend(self.cohorts.iter().map(|s| s.basal_area / ba_total));
         for (s, co) in self.cohorts.iter_mut().enumerate() {
             co.basal_area_prop = self.bap[s];
-            self.b_cor = self.b_cor | mortality::self_thinning(co, self.pars[s], self.bap[s], self.dormant_now[s]);
+            let resting = mortality::resting(co, self.dormant_now[s], self.tables[s].age, self.sim.corrections);
+            self.b_cor = self.b_cor | mortality::self_thinning(co, self.pars[s], self.bap[s], resting);
         }
         if self.b_cor.any() {
             self.update_tree_mass_and_lai();
@@ -671,24 +675,6 @@ fn set_stocks<R: Real>(co: &mut Cohort<R>, input: &crate::inputs::Species<R>) {
     co.biom_stem = input.biom_stem;
     co.biom_foliage = input.biom_foliage;
     co.biom_root = input.biom_root;
-}
-
-/// Where `dormant`, the foliage goes into the debt (a cohort that starts, or with D16 is
-/// planted, in its leafless season).
-#[inline(always)]
-fn foliage_into_debt<R: Real>(co: &mut Cohort<R>, dormant: R::Mask) {
-    co.biom_foliage_debt = R::select(dormant, co.biom_foliage, co.biom_foliage_debt);
-    co.biom_foliage = co.biom_foliage.set_where(dormant, R::cst(0.0));
-}
-
-/// [`Corrections::D16`]: a cohort planted this month (its tabled stocks just set) gets what the
-/// initial state gives a cohort, its foliage into the debt if leafless, its mean stem mass and
-/// LAI, before this month's size correction and light. r3PG sets these only at the end of the
-/// month, so a new cohort absorbs no light in its first month but loses litter and roots.
-#[inline(always)]
-fn plant<R: Real>(co: &mut Cohort<R>, t: &MonthTables<R>, dormant: R::Mask) {
-    foliage_into_debt(co, dormant);
-    update_tree_mass_and_lai(std::slice::from_mut(co), std::slice::from_ref(t));
 }
 
 /// Mean stem mass per tree (kg; 0 without trees) and LAI from the current stocks.

@@ -43,26 +43,38 @@ impl<R: Real> Stocks<R> {
     }
 }
 
+/// Where a cohort neither grows nor dies this month (the `dormant` mask that growth,
+/// stress mortality and self-thinning take): in r3PG its leafless season (`dormant`).
+///
+/// r3PG lets a cohort without trees (not planted yet, or removed) grow and die: its loss per
+/// tree is 0/0 = NaN, and so are its partitioning fractions at negative ages (the age
+/// modifier), and the NaN reaches every species through ΣLAI (D4). With
+/// [`Corrections::D4`] a cohort without trees rests (no trees, no growth nor mortality: the
+/// mean tree's loss `m · W / N` of Sands & Landsberg 2002 exists only where N > 0).
+///
+/// r3PG sets a new cohort's stocks at the start of the month in which its age (at the end of
+/// the month) is 0, then takes litterfall, root turnover and mortality from them without
+/// giving it light (D16). With [`Corrections::D16`] it rests in that month: it enters at age
+/// 0, at the end of the month, with its tabled stocks and trees.
+#[inline(always)]
+pub fn resting<R: Real>(s: &Cohort<R>, dormant: R::Mask, age: f64, corrections: Corrections) -> R::Mask {
+    if corrections.has(Corrections::D16) && age == 0.0 {
+        return R::Mask::splat(true);
+    }
+    if corrections.has(Corrections::D4) {
+        dormant | s.stems_n.eq(R::cst(0.0))
+    } else {
+        dormant
+    }
+}
+
 /// Stress mortality of a cohort in a leafy month with gammaN > 0 (%/year):
 /// `min(gammaN · N / 12 / 100, N)` trees die. Returns the lanes where trees were removed.
-/// In dormant months the output is 0; otherwise r3PG keeps the last value.
-///
-/// r3PG also applies it to a cohort without trees, whose loss per tree is 0/0 = NaN (D4);
-/// with [`Corrections::D4`] such a cohort loses nothing (no trees, no mortality: the mean
-/// tree's loss `m · W / N` of Sands & Landsberg 2002 applies only where N > 0).
+/// In dormant months (see [`resting`]) the output is 0; otherwise r3PG keeps the last value.
 #[inline(always)]
-pub fn stress<R: Real>(
-    s: &mut Cohort<R>,
-    p: &Parameters<R>,
-    gamma_n: R,
-    dormant: R::Mask,
-    corrections: Corrections,
-) -> R::Mask {
+pub fn stress<R: Real>(s: &mut Cohort<R>, p: &Parameters<R>, gamma_n: R, dormant: R::Mask) -> R::Mask {
     let zero = R::cst(0.0);
-    let mut active = !dormant & gamma_n.gt(zero);
-    if corrections.has(Corrections::D4) {
-        active = active & s.stems_n.gt(zero);
-    }
+    let active = !dormant & gamma_n.gt(zero);
     if active.any() {
         let dead = (gamma_n * s.stems_n / R::cst(12.0) / R::cst(100.0)).min(s.stems_n);
         Stocks::of(s).without(p, dead).store(s, active);
@@ -148,23 +160,25 @@ mod tests {
         s.biom_stem = 120.0;
         s.biom_root = 24.0;
         s.biom_foliage = 6.0;
-        let did = stress(&mut s, &p, 2.0, false, Corrections::NONE);
+        let did = stress(&mut s, &p, 2.0, false);
         assert!(did);
         assert_eq!(s.mort_stress, 2.0); // 2 %/year of 1200 trees in one month
         assert_eq!(s.stems_n, 1198.0);
         assert!((s.biom_stem - (120.0 - 0.5 * 2.0 * 0.1)).abs() < 1e-12);
         assert_eq!(s.biom_foliage, 6.0);
         // dormant: no mortality, output 0
-        let did = stress(&mut s, &p, 2.0, true, Corrections::NONE);
+        let did = stress(&mut s, &p, 2.0, true);
         assert!(!did);
         assert_eq!(s.mort_stress, 0.0);
-        // a cohort without trees: NaN stocks, or (D4) nothing removed
+        // a cohort without trees: NaN stocks, or (D4) it rests
         let mut empty = Cohort::<f64>::zero();
         empty.biom_stem = 1.0;
-        let mut nan = empty;
-        assert!(stress(&mut nan, &p, 2.0, false, Corrections::NONE));
-        assert!(nan.biom_stem.is_nan());
-        assert!(!stress(&mut empty, &p, 2.0, false, Corrections::D4));
-        assert_eq!((empty.biom_stem, empty.mort_stress), (1.0, 0.0));
+        let rests = resting(&empty, false, 5.0, Corrections::NONE);
+        assert!(stress(&mut empty, &p, 2.0, rests));
+        assert!(empty.biom_stem.is_nan());
+        let empty = Cohort::<f64>::zero();
+        assert!(resting(&empty, false, 5.0, Corrections::D4));
+        assert!(!resting(&s, false, 5.0, Corrections::D4));
+        assert!(resting(&s, false, 0.0, Corrections::D16) && !resting(&s, false, 0.0, Corrections::D4));
     }
 }
