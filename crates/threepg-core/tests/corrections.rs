@@ -107,7 +107,7 @@ fn d4_a_cohort_without_trees_rests() {
         }
     }
     for m in rows(&new) {
-        assert!(new.get(m, 1, Var::biom_stem).map_or(true, f64::is_finite), "month {m}");
+        assert!(new.get(m, 1, Var::biom_stem).into_iter().all(f64::is_finite), "month {m}");
     }
     // the established cohort grows on; the new one from its tabled stocks, losing trees at gammaN1
     let last = new.n_months() - 1;
