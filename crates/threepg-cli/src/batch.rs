@@ -70,7 +70,7 @@ pub fn run_sets(
     sets: &Path,
     vars: &[Var],
     at: &str,
-    first_call: bool,
+    run_options: RunOptions,
     math: Math,
     outs: &Outputs,
     table_out: Option<Output>,
@@ -91,12 +91,7 @@ pub fn run_sets(
         Math::Exact => Kernel::Libm,
         Math::Fast => Kernel::Vector,
     };
-    let opts = BatchOptions {
-        kernel,
-        run_options: RunOptions { first_call },
-        progress: Some(&report),
-        ..BatchOptions::default()
-    };
+    let opts = BatchOptions { kernel, run_options, progress: Some(&report), ..BatchOptions::default() };
     let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
     progress.finish();
     // each kept value as (run, species, variable, date, value)
@@ -125,7 +120,8 @@ pub fn run_sets(
     };
     match table_out {
         Some(t) if format == Format::Parquet => outs.write(t, |w| {
-            let mut pq = ParquetTable::new(w, &["run", "species", "variable", "date"], "value")?;
+            let meta = crate::output::run_metadata(&run_options);
+            let mut pq = ParquetTable::new(w, &["run", "species", "variable", "date"], "value", &meta)?;
             for (run, species, var, date, v) in rows() {
                 pq.push(&[run, species, var, &date], v)?;
             }

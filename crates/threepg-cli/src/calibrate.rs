@@ -21,7 +21,7 @@ use threepg_calibration::nuts::{self, NutsOptions};
 use threepg_calibration::optimise::{self, Estimate, Method as Optimiser, MultiStart, Stopping};
 use threepg_calibration::summary::Summary;
 use threepg_calibration::{prior, Draws};
-use threepg_core::{Inputs, Observation, RunOptions};
+use threepg_core::{Inputs, Observation};
 use threepg_diff::Objective as Target;
 use threepg_problem::{Bulk, Objective, ParameterSpace, Posterior, StandObjective};
 
@@ -155,6 +155,7 @@ struct Problem {
 
 impl Problem {
     fn load(args: &CalibrateArgs) -> Result<Self, Failure> {
+        let options = args.input.run_options()?;
         let inputs = crate::load(&args.input)?;
         let space = crate::sensitivity::read_space(&args.priors, args.allow_outside_defaults, "calibration")?;
         let space = if args.parameters.is_empty() {
@@ -183,7 +184,7 @@ impl Problem {
         };
         let likelihood = StandObjective::new(&inputs, &Target::LogLikelihood(ll), &space)
             .map_err(Failure::input)?
-            .with_options(RunOptions { first_call: args.input.first_call })
+            .with_options(options)
             .with_kernel(kernel);
         Ok(Problem { inputs, observations, space, likelihood })
     }
@@ -494,12 +495,13 @@ fn sample_and_write(
     outs.write(summary_file, |w| w.write_all(table.to_csv().as_bytes()))?;
     let observed = Observed { variables: observed_variables(&problem.observations, &problem.inputs) };
     let store = args.output_dir.join("posterior.zarr");
-    let attributes = [
+    let mut attributes = vec![
         ("inference_library", "threepg".to_string()),
         ("inference_library_version", env!("CARGO_PKG_VERSION").to_string()),
         ("sampling_method", format!("{:?}", args.method).to_lowercase()),
         ("seed", args.seed.to_string()),
     ];
+    attributes.extend(crate::output::run_metadata(problem.likelihood.options()));
     write_zarr(&store, &natural, Some(&observed), &attributes).map_err(calibration_error)?;
     crate::files::write_stdout(|w| print_summary(w, &table))?;
     println!(

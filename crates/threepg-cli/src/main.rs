@@ -24,7 +24,7 @@ use output::Format;
 use select::Selection;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use threepg_core::{run, FullOutput, Inputs, RunOptions, Settings, Var, OUTPUTS, PARAMETERS, SIZE_DIST};
+use threepg_core::{run, Corrections, FullOutput, Inputs, RunOptions, Settings, Var, OUTPUTS, PARAMETERS, SIZE_DIST};
 
 #[derive(Parser)]
 #[command(name = "threepg", version, about = "The 3-PG forest growth model, exactly as r3PG 0.1.7 computes it")]
@@ -193,6 +193,29 @@ struct InputArgs {
     /// D15); without it such a thinning table is an error.
     #[arg(long)]
     replay_past_thinnings: bool,
+    /// Correct behaviours of r3PG 0.1.7 that look wrong (docs/r3pg-differences.md): `all`, or
+    /// names comma-separated from D1, D3, D4, D7, D8, D10, D11, D12, D13, D15, D16. Without it
+    /// the model is r3PG's bit for bit.
+    #[arg(long, value_name = "all|D1,D3,...")]
+    correct: Option<String>,
+}
+
+impl InputArgs {
+    /// The run options of `--first-call` and `--correct`; says on standard error which
+    /// corrections are on.
+    fn run_options(&self) -> Result<RunOptions, Failure> {
+        let corrections = match &self.correct {
+            Some(text) => text.parse::<Corrections>().map_err(|e| Failure::input(format!("--correct: {e}")))?,
+            None => Corrections::NONE,
+        };
+        if !corrections.is_empty() {
+            eprintln!(
+                "note: corrections of r3PG's behaviours on: {corrections} (docs/r3pg-differences.md); \
+                 the results are not r3PG 0.1.7's"
+            );
+        }
+        Ok(RunOptions { first_call: self.first_call, corrections })
+    }
 }
 
 #[derive(Args)]
@@ -289,10 +312,10 @@ fn load(args: &InputArgs) -> Result<Inputs<f64>, Failure> {
     Ok(prepared.inputs)
 }
 
-fn simulate(args: &InputArgs) -> Result<(Inputs<f64>, FullOutput), Failure> {
+fn simulate(args: &InputArgs, options: &RunOptions) -> Result<(Inputs<f64>, FullOutput), Failure> {
     let inputs = load(args)?;
     let mut result = FullOutput::new();
-    run(&inputs, &RunOptions { first_call: args.first_call }, &mut result);
+    run(&inputs, options, &mut result);
     Ok((inputs, result))
 }
 
@@ -361,17 +384,20 @@ fn file_output(output: &Option<PathBuf>) -> Option<&Path> {
     output.as_deref().filter(|p| !is_stdout(p))
 }
 
-/// Writes the table of one run into `table` (a file) or to standard output.
+/// Writes the table of one run into `table` (a file) or to standard output; a Parquet file gets
+/// the metadata of `options` ([`output::run_metadata`]).
 fn write_table(
     outs: &Outputs,
     table: Option<files::Output>,
     format: Format,
-    result: &FullOutput,
+    (result, options): (&FullOutput, &RunOptions),
     names: &[&str],
     sel: &Selection,
 ) -> Result<(), Failure> {
     match table {
-        Some(t) if format == Format::Parquet => outs.write(t, |w| output::write_parquet(w, result, names, sel)),
+        Some(t) if format == Format::Parquet => {
+            outs.write(t, |w| output::write_parquet(w, result, names, sel, &output::run_metadata(options)))
+        }
         Some(t) => outs.write(t, |w| output::write_text(format, w, result, names, sel)),
         None => write_stdout(|w| output::write_text(format, w, result, names, sel)),
     }
@@ -415,10 +441,11 @@ fn execute(command: &Command) -> Result<(), Failure> {
             if format == Format::Wide {
                 return Err(Failure::input("--parameter-sets writes the long table run,species,variable,date,value (CSV or Parquet); --format wide applies to single runs"));
             }
+            let options = input.run_options()?;
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
             let inputs = load(input)?;
-            batch::run_sets(&inputs, sets, &sel.variables, at, input.first_call, *math, &outs, table, format)?;
+            batch::run_sets(&inputs, sets, &sel.variables, at, options, *math, &outs, table, format)?;
             outs.commit()
         }
         Command::Run { input, selection, output, format, plot, plot_args, parameter_sets: None, at: _, math: _ } => {
@@ -439,7 +466,8 @@ fn execute(command: &Command) -> Result<(), Failure> {
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
             let pic = plot.as_deref().map(|p| outs.add(p)).transpose()?;
-            let (inputs, result) = simulate(input)?;
+            let options = input.run_options()?;
+            let (inputs, result) = simulate(input, &options)?;
             let names: Vec<&str> = inputs.species.iter().map(|s| s.name.as_str()).collect();
             if let Some(pic) = pic {
                 let vars = if selection.variables.is_none() && selection.groups.is_none() {
@@ -449,7 +477,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 };
                 draw(&outs, pic, &inputs, &result, &vars, plot_args)?;
             }
-            write_table(&outs, table, format, &result, &names, &sel)?;
+            write_table(&outs, table, format, (&result, &options), &names, &sel)?;
             outs.commit()
         }
         Command::Plot { input, variables, output, plot_args } => {
@@ -459,12 +487,13 @@ fn execute(command: &Command) -> Result<(), Failure> {
             check_plot_path(output)?;
             let mut outs = Outputs::new();
             let pic = outs.add(output)?;
-            let (inputs, result) = simulate(input)?;
+            let (inputs, result) = simulate(input, &input.run_options()?)?;
             draw(&outs, pic, &inputs, &result, &vars, plot_args)?;
             outs.commit()
         }
         Command::Gradient { input, wrt, objective, observations: obs_path, sigma, mode, output } => {
             let path = file_output(output);
+            let options = input.run_options()?;
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
             let inputs = load(input)?;
@@ -482,7 +511,6 @@ fn execute(command: &Command) -> Result<(), Failure> {
                 GradientMode::Forward => threepg_diff::Mode::Forward,
                 GradientMode::Reverse => threepg_diff::Mode::Reverse,
             };
-            let options = RunOptions { first_call: input.first_call };
             let g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(Failure::input)?;
             if g.value.is_nan() {
                 // the library reports NaN derivatives for a NaN objective; say why

@@ -4,13 +4,14 @@
 
 use crate::select::Selection;
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
+use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
 use std::io::{self, Write};
 use std::path::Path;
 use std::sync::Arc;
-use threepg_core::{FullOutput, YearMonth};
+use threepg_core::{FullOutput, RunOptions, YearMonth};
 
 /// Output table layouts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -173,6 +174,17 @@ pub fn write_wide(w: &mut dyn Write, out: &FullOutput, species: &[&str], sel: &S
 /// (a few tens of MB) whatever the length of the table.
 const ROW_GROUP: usize = 1 << 17;
 
+/// The metadata of outputs that describe how the model ran: `threepg_corrections` (the names
+/// of the corrections, `D1,D7`) where any correction of r3PG's behaviours is on; nothing for
+/// r3PG's own model.
+pub fn run_metadata(options: &RunOptions) -> Vec<(&'static str, String)> {
+    if options.corrections.is_empty() {
+        Vec::new()
+    } else {
+        vec![("threepg_corrections", options.corrections.to_string())]
+    }
+}
+
 /// A Parquet table of text columns and one double column, written row group by row group.
 pub struct ParquetTable<W: Write + Send> {
     writer: SerializedFileWriter<W>,
@@ -181,12 +193,16 @@ pub struct ParquetTable<W: Write + Send> {
 }
 
 impl<W: Write + Send> ParquetTable<W> {
-    /// A table with the UTF-8 columns `text` and the double column `value` (all required).
-    pub fn new(w: W, text: &[&str], value: &str) -> io::Result<Self> {
+    /// A table with the UTF-8 columns `text` and the double column `value` (all required), and
+    /// the file's key-value metadata `metadata` (see [`run_metadata`]).
+    pub fn new(w: W, text: &[&str], value: &str, metadata: &[(&str, String)]) -> io::Result<Self> {
         let fields: String = text.iter().map(|c| format!("REQUIRED BYTE_ARRAY {c} (UTF8); ")).collect();
         let schema = parse_message_type(&format!("message threepg_output {{ {fields}REQUIRED DOUBLE {value}; }}"))
             .map_err(io::Error::other)?;
-        let props = Arc::new(WriterProperties::builder().build());
+        let metadata: Vec<KeyValue> = metadata.iter().map(|(k, v)| KeyValue::new(k.to_string(), v.clone())).collect();
+        let props = Arc::new(
+            WriterProperties::builder().set_key_value_metadata((!metadata.is_empty()).then_some(metadata)).build(),
+        );
         let writer = SerializedFileWriter::new(w, Arc::new(schema), props).map_err(io::Error::other)?;
         Ok(Self { writer, text: vec![Vec::new(); text.len()], values: Vec::new() })
     }
@@ -231,9 +247,15 @@ impl<W: Write + Send> ParquetTable<W> {
 }
 
 /// The long layout as Parquet: columns date, species, group, variable (UTF-8) and value
-/// (double), written row group by row group.
-pub fn write_parquet<W: Write + Send>(w: W, out: &FullOutput, species: &[&str], sel: &Selection) -> io::Result<()> {
-    let mut table = ParquetTable::new(w, &["date", "species", "group", "variable"], "value")?;
+/// (double), written row group by row group, with the file metadata `metadata`.
+pub fn write_parquet<W: Write + Send>(
+    w: W,
+    out: &FullOutput,
+    species: &[&str],
+    sel: &Selection,
+    metadata: &[(&str, String)],
+) -> io::Result<()> {
+    let mut table = ParquetTable::new(w, &["date", "species", "group", "variable"], "value", metadata)?;
     for_each_cell(out, species, sel, |c| table.push(&[c.date, c.species, c.group, c.variable], c.value))?;
     table.finish()
 }

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use threepg_batch::{BatchOptions, Kernel};
 use threepg_calibration::predictive::{self, Band};
 use threepg_calibration::{arviz, Draws};
-use threepg_core::{Inputs, RunOptions, Var};
+use threepg_core::{Inputs, Var};
 use threepg_diff::Objective as Target;
 use threepg_problem::StandObjective;
 
@@ -104,6 +104,7 @@ pub fn execute(args: &PredictArgs) -> Result<(), Failure> {
     if let Some(p) = &args.plot {
         crate::check_plot_path(p)?;
     }
+    let run_options = args.input.run_options()?;
     let mut outs = Outputs::new();
     let table = crate::file_output(&args.output).map(|p| outs.add(p)).transpose()?;
     let picture = args.plot.as_deref().map(|p| outs.add(p)).transpose()?;
@@ -136,7 +137,7 @@ pub fn execute(args: &PredictArgs) -> Result<(), Failure> {
             Math::Exact => Kernel::Libm,
             Math::Fast => Kernel::Vector,
         },
-        run_options: RunOptions { first_call: args.input.first_call },
+        run_options,
         ..BatchOptions::default()
     };
     let probabilities: Vec<f64> = percent.iter().map(|p| p / 100.0).collect();

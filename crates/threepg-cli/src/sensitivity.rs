@@ -13,7 +13,7 @@ use clap::{Args, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use threepg_batch::Kernel;
-use threepg_core::{Inputs, RunOptions, Var};
+use threepg_core::{Inputs, Var};
 use threepg_diff::{Objective as Target, Reduce};
 use threepg_problem::{Bulk, OutsideDefault, ParameterSpace, SpaceError};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions, Factor, Matrix, Problem};
@@ -568,6 +568,7 @@ struct Stand {
 
 impl Stand {
     fn load(args: &StandArgs) -> Result<Self, Failure> {
+        let options = args.input.run_options()?;
         let inputs = crate::load(&args.input)?;
         let space = args.factors.space()?;
         let likelihood = match &args.observations {
@@ -596,7 +597,6 @@ impl Stand {
             Math::Exact => Kernel::Libm,
             Math::Fast => Kernel::Vector,
         };
-        let options = RunOptions { first_call: args.input.first_call };
         let problem = StandProblem::new(&inputs, &named, &space, options, kernel).map_err(Failure::input)?;
         Ok(Stand { problem, strict: args.strict })
     }

@@ -444,3 +444,50 @@ fn gradients_are_a_tidy_table_and_nan_objectives_have_nan_derivatives() {
     assert_eq!(stdout(&o), "input,species,value\nobjective,,NaN\nalphaCx,Picea abies,NaN\n");
     assert!(stderr(&o).contains("correct_bias = 1"), "{}", stderr(&o));
 }
+
+/// `--correct`: a name that is not a correction, or an entry without one, is a usage error that
+/// names the option and lists the valid names, before any output is made; with corrections
+/// on, standard error and the Parquet metadata say which, and the values are not r3PG's.
+#[test]
+fn corrections_are_checked_and_reported() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out.csv");
+    let o = threepg(&["run", "--example", "--correct", "D1,D99", "-o", s(&out)]);
+    assert_input_error(&o, &["--correct: `D99` is not a correction", "all, none, D1, D3, D4, D7, D8, D10"]);
+    assert!(!out.exists());
+    let wrt = ["--wrt", "alphaCx", "--objective", "variable:biom_stem@last"];
+    let o = threepg(&[&["gradient", "--example", "--correct", "D14"][..], &wrt].concat());
+    assert_input_error(&o, &["--correct: D14 has no correction"]);
+    let factors = tmp.path().join("factors.csv");
+    fs::write(&factors, "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\n").unwrap();
+    let o = threepg(&["sensitivity", "morris", "--example", "--factors", s(&factors), "--correct", "x"]);
+    assert_input_error(&o, &["--correct: `x` is not a correction"]);
+
+    let args = ["run", "--example", "--variables", "volume_change", "--every", "year"];
+    let plain = threepg(&args);
+    assert!(plain.status.success() && !stderr(&plain).contains("corrections"), "{}", stderr(&plain));
+    let corrected = threepg(&[&args[..], &["--correct", "d8"]].concat());
+    assert!(corrected.status.success(), "{}", stderr(&corrected));
+    assert!(stderr(&corrected).contains("note: corrections of r3PG's behaviours on: D8"), "{}", stderr(&corrected));
+    assert_eq!(stdout(&plain).lines().count(), stdout(&corrected).lines().count());
+    assert_ne!(stdout(&plain), stdout(&corrected));
+
+    let metadata = |args: &[&str]| {
+        let pq = tmp.path().join("out.parquet");
+        let o = threepg(&[args, &["-o", s(&pq)]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let reader = SerializedFileReader::new(fs::File::open(&pq).unwrap()).unwrap();
+        let kv = reader.metadata().file_metadata().key_value_metadata().cloned().unwrap_or_default();
+        kv.into_iter().find(|k| k.key == "threepg_corrections").and_then(|k| k.value)
+    };
+    assert_eq!(metadata(&args), None);
+    assert_eq!(
+        metadata(&[&args[..], &["--correct", "all"]].concat()).as_deref(),
+        Some("D1,D3,D4,D7,D8,D10,D11,D12,D13,D15,D16")
+    );
+    let sets = tmp.path().join("sets.csv");
+    fs::write(&sets, "run,alphaCx\na,0.3\nb,0.4\n").unwrap();
+    let batch = ["run", "--example", "--parameter-sets", s(&sets), "--variables", "biom_stem", "--correct", "D7,D1"];
+    assert_eq!(metadata(&batch).as_deref(), Some("D1,D7"));
+}

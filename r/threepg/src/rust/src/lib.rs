@@ -133,7 +133,7 @@ fn prepare(tables: &List) -> Result<(Inputs<f64>, Vec<String>)> {
 }
 
 fn run_options(first_call: bool) -> RunOptions {
-    RunOptions { first_call }
+    RunOptions { first_call, ..RunOptions::default() }
 }
 
 /// Days since 1970-01-01 of the last day of month `m` of `year` (R's Date).
