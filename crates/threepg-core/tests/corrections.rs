@@ -353,16 +353,19 @@ fn all_corrections_together() {
     }
 }
 
-/// The largest relative change `|c − r| / max(|c|, |r|)` of each output group over every cell
-/// of the 22 reference cases where both values are finite, per correction (up to 2 where the
-/// sign changes; 1 where one of them is 0), the same for the stem biomass of the last month,
-/// and the number of cases that move at all. Prints the table of `docs/r3pg-differences.md`
-/// (`cargo test --release -p threepg-core --test corrections effect -- --nocapture`).
+/// What each correction changes in the 22 reference cases, as the table of
+/// `docs/r3pg-differences.md` (`cargo test --release -p threepg-core --test corrections effect
+/// -- --nocapture` prints it): per output group, the largest change of a variable of a species
+/// in some month relative to that variable's largest magnitude in the r3PG run,
+/// `max_m |c_m − r_m| / max_m |r_m|`, over the cells where both are finite; the largest relative
+/// change `|c − r| / max(|c|, |r|)` of the stem biomass in the last month; and the number of
+/// cases in which any value changes.
 ///
 /// Checks that no correction makes a value finite in one run only (on these cases), and which
-/// corrections the cases trigger: their triggers (kF > 1, LAImaxIntcptn ≤ 0 in a mixture, an
-/// empty cohort with gammaN > 0, aH = 0 with a relative-height exponent, leafgrow or leaffall
-/// 12 in the south, thinnings due together with trees to remove) are in none of them.
+/// corrections the cases trigger: their triggers (kF > 1, LAImaxIntcptn ≤ 0 in a mixture or a
+/// leafless stand, an empty cohort with gammaN > 0, aH = 0 with a relative-height exponent,
+/// leafgrow or leaffall in December with a southern season, thinnings due together with trees
+/// to remove) are in none of them.
 #[test]
 fn effect_on_reference_cases() {
     let Some(shared) = shared::dir() else { return };
@@ -372,52 +375,47 @@ fn effect_on_reference_cases() {
     let defaults: Vec<FullOutput> = cases.iter().map(r3pg).collect();
     let untriggered =
         [Corrections::D3, Corrections::D4, Corrections::D7, Corrections::D10, Corrections::D11, Corrections::D15];
-    println!("| correction | {} | biom_stem at the end | cases moved |", groups.join(" | "));
+    println!("| correction | {} | biom_stem at the end | cases changed |", groups.join(" | "));
     println!("|---|{}---|---|", "---|".repeat(groups.len()));
     let singles = Corrections::ALL.numbers().map(|n| Corrections::of(n).unwrap());
     for corr in singles.chain([Corrections::ALL]) {
         let mut worst = vec![0.0f64; groups.len()];
-        let (mut end, mut moved) = (0.0f64, 0);
+        let (mut end, mut changed) = (0.0f64, 0);
         for (inputs, old) in cases.iter().zip(&defaults) {
             let new = run_with(inputs, corr);
-            let rel = |a: f64, b: f64| {
-                let scale = a.abs().max(b.abs());
-                if scale > 0.0 {
-                    (a - b).abs() / scale
-                } else {
-                    0.0
-                }
-            };
-            let mut case_moved = false;
-            for m in 0..old.n_months() {
-                for s in 0..old.n_species {
-                    for &v in Var::ALL {
-                        let g = groups.iter().position(|&g| g == v.info().group).unwrap();
+            let finite = |x: Option<f64>| x.filter(|x| x.is_finite());
+            let mut case_changed = false;
+            for s in 0..old.n_species {
+                for &v in Var::ALL {
+                    let g = groups.iter().position(|&g| g == v.info().group).unwrap();
+                    let (mut scale, mut diff) = (0.0f64, 0.0f64);
+                    for m in 0..old.n_months() {
                         let (a, b) = (old.get(m, s, v), new.get(m, s, v));
-                        let finite = |x: Option<f64>| x.filter(|x| x.is_finite());
                         match (finite(a), finite(b)) {
                             (Some(a), Some(b)) => {
-                                worst[g] = worst[g].max(rel(a, b));
-                                case_moved |= a != b;
+                                scale = scale.max(a.abs());
+                                diff = diff.max((a - b).abs());
                             }
                             (None, None) => {}
                             _ => panic!("{corr}: {v:?} of species {s} in month {m}: {a:?} → {b:?}"),
                         }
                     }
+                    case_changed |= diff > 0.0;
+                    if diff > 0.0 {
+                        worst[g] = worst[g].max(if scale > 0.0 { diff / scale } else { f64::INFINITY });
+                    }
                 }
-            }
-            let last = old.n_months() - 1;
-            for s in 0..old.n_species {
+                let last = old.n_months() - 1;
                 if let (Some(a), Some(b)) = (old.get(last, s, Var::biom_stem), new.get(last, s, Var::biom_stem)) {
-                    end = end.max(rel(a, b));
+                    end = end.max((a - b).abs() / a.abs().max(b.abs()).max(f64::MIN_POSITIVE));
                 }
             }
-            moved += case_moved as usize;
+            changed += case_changed as usize;
         }
         let show = |w: f64| if w == 0.0 { "0".to_string() } else { format!("{w:.1e}") };
         let cells: Vec<String> = worst.iter().map(|&w| show(w)).collect();
         let name = if corr == Corrections::ALL { "all".to_string() } else { corr.to_string() };
-        println!("| {name} | {} | {} | {moved} |", cells.join(" | "), show(end));
-        assert_eq!(moved == 0, untriggered.contains(&corr), "{corr} moves {moved} cases");
+        println!("| {name} | {} | {} | {changed} |", cells.join(" | "), show(end));
+        assert_eq!(changed == 0, untriggered.contains(&corr), "{corr} changes {changed} cases");
     }
 }
