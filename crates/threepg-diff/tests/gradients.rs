@@ -30,18 +30,30 @@ fn solling_likelihood(shared: &std::path::Path, inputs: &Inputs<f64>) -> LogLike
 }
 
 /// The f64 objective with `wrt` set to `x`.
-fn f_at(inputs: &Inputs<f64>, objective: &Objective, wrt: &Wrt, x: f64) -> f64 {
+fn f_at(inputs: &Inputs<f64>, opt: &RunOptions, objective: &Objective, wrt: &Wrt, x: f64) -> f64 {
     let mut i = inputs.clone();
     let mut o = objective.clone();
     set(&mut i, &mut o, wrt, x).unwrap();
-    value(&i, &RunOptions::default(), &o)
+    value(&i, opt, &o)
 }
 
 /// Checks forward = reverse (1e-10), primal = f64 (bitwise) and gradient = finite differences
 /// (1e-6) for every entry of `wrt` not in `skip` (which lists (entry, reason)). Returns the
 /// reverse gradient.
 fn check(label: &str, inputs: &Inputs<f64>, objective: &Objective, wrt: &[Wrt], skip: &[(Wrt, &str)]) -> Vec<f64> {
-    let opt = RunOptions::default();
+    check_with(label, &RunOptions::default(), inputs, objective, wrt, skip)
+}
+
+/// [`check`] with run options `opt` (corrections of r3PG's behaviours, ...).
+fn check_with(
+    label: &str,
+    opt: &RunOptions,
+    inputs: &Inputs<f64>,
+    objective: &Objective,
+    wrt: &[Wrt],
+    skip: &[(Wrt, &str)],
+) -> Vec<f64> {
+    let opt = *opt;
     let f0 = value(inputs, &opt, objective);
     assert!(f0.is_finite(), "{label}: objective {f0}");
     let fwd = gradient_with(inputs, &opt, wrt, objective, Mode::Forward).unwrap();
@@ -78,7 +90,8 @@ fn check(label: &str, inputs: &Inputs<f64>, objective: &Objective, wrt: &[Wrt], 
         // agrees is reported. Several steps because the model has tiny genuine jumps (the
         // iteration count of the self-thinning Newton, of order tol^2) and accumulated
         // rounding that spoil a single small step.
-        let d = |h: f64| (f_at(inputs, objective, w, x + h) - f_at(inputs, objective, w, x - h)) / (2.0 * h);
+        let d =
+            |h: f64| (f_at(inputs, &opt, objective, w, x + h) - f_at(inputs, &opt, objective, w, x - h)) / (2.0 * h);
         let steps = [1e-5, 1e-4, 1e-3, 1e-6].map(|s| s * x.abs().max(1e-2));
         let mut fd = f64::NAN;
         let mut h_used = f64::NAN;
@@ -366,6 +379,95 @@ fn evergreen_pjs_d13c_isotopes() {
             &[],
         );
     }
+}
+
+/// A stand of the built-in example with a second, identical cohort (half the trees each; no
+/// thinnings), as the corrections' triggering cases of `threepg-core/tests/corrections.rs`.
+fn two_cohorts() -> Inputs<f64> {
+    let mut inputs = threepg_core::example::inputs();
+    inputs.species.push(inputs.species[0].clone());
+    inputs.species[1].name = "copy".into();
+    for sp in &mut inputs.species {
+        sp.stems_n /= 2.0;
+        sp.biom_stem /= 2.0;
+        sp.biom_root /= 2.0;
+        sp.biom_foliage /= 2.0;
+        sp.thinning.clear();
+    }
+    inputs
+}
+
+/// The gradients through the corrected forms, on the cases built to trigger each correction
+/// (`threepg-core/tests/corrections.rs`), with that correction on; the objective is the stem
+/// biomass (D8: the cumulative volume, D10: the crown width) in the last month, or after 10
+/// years for the two-cohort stands: two nearly equal cohorts competing through their basal-area
+/// shares drift apart exponentially (one is self-thinned away after about 15 years), and the
+/// gradient then becomes ill-conditioned (entries near 1e99) in any mode and for any options.
+#[test]
+fn corrections_on_their_triggering_cases() {
+    use threepg_core::{Corrections as C, SubModel, Thinning, YearMonth};
+    let at = |variable, species, month| Objective::Output { species, variable, month };
+    let example = threepg_core::example::inputs;
+    let last = example().n_months() - 1;
+    let growth = params(&["alphaCx", "pFS20", "aWS", "nWS", "kF", "MaxIntcptn", "gammaN1", "k", "SLA1"], 0);
+    let opt = |c: C| RunOptions { corrections: c, ..RunOptions::default() };
+    // D1, D3: two cohorts, 3-PGpjs light, LAImaxIntcptn 0
+    let mut two = two_cohorts();
+    for sp in &mut two.species {
+        sp.parameters.LAImaxIntcptn = 0.0;
+    }
+    let mut wrt = growth.clone();
+    wrt.extend(params(&["alphaCx", "MaxIntcptn"], 1));
+    check_with("D1 D3, two cohorts", &opt(C::D1.union(C::D3)), &two, &at(Out::biom_stem, 1, 120), &wrt, &[]);
+    // D4, D16: a cohort planted in 2005 with stress mortality at every age
+    let mut planted = two_cohorts();
+    planted.species[1].planted = YearMonth::new(2005, 1);
+    planted.species[1].parameters.tgammaN = 0.0;
+    let mut wrt = growth.clone();
+    wrt.extend(params(&["gammaN1", "alphaCx"], 1));
+    wrt.push(Wrt::initial("biom_stem", 1));
+    let ten = 60 + 120;
+    check_with("D4 D16, planted cohort", &opt(C::D4.union(C::D16)), &planted, &at(Out::biom_stem, 0, ten), &wrt, &[]);
+    // D7: kF = 3, the floor active every winter
+    let mut frost = example();
+    frost.species[0].parameters.kF = 3.0;
+    check_with("D7, kF = 3", &opt(C::D7), &frost, &at(Out::biom_stem, 0, last), &growth, &[]);
+    // D8: volume after mortality, signed change (the example's two thinnings, gammaN > 0)
+    let mut wrt = growth.clone();
+    wrt.extend(params(&["aV", "nVB", "nVH"], 0));
+    check_with("D8, volume_cum", &opt(C::D8), &example(), &at(Out::volume_cum, 0, last), &wrt, &[]);
+    // D10: aH = 0, relative height 1 (crown width has nKrh ≠ 0)
+    let mut flat = example();
+    flat.species[0].parameters.aH = 0.0;
+    let mut wrt = growth.clone();
+    wrt.extend(params(&["aK", "nKB"], 0));
+    check_with("D10, aH = 0", &opt(C::D10), &flat, &at(Out::crown_width, 0, last), &wrt, &[]);
+    // D11: southern deciduous, leafless May to December
+    let mut south = example();
+    south.species[0].parameters.leaffall = 5.0;
+    south.species[0].parameters.leafgrow = 12.0;
+    check_with("D11, leaf-out in January", &opt(C::D11), &south, &at(Out::biom_stem, 0, last), &growth, &[]);
+    // D12, D13: 3-PGmix light and bias correction (noon zenith, exact constants and Γ)
+    let mut mix = example();
+    mix.settings.light_model = SubModel::Mix;
+    mix.settings.correct_bias = true;
+    let mut wrt = growth.clone();
+    wrt.push(Wrt::site("latitude"));
+    check_with(
+        "D12 D13, 3-PGmix light, bias",
+        &opt(C::D12.union(C::D13)),
+        &mix,
+        &at(Out::biom_stem, 0, last),
+        &wrt,
+        &[],
+    );
+    // D15: two thinnings at one age, both in their month
+    let mut thin = example();
+    let first = thin.species[0].thinning[0];
+    thin.species[0].thinning.insert(1, Thinning { stems_n: 700.0, ..first });
+    let mut wrt = growth;
+    wrt.push(Wrt::initial("biom_foliage", 0));
+    check_with("D15, two thinnings at age 40", &opt(C::D15), &thin, &at(Out::biom_stem, 0, last), &wrt, &[]);
 }
 
 /// Every output of every month of every reference case: the primal of a dual run (with
