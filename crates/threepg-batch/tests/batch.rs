@@ -114,13 +114,15 @@ fn assert_matches_scalar(name: &str, kernel: Kernel, got: &FullOutput, want: &Fu
     worst
 }
 
-/// Libm: bitwise the scalar run; Vector: within 1e-12 of it on every output.
+/// Libm: bitwise the scalar run; Vector: within 1e-12 of it on every output. With r3PG's
+/// first call, and with every correction of r3PG's behaviours (`Corrections::ALL`).
 #[test]
 fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
     let mut worst = Vec::new();
     for (name, base) in stands() {
-        for first_call in [false, true] {
-            let ro = RunOptions { first_call, ..RunOptions::default() };
+        let all = RunOptions { corrections: threepg_core::Corrections::ALL, ..RunOptions::default() };
+        for ro in [RunOptions::default(), RunOptions { first_call: true, ..RunOptions::default() }, all] {
+            let (first_call, corrections) = (ro.first_call, ro.corrections);
             let mut want = FullOutput::new();
             threepg_core::run(&base, &ro, &mut want);
             // 11 runs: the reference run unperturbed at positions 0, 5 and 10 (lanes 0 and 1 of
@@ -134,12 +136,12 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
                     let out = run_full(11, &runs, &opts).unwrap();
                     for &i in &at {
                         let d = assert_matches_scalar(
-                            &format!("{name} (first_call {first_call}, {kernel:?}, {lanes:?}, run {i})"),
+                            &format!("{name} (first_call {first_call}, corrections {corrections}, {kernel:?}, {lanes:?}, run {i})"),
                             kernel,
                             &out[i],
                             &want,
                         );
-                        if kernel == Kernel::Vector && !first_call {
+                        if kernel == Kernel::Vector && ro == RunOptions::default() {
                             worst.push((d.0, name.clone(), d.1));
                         }
                         // the same bits at every position and width
