@@ -23,7 +23,7 @@ use threepg_calibration::nuts::{self, NutsOptions};
 use threepg_calibration::optimise::{self, Estimate, Method as Optimiser, MultiStart, Stopping};
 use threepg_calibration::summary::Summary;
 use threepg_calibration::{prior, Chain, Draws};
-use threepg_core::{Inputs, Observation, RunOptions};
+use threepg_core::{Inputs, Observation};
 use threepg_diff::Objective as Target;
 use threepg_problem::joint::split;
 use threepg_problem::{Bulk, Joint, Objective, ParameterSpace, Part, Posterior, StandObjective};
@@ -189,6 +189,7 @@ fn label_of(input: &Path) -> String {
 
 impl Problem {
     fn load(args: &CalibrateArgs) -> Result<Self, Failure> {
+        let options = args.input.run_options()?;
         let space = crate::sensitivity::read_space(&args.priors, args.allow_outside_defaults, "calibration")?;
         let space = if args.parameters.is_empty() {
             space
@@ -244,7 +245,7 @@ impl Problem {
                 .map_err(|e| {
                     Failure::input(if labels.len() > 1 { format!("stand {label}: {e}") } else { e.to_string() })
                 })?
-                .with_options(RunOptions { first_call: args.input.first_call })
+                .with_options(options)
                 .with_kernel(kernel);
             parts.push(Part { objective, coordinates });
             stands.push(Stand { label, inputs, observations });
@@ -621,12 +622,13 @@ fn sample_and_write(
     outs.write(summary_file, |w| w.write_all(table.to_csv().as_bytes()))?;
     let observed = Observed { variables: problem.observed_variables() };
     let store = args.output_dir.join("posterior.zarr");
-    let attributes = [
+    let mut attributes = vec![
         ("inference_library", "threepg".to_string()),
         ("inference_library_version", env!("CARGO_PKG_VERSION").to_string()),
         ("sampling_method", format!("{:?}", args.method).to_lowercase()),
         ("seed", args.seed.to_string()),
     ];
+    attributes.extend(crate::output::run_metadata(problem.likelihood.options()));
     write_zarr(&store, &natural, Some(&observed), &attributes).map_err(calibration_error)?;
     crate::files::write_stdout(|w| print_summary(w, &table))?;
     println!(
