@@ -628,7 +628,7 @@ fn sample_and_write(
         ("sampling_method", format!("{:?}", args.method).to_lowercase()),
         ("seed", args.seed.to_string()),
     ];
-    attributes.extend(crate::output::run_metadata(problem.likelihood.options()));
+    attributes.extend(crate::output::run_metadata(problem.likelihood.parts()[0].objective.options()));
     write_zarr(&store, &natural, Some(&observed), &attributes).map_err(calibration_error)?;
     crate::files::write_stdout(|w| print_summary(w, &table))?;
     println!(
