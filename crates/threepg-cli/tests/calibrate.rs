@@ -202,8 +202,11 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     // NUTS: 2 short chains
     let nuts_out = tmp.path().join("nuts");
     let mut a = base("nuts", &nuts_out);
-    a.extend(["--chains", "2", "--tune", "100", "--draws", "100"].map(String::from));
+    // (with a correction, which the store's attributes record)
+    a.extend(["--chains", "2", "--tune", "100", "--draws", "100", "--correct", "D13"].map(String::from));
     let o = run(a);
+    let attrs = fs::read_to_string(nuts_out.join("posterior.zarr/posterior/.zattrs")).unwrap();
+    assert!(attrs.contains("\"threepg_corrections\": \"D13\""), "{attrs}");
     let draws = fs::read_to_string(nuts_out.join("draws.csv")).unwrap();
     assert!(draws.starts_with("chain,draw,alphaCx,pFS20,err_biom_stem,lp,diverging,step_size,n_steps\n"), "{draws}");
     assert_eq!(draws.lines().count(), 1 + 200);
