@@ -5,6 +5,7 @@
 
 use threepg_core::size_distribution::gamma;
 use threepg_core::*;
+use threepg_testkit::fixtures::two_cohorts;
 use threepg_testkit::shared;
 
 fn example() -> Inputs<f64> {
@@ -19,22 +20,6 @@ fn run_with(inputs: &Inputs<f64>, corrections: Corrections) -> FullOutput {
 
 fn r3pg(inputs: &Inputs<f64>) -> FullOutput {
     run_with(inputs, Corrections::NONE)
-}
-
-/// A stand of two identical cohorts (half the trees each), without thinnings.
-fn two_cohorts(settings: Settings) -> Inputs<f64> {
-    let mut inputs = example();
-    inputs.species.push(inputs.species[0].clone());
-    inputs.species[1].name = "copy".into();
-    for sp in &mut inputs.species {
-        sp.stems_n /= 2.0;
-        sp.biom_stem /= 2.0;
-        sp.biom_root /= 2.0;
-        sp.biom_foliage /= 2.0;
-        sp.thinning.clear();
-    }
-    inputs.settings = settings;
-    inputs
 }
 
 fn rows(out: &FullOutput) -> std::ops::Range<usize> {

@@ -2,6 +2,7 @@
 //! (`docs/r3pg-differences.md` lists them; each test here names its entry).
 
 use threepg_core::*;
+use threepg_testkit::fixtures::two_cohorts;
 
 fn example() -> Inputs<f64> {
     threepg_core::example::inputs()
@@ -11,23 +12,6 @@ fn full(inputs: &Inputs<f64>) -> FullOutput {
     let mut out = FullOutput::new();
     run(inputs, &RunOptions::default(), &mut out);
     out
-}
-
-/// A stand of two identical cohorts.
-fn two_cohorts(settings: Settings) -> Inputs<f64> {
-    let mut inputs = example();
-    inputs.species.push(inputs.species[0].clone());
-    inputs.species[1].name = "copy".into();
-    for sp in &mut inputs.species {
-        // half the stand each
-        sp.stems_n /= 2.0;
-        sp.biom_stem /= 2.0;
-        sp.biom_root /= 2.0;
-        sp.biom_foliage /= 2.0;
-        sp.thinning.clear();
-    }
-    inputs.settings = settings;
-    inputs
 }
 
 /// D1: with 3-PGpjs light, species 2 absorbs the next month's radiation with the next month's

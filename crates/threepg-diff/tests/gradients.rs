@@ -10,6 +10,7 @@
 //!
 //! Heavy: run in release (`cargo test -p threepg-diff --release`).
 
+use threepg_testkit::fixtures::two_cohorts;
 use threepg_testkit::shared;
 
 use std::path::PathBuf;
@@ -381,22 +382,6 @@ fn evergreen_pjs_d13c_isotopes() {
     }
 }
 
-/// A stand of the built-in example with a second, identical cohort (half the trees each; no
-/// thinnings), as the corrections' triggering cases of `threepg-core/tests/corrections.rs`.
-fn two_cohorts() -> Inputs<f64> {
-    let mut inputs = threepg_core::example::inputs();
-    inputs.species.push(inputs.species[0].clone());
-    inputs.species[1].name = "copy".into();
-    for sp in &mut inputs.species {
-        sp.stems_n /= 2.0;
-        sp.biom_stem /= 2.0;
-        sp.biom_root /= 2.0;
-        sp.biom_foliage /= 2.0;
-        sp.thinning.clear();
-    }
-    inputs
-}
-
 /// The gradients through the corrected forms, on the cases built to trigger each correction
 /// (`threepg-core/tests/corrections.rs`), with that correction on; the objective is the stem
 /// biomass (D8: the cumulative volume, D10: the crown width) in the last month, or after 10
@@ -412,7 +397,7 @@ fn corrections_on_their_triggering_cases() {
     let growth = params(&["alphaCx", "pFS20", "aWS", "nWS", "kF", "MaxIntcptn", "gammaN1", "k", "SLA1"], 0);
     let opt = |c: C| RunOptions { corrections: c, ..RunOptions::default() };
     // D1, D3: two cohorts, 3-PGpjs light, LAImaxIntcptn 0
-    let mut two = two_cohorts();
+    let mut two = two_cohorts(threepg_core::Settings::default());
     for sp in &mut two.species {
         sp.parameters.LAImaxIntcptn = 0.0;
     }
@@ -420,7 +405,7 @@ fn corrections_on_their_triggering_cases() {
     wrt.extend(params(&["alphaCx", "MaxIntcptn"], 1));
     check_with("D1 D3, two cohorts", &opt(C::D1.union(C::D3)), &two, &at(Out::biom_stem, 1, 120), &wrt, &[]);
     // D4, D16: a cohort planted in 2005 with stress mortality at every age
-    let mut planted = two_cohorts();
+    let mut planted = two_cohorts(threepg_core::Settings::default());
     planted.species[1].planted = YearMonth::new(2005, 1);
     planted.species[1].parameters.tgammaN = 0.0;
     let mut wrt = growth.clone();

@@ -1,7 +1,7 @@
 //! Stands built from the built-in example (`threepg_core::example`): no reference data needed.
 
 use threepg_core::example;
-use threepg_core::{Inputs, Thinning, Var, YearMonth};
+use threepg_core::{Inputs, Settings, Thinning, Var, YearMonth};
 
 /// The built-in example: one Norway spruce cohort, 2000–2029, thinned at 40 and 50 years.
 pub fn example() -> Inputs<f64> {
@@ -21,6 +21,23 @@ pub fn with_late_cohort(years_later: i64) -> Inputs<f64> {
     young.biom_foliage = 0.5;
     young.thinning.clear();
     inputs.species.push(young);
+    inputs
+}
+
+/// The example with a second, identical cohort ("copy"): half the trees and stocks each, no
+/// thinnings, with `settings`.
+pub fn two_cohorts(settings: Settings) -> Inputs<f64> {
+    let mut inputs = example::inputs();
+    inputs.species.push(inputs.species[0].clone());
+    inputs.species[1].name = "copy".into();
+    for sp in &mut inputs.species {
+        sp.stems_n /= 2.0;
+        sp.biom_stem /= 2.0;
+        sp.biom_root /= 2.0;
+        sp.biom_foliage /= 2.0;
+        sp.thinning.clear();
+    }
+    inputs.settings = settings;
     inputs
 }
 
