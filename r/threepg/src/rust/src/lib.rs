@@ -6,6 +6,10 @@
 //! The R wrappers (R/*.R) hand every data frame over as a list of columns, each already a
 //! double vector (numbers, logicals) or a character vector (text, factors, dates), with its
 //! names. A panic is caught here (and by extendr's wrappers) and becomes an R error.
+//!
+//! Everything is behind the `r` feature, which the package's Makevars turns on: the crate is a
+//! member of the project's workspace, whose builds run without R.
+#![cfg(feature = "r")]
 
 use extendr_api::prelude::*;
 use extendr_api::Error;
@@ -247,7 +251,13 @@ fn csv_text(df: &Robj) -> Result<String> {
 /// Many runs: the parameter sets applied to the stand, the chosen variables kept at the chosen
 /// months (`last`, `first`, `YYYY-MM`), computed bit for bit as single runs.
 #[extendr]
-fn threepg_batch(tables: List, parameter_sets: Robj, variables: Vec<String>, at: Vec<String>, first_call: bool) -> Robj {
+fn threepg_batch(
+    tables: List,
+    parameter_sets: Robj,
+    variables: Vec<String>,
+    at: Vec<String>,
+    first_call: bool,
+) -> Robj {
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
         let sets = ParameterTable::from_csv(csv_text(&parameter_sets)?.as_bytes()).map_err(fail)?;
@@ -255,7 +265,10 @@ fn threepg_batch(tables: List, parameter_sets: Robj, variables: Vec<String>, at:
             .iter()
             .map(|v| Var::from_name(v).ok_or_else(|| fail(format!("variables: unknown output variable `{v}`"))))
             .collect::<Result<Vec<_>>>()?;
-        let months = at.iter().map(|a| inputs.output_row(a).map_err(|e| fail(format!("at: {e}")))).collect::<Result<Vec<_>>>()?;
+        let months = at
+            .iter()
+            .map(|a| inputs.output_row(a).map_err(|e| fail(format!("at: {e}"))))
+            .collect::<Result<Vec<_>>>()?;
         let mut cells: Vec<OutCell> = Vec::new();
         for &m in &months {
             for s in 0..inputs.species.len() {
@@ -287,6 +300,8 @@ fn threepg_batch(tables: List, parameter_sets: Robj, variables: Vec<String>, at:
 /// `values` where given (NA keeps the stand's value). `objective` is an output objective
 /// (`variable:NAME[:SPECIES]@last|@first|@YYYY-MM`), or NULL for the log-likelihood of
 /// `observations` (a data frame as threepg-io reads it) with standard deviations `sigma`.
+// One argument per value that grad_3PG and loglik_3PG hand over (R/run_3PG.R).
+#[allow(clippy::too_many_arguments)]
 #[extendr]
 fn threepg_gradient(
     tables: List,
@@ -301,15 +316,18 @@ fn threepg_gradient(
 ) -> Robj {
     guarded(|| {
         let (mut inputs, warnings) = prepare(&tables)?;
-        let wrt = threepg_diff::spec::parse_wrt(wrt.iter().map(String::as_str), &inputs).map_err(|e| fail(format!("wrt: {e}")))?;
+        let wrt = threepg_diff::spec::parse_wrt(wrt.iter().map(String::as_str), &inputs)
+            .map_err(|e| fail(format!("wrt: {e}")))?;
         let mut unused: Vec<&str> = Vec::new();
         let mut objective = if let Some(text) = objective.as_str() {
             threepg_diff::spec::parse_output_objective(text, &inputs).map_err(|e| fail(format!("objective: {e}")))?
         } else {
             let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
             let obs = threepg_io::observations(&table("observations", &observations)?, &names).map_err(fail)?;
-            let sigmas = threepg_diff::spec::parse_sigmas(sigma_names.iter().map(String::as_str).zip(sigma_values.iter().copied()))
-                .map_err(|e| fail(format!("sigma: {e}")))?;
+            let sigmas = threepg_diff::spec::parse_sigmas(
+                sigma_names.iter().map(String::as_str).zip(sigma_values.iter().copied()),
+            )
+            .map_err(|e| fail(format!("sigma: {e}")))?;
             let (o, u) = threepg_diff::spec::likelihood(obs, sigmas);
             unused = u;
             o
@@ -322,13 +340,19 @@ fn threepg_gradient(
                 threepg_diff::set(&mut inputs, &mut objective, w, v).map_err(|e| fail(format!("values: {e}")))?;
             }
         }
-        let start = wrt.iter().map(|w| threepg_diff::get(&inputs, &objective, w)).collect::<std::result::Result<Vec<f64>, String>>().map_err(fail)?;
+        let start = wrt
+            .iter()
+            .map(|w| threepg_diff::get(&inputs, &objective, w))
+            .collect::<std::result::Result<Vec<f64>, String>>()
+            .map_err(fail)?;
         let mode = if reverse { threepg_diff::Mode::Reverse } else { threepg_diff::Mode::Forward };
-        let mut g = threepg_diff::gradient_with(&inputs, &run_options(first_call), &wrt, &objective, mode).map_err(fail)?;
+        let mut g =
+            threepg_diff::gradient_with(&inputs, &run_options(first_call), &wrt, &objective, mode).map_err(fail)?;
         if g.value.is_nan() {
             g.gradient.iter_mut().for_each(|d| *d = f64::NAN);
         }
-        let (input, species): (Vec<String>, Vec<String>) = wrt.iter().map(|w| threepg_diff::spec::describe(w, &inputs)).unzip();
+        let (input, species): (Vec<String>, Vec<String>) =
+            wrt.iter().map(|w| threepg_diff::spec::describe(w, &inputs)).unzip();
         let unused: Vec<String> = unused.into_iter().map(str::to_string).collect();
         Ok(list!(
             value = g.value,
@@ -371,7 +395,7 @@ fn threepg_example() -> Robj {
             names.push(name.to_string());
             values.push(table_to_r(&t)?);
         }
-        Ok(List::from_names_and_values(names, values)?)
+        List::from_names_and_values(names, values)
     })
 }
 
