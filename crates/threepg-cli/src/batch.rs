@@ -56,6 +56,12 @@ impl Progress {
         self.bar.set_position(done as u64);
     }
 
+    /// Moves the bar to `done` of `total` (a total known only once the work starts).
+    pub(crate) fn update_of(&self, done: usize, total: usize) {
+        self.bar.set_length(total as u64);
+        self.update(done);
+    }
+
     /// Removes the bar.
     pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();

@@ -19,26 +19,40 @@ pub fn parse_output_objective(text: &str, inputs: &Inputs<f64>) -> Result<Object
 /// variables without a sigma are named in a note on stderr (they are left out, as the r3PG
 /// vignette's `na.rm` leaves out what has no error term).
 pub fn likelihood(observations: Vec<Observation>, sigma: Option<&str>) -> Result<Objective, String> {
+    let pairs = sigma_pairs(sigma)?;
+    let sigmas = threepg_diff::spec::parse_sigmas(pairs.iter().map(|(n, v)| (n.as_str(), *v))).map_err(sigma_error)?;
+    let (objective, unused) = threepg_diff::spec::likelihood(observations, sigmas);
+    note_unused(&unused);
+    Ok(objective)
+}
+
+/// The pairs of `--sigma VARIABLE=SD,...`.
+pub fn sigma_pairs(sigma: Option<&str>) -> Result<Vec<(String, f64)>, String> {
     let mut pairs = Vec::new();
     for pair in sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) = pair.split_once('=').ok_or_else(|| format!("--sigma: `{pair}` is not VARIABLE=VALUE"))?;
         let v: f64 =
             value.trim().parse().map_err(|_| format!("--sigma: {name} = `{value}` is not a positive number"))?;
-        pairs.push((name, v));
+        pairs.push((name.to_string(), v));
     }
-    let sigmas = threepg_diff::spec::parse_sigmas(pairs).map_err(|e| {
-        if e.starts_with("give") {
-            "--sigma: give a standard deviation for each observed variable to use, e.g. --sigma biom_stem=3,dbh=0.5"
-                .to_string()
-        } else {
-            format!("--sigma: {e}")
-        }
-    })?;
-    let (objective, unused) = threepg_diff::spec::likelihood(observations, sigmas);
+    Ok(pairs)
+}
+
+/// A message of threepg-diff about the standard deviations, as `--sigma`'s error.
+pub fn sigma_error(e: String) -> String {
+    if e.starts_with("give") {
+        "--sigma: give a standard deviation for each observed variable to use, e.g. --sigma biom_stem=3,dbh=0.5"
+            .to_string()
+    } else {
+        format!("--sigma: {e}")
+    }
+}
+
+/// Notes the observed variables left out of the likelihood for want of a standard deviation.
+pub fn note_unused(unused: &[&str]) {
     if !unused.is_empty() {
         eprintln!("note: observed variables without a --sigma are left out of the likelihood: {}", unused.join(", "));
     }
-    Ok(objective)
 }
 
 /// Why an objective is NaN, for the note beside its NaN derivatives.

@@ -208,11 +208,8 @@ impl InputArgs {
             Some(text) => text.parse::<Corrections>().map_err(|e| Failure::input(format!("--correct: {e}")))?,
             None => Corrections::NONE,
         };
-        if !corrections.is_empty() {
-            eprintln!(
-                "note: corrections of r3PG's behaviours on: {corrections} (docs/r3pg-differences.md); \
-                 the results are not r3PG 0.1.7's"
-            );
+        if let Some(notice) = corrections.notice() {
+            eprintln!("note: {notice}");
         }
         Ok(RunOptions { first_call: self.first_call, corrections })
     }

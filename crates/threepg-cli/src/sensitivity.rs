@@ -13,11 +13,9 @@ use clap::{Args, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use threepg_batch::Kernel;
-use threepg_core::{Inputs, Var};
-use threepg_diff::{Objective as Target, Reduce};
 use threepg_problem::{Bulk, OutsideDefault, ParameterSpace, SpaceError};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions, Factor, Matrix, Problem};
-use threepg_stand_sensitivity::{error_sigmas, flat, likelihood_terms, EvalOptions, Named, StandProblem};
+use threepg_stand_sensitivity::{Analysis, AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
 
 const OBJECTIVE_HELP: &str = "--objective (repeat it for several, all computed from the same runs):
   loglik                      the Gaussian log-likelihood of --observations (default with them)
@@ -307,63 +305,27 @@ pub fn execute(command: &Command) -> Result<(), Failure> {
             let mut outs = Outputs::new();
             let files = report.prepare(&mut outs)?;
             let stand = Stand::load(stand)?;
-            let x = morris::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
-            let y = stand.evaluate(&x, Some(x.cols() + 1), "trajectories")?;
-            let result =
-                morris::analyze(stand.problem.problem(), &x, &y, &report.bootstrap()?).map_err(Failure::input)?;
-            for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
-                if o.trajectories_dropped > 0 {
-                    eprintln!(
-                        "note: {name}: {} of {} trajectories dropped (a non-finite value at one of their points)",
-                        o.trajectories_dropped, design.trajectories
-                    );
-                }
-                let zero = |j: usize| (0..o.effects.rows()).all(|t| o.effects.get(t, j) == 0.0);
-                stand.report_flat(name, (0..x.cols()).filter(|&j| zero(j)));
-            }
-            write_morris(&outs, &files, stand.problem.problem(), stand.problem.objective_names(), &result)?;
+            let options = design.options(report.seed);
+            let a = stand.analyse(report, |p, o| threepg_stand_sensitivity::morris(p, &options, o))?;
+            write_morris(&outs, &files, stand.problem.problem(), stand.problem.objective_names(), &a.result)?;
             outs.commit()
         }
         Command::Sobol { stand, design, report } => {
             let mut outs = Outputs::new();
             let files = report.prepare(&mut outs)?;
             let stand = Stand::load(stand)?;
-            let d = sobol::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
-            warn_sobol(&d.warnings);
-            let block = if d.second_order { 2 * d.x.cols() + 2 } else { d.x.cols() + 2 };
-            let y = stand.evaluate(&d.x, Some(block), "base points' blocks")?;
-            let result = sobol::analyze(stand.problem.problem(), &d.x, &y, d.second_order, &report.bootstrap()?)
-                .map_err(Failure::input)?;
-            for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
-                if o.base_rows_dropped > 0 {
-                    eprintln!(
-                        "note: {name}: {} of {} base points dropped with their blocks (a non-finite value)",
-                        o.base_rows_dropped, design.n
-                    );
-                }
-                stand.report_flat(name, (0..d.x.cols()).filter(|&j| o.st[j] == 0.0 && o.s1[j] == 0.0));
-            }
-            write_sobol(&outs, &files, stand.problem.problem(), stand.problem.objective_names(), &result)?;
+            let options = design.options(report.seed);
+            let a = stand.analyse(report, |p, o| threepg_stand_sensitivity::sobol(p, &options, o))?;
+            write_sobol(&outs, &files, stand.problem.problem(), stand.problem.objective_names(), &a.result)?;
             outs.commit()
         }
         Command::Dgsm { stand, design, report } => {
             let mut outs = Outputs::new();
             let files = report.prepare(&mut outs)?;
             let stand = Stand::load(stand)?;
-            let x = dgsm::sample(stand.problem.problem(), &design.options(report.seed)).map_err(Failure::input)?;
-            let g = stand.gradients(&x)?;
-            let result = dgsm::analyze(stand.problem.problem(), &x, &g.values, &g.gradients, &report.bootstrap()?)
-                .map_err(Failure::input)?;
-            for (name, o) in stand.problem.objective_names().iter().zip(&result.objectives) {
-                if o.points_dropped > 0 {
-                    eprintln!(
-                        "note: {name}: {} of {} points dropped (a non-finite value or derivative)",
-                        o.points_dropped, design.n
-                    );
-                }
-                stand.report_flat(name, o.flat.iter().copied());
-            }
-            write_dgsm(&outs, &files, stand.problem.problem(), stand.problem.objective_names(), &result)?;
+            let options = design.options(report.seed);
+            let a = stand.analyse(report, |p, o| threepg_stand_sensitivity::dgsm(p, &options, o))?;
+            write_dgsm(&outs, &files, stand.problem.problem(), stand.problem.objective_names(), &a.result)?;
             outs.commit()
         }
         Command::Sample { method } => {
@@ -463,8 +425,7 @@ fn analyze(method: &AnalyzeMethod) -> Result<(), Failure> {
 
 fn warn_sobol(warnings: &[sobol::Warning]) {
     for w in warnings {
-        let sobol::Warning::NotPowerOfTwo { n } = w;
-        eprintln!("warning: N = {n} is not a power of two; the Sobol points lose their balance and the indices converge more slowly (as SALib warns)");
+        eprintln!("warning: {w}");
     }
 }
 
@@ -579,20 +540,8 @@ impl Stand {
             None if args.sigma.is_some() => return Err(Failure::input("--sigma needs --observations")),
             None => None,
         };
-        let specs: Vec<&str> = if args.objective.is_empty() {
-            vec!["loglik"]
-        } else {
-            args.objective.iter().map(String::as_str).collect()
-        };
-        let mut named: Vec<Named> = Vec::new();
-        for spec in specs {
-            for n in parse_objective(spec, &inputs, likelihood.as_ref())? {
-                if named.iter().any(|m| m.name == n.name) {
-                    return Err(Failure::input(format!("--objective: {} is asked for twice", n.name)));
-                }
-                named.push(n);
-            }
-        }
+        let named = threepg_stand_sensitivity::parse_objectives(&args.objective, &inputs, likelihood.as_ref())
+            .map_err(|e| Failure::input(format!("--objective {e}")))?;
         let kernel = match args.math {
             Math::Exact => Kernel::Libm,
             Math::Fast => Kernel::Vector,
@@ -601,72 +550,29 @@ impl Stand {
         Ok(Stand { problem, strict: args.strict })
     }
 
-    /// `--strict`: fails when any objective is non-finite somewhere.
-    fn check_strict(&self, nonfinite: &[usize], points: usize) -> Result<(), Failure> {
-        if let Some((o, &n)) = nonfinite.iter().enumerate().find(|&(_, &n)| n > 0) {
-            if self.strict {
-                return Err(Failure::input(format!(
-                    "--strict: {} is not finite at {n} of the {points} points of the design (an implausible corner of the factor box?)",
-                    self.problem.objective_names()[o]
-                )));
-            }
-        }
-        for (name, &n) in self.problem.objective_names().iter().zip(nonfinite) {
-            if n > 0 {
-                eprintln!("note: {name} is not finite at {n} of the {points} points run");
-            }
-        }
-        Ok(())
-    }
-
-    /// The objectives at the rows of `x`, which come in `blocks` of rows (`what`) that the
-    /// analysis keeps or drops whole: blocks dropped anyway are not run (`--strict` runs all).
-    fn evaluate(&self, x: &Matrix, blocks: Option<usize>, what: &str) -> Result<Matrix, Failure> {
-        let progress = Progress::new(x.rows());
-        let report = |done: usize, _: usize| progress.update(done);
-        let blocks = if self.strict { None } else { blocks };
-        let options = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&report), blocks };
-        let e = self.problem.evaluate(x, &options).map_err(Failure::input)?;
+    /// Runs the analysis `method` with a progress bar, and shows its warnings and notes.
+    fn analyse<R>(
+        &self,
+        report: &Report,
+        method: impl FnOnce(&StandProblem, &AnalysisOptions) -> Result<Analysis<R>, AnalysisError>,
+    ) -> Result<Analysis<R>, Failure> {
+        let progress = Progress::new(0);
+        let update = |done: usize, total: usize| progress.update_of(done, total);
+        let eval = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&update), blocks: None };
+        let options = AnalysisOptions { eval, bootstrap: report.bootstrap()?, strict: self.strict };
+        let a = method(&self.problem, &options).map_err(|e| match e {
+            AnalysisError::NotFinite { .. } => Failure::input(format!("--strict: {e}")),
+            e => Failure::input(e),
+        });
         progress.finish();
-        if e.not_run > 0 {
-            eprintln!(
-                "note: {} of {} points not run: their {what} have an error sigma <= 0 at some point (the likelihood is not finite there), so the analysis drops them anyway",
-                e.not_run,
-                x.rows()
-            );
+        let a = a?;
+        for w in &a.warnings {
+            eprintln!("warning: {w}");
         }
-        self.check_strict(&e.nonfinite, x.rows() - e.not_run)?;
-        Ok(e.values)
-    }
-
-    fn gradients(&self, x: &Matrix) -> Result<threepg_stand_sensitivity::Gradients, Failure> {
-        let progress = Progress::new(x.rows());
-        let report = |done: usize, _: usize| progress.update(done);
-        let options = EvalOptions { bulk: Bulk::default(), chunk: 0, progress: Some(&report), blocks: None };
-        let g = self.problem.gradients(x, &options).map_err(Failure::input)?;
-        progress.finish();
-        self.check_strict(&g.nonfinite, x.rows())?;
-        Ok(g)
-    }
-
-    /// Notes the factors `flat` of objective `name` with their reasons.
-    fn report_flat(&self, name: &str, flat: impl Iterator<Item = usize>) {
-        let o = self.problem.objective_names().iter().position(|n| n == name).unwrap_or(0);
-        let stand = self.problem.objective();
-        let lines: Vec<String> = flat
-            .map(|j| {
-                let factor = &self.problem.problem().factors()[j].name;
-                format!("  {factor}: {}", flat::reason(&self.problem.wrt()[j], stand.inputs(), &stand.targets()[o]))
-            })
-            .collect();
-        if !lines.is_empty() {
-            eprintln!(
-                "note: {name}: {} factor{} with no effect at any point sampled:\n{}",
-                lines.len(),
-                if lines.len() == 1 { "" } else { "s" },
-                lines.join("\n")
-            );
+        for n in &a.notes {
+            eprintln!("note: {n}");
         }
+        Ok(a)
     }
 }
 
@@ -677,91 +583,11 @@ pub(crate) fn likelihood(
     sigma: Option<&str>,
     space: &ParameterSpace,
 ) -> Result<threepg_diff::LogLikelihood, Failure> {
-    let mut pairs: Vec<String> =
-        sigma.unwrap_or("").split(',').map(str::trim).filter(|s| !s.is_empty()).map(String::from).collect();
-    for (var, value) in error_sigmas(space) {
-        if !pairs.iter().any(|p| p.split('=').next().map(str::trim) == Some(var.name())) {
-            pairs.push(format!("{}={value}", var.name()));
-        }
-    }
-    match crate::gradient::likelihood(points, Some(&pairs.join(","))).map_err(Failure::input)? {
-        Target::LogLikelihood(l) => Ok(l),
-        _ => Err(Failure::internal("the observations did not give a log-likelihood")),
-    }
-}
-
-/// Parses one `--objective` (see [`OBJECTIVE_HELP`]) into its named targets.
-fn parse_objective(
-    spec: &str,
-    inputs: &Inputs<f64>,
-    ll: Option<&threepg_diff::LogLikelihood>,
-) -> Result<Vec<Named>, Failure> {
-    let bad = |why: String| Failure::input(format!("--objective `{spec}`: {why}"));
-    if let Some(rest) = spec.strip_prefix("loglik").filter(|r| r.is_empty() || r.starts_with(':')) {
-        let ll = ll.ok_or_else(|| bad("a log-likelihood needs --observations".into()))?;
-        let terms = likelihood_terms(ll);
-        return match rest.trim_start_matches(':') {
-            "" => Ok(terms.into_iter().take(1).collect()),
-            "each" => Ok(terms),
-            v => {
-                let name = format!("loglik:{v}");
-                let var = Var::from_name(v)
-                    .ok_or_else(|| bad(format!("unknown output variable `{v}` (`threepg variables` lists them)")))?;
-                match terms.into_iter().find(|t| t.name == name) {
-                    Some(t) => Ok(vec![t]),
-                    // a single observed variable: its term is the total
-                    None if ll.observations.iter().all(|o| o.variable == var) && !ll.observations.is_empty() => {
-                        Ok(vec![Named { name, target: Target::LogLikelihood(ll.clone()) }])
-                    }
-                    None => Err(bad(format!("no observations of {v} with a standard deviation"))),
-                }
-            }
-        };
-    }
-    let (reduce, body) = match spec.split_once(':') {
-        Some(("mean", b)) => (Some(Reduce::Mean), b),
-        Some(("sum", b)) => (Some(Reduce::Sum), b),
-        Some(("variable", b)) => (None, b),
-        _ => (None, spec),
-    };
-    let (what, when) =
-        body.split_once('@').ok_or_else(|| bad("expected NAME[:SPECIES]@WHEN, mean:NAME@MONTHS or loglik".into()))?;
-    let (name, species) = what.split_once(':').unwrap_or((what, ""));
-    let variable = Var::from_name(name)
-        .ok_or_else(|| bad(format!("unknown output variable `{name}` (`threepg variables` lists them)")))?;
-    let species = match species {
-        "" => 0,
-        s => inputs.species.iter().position(|x| x.name == s).ok_or_else(|| bad(format!("unknown species `{s}`")))?,
-    };
-    let row = |t: &str| crate::select::output_row(t.trim(), inputs).map_err(bad);
-    let target = match reduce {
-        None => Target::Output { species, variable, month: row(when)? },
-        Some(reduce) => {
-            let months = match when.split_once("..") {
-                Some((from, to)) => {
-                    let (to, step) = match to.split_once('/') {
-                        Some((t, s)) => (
-                            t,
-                            s.trim()
-                                .parse::<usize>()
-                                .ok()
-                                .filter(|&s| s > 0)
-                                .ok_or_else(|| bad(format!("step `{s}` is not a positive whole number")))?,
-                        ),
-                        None => (to, 1),
-                    };
-                    let (a, b) = (row(from)?, row(to)?);
-                    if a > b {
-                        return Err(bad(format!("{from} is after {to}")));
-                    }
-                    (a..=b).step_by(step).collect()
-                }
-                None => when.split(',').map(row).collect::<Result<Vec<_>, _>>()?,
-            };
-            Target::Outputs { species, variable, months, reduce }
-        }
-    };
-    Ok(vec![Named { name: spec.to_string(), target }])
+    let pairs = crate::gradient::sigma_pairs(sigma).map_err(Failure::input)?;
+    let (ll, unused) = threepg_stand_sensitivity::likelihood(points, &pairs, space)
+        .map_err(|e| Failure::input(crate::gradient::sigma_error(e)))?;
+    crate::gradient::note_unused(&unused);
+    Ok(ll)
 }
 
 /// Which columns a CSV matrix must have.
@@ -869,22 +695,21 @@ fn write_with(
     }
 }
 
-/// A result table: `objective` first when there are several, then `factor` and `columns`
-/// (`values(objective, factor)` gives the row's numbers).
-fn write_table(
+/// A result table: `objective` first when there are several, then `factor` and the result's
+/// columns ([`ResultTable`]).
+fn write_table<R: ResultTable>(
     outs: &Outputs,
     files: &Files,
     problem: &Problem,
     objectives: &[String],
-    columns: &[&str],
-    values: impl Fn(usize, usize) -> Vec<f64>,
+    result: &R,
 ) -> Result<(), Failure> {
     let several = objectives.len() > 1;
     write_with(outs, files.table, |w| {
-        writeln!(w, "{}factor,{}", if several { "objective," } else { "" }, columns.join(","))?;
+        writeln!(w, "{}factor,{}", if several { "objective," } else { "" }, R::COLUMNS.join(","))?;
         for (o, name) in objectives.iter().enumerate() {
             for (j, f) in problem.factors().iter().enumerate() {
-                let cells: Vec<String> = values(o, j).into_iter().map(number).collect();
+                let cells: Vec<String> = result.row(o, j).into_iter().map(number).collect();
                 let lead = if several { format!("{},", csv_field(name)) } else { String::new() };
                 writeln!(w, "{lead}{},{}", csv_field(&f.name), cells.join(","))?;
             }
@@ -911,10 +736,7 @@ fn write_morris(
     objectives: &[String],
     r: &morris::MorrisResult,
 ) -> Result<(), Failure> {
-    write_table(outs, files, problem, objectives, &["mu", "mu_star", "sigma", "mu_star_conf"], |o, j| {
-        let x = &r.objectives[o];
-        vec![x.stats.mu[j], x.stats.mu_star[j], x.stats.sigma[j], x.mu_star_conf[j]]
-    })?;
+    write_table(outs, files, problem, objectives, r)?;
     let panels = objectives
         .iter()
         .zip(&r.objectives)
@@ -933,10 +755,7 @@ fn write_sobol(
     objectives: &[String],
     r: &sobol::SobolResult,
 ) -> Result<(), Failure> {
-    write_table(outs, files, problem, objectives, &["S1", "S1_conf", "ST", "ST_conf"], |o, j| {
-        let x = &r.objectives[o];
-        vec![x.s1[j], x.s1_conf[j], x.st[j], x.st_conf[j]]
-    })?;
+    write_table(outs, files, problem, objectives, r)?;
     let panels = objectives
         .iter()
         .zip(&r.objectives)
@@ -958,10 +777,7 @@ fn write_dgsm(
     objectives: &[String],
     r: &dgsm::DgsmResult,
 ) -> Result<(), Failure> {
-    write_table(outs, files, problem, objectives, &["nu", "nu_scaled", "ST_upper"], |o, j| {
-        let x = &r.objectives[o];
-        vec![x.nu[j], x.nu_scaled[j], x.st_upper[j]]
-    })?;
+    write_table(outs, files, problem, objectives, r)?;
     let panels = objectives
         .iter()
         .zip(&r.objectives)

@@ -97,6 +97,16 @@ impl Corrections {
         (1..=16).contains(&n).then(|| Corrections(1 << n)).filter(|c| Self::ALL.has(*c))
     }
 
+    /// The note a run with corrections shows (the command line on stderr, R as a message), or
+    /// `None` for r3PG's behaviour.
+    pub fn notice(self) -> Option<String> {
+        (!self.is_empty()).then(|| {
+            format!(
+                "corrections of r3PG's behaviours on: {self} (docs/r3pg-differences.md); the results are not r3PG 0.1.7's"
+            )
+        })
+    }
+
     /// Names of every correction, for messages: `D1, D3, …`.
     pub fn names() -> String {
         Self::ALL.numbers().map(|n| format!("D{n}")).collect::<Vec<_>>().join(", ")

@@ -201,8 +201,9 @@ pub struct FullOutput {
     pub n_species: usize,
     /// Calendar month of every output row.
     pub dates: Vec<YearMonth>,
-    /// `[month][species][variable]`, flattened.
-    values: Vec<f64>,
+    /// `[variable][month * n_species + species]`: one column per variable, so that reading a
+    /// variable's series (r3PG's long table is variable by variable) walks memory in order.
+    values: Vec<Vec<f64>>,
     masked: Vec<bool>,
 }
 
@@ -224,7 +225,7 @@ impl FullOutput {
         if self.masked[cell] {
             None
         } else {
-            Some(self.values[cell * N_OUTPUTS + v as usize])
+            Some(self.values[v as usize][cell])
         }
     }
 }
@@ -242,7 +243,12 @@ impl FullOutput {
     /// of every output variable in the order of [`Var::ALL`].
     pub fn push_species(&mut self, masked: bool, values: impl IntoIterator<Item = f64>) {
         self.masked.push(masked);
-        self.values.extend(values);
+        if self.values.is_empty() {
+            self.values = vec![Vec::new(); N_OUTPUTS];
+        }
+        for (column, x) in self.values.iter_mut().zip(values) {
+            column.push(x);
+        }
     }
 }
 

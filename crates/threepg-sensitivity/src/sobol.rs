@@ -81,6 +81,18 @@ pub enum Warning {
     },
 }
 
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Warning::NotPowerOfTwo { n } => write!(
+                f,
+                "N = {n} is not a power of two; the Sobol points lose their balance and the indices converge more \
+                 slowly (as SALib warns)"
+            ),
+        }
+    }
+}
+
 /// A Saltelli design in the factors' units, with what the analysis needs to read it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SobolDesign {

@@ -14,11 +14,21 @@
 //!   counted per objective; the values are the same bits whatever the chunk size and thread count;
 //! - [`StandProblem::gradients`]: the reverse-mode gradient of each objective at every row (DGSM);
 //! - [`flat`]: why a factor has no effect (the settings never read it, it is not part of the
-//!   objective, or an unknown clamp/threshold).
+//!   objective, or an unknown clamp/threshold);
+//! - [`morris()`], [`sobol()`], [`dgsm()`]: a method from design to result, with the notes a user
+//!   should read ([`Analysis`]) and the result as a table ([`ResultTable`]): what the command
+//!   line and the R package both run;
+//! - [`parse_objective`] and [`likelihood`]: the objectives as users write them (`loglik`,
+//!   `loglik:each`, `biom_stem@last`, `mean:npp@1990-01..1999-12`) and the log-likelihood of
+//!   observations with the factor table's `err_` standard deviations.
 
 #![warn(missing_docs)]
 
+mod analysis;
 mod evaluate;
 pub mod flat;
+mod objective;
 
+pub use analysis::{dgsm, morris, sobol, Analysis, AnalysisError, AnalysisOptions, ResultTable};
 pub use evaluate::{error_sigmas, likelihood_terms, Error, EvalOptions, Evaluation, Gradients, Named, StandProblem};
+pub use objective::{likelihood, parse_objective, parse_objectives};

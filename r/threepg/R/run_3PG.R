@@ -47,6 +47,16 @@
 
 .warn <- function(w) for (line in w) warning(line, call. = FALSE)
 
+.note <- function(n) for (line in n) message("note: ", line)
+
+# The corrections of r3PG's behaviours to turn on (docs/r3pg-differences.md), as the command
+# line's --correct takes them: NULL for none, c("D1", "D7"), "D1,D7" or "all".
+.correct <- function(correct) {
+  if (is.null(correct)) return("")
+  if (!is.character(correct)) stop("correct: NULL, \"all\" or names such as c(\"D1\", \"D7\") are needed", call. = FALSE)
+  paste(correct, collapse = ",")
+}
+
 .Date <- function(days) structure(days, class = "Date")
 
 # Calls a Rust function, which answers list(ok = value) or list(error = message); an error
@@ -57,60 +67,33 @@
   out$ok
 }
 
-.catalogue <- local({
-  cache <- NULL
-  function() {
-    if (is.null(cache)) cache <<- .Call(wrap__threepg_catalogue)
-    cache
-  }
-})
-
 #' Runs a 3-PG simulation as r3PG's run_3PG does.
 run_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
-                    settings = list(), check_input = TRUE, df_out = TRUE, first_call = FALSE) {
+                    settings = list(), check_input = TRUE, df_out = TRUE, first_call = FALSE,
+                    correct = NULL) {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
-  out <- .rust(function() .Call(wrap__threepg_run, tables, isTRUE(first_call)))
+  out <- .rust(function() .Call(wrap__threepg_run, tables, isTRUE(first_call), .correct(correct),
+                                isTRUE(df_out)))
   .warn(out$warnings)
-  arr <- array(out$array, dim = out$dim)
-  if (!isTRUE(df_out)) return(arr)
-  .long(arr, out$dates, out$species)
-}
-
-# r3PG's long table: every array cell that is not NA, months fastest, then species, groups and
-# slots, with the array positions as row names.
-.long <- function(arr, dates, species) {
-  d <- dim(arr)
-  keep <- which(!is.na(arr))
-  i <- keep - 1L
-  n_ms <- d[1] * d[2]
-  cat <- .catalogue()
-  gs <- (i %/% n_ms) # group + 10 * slot, 0-based
-  structure(
-    list(
-      date = .Date(dates[i %% d[1] + 1L]),
-      species = species[(i %/% d[1]) %% d[2] + 1L],
-      group = cat$groups[gs %% d[3] + 1L],
-      variable = cat$variables[gs + 1L],
-      value = arr[keep]
-    ),
-    class = "data.frame",
-    row.names = keep
-  )
+  .note(out$notes)
+  out$result
 }
 
 #' Many runs of one stand with other parameter values.
 run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
-                          settings = list(), parameter_sets, variables, at = "last", first_call = FALSE) {
+                          settings = list(), parameter_sets, variables, at = "last", first_call = FALSE,
+                          correct = NULL) {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
   sets <- .columns(parameter_sets, "parameter_sets")
   out <- .rust(function() .Call(wrap__threepg_batch, tables, sets, as.character(variables),
-                                as.character(at), isTRUE(first_call)))
+                                as.character(at), isTRUE(first_call), .correct(correct)))
   .warn(out$warnings)
+  .note(out$notes)
   data.frame(run = out$run, species = out$species, variable = out$variable,
              date = .Date(out$date), value = out$value, stringsAsFactors = FALSE)
 }
 
-.gradient <- function(tables, wrt, values, objective, observations, sigma, mode, first_call) {
+.gradient <- function(tables, wrt, values, objective, observations, sigma, mode, first_call, correct) {
   mode <- match.arg(mode, c("reverse", "forward"))
   if (is.null(sigma)) sigma <- numeric()
   if (length(sigma) > 0 && is.null(names(sigma))) {
@@ -119,19 +102,20 @@ run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = 
   .rust(function() .Call(wrap__threepg_gradient, tables, as.character(wrt), as.double(values),
                          objective, .columns(observations, "observations"),
                          as.character(names(sigma)), as.double(sigma), mode == "reverse",
-                         isTRUE(first_call)))
+                         isTRUE(first_call), .correct(correct)))
 }
 
 #' The value and exact gradient of one output.
 grad_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
                      settings = list(), wrt, objective = "variable:biom_stem@last",
-                     mode = c("reverse", "forward"), first_call = FALSE) {
+                     mode = c("reverse", "forward"), first_call = FALSE, correct = NULL) {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
   if (!is.character(objective) || length(objective) != 1) {
     stop("objective: one text such as \"variable:biom_stem@last\" is needed", call. = FALSE)
   }
-  g <- .gradient(tables, wrt, numeric(), objective, NULL, NULL, mode, first_call)
+  g <- .gradient(tables, wrt, numeric(), objective, NULL, NULL, mode, first_call, correct)
   .warn(g$warnings)
+  .note(g$notes)
   data.frame(input = c("objective", g$input), species = c("", g$species),
              value = c(g$value, g$gradient), stringsAsFactors = FALSE)
 }
@@ -139,17 +123,18 @@ grad_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL,
 #' The Gaussian log-likelihood of observations, with its gradient, for optim().
 loglik_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
                        settings = list(), observations, sigma, wrt, mode = c("reverse", "forward"),
-                       first_call = FALSE) {
+                       first_call = FALSE, correct = NULL) {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
   wrt <- as.character(wrt)
   mode <- match.arg(mode)
   eval_at <- function(par) {
     g <- .gradient(tables, wrt, if (missing(par)) numeric() else par, NULL, observations, sigma,
-                   mode, first_call)
+                   mode, first_call, correct)
     g
   }
   first <- eval_at()
   .warn(first$warnings)
+  .note(first$notes)
   if (length(first$unused) > 0) {
     message("observed variables without a sigma are left out of the likelihood: ",
             paste(first$unused, collapse = ", "))

@@ -9,10 +9,10 @@ climate inputs. The same computation and the same table as \code{threepg gradien
 \usage{
 grad_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
          settings = list(), wrt, objective = "variable:biom_stem@last",
-         mode = c("reverse", "forward"), first_call = FALSE)
+         mode = c("reverse", "forward"), first_call = FALSE, correct = NULL)
 }
 \arguments{
-\item{site, species, climate, thinning, parameters, size_dist, settings, first_call}{as for
+\item{site, species, climate, thinning, parameters, size_dist, settings, first_call, correct}{as for
   \code{\link{run_3PG}}.}
 \item{wrt}{character vector of inputs: parameter names (\code{"alphaCx"}, or
   \code{"alphaCx:SPECIES"}), \code{"initial:biom_stem"}, \code{"site:asw_i"},

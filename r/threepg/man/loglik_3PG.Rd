@@ -10,10 +10,10 @@ log-likelihood and its gradient, ready for \code{optim(par, fn, gr, method = "L-
 \usage{
 loglik_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
            settings = list(), observations, sigma, wrt, mode = c("reverse", "forward"),
-           first_call = FALSE)
+           first_call = FALSE, correct = NULL)
 }
 \arguments{
-\item{site, species, climate, thinning, parameters, size_dist, settings, first_call}{as for
+\item{site, species, climate, thinning, parameters, size_dist, settings, first_call, correct}{as for
   \code{\link{run_3PG}}.}
 \item{observations}{data frame with \code{date} (\code{"YYYY-MM"}), optionally
   \code{species}, and one column per output variable (NA = not observed).}

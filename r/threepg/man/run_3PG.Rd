@@ -8,7 +8,8 @@ threepg). An r3PG script changes only its \code{library()} line.
 }
 \usage{
 run_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
-        settings = list(), check_input = TRUE, df_out = TRUE, first_call = FALSE)
+        settings = list(), check_input = TRUE, df_out = TRUE, first_call = FALSE,
+        correct = NULL)
 }
 \arguments{
 \item{site}{data frame, one row: \code{latitude, altitude, soil_class, asw_i, asw_min,
@@ -30,6 +31,10 @@ run_3PG(site, species, climate, thinning = NULL, parameters = NULL, size_dist = 
 \item{df_out}{\code{TRUE}: the long data frame; \code{FALSE}: the 4-D array.}
 \item{first_call}{\code{TRUE} reproduces r3PG's very first call in an R session, which
   differs with \code{correct_bias = 1} (see the package documentation).}
+\item{correct}{\code{NULL} (r3PG's behaviour), \code{"all"} or a character vector of the
+  corrections of r3PG's behaviours to turn on, such as \code{c("D1", "D7")} (threepg's
+  docs/r3pg-differences.md lists them; the command line's \code{--correct}). With any
+  correction on the results are no longer r3PG's, and a message says so.}
 }
 \value{
 With \code{df_out = TRUE} a data.frame with columns \code{date} (Date, last day of the month),

@@ -8,10 +8,10 @@ for bit.
 }
 \usage{
 run_3PG_batch(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
-              settings = list(), parameter_sets, variables, at = "last", first_call = FALSE)
+              settings = list(), parameter_sets, variables, at = "last", first_call = FALSE, correct = NULL)
 }
 \arguments{
-\item{site, species, climate, thinning, parameters, size_dist, settings, first_call}{as for
+\item{site, species, climate, thinning, parameters, size_dist, settings, first_call, correct}{as for
   \code{\link{run_3PG}}: the base stand.}
 \item{parameter_sets}{data frame with an optional \code{run} id column, an optional
   \code{species} column (then one row per run and species), and one column per parameter by

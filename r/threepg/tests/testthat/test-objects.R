@@ -35,6 +35,29 @@ test_that("df_out = TRUE gives r3PG's long data frame", {
   expect_equal(at("2029-12-31", "biom_stem"), 262.81275969355494, tolerance = 1e-15)
 })
 
+test_that("the long table's text columns behave as ordinary character vectors", {
+  df <- run_ex()
+  plain <- data.frame(lapply(df, function(x) if (is.character(x)) paste0(x, "") else x),
+                      stringsAsFactors = FALSE)
+  attr(plain, "row.names") <- attr(df, "row.names")
+  expect_identical(df, plain)
+  for (col in c("species", "group", "variable")) {
+    x <- df[[col]]
+    expect_identical(sort(unique(x)), sort(unique(plain[[col]])))
+    expect_identical(x[c(1, length(x))], plain[[col]][c(1, length(x))])
+    expect_identical(nchar(x), nchar(plain[[col]]))
+  }
+  expect_identical(df[df$variable == "lai", "value"], plain$value[plain$variable == "lai"])
+  f <- tempfile(fileext = ".rds")
+  saveRDS(df, f)
+  expect_identical(readRDS(f), df)
+  d2 <- df
+  d2$variable[2] <- "changed"
+  expect_identical(d2$variable[1:3], c(df$variable[1], "changed", df$variable[3]))
+  expect_identical(df$variable[2], plain$variable[2])
+  expect_identical(table(df$group)[["stand"]], sum(plain$group == "stand"))
+})
+
 test_that("df_out = FALSE gives r3PG's 4-D array [month, species, group, slot]", {
   a <- run_ex(df_out = FALSE)
   expect_true(is.array(a))

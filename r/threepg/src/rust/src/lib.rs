@@ -12,14 +12,18 @@
 #![cfg(feature = "r")]
 
 use extendr_api::prelude::*;
-use extendr_api::Error;
+use extendr_api::{single_threaded, Error, GetSexp, SEXP};
 
 type Result<T> = std::result::Result<T, Error>;
+use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, Cell as OutCell, Month, ParameterTable};
+use threepg_batch::{run_parameter_sets, BatchOptions, Cell as OutCell, Kernel, Month, ParameterTable};
 use threepg_core::catalogue::{GROUPS, OUTPUTS};
-use threepg_core::{run, FullOutput, Inputs, RunOptions, Var};
+use threepg_core::{run, Corrections, FullOutput, Inputs, RunOptions, Var};
 use threepg_io::{Cell, Row, Table, Tables};
+use threepg_problem::{OutsideDefault, ParameterSpace, SpaceError};
+use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions};
+use threepg_stand_sensitivity::{AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
 
 /// r3PG's output array: 10 groups of 15 slots.
 const N_GROUPS: usize = 10;
@@ -136,8 +140,15 @@ fn prepare(tables: &List) -> Result<(Inputs<f64>, Vec<String>)> {
     Ok((prepared.inputs, prepared.warnings))
 }
 
-fn run_options(first_call: bool) -> RunOptions {
-    RunOptions { first_call, ..RunOptions::default() }
+/// The run options: r3PG's first-call behaviour and the corrections that `correct` names
+/// (`D1,D7` or `all`, as the command line's `--correct`; empty for none), with the note that R
+/// shows when any is on.
+fn run_options(first_call: bool, correct: &str) -> Result<(RunOptions, Vec<String>)> {
+    let corrections = match correct.trim() {
+        "" => Corrections::NONE,
+        text => text.parse::<Corrections>().map_err(|e| fail(format!("correct: {e}")))?,
+    };
+    Ok((RunOptions { first_call, corrections }, corrections.notice().into_iter().collect()))
 }
 
 /// Days since 1970-01-01 of the last day of month `m` of `year` (R's Date).
@@ -159,8 +170,7 @@ fn dates(inputs: &Inputs<f64>) -> Vec<f64> {
 
 /// The output catalogue in r3PG's array order: the 10 group names and the 150 variable names
 /// (`[group, slot]`, column-major), the unused slots named as r3PG names them.
-#[extendr]
-fn threepg_catalogue() -> List {
+fn catalogue() -> (Vec<String>, Vec<String>) {
     let mut names: Vec<String> = Vec::with_capacity(N_GROUPS * N_SLOTS);
     for v in 1..=N_SLOTS {
         for g in 1..=N_GROUPS {
@@ -172,56 +182,132 @@ fn threepg_catalogue() -> List {
             names.push(name);
         }
     }
-    list!(groups = GROUPS.iter().map(|s| s.to_string()).collect::<Vec<_>>(), variables = names)
+    (GROUPS.iter().map(|s| s.to_string()).collect(), names)
 }
 
-/// One run: the 4-D array `[month, species, group, slot]` as r3PG fills it (masked cohort-months
-/// NA, unused slots 0), the month-end dates, the species names and the preparation's warnings.
+extern "C" {
+    /// coded_strings.c: a compact character vector, element i being `levels[codes[i]]` (the
+    /// arguments and the result are SEXPs, opaque pointers here).
+    fn threepg_coded_strings(codes: *mut c_void, levels: *mut c_void) -> *mut c_void;
+}
+
+/// A character vector whose element i is `levels[codes[i] - 1]`, kept as codes until R needs
+/// the strings themselves (coded_strings.c); `codes` is an R integer vector of 1-based indices
+/// into `levels`.
+fn coded_strings(codes: Robj, levels: &[String]) -> Robj {
+    debug_assert!(codes.as_integer_slice().is_some_and(|c| c.iter().all(|&c| c >= 1 && c as usize <= levels.len())));
+    let levels = Robj::from(levels);
+    // SAFETY: both arguments are protected by their Robjs for the call, of the types the C
+    // constructor expects (an integer vector of valid codes, a character vector); the result is
+    // a new R object, protected by the Robj made of it.
+    single_threaded(|| unsafe {
+        Robj::from_sexp(threepg_coded_strings(codes.get() as *mut c_void, levels.get() as *mut c_void) as SEXP)
+    })
+}
+
+/// Visits the cells of r3PG's output array of one run, `[month, species, group, slot]`
+/// column-major, in array order: `cell(k, month, species, slot, value)`, `slot` being
+/// `group + 10 slot` (0-based), masked cohort-months NA in every slot, unused slots 0.
+fn output_cells(out: &FullOutput, n_s: usize, mut cell: impl FnMut(usize, usize, usize, usize, f64)) {
+    let mut slot_var: [Option<Var>; N_GROUPS * N_SLOTS] = [None; N_GROUPS * N_SLOTS];
+    for var in Var::ALL {
+        let info = var.info();
+        slot_var[info.group_id as usize - 1 + N_GROUPS * (info.variable_id as usize - 1)] = Some(*var);
+    }
+    let n_m = out.n_months();
+    let masked: Vec<bool> = (0..n_s)
+        .flat_map(|s| (0..n_m).map(move |m| (m, s)))
+        .map(|(m, s)| out.get(m, s, Var::stems_n).is_none())
+        .collect();
+    let mut k = 0;
+    for (gv, var) in slot_var.into_iter().enumerate() {
+        for s in 0..n_s {
+            let masked = &masked[s * n_m..(s + 1) * n_m];
+            for (m, &blank) in masked.iter().enumerate() {
+                // r3PG blanks every slot of a species in a month where it is masked
+                let x = match (blank, var) {
+                    (true, _) => na_real(),
+                    (false, None) => 0.0,
+                    (false, Some(v)) => out.get(m, s, v).unwrap_or(f64::NAN),
+                };
+                cell(k, m, s, gv, x);
+                k += 1;
+            }
+        }
+    }
+}
+
+/// r3PG's long table of one run: every cell of the output array that is not NA or NaN, months
+/// fastest, then species, groups and slots, with the cells' array positions (1-based) as row
+/// names; `date` (Date), `species`, `group`, `variable` (text), `value`.
+fn long_table(out: &FullOutput, days: &[f64], species: &[String]) -> Result<Robj> {
+    let mut n = 0;
+    output_cells(out, species.len(), |_, _, _, _, x| n += usize::from(!x.is_nan()));
+    // the columns are R vectors filled in place (no copy of 80,000-row columns)
+    let (mut row, mut sp, mut group, mut variable): (Robj, Robj, Robj, Robj) =
+        (Integers::new(n).into(), Integers::new(n).into(), Integers::new(n).into(), Integers::new(n).into());
+    let (mut date, mut value): (Robj, Robj) = (Doubles::new(n).into(), Doubles::new(n).into());
+    {
+        let ints = "an integer vector just made";
+        let (row_, sp_) = (row.as_integer_slice_mut().expect(ints), sp.as_integer_slice_mut().expect(ints));
+        let (group_, variable_) =
+            (group.as_integer_slice_mut().expect(ints), variable.as_integer_slice_mut().expect(ints));
+        let reals = "a double vector just made";
+        let (date_, value_) = (date.as_real_slice_mut().expect(reals), value.as_real_slice_mut().expect(reals));
+        let mut i = 0;
+        output_cells(out, species.len(), |k, m, s, gv, x| {
+            if !x.is_nan() {
+                row_[i] = k as i32 + 1;
+                date_[i] = days[m];
+                sp_[i] = s as i32 + 1;
+                group_[i] = (gv % N_GROUPS) as i32 + 1;
+                variable_[i] = gv as i32 + 1;
+                value_[i] = x;
+                i += 1;
+            }
+        });
+    }
+    let (groups, variables) = catalogue();
+    date.set_class(&["Date"])?;
+    let names = ["date", "species", "group", "variable", "value"];
+    let columns =
+        [date, coded_strings(sp, species), coded_strings(group, &groups), coded_strings(variable, &variables), value];
+    let mut df: Robj = List::from_names_and_values(names, columns)?.into();
+    df.set_attrib("row.names", row)?;
+    df.set_class(&["data.frame"])?;
+    Ok(df)
+}
+
+/// One run: with `df_out` r3PG's long data frame, else its 4-D array `[month, species, group,
+/// slot]` (masked cohort-months NA, unused slots 0); with the preparation's warnings and the
+/// corrections' note.
 #[extendr]
-fn threepg_run(tables: List, first_call: bool) -> Robj {
+fn threepg_run(tables: List, first_call: bool, correct: &str, df_out: bool) -> Robj {
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
+        let (options, notes) = run_options(first_call, correct)?;
         let mut out = FullOutput::new();
-        run(&inputs, &run_options(first_call), &mut out);
-        let (n_m, n_s) = (out.n_months(), inputs.species.len());
-        let mut array = vec![0.0; n_m * n_s * N_GROUPS * N_SLOTS];
-        let at = |m: usize, s: usize, g: usize, v: usize| m + n_m * (s + n_s * (g + N_GROUPS * v));
-        for var in Var::ALL {
-            let info = var.info();
-            let (g, v) = (info.group_id as usize - 1, info.variable_id as usize - 1);
-            for s in 0..n_s {
-                for m in 0..n_m {
-                    array[at(m, s, g, v)] = out.get(m, s, *var).unwrap_or(f64::NAN);
-                }
-            }
-        }
-        // r3PG blanks every slot of a species in a month where it is masked
-        for s in 0..n_s {
-            for m in 0..n_m {
-                if out.get(m, s, Var::stems_n).is_none() {
-                    for g in 0..N_GROUPS {
-                        for v in 0..N_SLOTS {
-                            array[at(m, s, g, v)] = na_real();
-                        }
-                    }
-                }
-            }
-        }
-        let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-        Ok(list!(
-            array = array,
-            dim = vec![n_m as i32, n_s as i32, N_GROUPS as i32, N_SLOTS as i32],
-            dates = dates(&inputs),
-            species = species,
-            warnings = warnings
-        ))
+        run(&inputs, &options, &mut out);
+        let n_s = inputs.species.len();
+        let result = if df_out {
+            let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+            long_table(&out, &dates(&inputs), &species)?
+        } else {
+            let mut array = Vec::with_capacity(out.n_months() * n_s * N_GROUPS * N_SLOTS);
+            output_cells(&out, n_s, |_, _, _, _, x| array.push(x));
+            let mut a = Robj::from(array);
+            let dim = [out.n_months(), n_s, N_GROUPS, N_SLOTS];
+            a.set_attrib("dim", dim.iter().map(|&d| d as i32).collect::<Vec<i32>>())?;
+            a
+        };
+        Ok(list!(result = result, warnings = warnings, notes = notes))
     })
 }
 
 /// CSV text of a data frame, numbers in their shortest round-trip form, so that the batch
 /// crate's own parameter-table reader (its checks and messages) reads exactly these values.
-fn csv_text(df: &Robj) -> Result<String> {
-    let t = table("parameter_sets", df)?;
+fn csv_text(source: &str, df: &Robj) -> Result<String> {
+    let t = table(source, df)?;
     let field = |s: &str| {
         if s.contains([',', '"', '\n', '\r']) || s != s.trim() {
             format!("\"{}\"", s.replace('"', "\"\""))
@@ -257,10 +343,12 @@ fn threepg_batch(
     variables: Vec<String>,
     at: Vec<String>,
     first_call: bool,
+    correct: &str,
 ) -> Robj {
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
-        let sets = ParameterTable::from_csv(csv_text(&parameter_sets)?.as_bytes()).map_err(fail)?;
+        let (options, notes) = run_options(first_call, correct)?;
+        let sets = ParameterTable::from_csv(csv_text("parameter_sets", &parameter_sets)?.as_bytes()).map_err(fail)?;
         let vars = variables
             .iter()
             .map(|v| Var::from_name(v).ok_or_else(|| fail(format!("variables: unknown output variable `{v}`"))))
@@ -277,7 +365,7 @@ fn threepg_batch(
                 }
             }
         }
-        let opts = BatchOptions { run_options: run_options(first_call), ..BatchOptions::default() };
+        let opts = BatchOptions { run_options: options, ..BatchOptions::default() };
         let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(fail)?;
         let day = dates(&inputs);
         let (mut run_id, mut species, mut variable, mut date, mut value) = (vec![], vec![], vec![], vec![], vec![]);
@@ -292,7 +380,15 @@ fn threepg_batch(
                 value.push(v);
             }
         }
-        Ok(list!(run = run_id, species = species, variable = variable, date = date, value = value, warnings = warnings))
+        Ok(list!(
+            run = run_id,
+            species = species,
+            variable = variable,
+            date = date,
+            value = value,
+            warnings = warnings,
+            notes = notes
+        ))
     })
 }
 
@@ -313,9 +409,11 @@ fn threepg_gradient(
     sigma_values: Vec<f64>,
     reverse: bool,
     first_call: bool,
+    correct: &str,
 ) -> Robj {
     guarded(|| {
         let (mut inputs, warnings) = prepare(&tables)?;
+        let (options, notes) = run_options(first_call, correct)?;
         let wrt = threepg_diff::spec::parse_wrt(wrt.iter().map(String::as_str), &inputs)
             .map_err(|e| fail(format!("wrt: {e}")))?;
         let mut unused: Vec<&str> = Vec::new();
@@ -346,8 +444,7 @@ fn threepg_gradient(
             .collect::<std::result::Result<Vec<f64>, String>>()
             .map_err(fail)?;
         let mode = if reverse { threepg_diff::Mode::Reverse } else { threepg_diff::Mode::Forward };
-        let mut g =
-            threepg_diff::gradient_with(&inputs, &run_options(first_call), &wrt, &objective, mode).map_err(fail)?;
+        let mut g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(fail)?;
         if g.value.is_nan() {
             g.gradient.iter_mut().for_each(|d| *d = f64::NAN);
         }
@@ -361,7 +458,8 @@ fn threepg_gradient(
             gradient = g.gradient,
             start = start,
             unused = unused,
-            warnings = warnings
+            warnings = warnings,
+            notes = notes
         ))
     })
 }
@@ -406,9 +504,185 @@ fn threepg_read_csv(path: &str) -> Robj {
     guarded(|| table_to_r(&threepg_io::read_csv(std::path::Path::new(path)).map_err(fail)?))
 }
 
+/// The options list of `sensitivity_3PG`: a field, NULL when absent.
+fn option(options: &List, name: &str) -> Robj {
+    options.dollar(name).unwrap_or_else(|_| r!(NULL))
+}
+
+/// A whole number ≥ 0 of the options (`default` when NULL).
+fn count(options: &List, name: &str, default: usize) -> Result<usize> {
+    let v = option(options, name);
+    if v.is_null() {
+        return Ok(default);
+    }
+    match v.as_real() {
+        Some(x) if x >= 0.0 && x.fract() == 0.0 && x < 9.0e15 => Ok(x as usize),
+        _ => Err(fail(format!("{name}: a whole number >= 0 is needed"))),
+    }
+}
+
+/// A number of the options (`default` when NULL).
+fn number_option(options: &List, name: &str, default: f64) -> Result<f64> {
+    let v = option(options, name);
+    if v.is_null() {
+        return Ok(default);
+    }
+    v.as_real().ok_or_else(|| fail(format!("{name}: a number is needed")))
+}
+
+/// A text of the options (`default` when NULL).
+fn text_option(options: &List, name: &str, default: &str) -> Result<String> {
+    let v = option(options, name);
+    if v.is_null() {
+        return Ok(default.to_string());
+    }
+    v.as_str().map(str::to_string).ok_or_else(|| fail(format!("{name}: one text is needed")))
+}
+
+/// A result of threepg-stand-sensitivity as columns: `objective`, `factor`, then the method's.
+fn result_columns<R: ResultTable>(stand: &StandProblem, result: &R) -> Result<Robj> {
+    let factors = stand.problem().factors();
+    let (mut objective, mut factor) = (Vec::new(), Vec::new());
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); R::COLUMNS.len()];
+    for (o, name) in stand.objective_names().iter().enumerate() {
+        for (j, f) in factors.iter().enumerate() {
+            objective.push(name.clone());
+            factor.push(f.name.clone());
+            for (c, v) in result.row(o, j).into_iter().enumerate() {
+                values[c].push(v);
+            }
+        }
+    }
+    let mut names = vec!["objective".to_string(), "factor".to_string()];
+    names.extend(R::COLUMNS.iter().map(|c| c.to_string()));
+    let mut columns = vec![Robj::from(objective), Robj::from(factor)];
+    columns.extend(values.into_iter().map(Robj::from));
+    Ok(List::from_names_and_values(names, columns)?.into())
+}
+
+/// Global sensitivity analysis of the stand: `method` (`morris`, `sobol`, `dgsm`) of the
+/// objectives on the factors of `factors` (a table `param_name,default,min,max`), through
+/// threepg-stand-sensitivity as `threepg sensitivity` runs it. `options` holds the objectives,
+/// the standard deviations, the design, the bootstrap and the run options (R/sensitivity.R).
+#[extendr]
+fn threepg_sensitivity(tables: List, factors: Robj, observations: Robj, options: List) -> Robj {
+    guarded(|| {
+        let (inputs, warnings) = prepare(&tables)?;
+        let (run_opts, mut notes) = run_options(
+            option(&options, "first_call").as_bool().unwrap_or(false),
+            &text_option(&options, "correct", "")?,
+        )?;
+        let outside = if option(&options, "allow_outside_defaults").as_bool().unwrap_or(false) {
+            OutsideDefault::Allow
+        } else {
+            OutsideDefault::Error
+        };
+        let space = ParameterSpace::from_csv_with(&csv_text("factors", &factors)?, "factors", outside).map_err(
+            |e| match e {
+                SpaceError::DefaultOutside { .. } => fail(format!(
+                    "{e} (the sensitivity methods sample the range and never use such a default: \
+                     allow_outside_defaults = TRUE accepts the table)"
+                )),
+                e => fail(e),
+            },
+        )?;
+        let mut warnings = warnings;
+        for f in space.defaults_outside() {
+            warnings.push(format!(
+                "factors: the default of `{}` ({}) lies outside its range [{}, {}]; it is not used",
+                f.name, f.default, f.lower, f.upper
+            ));
+        }
+        let likelihood = if observations.is_null() {
+            None
+        } else {
+            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+            let points = threepg_io::observations(&table("observations", &observations)?, &names).map_err(fail)?;
+            let sigma_names: Vec<String> = option(&options, "sigma_names")
+                .as_str_iter()
+                .map(|i| i.map(str::to_string).collect())
+                .unwrap_or_default();
+            let sigma_values: Vec<f64> = option(&options, "sigma_values").as_real_vector().unwrap_or_default();
+            let pairs: Vec<(String, f64)> = sigma_names.into_iter().zip(sigma_values).collect();
+            let (ll, unused) = threepg_stand_sensitivity::likelihood(points, &pairs, &space)
+                .map_err(|e| fail(format!("sigma: {e}")))?;
+            if !unused.is_empty() {
+                notes.push(format!(
+                    "observed variables without a sigma are left out of the likelihood: {}",
+                    unused.join(", ")
+                ));
+            }
+            Some(ll)
+        };
+        let specs: Vec<String> =
+            option(&options, "objective").as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default();
+        let named = threepg_stand_sensitivity::parse_objectives(&specs, &inputs, likelihood.as_ref())
+            .map_err(|e| fail(format!("objective {e}")))?;
+        let kernel = match text_option(&options, "math", "exact")?.as_str() {
+            "exact" => Kernel::Libm,
+            "fast" => Kernel::Vector,
+            m => return Err(fail(format!("math: `{m}` is not exact or fast"))),
+        };
+        let stand = StandProblem::new(&inputs, &named, &space, run_opts, kernel).map_err(fail)?;
+        let seed = count(&options, "seed", 0)? as u64;
+        let conf_level = number_option(&options, "conf_level", 0.95)?;
+        if !(conf_level > 0.0 && conf_level < 1.0) {
+            return Err(fail(format!("conf_level: {conf_level} is not between 0 and 1")));
+        }
+        let analysis = AnalysisOptions {
+            eval: EvalOptions::default(),
+            bootstrap: BootstrapOptions { num_resamples: count(&options, "resamples", 1000)?, conf_level, seed },
+            strict: option(&options, "strict").as_bool().unwrap_or(false),
+        };
+        let method_error = |e: AnalysisError| match e {
+            AnalysisError::NotFinite { .. } => fail(format!("strict: {e}")),
+            e => fail(e),
+        };
+        let (columns, w, n) = match text_option(&options, "method", "morris")?.as_str() {
+            "morris" => {
+                let jump = count(&options, "jump", 0)?;
+                let pool = count(&options, "pool", 0)?;
+                let design = morris::MorrisOptions {
+                    levels: count(&options, "levels", 20)?,
+                    jump: (jump > 0).then_some(jump),
+                    trajectories: count(&options, "trajectories", 1000)?,
+                    pool: (pool > 0).then_some(pool),
+                    seed,
+                };
+                let a = threepg_stand_sensitivity::morris(&stand, &design, &analysis).map_err(method_error)?;
+                (result_columns(&stand, &a.result)?, a.warnings, a.notes)
+            }
+            "sobol" => {
+                let design = sobol::SobolOptions {
+                    n: count(&options, "n", 1024)?,
+                    second_order: option(&options, "second_order").as_bool().unwrap_or(false),
+                    scramble: true,
+                    seed,
+                };
+                let a = threepg_stand_sensitivity::sobol(&stand, &design, &analysis).map_err(method_error)?;
+                (result_columns(&stand, &a.result)?, a.warnings, a.notes)
+            }
+            "dgsm" => {
+                let sampling = match text_option(&options, "sampling", "sobol")?.as_str() {
+                    "sobol" => dgsm::DgsmSampling::Sobol,
+                    "uniform" => dgsm::DgsmSampling::Uniform,
+                    s => return Err(fail(format!("sampling: `{s}` is not sobol or uniform"))),
+                };
+                let design = dgsm::DgsmOptions { n: count(&options, "n", 1000)?, sampling, seed };
+                let a = threepg_stand_sensitivity::dgsm(&stand, &design, &analysis).map_err(method_error)?;
+                (result_columns(&stand, &a.result)?, a.warnings, a.notes)
+            }
+            m => return Err(fail(format!("method: `{m}` is not morris, sobol or dgsm"))),
+        };
+        warnings.extend(w);
+        notes.extend(n);
+        Ok(list!(table = columns, warnings = warnings, notes = notes))
+    })
+}
+
 extendr_module! {
     mod threepg;
-    fn threepg_catalogue;
+    fn threepg_sensitivity;
     fn threepg_run;
     fn threepg_batch;
     fn threepg_gradient;
