@@ -285,7 +285,7 @@ fn bad_input_exits_with_2_and_names_the_file_row_and_column() {
     let o = model(FACTORS, &["--objective", "mean:dbh@2031-12..2032-12"]);
     assert_input_error(&o, &["--objective `mean:dbh@2031-12..2032-12`", "not a simulated month"]);
     let o = model(FACTORS, &["--objective", "loglik"]);
-    assert_input_error(&o, &["a log-likelihood needs --observations"]);
+    assert_input_error(&o, &["a log-likelihood needs observations"]);
     let o = model(FACTORS, &["--plot", s(&dir.path().join("m.pdf"))]);
     assert_input_error(&o, &["m.pdf: plots are written as .png or .svg"]);
 }
