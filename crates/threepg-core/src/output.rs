@@ -201,9 +201,8 @@ pub struct FullOutput {
     pub n_species: usize,
     /// Calendar month of every output row.
     pub dates: Vec<YearMonth>,
-    /// `[variable][month * n_species + species]`: one column per variable, so that reading a
-    /// variable's series (r3PG's long table is variable by variable) walks memory in order.
-    values: Vec<Vec<f64>>,
+    /// `[month][species][variable]`, flattened.
+    values: Vec<f64>,
     masked: Vec<bool>,
 }
 
@@ -225,7 +224,7 @@ impl FullOutput {
         if self.masked[cell] {
             None
         } else {
-            Some(self.values[v as usize][cell])
+            Some(self.values[cell * N_OUTPUTS + v as usize])
         }
     }
 }
@@ -243,12 +242,7 @@ impl FullOutput {
     /// of every output variable in the order of [`Var::ALL`].
     pub fn push_species(&mut self, masked: bool, values: impl IntoIterator<Item = f64>) {
         self.masked.push(masked);
-        if self.values.is_empty() {
-            self.values = vec![Vec::new(); N_OUTPUTS];
-        }
-        for (column, x) in self.values.iter_mut().zip(values) {
-            column.push(x);
-        }
+        self.values.extend(values);
     }
 }
 
