@@ -5,11 +5,14 @@
 \title{threepg: the 3-PG forest growth model as r3PG computes it}
 \description{
 \code{\link{run_3PG}} takes r3PG 0.1.7's arguments and returns its objects, computed bit for
-bit as r3PG does, about 20 times faster; \code{\link{run_3PG_batch}} runs many parameter sets
-on all cores; \code{\link{grad_3PG}} and \code{\link{loglik_3PG}} give exact gradients.
+bit as r3PG does, in a fraction of its time; \code{\link{run_3PG_batch}} runs many parameter sets
+on all cores; \code{\link{grad_3PG}} and \code{\link{loglik_3PG}} give exact gradients;
+\code{\link{sensitivity_3PG}} runs Morris, Sobol and DGSM screening. Every function that runs
+the model takes \code{correct} for the corrections of r3PG's behaviours.
 Nothing of the model is in R: the package converts its arguments, calls the Rust library
-threepg (its crates threepg-io, threepg-batch and threepg-diff, the ones the \code{threepg}
-command line uses, so the checks and messages are the same), and converts the result.
+threepg (its crates threepg-io, threepg-batch, threepg-diff and threepg-stand-sensitivity, the
+ones the \code{threepg} command line uses, so the checks and messages are the same), and
+converts the result.
 }
 \details{
 Differences from r3PG, all deliberate: the inputs are always checked (\code{check_input} is
