@@ -24,8 +24,8 @@ size correction once (r3PG keeps a static flag; later calls, and so every calibr
 match the default).
 
 Notes of \code{R CMD check --no-manual} (two, both expected): \emph{installed size} (the
-shared library holds the compiled Rust model, its batch engine and its differentiation, about 17
-Mb); \emph{checking should be performed on sources prepared by R CMD build} (the package is
+shared library holds the compiled Rust model, its batch engine, its differentiation and the
+sensitivity methods, about 21 Mb); \emph{checking should be performed on sources prepared by R CMD build} (the package is
 checked and installed from the project tree, because its Rust glue crate in \code{src/rust}
 depends on the project's crates by path). The package needs Cargo and rustc to build
 (SystemRequirements).
