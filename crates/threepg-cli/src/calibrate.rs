@@ -17,16 +17,17 @@ use std::sync::Mutex;
 use threepg_batch::Kernel;
 use threepg_calibration::adam::AdamOptions;
 use threepg_calibration::arviz::{write_zarr, Observed};
-use threepg_calibration::dezs::{self, DezsOptions, DezsState};
 use threepg_calibration::lbfgs::LbfgsOptions;
-use threepg_calibration::nuts::{self, NutsOptions};
-use threepg_calibration::optimise::{self, Estimate, Method as Optimiser, MultiStart, Stopping};
+use threepg_calibration::nuts::{NutsOptions, NutsProgress};
+use threepg_calibration::optimise::{Method as Optimiser, Stopping};
 use threepg_calibration::summary::Summary;
-use threepg_calibration::{prior, Chain, Draws};
+use threepg_calibration::{Chain, Draws};
 use threepg_core::{Inputs, Observation};
-use threepg_diff::Objective as Target;
-use threepg_problem::joint::split;
-use threepg_problem::{Bulk, Joint, Objective, ParameterSpace, Part, Posterior, StandObjective};
+use threepg_problem::Bulk;
+use threepg_stand_calibration::sample::{self, Checkpoint, Dezs, DezsRun, Sampled};
+use threepg_stand_calibration::{
+    estimate, CalibrationProblem, Error, EstimateOptions, FirstStart, Kind, SigmaSharing as Sharing, Stand,
+};
 
 /// The calibration methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -166,197 +167,89 @@ pub struct CalibrateArgs {
     math: Math,
 }
 
-/// One calibrated stand: its label, inputs, observations and log-likelihood on its own
-/// coordinates.
-struct Stand {
-    label: String,
-    inputs: Inputs<f64>,
-    observations: Vec<Observation>,
-}
-
-/// The stands, their observations and the calibrated (joint) space.
-struct Problem {
-    stands: Vec<Stand>,
-    space: ParameterSpace,
-    likelihood: Joint<StandObjective>,
-}
-
 /// A stand's label: its folder or file name.
 fn label_of(input: &Path) -> String {
     let name = input.file_stem().or(input.file_name()).map(|n| n.to_string_lossy().into_owned());
     name.filter(|n| !n.is_empty() && n != ".").unwrap_or_else(|| input.display().to_string())
 }
 
-impl Problem {
-    fn load(args: &CalibrateArgs) -> Result<Self, Failure> {
-        let options = args.input.run_options()?;
-        let space = crate::sensitivity::read_space(&args.priors, args.allow_outside_defaults, "calibration")?;
-        let space = if args.parameters.is_empty() {
-            space
-        } else {
-            space.select(&args.parameters).map_err(|e| Failure::input(format!("--parameters: {e}")))?
+/// The stands (INPUT or --example with --observations, then every --stand), their
+/// observations and the calibrated space of the prior tables.
+fn load(args: &CalibrateArgs) -> Result<CalibrationProblem, Failure> {
+    let options = args.input.run_options()?;
+    let space = crate::sensitivity::read_space(
+        &args.priors,
+        args.allow_outside_defaults,
+        "the calibration methods start from the centre or from prior draws",
+    )?;
+    let space = if args.parameters.is_empty() {
+        space
+    } else {
+        space.select(&args.parameters).map_err(|e| Failure::input(format!("--parameters: {e}")))?
+    };
+    let first_label = args.input.input.as_deref().filter(|_| !args.input.example).map_or("example".into(), label_of);
+    let mut given = vec![(first_label, args.input.clone(), args.observations.clone())];
+    for spec in &args.stands {
+        let Some((input, obs)) = spec.split_once('=').filter(|(i, o)| !i.is_empty() && !o.is_empty()) else {
+            return Err(Failure::input(format!("--stand `{spec}`: expected INPUT=OBSERVATIONS")));
         };
-        if space.dim() == 0 {
-            return Err(Failure::input("--priors: no row has a range (min and max): nothing to calibrate"));
-        }
-        for f in space.factors() {
-            if is_sigma(&f.name) && f.lower <= 0.0 {
-                let at = f.origin.as_ref().map(|o| format!("{o}, column \"min\": ")).unwrap_or_default();
-                return Err(Failure::input(format!(
-                    "{at}the error sigma `{}` has range [{}, {}], which reaches 0 or below (the likelihood is not finite there)",
-                    f.name, f.lower, f.upper
-                )));
-            }
-        }
-        // the first stand (INPUT or --example with --observations), then every --stand
-        let first_label =
-            args.input.input.as_deref().filter(|_| !args.input.example).map_or("example".into(), label_of);
-        let mut given = vec![(first_label, args.input.clone(), args.observations.clone())];
-        for spec in &args.stands {
-            let Some((input, obs)) = spec.split_once('=').filter(|(i, o)| !i.is_empty() && !o.is_empty()) else {
-                return Err(Failure::input(format!("--stand `{spec}`: expected INPUT=OBSERVATIONS")));
-            };
-            let input = PathBuf::from(input);
-            let stand_args = InputArgs { input: Some(input.clone()), example: false, ..args.input.clone() };
-            given.push((label_of(&input), stand_args, PathBuf::from(obs)));
-        }
-        for (k, (label, ..)) in given.iter().enumerate() {
-            if given[..k].iter().any(|(l, ..)| l == label) {
-                return Err(Failure::input(format!(
-                    "--stand: two stands are labelled `{label}` (labels are the folder or file names); give them distinct names"
-                )));
-            }
-        }
-        let labels: Vec<String> = given.iter().map(|(l, ..)| l.clone()).collect();
-        let per_stand = args.sigmas == SigmaSharing::PerStand && given.len() > 1;
-        let (joint, locals) = split(&space, &labels, |f| per_stand && is_sigma(&f.name))
-            .map_err(|e| Failure::input(format!("--priors: {e}")))?;
-        let kernel = match args.math {
-            Math::Exact => Kernel::Libm,
-            Math::Fast => Kernel::Vector,
-        };
-        let mut stands = Vec::new();
-        let mut parts = Vec::new();
-        for ((label, input_args, obs), (local, coordinates)) in given.into_iter().zip(locals) {
-            let inputs = crate::load(&input_args)?;
-            let observations = read_observations(&obs, &inputs, args.ignore_outside)?;
-            let ll = crate::sensitivity::likelihood(observations.clone(), args.sigma.as_deref(), &local)?;
-            let objective = StandObjective::new(&inputs, &Target::LogLikelihood(ll), &local)
-                .map_err(|e| {
-                    Failure::input(if labels.len() > 1 { format!("stand {label}: {e}") } else { e.to_string() })
-                })?
-                .with_options(options)
-                .with_kernel(kernel);
-            parts.push(Part { objective, coordinates });
-            stands.push(Stand { label, inputs, observations });
-        }
-        let likelihood = Joint::new(joint.dim(), parts).map_err(Failure::internal)?;
-        Ok(Problem { stands, space: joint, likelihood })
+        let input = PathBuf::from(input);
+        let stand_args = InputArgs { input: Some(input.clone()), example: false, ..args.input.clone() };
+        given.push((label_of(&input), stand_args, PathBuf::from(obs)));
     }
-
-    fn names(&self) -> Vec<String> {
-        self.space.factors().iter().map(|f| f.name.clone()).collect()
+    let mut stands = Vec::with_capacity(given.len());
+    for (label, input_args, obs) in given {
+        let inputs = crate::load(&input_args)?;
+        let observations = read_observations(&obs, &inputs, args.ignore_outside)?;
+        stands.push(Stand { label, inputs, observations });
     }
-
-    /// Root mean square error per stand and observed variable of the model at the natural
-    /// point `x` (the variable's name, prefixed by the stand's label when there are several).
-    fn rmse(&self, x: &[f64]) -> Result<Vec<(String, f64, usize)>, Failure> {
-        let mut per: Vec<(String, f64, usize)> = Vec::new();
-        for (stand, part) in self.stands.iter().zip(self.likelihood.parts()) {
-            let local: Vec<f64> = part.coordinates.iter().map(|&i| x[i]).collect();
-            let (inputs, _) = part.objective.at(&local).map_err(Failure::input)?;
-            let mut out = threepg_core::FullOutput::new();
-            threepg_core::run(&inputs, part.objective.options(), &mut out);
-            let from = inputs.site.from.index();
-            for o in &stand.observations {
-                let m = (o.date.index() - from) as usize;
-                let sim = out.get(m, o.species, o.variable).unwrap_or(f64::NAN);
-                let name = self.labelled(stand, o.variable.name());
-                match per.iter_mut().find(|p| p.0 == name) {
-                    Some(p) => {
-                        p.1 += (sim - o.value).powi(2);
-                        p.2 += 1;
-                    }
-                    None => per.push((name, (sim - o.value).powi(2), 1)),
-                }
-            }
-        }
-        Ok(per.into_iter().map(|(n, s, k)| (n, (s / k as f64).sqrt(), k)).collect())
-    }
-
-    /// `name`, prefixed by the stand's label when there are several stands.
-    fn labelled(&self, stand: &Stand, name: &str) -> String {
-        if self.stands.len() > 1 {
-            format!("{}: {name}", stand.label)
-        } else {
-            name.to_string()
-        }
-    }
-
-    /// The coordinates whose likelihood gradient is exactly zero at every point of `at`
-    /// (natural coordinates): not identified by the observations there.
-    fn not_identified(&self, at: &[&[f64]]) -> Vec<String> {
-        let mut zero = vec![true; self.space.dim()];
-        for x in at {
-            let mut g = vec![0.0; self.space.dim()];
-            if self.likelihood.value_and_gradient(x, &mut g).is_ok() {
-                zero.iter_mut().zip(&g).for_each(|(z, g)| *z &= *g == 0.0);
-            }
-        }
-        self.names().into_iter().zip(zero).filter(|(_, z)| *z).map(|(n, _)| n).collect()
-    }
-
-    /// The observed values by variable, each labelled by its month and species (and stand).
-    fn observed_variables(&self) -> Vec<(String, Vec<(String, f64)>)> {
-        let mut out: Vec<(String, Vec<(String, f64)>)> = Vec::new();
-        for stand in &self.stands {
-            for o in &stand.observations {
-                let label = self.labelled(stand, &format!("{} {}", o.date, stand.inputs.species[o.species].name));
-                let name = o.variable.name().to_string();
-                match out.iter_mut().find(|(n, _)| *n == name) {
-                    Some((_, v)) => v.push((label, o.value)),
-                    None => out.push((name, vec![(label, o.value)])),
-                }
-            }
-        }
-        out
-    }
+    let sigmas = crate::gradient::sigma_pairs(args.sigma.as_deref()).map_err(Failure::input)?;
+    let sharing = match args.sigmas {
+        SigmaSharing::Shared => Sharing::Shared,
+        SigmaSharing::PerStand => Sharing::PerStand,
+    };
+    let kernel = match args.math {
+        Math::Exact => Kernel::Libm,
+        Math::Fast => Kernel::Vector,
+    };
+    let problem = CalibrationProblem::new(stands, space, &sigmas, sharing, options, kernel).map_err(failure)?;
+    crate::gradient::note_unused(problem.unused());
+    Ok(problem)
 }
 
-/// Whether a prior row is an error sigma.
-fn is_sigma(name: &str) -> bool {
-    name.starts_with("err_") || name.starts_with("sigma:")
+/// A calibration error as the command line reports it: with the option it concerns.
+fn failure(e: Error) -> Failure {
+    match e {
+        Error::NothingToCalibrate | Error::Priors(_) => Failure::input(format!("--priors: {e}")),
+        Error::SameLabel(_) => Failure::input(format!("--stand: {e} (labels are the folder or file names)")),
+        Error::Sigma(m) => Failure::input(crate::gradient::sigma_error(m)),
+        Error::DefaultStart { .. } => Failure::input(format!("--start defaults: {e}")),
+        Error::Burnin { .. } => Failure::input(format!("--burnin: {e}")),
+        Error::Method(e) => calibration_error(e),
+        Error::Eval(e) if !e.is_recoverable() => Failure::internal(e),
+        e => Failure::input(e),
+    }
 }
 
 /// The observations, all inside the simulated months: one outside is an error, or with
 /// `ignore_outside` left out with a note.
 fn read_observations(path: &Path, inputs: &Inputs<f64>, ignore_outside: bool) -> Result<Vec<Observation>, Failure> {
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-    let mut points = threepg_io::read_observations(path, &names).map_err(Failure::input)?;
-    let (first, last) = (inputs.date(0), inputs.date(inputs.n_months() - 1));
-    let inside = |p: &Observation| first <= p.date && p.date <= last;
-    if let Some(o) = points.iter().find(|p| !inside(p)) {
-        if !ignore_outside {
-            return Err(Failure::input(format!(
-                "{}: the observation of {} at {} lies outside the simulated months {first} to {last} \
-                 (--ignore-outside leaves such observations out)",
-                path.display(),
-                o.variable.name(),
-                o.date
-            )));
-        }
-        let before = points.len();
-        points.retain(inside);
+    let points = threepg_io::read_observations(path, &names).map_err(Failure::input)?;
+    let kept = threepg_stand_calibration::simulated(points, inputs, ignore_outside).map_err(|e| {
+        let hint = if e.contains("outside") { " (--ignore-outside leaves such observations out)" } else { "" };
+        Failure::input(format!("{}: {e}{hint}", path.display()))
+    })?;
+    if kept.left_out > 0 {
         eprintln!(
-            "note: {}: {} observations outside {first} to {last} left out",
+            "note: {}: {} observations outside {} to {} left out",
             path.display(),
-            before - points.len()
+            kept.left_out,
+            kept.first,
+            kept.last
         );
     }
-    if points.is_empty() {
-        return Err(Failure::input(format!("{}: no observations", path.display())));
-    }
-    Ok(points)
+    Ok(kept.observations)
 }
 
 /// True at most once a second (to recompute a running R-hat for a progress bar).
@@ -424,7 +317,7 @@ pub fn execute(args: &CalibrateArgs) -> Result<(), Failure> {
     }
     std::fs::create_dir_all(&args.output_dir)
         .map_err(|e| Failure::input(format!("{}: {}", args.output_dir.display(), crate::files::describe(&e))))?;
-    let problem = Problem::load(args)?;
+    let problem = load(args)?;
     let mut outs = Outputs::new();
     let started = std::time::Instant::now();
     let written = match args.method {
@@ -439,32 +332,8 @@ pub fn execute(args: &CalibrateArgs) -> Result<(), Failure> {
     }
 }
 
-/// The optimisers' starting points in natural coordinates.
-fn optimiser_starts(args: &CalibrateArgs, space: &ParameterSpace) -> Result<Vec<Vec<f64>>, Failure> {
-    let first = match args.start {
-        StartAt::Centre => space.factors().iter().map(|f| 0.5 * (f.lower + f.upper)).collect(),
-        StartAt::Defaults => {
-            if let Some(f) = space.factors().iter().find(|f| !(f.lower < f.default && f.default < f.upper)) {
-                return Err(Failure::input(format!(
-                    "--start defaults: the default of `{}` ({}) is not inside its range ({}, {})",
-                    f.name, f.default, f.lower, f.upper
-                )));
-            }
-            space.defaults()
-        }
-    };
-    let mut starts = vec![first];
-    starts.extend(prior::draws(space, args.starts - 1, args.seed, 0));
-    Ok(starts)
-}
-
-fn optimise_and_write(
-    args: &CalibrateArgs,
-    problem: &Problem,
-    outs: &mut Outputs,
-    started: std::time::Instant,
-) -> Result<(), Failure> {
-    let space = &problem.space;
+/// The point estimate's settings of the arguments.
+fn estimate_options(args: &CalibrateArgs) -> EstimateOptions {
     let stopping = |default: u64| Stopping {
         max_iterations: args.iterations.unwrap_or(default) as usize,
         max_evaluations: 0,
@@ -479,30 +348,37 @@ fn optimise_and_write(
         }),
         _ => Optimiser::Lbfgs(LbfgsOptions { stopping: stopping(500), ..Default::default() }),
     };
-    let starts = optimiser_starts(args, space)?;
-    let z: Vec<Vec<f64>> = starts.iter().map(|x| space.to_unbounded(x)).collect();
-    let estimate = match args.estimate {
-        EstimateKind::Map => Estimate::posterior(space, &problem.likelihood),
-        EstimateKind::Mle => Estimate::likelihood(space, &problem.likelihood),
-    };
+    EstimateOptions {
+        kind: match args.estimate {
+            EstimateKind::Map => Kind::Map,
+            EstimateKind::Mle => Kind::Mle,
+        },
+        method,
+        first: match args.start {
+            StartAt::Centre => FirstStart::Centre,
+            StartAt::Defaults => FirstStart::Defaults,
+        },
+        starts: args.starts,
+        seed: args.seed,
+        bulk: Bulk::default(),
+    }
+}
+
+fn optimise_and_write(
+    args: &CalibrateArgs,
+    problem: &CalibrationProblem,
+    outs: &mut Outputs,
+    started: std::time::Instant,
+) -> Result<(), Failure> {
+    let space = problem.space();
     let table = outs.add(&args.output_dir.join("estimate.csv"))?;
     let runs = outs.add(&args.output_dir.join("starts.csv"))?;
-    let result: MultiStart = optimise::maximize(&estimate, &z, &method, &Bulk::default());
-    let (best_start, best) = match result.best() {
-        Some(b) => b,
-        None => {
-            let e = result.runs.into_iter().find_map(Result::err).map(|e| e.to_string()).unwrap_or_default();
-            return Err(Failure::input(format!("no start could be optimised: {e}")));
-        }
-    };
-    let x = space.from_unbounded(&best.x);
-    let mut grad = vec![0.0; space.dim()];
-    let loglik = problem.likelihood.value_and_gradient(&x, &mut grad).map_err(Failure::input)?;
-    let flat = problem.not_identified(&[&starts[best_start], &x]);
+    let result = estimate(problem, &estimate_options(args)).map_err(failure)?;
+    let (best, x) = (result.best(), &result.x);
     outs.write(table, |w| {
         writeln!(w, "parameter,estimate,start,min,max,loglik_gradient")?;
         for (i, f) in space.factors().iter().enumerate() {
-            let start = starts[best_start][i];
+            let start = result.starts[result.best_start][i];
             writeln!(
                 w,
                 "{},{},{},{},{},{}",
@@ -511,7 +387,7 @@ fn optimise_and_write(
                 number(start),
                 number(f.lower),
                 number(f.upper),
-                number(grad[i])
+                number(result.gradient[i])
             )?;
         }
         Ok(())
@@ -522,43 +398,47 @@ fn optimise_and_write(
             write!(w, ",{}", csv_field(&f.name))?;
         }
         writeln!(w)?;
-        for (i, r) in result.runs.iter().enumerate() {
+        for (i, r) in result.per_start(problem).enumerate() {
             match r {
-                Ok(o) => {
-                    let xi = space.from_unbounded(&o.x);
-                    let ll = problem.likelihood.value(&xi).unwrap_or(f64::NAN);
+                Ok((o, xi, ll)) => {
                     write!(w, "{i},{},{},{},{},{}", number(o.value), number(ll), o.iterations, o.evaluations, o.stop)?;
                     for v in xi {
                         write!(w, ",{}", number(v))?;
                     }
                 }
-                Err(e) => write!(w, "{i},NaN,NaN,0,0,{}", csv_field(&e.to_string()))?,
+                Err(e) => write!(w, "{i},NaN,NaN,0,0,{}", csv_field(&e))?,
             }
             writeln!(w)?;
         }
         Ok(())
     })?;
+    let loglik = result.loglik;
     let value = match args.estimate {
-        EstimateKind::Map => format!("log posterior {:.6}, log-likelihood {loglik:.6}", best.value),
+        EstimateKind::Map => format!("log posterior {:.6}, log-likelihood {loglik:.6}", result.value),
         EstimateKind::Mle => format!("log-likelihood {loglik:.6}"),
     };
+    let n = result.starts.len();
     println!(
-        "{:?}: best of {} start{} (start {best_start}): {value}, {} iterations, stopped by {}",
+        "{:?}: best of {n} start{} (start {}): {value}, {} iterations, stopped by {}",
         args.method,
-        starts.len(),
-        if starts.len() == 1 { "" } else { "s" },
+        if n == 1 { "" } else { "s" },
+        result.best_start,
         best.iterations,
         best.stop
     );
-    println!("{} evaluations of value and gradient in {:.2} s", result.evaluations(), started.elapsed().as_secs_f64());
-    report_rmse(problem, &x, &starts[0])?;
-    report_flat(&flat);
+    println!(
+        "{} evaluations of value and gradient in {:.2} s",
+        result.runs.evaluations(),
+        started.elapsed().as_secs_f64()
+    );
+    report_rmse(problem, x, &result.starts[0])?;
+    report_flat(&result.not_identified);
     println!("written: {}", args.output_dir.join("estimate.csv").display());
     Ok(())
 }
 
-fn report_rmse(problem: &Problem, x: &[f64], start: &[f64]) -> Result<(), Failure> {
-    let (at_start, at_x) = (problem.rmse(start)?, problem.rmse(x)?);
+fn report_rmse(problem: &CalibrationProblem, x: &[f64], start: &[f64]) -> Result<(), Failure> {
+    let (at_start, at_x) = (problem.rmse(start).map_err(failure)?, problem.rmse(x).map_err(failure)?);
     println!("RMSE against the observations (variable: first start -> estimate, n):");
     for ((name, s, n), (_, e, _)) in at_start.iter().zip(&at_x) {
         println!("  {name}: {s:.4} -> {e:.4} ({n})");
@@ -578,41 +458,21 @@ fn report_flat(flat: &[String]) {
 /// Samples and writes the results; `false` when there are no draws to write yet.
 fn sample_and_write(
     args: &CalibrateArgs,
-    problem: &Problem,
+    problem: &CalibrationProblem,
     outs: &mut Outputs,
     started: std::time::Instant,
 ) -> Result<bool, Failure> {
-    let space = &problem.space;
-    let posterior = Posterior::new(space, &problem.likelihood);
-    let names = problem.names();
     let draws_file = outs.add(&args.output_dir.join("draws.csv"))?;
     let picture = args.plot.as_deref().map(|p| outs.add(p)).transpose()?;
     let summary_file = outs.add(&args.output_dir.join("summary.csv"))?;
-    let (draws, evaluations, extra) = match args.method {
-        Method::Nuts => run_nuts(args, space, &posterior, &names)?,
-        _ => run_dezs(args, space, &posterior, &names)?,
+    let sampled = match args.method {
+        Method::Nuts => Some(run_nuts(args, problem)?),
+        _ => run_dezs(args, problem)?,
     };
-    if draws.draws() == 0 {
+    let Some((Sampled { draws: natural, evaluations }, extra)) = sampled else {
         // a DEzs run stopped within its burn-in, to be resumed from its checkpoint
         eprintln!("note: no draws yet (every generation so far is in the burn-in): the checkpoint is written; resume with more --iterations");
         return Ok(false);
-    }
-    // the draws in the model's coordinates
-    let natural = Draws {
-        names: draws.names.clone(),
-        chains: draws
-            .chains
-            .iter()
-            .map(|c| {
-                let mut c = c.clone();
-                let d = space.dim();
-                for k in 0..c.values.len() / d {
-                    let x = space.from_unbounded(&c.values[k * d..(k + 1) * d]);
-                    c.values[k * d..(k + 1) * d].copy_from_slice(&x);
-                }
-                c
-            })
-            .collect(),
     };
     let table = Summary::new(&natural);
     if let Some(pic) = picture {
@@ -628,7 +488,7 @@ fn sample_and_write(
         ("sampling_method", format!("{:?}", args.method).to_lowercase()),
         ("seed", args.seed.to_string()),
     ];
-    attributes.extend(crate::output::run_metadata(problem.likelihood.parts()[0].objective.options()));
+    attributes.extend(crate::output::run_metadata(problem.options()));
     write_zarr(&store, &natural, Some(&observed), &attributes).map_err(calibration_error)?;
     crate::files::write_stdout(|w| print_summary(w, &table))?;
     println!(
@@ -644,8 +504,8 @@ fn sample_and_write(
     if worst.is_nan() || worst > 1.01 {
         eprintln!("warning: R-hat above 1.01: the chains have not converged (run longer)");
     }
-    let best = best_draw(&natural);
-    let centre: Vec<f64> = space.factors().iter().map(|f| 0.5 * (f.lower + f.upper)).collect();
+    let best = sample::best_draw(&natural);
+    let centre = problem.centre();
     report_rmse(problem, &best, &centre)?;
     report_flat(&problem.not_identified(&[&centre, &best]));
     println!("written: {} (draws.csv, summary.csv, posterior.zarr)", args.output_dir.display());
@@ -670,28 +530,9 @@ fn print_summary(w: &mut dyn Write, table: &Summary) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The draw with the highest log density.
-fn best_draw(draws: &Draws) -> Vec<f64> {
-    let d = draws.dim();
-    let mut best = (f64::NEG_INFINITY, vec![f64::NAN; d]);
-    for c in &draws.chains {
-        for (k, &lp) in c.log_density.iter().enumerate() {
-            if lp > best.0 {
-                best = (lp, c.values[k * d..(k + 1) * d].to_vec());
-            }
-        }
-    }
-    best.1
-}
-
-type Sampled = (Draws, u64, String);
-
-fn run_nuts<O: Objective>(
-    args: &CalibrateArgs,
-    space: &ParameterSpace,
-    posterior: &O,
-    names: &[String],
-) -> Result<Sampled, Failure> {
+/// NUTS with a progress bar (divergences and a running R-hat); the draws with a line on the
+/// divergences.
+fn run_nuts(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<(Sampled, String), Failure> {
     let options = NutsOptions {
         chains: args.chains.unwrap_or(4),
         tune: args.tune,
@@ -699,17 +540,14 @@ fn run_nuts<O: Objective>(
         seed: args.seed,
         ..NutsOptions::default()
     };
-    // away from the edges of the box, as nutpie starts in (-2, 2) on the unbounded scale: the
-    // middle half of every range
-    let starts: Vec<Vec<f64>> =
-        prior::around_centre(space, options.chains, 0.5, args.seed, 1).iter().map(|x| space.to_unbounded(x)).collect();
+    let space = problem.space();
     let total = options.chains as u64 * (options.tune + options.draws);
     let bar = bar(total, "draws");
     let divergences = Mutex::new(vec![0usize; options.chains]);
     // the draws so far in the model's coordinates, for the running R-hat
-    let so_far = Mutex::new(Draws { names: names.to_vec(), chains: vec![Chain::default(); options.chains] });
+    let so_far = Mutex::new(Draws { names: problem.names(), chains: vec![Chain::default(); options.chains] });
     let (every, r_hat) = (Throttle::default(), Mutex::new(f64::NAN));
-    let progress = |p: nuts::NutsProgress| {
+    let progress = |p: NutsProgress| {
         bar.inc(1);
         let mut draws = lock(&so_far);
         if let Some(z) = p.draw {
@@ -723,76 +561,45 @@ fn run_nuts<O: Objective>(
         d[p.chain] = p.divergences;
         bar.set_message(format!("{} divergences, R-hat {}", d.iter().sum::<usize>(), shown(*r)));
     };
-    let run =
-        nuts::sample(posterior, names, &starts, &options, &Bulk::default(), &progress).map_err(calibration_error)?;
+    let run = sample::nuts(problem, &options, &Bulk::default(), &progress).map_err(failure)?;
     bar.finish_and_clear();
     let total_div: usize = run.divergences.iter().sum();
     if total_div > 0 {
         eprintln!("warning: {total_div} divergent transitions after tuning (per chain {:?})", run.divergences);
     }
-    Ok((run.draws, run.evaluations as u64, format!(", {total_div} divergences")))
+    Ok((run.sampled, format!(", {total_div} divergences")))
 }
 
-fn run_dezs<O: Objective>(
-    args: &CalibrateArgs,
-    space: &ParameterSpace,
-    posterior: &O,
-    names: &[String],
-) -> Result<Sampled, Failure> {
-    let iterations = args.iterations.unwrap_or(10_000);
-    // the burn-in: given, or that of the checkpoint being resumed, or half the generations
-    let resumed = args.checkpoint.as_deref().filter(|p| p.exists());
-    let burnin = match (args.burnin, resumed) {
-        (Some(b), _) => b,
-        (None, Some(p)) => DezsState::options_of(p).map_err(calibration_error)?.burnin,
-        (None, None) => iterations / 2,
+/// DEzs with a progress bar (acceptance and a running R-hat) and the checkpoint; the draws
+/// with a line on the acceptance rate, or `None` within the burn-in.
+fn run_dezs(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<Option<(Sampled, String)>, Failure> {
+    let run = DezsRun {
+        chains: args.chains.unwrap_or(3),
+        iterations: args.iterations.unwrap_or(10_000),
+        burnin: args.burnin,
+        seed: args.seed,
+        checkpoint: args.checkpoint.clone().map(|path| Checkpoint { path, every: args.checkpoint_every }),
     };
-    let options = DezsOptions { chains: args.chains.unwrap_or(3), burnin, seed: args.seed, ..DezsOptions::default() };
-    // (a run that a checkpoint continues may stop before its burn-in ends)
-    if options.burnin >= iterations && args.checkpoint.is_none() {
-        return Err(Failure::input(format!("--burnin {} leaves none of the {iterations} generations", options.burnin)));
+    let sampler = Dezs::new(problem, &run, &Bulk::default()).map_err(failure)?;
+    if let (Some(at), Some(c)) = (sampler.resumed_at(), &run.checkpoint) {
+        eprintln!("note: resuming {} at generation {at}", c.path.display());
     }
-    // the chains' starts and the archive (10 d points, as BayesianTools) drawn from the prior
-    let d = names.len();
-    let draws: Vec<Vec<f64>> =
-        prior::draws(space, options.chains + 10 * d, args.seed, 2).iter().map(|x| space.to_unbounded(x)).collect();
-    let start = dezs::Start { chains: draws[..options.chains].to_vec(), archive: draws[options.chains..].to_vec() };
-    let bulk = Bulk::default();
-    let mut state = match &args.checkpoint {
-        Some(path) if path.exists() => {
-            let s = DezsState::load(path, posterior, &options, &start, &bulk).map_err(calibration_error)?;
-            eprintln!("note: resuming {} at generation {}", path.display(), s.iteration());
-            s
-        }
-        _ => DezsState::new(posterior, &options, &start, &bulk).map_err(calibration_error)?,
-    };
-    let remaining = iterations.saturating_sub(state.iteration());
-    let bar = bar(iterations, "generations");
-    bar.set_position(state.iteration());
-    let mut saved: Result<(), Failure> = Ok(());
+    let bar = bar(run.iterations, "generations");
+    bar.set_position(sampler.state().iteration());
+    let (names, space) = (problem.names(), problem.space());
     let (every, mut r_hat) = (Throttle::default(), f64::NAN);
-    state
-        .run(posterior, remaining, &bulk, |p| {
+    let sampled = sampler
+        .run(|p| {
             bar.set_position(p.iteration);
             if every.due() {
                 r_hat = p
                     .state
-                    .draws(names.to_vec(), |z| space.from_unbounded(z))
+                    .draws(names.clone(), |z| space.from_unbounded(z))
                     .map_or(f64::NAN, |d| Summary::max_r_hat(&d));
             }
             bar.set_message(format!("acceptance {:.3}, R-hat {}", p.acceptance_rate, shown(r_hat)));
-            if let Some(path) = &args.checkpoint {
-                if p.iteration % args.checkpoint_every == 0 && saved.is_ok() {
-                    saved = p.state.save(path).map_err(calibration_error);
-                }
-            }
         })
-        .map_err(calibration_error)?;
-    saved?;
+        .map_err(failure)?;
     bar.finish_and_clear();
-    if let Some(path) = &args.checkpoint {
-        state.save(path).map_err(calibration_error)?;
-    }
-    let draws = state.draws(names.to_vec(), |z| z.to_vec()).map_err(calibration_error)?;
-    Ok((draws, state.evaluations(), format!(", acceptance rate {:.3}", state.acceptance_rate())))
+    Ok(sampled.map(|(s, rate)| (s, format!(", acceptance rate {rate:.3}"))))
 }

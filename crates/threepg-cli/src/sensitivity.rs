@@ -13,7 +13,7 @@ use clap::{Args, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use threepg_batch::Kernel;
-use threepg_problem::{Bulk, OutsideDefault, ParameterSpace, SpaceError};
+use threepg_problem::{Bulk, OutsideDefault, ParameterSpace};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions, Factor, Matrix, Problem};
 use threepg_stand_sensitivity::{Analysis, AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
 
@@ -503,20 +503,12 @@ pub(crate) fn read_space(paths: &[PathBuf], allow: bool, why_unused: &str) -> Re
     let outside = if allow { OutsideDefault::Allow } else { OutsideDefault::Error };
     let mut space = ParameterSpace::default();
     for path in paths {
-        let table = ParameterSpace::read_with(path, outside).map_err(|e| match e {
-            SpaceError::DefaultOutside { .. } => Failure::input(format!(
-                "{e} ({why_unused} and never use such a default: --allow-outside-defaults accepts the table)"
-            )),
-            e => Failure::input(e),
-        })?;
+        let table = ParameterSpace::read_with(path, outside)
+            .map_err(|e| Failure::input(e.with_outside_hint(why_unused, "--allow-outside-defaults")))?;
         space = space.join(table).map_err(Failure::input)?;
     }
-    for f in space.defaults_outside() {
-        let at = f.origin.as_ref().map(|o| format!("{o}: ")).unwrap_or_default();
-        eprintln!(
-            "warning: {at}the default of `{}` ({}) lies outside its range [{}, {}]; it is not used",
-            f.name, f.default, f.lower, f.upper
-        );
+    for w in space.outside_default_warnings() {
+        eprintln!("warning: {w}");
     }
     Ok(space)
 }
@@ -584,7 +576,7 @@ pub(crate) fn likelihood(
     space: &ParameterSpace,
 ) -> Result<threepg_diff::LogLikelihood, Failure> {
     let pairs = crate::gradient::sigma_pairs(sigma).map_err(Failure::input)?;
-    let (ll, unused) = threepg_stand_sensitivity::likelihood(points, &pairs, space)
+    let (ll, unused) = threepg_problem::likelihood::likelihood(points, &pairs, space)
         .map_err(|e| Failure::input(crate::gradient::sigma_error(e)))?;
     crate::gradient::note_unused(&unused);
     Ok(ll)

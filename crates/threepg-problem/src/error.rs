@@ -129,6 +129,20 @@ pub enum SpaceError {
     },
 }
 
+impl SpaceError {
+    /// The message, with a hint where a default lies outside its range: that `methods` (such as
+    /// "the sensitivity methods sample the range") never use such a default, and that `option`
+    /// (the face's switch, such as `--allow-outside-defaults`) accepts the table.
+    pub fn with_outside_hint(&self, methods: &str, option: &str) -> String {
+        match self {
+            SpaceError::DefaultOutside { .. } => {
+                format!("{self} ({methods} and never use such a default: {option} accepts the table)")
+            }
+            e => e.to_string(),
+        }
+    }
+}
+
 /// An evaluation of an objective that failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvalError {

@@ -11,6 +11,8 @@
 //!   log posterior on the unbounded coordinates, [`StandObjective`] for 3-PG (the only part
 //!   that knows about stands), [`Joint`] for several stands sharing parameters ([`joint::split`]
 //!   makes their spaces);
+//! - [`likelihood`]: the Gaussian log-likelihood of observations with the table's `err_`
+//!   standard deviations ([`likelihood::likelihood`]);
 //! - [`EvalError`]: a failed evaluation, recoverable (a non-finite stand: a rejected proposal
 //!   or divergence) or not; [`SpaceError`]: a table that does not make a space (file, row,
 //!   column);
@@ -36,6 +38,7 @@
 pub mod adapters;
 pub mod error;
 pub mod joint;
+pub mod likelihood;
 pub mod objective;
 pub mod seed;
 pub mod space;

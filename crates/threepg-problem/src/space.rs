@@ -238,6 +238,20 @@ impl ParameterSpace {
         self.factors.iter().filter(|f| !(f.lower..=f.upper).contains(&f.default))
     }
 
+    /// The warnings for [`Self::defaults_outside`]: each factor's table row, its default and
+    /// range, and that the default is not used.
+    pub fn outside_default_warnings(&self) -> Vec<String> {
+        self.defaults_outside()
+            .map(|f| {
+                let at = f.origin.as_ref().map(|o| format!("{o}: ")).unwrap_or_default();
+                format!(
+                    "{at}the default of `{}` ({}) lies outside its range [{}, {}]; it is not used",
+                    f.name, f.default, f.lower, f.upper
+                )
+            })
+            .collect()
+    }
+
     /// The factors and fixed values of `self` followed by those of `other` (e.g. the parameter
     /// table and the error table); a name in both is an error. (The factors of each were
     /// checked when it was built.)

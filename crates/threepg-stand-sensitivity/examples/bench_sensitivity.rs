@@ -16,9 +16,10 @@ use std::time::Instant;
 use threepg_batch::Kernel;
 use threepg_core::{RunOptions, Settings};
 use threepg_diff::{LogLikelihood, Objective as Target};
+use threepg_problem::likelihood::error_sigmas;
 use threepg_problem::{OutsideDefault, ParameterSpace};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions};
-use threepg_stand_sensitivity::{error_sigmas, EvalOptions, Named, StandProblem};
+use threepg_stand_sensitivity::{EvalOptions, Named, StandProblem};
 
 fn main() -> Result<(), String> {
     let shared = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "../shared".into()));

@@ -45,19 +45,6 @@ pub fn likelihood_terms(ll: &LogLikelihood) -> Vec<Named> {
     out
 }
 
-/// The standard deviations that the rows `err_VARIABLE` (the r3PG vignette's
-/// `error_solling.csv`) or `sigma:VARIABLE` of a factor table give: a factor's default, a fixed
-/// row's value; rows of unknown variables are left to the problem layer's name check.
-pub fn error_sigmas(space: &ParameterSpace) -> Vec<(threepg_core::Var, f64)> {
-    let factors = space.factors().iter().map(|f| (&f.name, Some(f.default)));
-    let rows = factors.chain(space.fixed().iter().map(|f| (&f.name, f.value)));
-    rows.filter_map(|(name, value)| {
-        let var = name.strip_prefix("err_").or_else(|| name.strip_prefix("sigma:"))?;
-        Some((threepg_core::Var::from_name(var)?, value?))
-    })
-    .collect()
-}
-
 /// How a design is evaluated.
 #[derive(Clone, Copy, Default)]
 pub struct EvalOptions<'a> {

@@ -18,9 +18,10 @@
 //! - [`morris()`], [`sobol()`], [`dgsm()`]: a method from design to result, with the notes a user
 //!   should read ([`Analysis`]) and the result as a table ([`ResultTable`]): what the command
 //!   line and the R package both run;
-//! - [`parse_objective`] and [`likelihood`]: the objectives as users write them (`loglik`,
-//!   `loglik:each`, `biom_stem@last`, `mean:npp@1990-01..1999-12`) and the log-likelihood of
-//!   observations with the factor table's `err_` standard deviations.
+//! - [`parse_objective`]: the objectives as users write them (`loglik`, `loglik:each`,
+//!   `biom_stem@last`, `mean:npp@1990-01..1999-12`); the log-likelihood of observations with
+//!   the factor table's `err_` standard deviations is the problem layer's
+//!   [`threepg_problem::likelihood`].
 
 #![warn(missing_docs)]
 
@@ -30,5 +31,5 @@ pub mod flat;
 mod objective;
 
 pub use analysis::{dgsm, morris, sobol, Analysis, AnalysisError, AnalysisOptions, ResultTable};
-pub use evaluate::{error_sigmas, likelihood_terms, Error, EvalOptions, Evaluation, Gradients, Named, StandProblem};
-pub use objective::{likelihood, parse_objective, parse_objectives};
+pub use evaluate::{likelihood_terms, Error, EvalOptions, Evaluation, Gradients, Named, StandProblem};
+pub use objective::{parse_objective, parse_objectives};

@@ -2,9 +2,8 @@
 //! `objective` argument in R), and the log-likelihood they may refer to.
 
 use crate::{likelihood_terms, Named};
-use threepg_core::{Inputs, Observation, Var};
+use threepg_core::{Inputs, Var};
 use threepg_diff::{LogLikelihood, Objective as Target, Reduce};
-use threepg_problem::ParameterSpace;
 
 /// Parses one objective `spec` of `inputs` into its named targets:
 ///
@@ -102,27 +101,4 @@ pub fn parse_objectives<S: AsRef<str>>(
         }
     }
     Ok(named)
-}
-
-/// The Gaussian log-likelihood of `observations` with the standard deviations `sigmas`
-/// (`VARIABLE`, sd) and, for observed variables not among them, those of the factor table's
-/// `err_VARIABLE` / `sigma:VARIABLE` rows ([`crate::error_sigmas`]). Also returns the observed
-/// variables left out for want of a standard deviation (as the r3PG vignette's `na.rm` leaves
-/// out what has no error term). Errors are threepg-diff's messages about the sigmas.
-pub fn likelihood(
-    observations: Vec<Observation>,
-    sigmas: &[(String, f64)],
-    space: &ParameterSpace,
-) -> Result<(LogLikelihood, Vec<&'static str>), String> {
-    let mut pairs: Vec<(String, f64)> = sigmas.to_vec();
-    for (var, value) in crate::error_sigmas(space) {
-        if !pairs.iter().any(|(name, _)| name.trim() == var.name()) {
-            pairs.push((var.name().to_string(), value));
-        }
-    }
-    let sigmas = threepg_diff::spec::parse_sigmas(pairs.iter().map(|(n, v)| (n.as_str(), *v)))?;
-    match threepg_diff::spec::likelihood(observations, sigmas) {
-        (Target::LogLikelihood(ll), unused) => Ok((ll, unused)),
-        _ => Err("the observations did not give a log-likelihood".into()),
-    }
 }

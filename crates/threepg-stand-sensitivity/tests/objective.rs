@@ -5,10 +5,11 @@
 use threepg_batch::Kernel;
 use threepg_core::{RunOptions, Var};
 use threepg_diff::{Objective as Target, Observation, Reduce};
+use threepg_problem::likelihood::likelihood;
 use threepg_problem::ParameterSpace;
 use threepg_sensitivity::{morris, BootstrapOptions};
 use threepg_stand_sensitivity::{
-    likelihood, parse_objective, parse_objectives, AnalysisOptions, EvalOptions, ResultTable, StandProblem,
+    parse_objective, parse_objectives, AnalysisOptions, EvalOptions, ResultTable, StandProblem,
 };
 use threepg_testkit::fixtures;
 

@@ -21,7 +21,7 @@ use threepg_batch::{run_parameter_sets, BatchOptions, Cell as OutCell, Kernel, M
 use threepg_core::catalogue::{GROUPS, OUTPUTS};
 use threepg_core::{run, Corrections, FullOutput, Inputs, RunOptions, Var};
 use threepg_io::{Cell, Row, Table, Tables};
-use threepg_problem::{OutsideDefault, ParameterSpace, SpaceError};
+use threepg_problem::{OutsideDefault, ParameterSpace};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions};
 use threepg_stand_sensitivity::{AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
 
@@ -577,22 +577,12 @@ fn threepg_sensitivity(tables: List, factors: Robj, observations: Robj, options:
         } else {
             OutsideDefault::Error
         };
-        let space = ParameterSpace::from_csv_with(&csv_text("factors", &factors)?, "factors", outside).map_err(
-            |e| match e {
-                SpaceError::DefaultOutside { .. } => fail(format!(
-                    "{e} (the sensitivity methods sample the range and never use such a default: \
-                     allow_outside_defaults = TRUE accepts the table)"
-                )),
-                e => fail(e),
-            },
-        )?;
+        let space =
+            ParameterSpace::from_csv_with(&csv_text("factors", &factors)?, "factors", outside).map_err(|e| {
+                fail(e.with_outside_hint("the sensitivity methods sample the range", "allow_outside_defaults = TRUE"))
+            })?;
         let mut warnings = warnings;
-        for f in space.defaults_outside() {
-            warnings.push(format!(
-                "factors: the default of `{}` ({}) lies outside its range [{}, {}]; it is not used",
-                f.name, f.default, f.lower, f.upper
-            ));
-        }
+        warnings.extend(space.outside_default_warnings());
         let likelihood = if observations.is_null() {
             None
         } else {
@@ -604,7 +594,7 @@ fn threepg_sensitivity(tables: List, factors: Robj, observations: Robj, options:
                 .unwrap_or_default();
             let sigma_values: Vec<f64> = option(&options, "sigma_values").as_real_vector().unwrap_or_default();
             let pairs: Vec<(String, f64)> = sigma_names.into_iter().zip(sigma_values).collect();
-            let (ll, unused) = threepg_stand_sensitivity::likelihood(points, &pairs, &space)
+            let (ll, unused) = threepg_problem::likelihood::likelihood(points, &pairs, &space)
                 .map_err(|e| fail(format!("sigma: {e}")))?;
             if !unused.is_empty() {
                 notes.push(format!(
@@ -680,8 +670,356 @@ fn threepg_sensitivity(tables: List, factors: Robj, observations: Robj, options:
     })
 }
 
+/// Named columns as an R list (a data frame once R wraps it).
+fn columns(names: Vec<String>, values: Vec<Robj>) -> Result<Robj> {
+    Ok(List::from_names_and_values(names, values)?.into())
+}
+
+/// The root mean square errors at two points as columns `variable, start, estimate, n`.
+fn rmse_columns(at_start: &[(String, f64, usize)], at_x: &[(String, f64, usize)]) -> Result<Robj> {
+    let variable: Vec<String> = at_start.iter().map(|r| r.0.clone()).collect();
+    let start: Vec<f64> = at_start.iter().map(|r| r.1).collect();
+    let estimate: Vec<f64> = at_x.iter().map(|r| r.1).collect();
+    let n: Vec<i32> = at_start.iter().map(|r| r.2 as i32).collect();
+    columns(
+        ["variable", "start", "estimate", "n"].map(String::from).to_vec(),
+        vec![variable.into(), start.into(), estimate.into(), n.into()],
+    )
+}
+
+/// A calibration error as R reports it: with the argument it concerns.
+fn calibration_failure(e: threepg_stand_calibration::Error) -> Error {
+    use threepg_stand_calibration::Error as E;
+    match e {
+        E::NothingToCalibrate | E::Priors(_) => fail(format!("priors: {e}")),
+        E::SameLabel(_) => {
+            fail(format!("stands: {e} (the first stand is labelled by `label`, the others by their names in `stands`)"))
+        }
+        E::Sigma(m) => fail(format!("sigma: {m}")),
+        E::DefaultStart { .. } => fail(format!("start = \"defaults\": {e}")),
+        E::Burnin { .. } => fail(format!("burnin: {e}")),
+        e => fail(e),
+    }
+}
+
+/// Calibration of the stands' parameters against their observations, as `threepg calibrate`
+/// runs it (threepg-stand-calibration): `stands` is a list of stands, each a list of `label`,
+/// `tables` (as `threepg_run` takes them) and `observations`; `priors` the prior table
+/// `param_name,default,min,max[,mean,sd]`; `options` the method and its settings
+/// (R/calibrate.R). Returns the estimate (optimisers) or the draws and their summary
+/// (samplers), with the RMSE of the fit and the parameters the observations do not identify.
+#[extendr]
+fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
+    use threepg_calibration::{adam, lbfgs, nuts, optimise, summary::Summary};
+    use threepg_stand_calibration::{sample, CalibrationProblem, EstimateOptions, FirstStart, Kind, SigmaSharing};
+    guarded(|| {
+        let (run_opts, mut notes) = run_options(
+            option(&options, "first_call").as_bool().unwrap_or(false),
+            &text_option(&options, "correct", "")?,
+        )?;
+        let outside = if option(&options, "allow_outside_defaults").as_bool().unwrap_or(false) {
+            OutsideDefault::Allow
+        } else {
+            OutsideDefault::Error
+        };
+        let space = ParameterSpace::from_csv_with(&csv_text("priors", &priors)?, "priors", outside).map_err(|e| {
+            fail(e.with_outside_hint(
+                "the calibration methods start from the centre or from prior draws",
+                "allow_outside_defaults = TRUE",
+            ))
+        })?;
+        let mut warnings = space.outside_default_warnings();
+        let calibrate: Vec<String> =
+            option(&options, "calibrate").as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default();
+        let space = if calibrate.is_empty() {
+            space
+        } else {
+            space.select(&calibrate).map_err(|e| fail(format!("calibrate: {e}")))?
+        };
+        let ignore_outside = option(&options, "ignore_outside").as_bool().unwrap_or(false);
+        let mut given = Vec::with_capacity(stands.len());
+        for stand in stands.values() {
+            let stand = stand.as_list().ok_or_else(|| fail("stands: a list of stands is needed"))?;
+            let label = stand.dollar("label").ok().and_then(|l| l.as_str().map(str::to_string)).unwrap_or_default();
+            let tables = stand.dollar("tables").ok().and_then(|t| t.as_list()).ok_or_else(|| fail("stands: tables"))?;
+            let at = |m: String| if stands.len() > 1 { format!("stand {label}: {m}") } else { m };
+            let (inputs, w) = prepare(&tables).map_err(|e| fail(at(e.to_string())))?;
+            warnings.extend(w.into_iter().map(at));
+            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+            let observations = stand.dollar("observations").unwrap_or_else(|_| r!(NULL));
+            let points = threepg_io::observations(&table("observations", &observations)?, &names)
+                .map_err(|e| fail(at(e.to_string())))?;
+            let kept = threepg_stand_calibration::simulated(points, &inputs, ignore_outside).map_err(|e| {
+                let hint =
+                    if e.contains("outside") { " (ignore_outside = TRUE leaves such observations out)" } else { "" };
+                fail(at(format!("observations: {e}{hint}")))
+            })?;
+            if kept.left_out > 0 {
+                notes.push(at(format!(
+                    "observations: {} observations outside {} to {} left out",
+                    kept.left_out, kept.first, kept.last
+                )));
+            }
+            given.push(threepg_stand_calibration::Stand { label, inputs, observations: kept.observations });
+        }
+        let sigma_names: Vec<String> =
+            option(&options, "sigma_names").as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default();
+        let sigma_values: Vec<f64> = option(&options, "sigma_values").as_real_vector().unwrap_or_default();
+        let sigmas: Vec<(String, f64)> = sigma_names.into_iter().zip(sigma_values).collect();
+        let sharing = match text_option(&options, "sigmas", "shared")?.as_str() {
+            "shared" => SigmaSharing::Shared,
+            "per_stand" => SigmaSharing::PerStand,
+            s => return Err(fail(format!("sigmas: `{s}` is not shared or per_stand"))),
+        };
+        let kernel = match text_option(&options, "math", "exact")?.as_str() {
+            "exact" => Kernel::Libm,
+            "fast" => Kernel::Vector,
+            m => return Err(fail(format!("math: `{m}` is not exact or fast"))),
+        };
+        let problem =
+            CalibrationProblem::new(given, space, &sigmas, sharing, run_opts, kernel).map_err(calibration_failure)?;
+        if !problem.unused().is_empty() {
+            notes.push(format!(
+                "observed variables without a sigma are left out of the likelihood: {}",
+                problem.unused().join(", ")
+            ));
+        }
+        let seed = count(&options, "seed", 0)? as u64;
+        let iterations = option(&options, "iterations");
+        let iterations = (!iterations.is_null()).then(|| count(&options, "iterations", 0)).transpose()?;
+        let chains = option(&options, "chains");
+        let chains = (!chains.is_null()).then(|| count(&options, "chains", 0)).transpose()?;
+        let rmse = |start: &[f64], x: &[f64]| -> Result<Robj> {
+            let (a, b) =
+                (problem.rmse(start).map_err(calibration_failure)?, problem.rmse(x).map_err(calibration_failure)?);
+            rmse_columns(&a, &b)
+        };
+        let names = problem.names();
+        let method = text_option(&options, "method", "lbfgs")?;
+        let result: Robj = match method.as_str() {
+            "adam" | "lbfgs" => {
+                let stopping = |default: u64| -> Result<optimise::Stopping> {
+                    Ok(optimise::Stopping {
+                        max_iterations: iterations.unwrap_or(default as usize),
+                        max_evaluations: 0,
+                        gradient_norm: number_option(&options, "gradient_tolerance", 1e-6)?,
+                        relative_change: number_option(&options, "relative_tolerance", 0.0)?,
+                    })
+                };
+                let method = if method == "adam" {
+                    optimise::Method::Adam(adam::AdamOptions {
+                        learning_rate: number_option(&options, "learning_rate", 1e-3)?,
+                        stopping: stopping(10_000)?,
+                        ..Default::default()
+                    })
+                } else {
+                    optimise::Method::Lbfgs(lbfgs::LbfgsOptions { stopping: stopping(500)?, ..Default::default() })
+                };
+                let kind = match text_option(&options, "estimate", "map")?.as_str() {
+                    "map" => Kind::Map,
+                    "mle" => Kind::Mle,
+                    k => return Err(fail(format!("estimate: `{k}` is not map or mle"))),
+                };
+                let first = match text_option(&options, "start", "centre")?.as_str() {
+                    "centre" => FirstStart::Centre,
+                    "defaults" => FirstStart::Defaults,
+                    k => return Err(fail(format!("start: `{k}` is not centre or defaults"))),
+                };
+                let starts = count(&options, "starts", 1)?;
+                if starts == 0 {
+                    return Err(fail("starts: at least 1 is needed"));
+                }
+                let opts = EstimateOptions { kind, method, first, starts, seed, bulk: Default::default() };
+                let e = threepg_stand_calibration::estimate(&problem, &opts).map_err(calibration_failure)?;
+                let f = problem.space().factors();
+                let estimate = columns(
+                    ["parameter", "estimate", "start", "min", "max", "loglik_gradient"].map(String::from).to_vec(),
+                    vec![
+                        names.clone().into(),
+                        e.x.clone().into(),
+                        e.starts[e.best_start].clone().into(),
+                        f.iter().map(|f| f.lower).collect::<Vec<f64>>().into(),
+                        f.iter().map(|f| f.upper).collect::<Vec<f64>>().into(),
+                        e.gradient.clone().into(),
+                    ],
+                )?;
+                let (mut objective, mut loglik, mut iters, mut evals, mut stop) =
+                    (vec![], vec![], vec![], vec![], vec![]);
+                let mut at: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+                for r in e.per_start(&problem) {
+                    let (o, x, ll) = match r {
+                        Ok((o, x, ll)) => {
+                            ((o.value, o.iterations as i32, o.evaluations as i32, o.stop.to_string()), x, ll)
+                        }
+                        Err(m) => ((f64::NAN, 0, 0, m), vec![f64::NAN; names.len()], f64::NAN),
+                    };
+                    objective.push(o.0);
+                    iters.push(o.1);
+                    evals.push(o.2);
+                    stop.push(o.3);
+                    loglik.push(ll);
+                    at.iter_mut().zip(x).for_each(|(c, v)| c.push(v));
+                }
+                let mut start_names =
+                    ["start", "objective", "loglik", "iterations", "evaluations", "stop"].map(String::from).to_vec();
+                start_names.extend(names.iter().cloned());
+                let mut start_cols: Vec<Robj> = vec![
+                    (1..=objective.len() as i32).collect::<Vec<i32>>().into(),
+                    objective.into(),
+                    loglik.into(),
+                    iters.into(),
+                    evals.into(),
+                    stop.into(),
+                ];
+                start_cols.extend(at.into_iter().map(Robj::from));
+                let best = e.best();
+                list!(
+                    method = method_name(&opts.method),
+                    estimate = estimate,
+                    starts = columns(start_names, start_cols)?,
+                    best_start = e.best_start as i32 + 1,
+                    value = e.value,
+                    loglik = e.loglik,
+                    iterations = best.iterations as i32,
+                    stop = best.stop.to_string(),
+                    evaluations = e.runs.evaluations() as f64,
+                    rmse = rmse(&e.starts[0], &e.x)?,
+                    not_identified = e.not_identified.clone()
+                )
+                .into()
+            }
+            "nuts" | "dezs" => {
+                let (sampled, divergences, acceptance) = if method == "nuts" {
+                    let opts = nuts::NutsOptions {
+                        chains: chains.unwrap_or(4),
+                        tune: count(&options, "tune", 1000)? as u64,
+                        draws: count(&options, "draws", 1000)? as u64,
+                        seed,
+                        ..nuts::NutsOptions::default()
+                    };
+                    let run =
+                        sample::nuts(&problem, &opts, &Default::default(), &|_| {}).map_err(calibration_failure)?;
+                    let total: usize = run.divergences.iter().sum();
+                    if total > 0 {
+                        warnings.push(format!(
+                            "{total} divergent transitions after tuning (per chain {:?})",
+                            run.divergences
+                        ));
+                    }
+                    (run.sampled, Some(run.divergences), None)
+                } else {
+                    let checkpoint = option(&options, "checkpoint");
+                    let run = sample::DezsRun {
+                        chains: chains.unwrap_or(3),
+                        iterations: iterations.unwrap_or(10_000) as u64,
+                        burnin: {
+                            let b = option(&options, "burnin");
+                            (!b.is_null()).then(|| count(&options, "burnin", 0)).transpose()?.map(|b| b as u64)
+                        },
+                        seed,
+                        checkpoint: checkpoint.as_str().map(|p| sample::Checkpoint {
+                            path: p.into(),
+                            every: count(&options, "checkpoint_every", 1000).unwrap_or(1000) as u64,
+                        }),
+                    };
+                    let sampler =
+                        sample::Dezs::new(&problem, &run, &Default::default()).map_err(calibration_failure)?;
+                    if let (Some(g), Some(c)) = (sampler.resumed_at(), &run.checkpoint) {
+                        notes.push(format!("resuming {} at generation {g}", c.path.display()));
+                    }
+                    match sampler.run(|_| {}).map_err(calibration_failure)? {
+                        Some((s, rate)) => (s, None, Some(rate)),
+                        None => {
+                            notes.push(
+                                "no draws yet (every generation so far is in the burn-in): the checkpoint is written; \
+                                 resume with more iterations"
+                                    .into(),
+                            );
+                            return Ok(list!(result = r!(NULL), warnings = warnings, notes = notes));
+                        }
+                    }
+                };
+                let draws = &sampled.draws;
+                let table = Summary::new(draws);
+                let worst = table.rows.iter().map(|r| r.r_hat).fold(f64::NAN, f64::max);
+                if worst.is_nan() || worst > 1.01 {
+                    warnings.push("R-hat above 1.01: the chains have not converged (run longer)".into());
+                }
+                let mut summary_names = vec!["parameter".to_string()];
+                summary_names.extend(table.columns());
+                let mut summary_cols: Vec<Robj> =
+                    vec![table.rows.iter().map(|r| r.name.clone()).collect::<Vec<_>>().into()];
+                for c in 0..table.columns().len() {
+                    summary_cols.push(table.rows.iter().map(|r| r.values()[c]).collect::<Vec<f64>>().into());
+                }
+                let best = sample::best_draw(draws);
+                let centre = problem.centre();
+                list!(
+                    method = method.clone(),
+                    draws = draw_columns(draws)?,
+                    summary = columns(summary_names, summary_cols)?,
+                    evaluations = sampled.evaluations as f64,
+                    divergences = divergences
+                        .map(|d| Robj::from(d.into_iter().map(|d| d as i32).collect::<Vec<i32>>()))
+                        .unwrap_or_else(|| r!(NULL)),
+                    acceptance_rate = acceptance.map(Robj::from).unwrap_or_else(|| r!(NULL)),
+                    best = best.clone(),
+                    rmse = rmse(&centre, &best)?,
+                    not_identified = problem.not_identified(&[&centre, &best])
+                )
+                .into()
+            }
+            m => return Err(fail(format!("method: `{m}` is not adam, lbfgs, dezs or nuts"))),
+        };
+        Ok(list!(result = result, warnings = warnings, notes = notes))
+    })
+}
+
+/// The optimiser's name.
+fn method_name(m: &threepg_calibration::optimise::Method) -> &'static str {
+    match m {
+        threepg_calibration::optimise::Method::Adam(_) => "adam",
+        threepg_calibration::optimise::Method::Lbfgs(_) => "lbfgs",
+    }
+}
+
+/// Draws as columns `chain, draw` (1-based, as R counts), the quantities, `lp` and the
+/// sampler's statistics.
+fn draw_columns(draws: &threepg_calibration::Draws) -> Result<Robj> {
+    let (d, n) = (draws.dim(), draws.draws());
+    let (mut chain, mut draw) = (Vec::new(), Vec::new());
+    let mut quantities: Vec<Vec<f64>> = vec![Vec::new(); d];
+    let mut lp = Vec::new();
+    let stat_names: Vec<String> =
+        draws.chains.first().map(|c| c.stats.iter().map(|(s, _)| s.clone()).collect()).unwrap_or_default();
+    let mut stats: Vec<Vec<f64>> = vec![Vec::new(); stat_names.len()];
+    for (c, ch) in draws.chains.iter().enumerate() {
+        for k in 0..n {
+            chain.push(c as i32 + 1);
+            draw.push(k as i32 + 1);
+            for (j, q) in quantities.iter_mut().enumerate() {
+                q.push(ch.values[k * d + j]);
+            }
+            lp.push(ch.log_density.get(k).copied().unwrap_or(f64::NAN));
+            for (s, name) in stats.iter_mut().zip(&stat_names) {
+                s.push(ch.stat(name).and_then(|v| v.get(k)).copied().unwrap_or(f64::NAN));
+            }
+        }
+    }
+    let mut names = vec!["chain".to_string(), "draw".to_string()];
+    names.extend(draws.names.iter().cloned());
+    names.push("lp".into());
+    names.extend(stat_names);
+    let mut values: Vec<Robj> = vec![chain.into(), draw.into()];
+    values.extend(quantities.into_iter().map(Robj::from));
+    values.push(lp.into());
+    values.extend(stats.into_iter().map(Robj::from));
+    columns(names, values)
+}
+
 extendr_module! {
     mod threepg;
+    fn threepg_calibrate;
     fn threepg_sensitivity;
     fn threepg_run;
     fn threepg_batch;
