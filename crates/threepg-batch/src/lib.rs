@@ -340,7 +340,7 @@ impl<P: Pack> Observer<P> for FullObserver<'_> {
         }
         for s in 0..n {
             let m = view.masked(s);
-            let values: Vec<P> = Var::ALL.iter().map(|&v| view.value(s, v)).collect();
+            let values = view.values(s);
             for (lane, o) in self.outs.iter_mut().enumerate() {
                 o.push_species(P::mask_lane(m, lane), values.iter().map(|x| x.lane(lane)));
             }

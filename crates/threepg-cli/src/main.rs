@@ -311,7 +311,7 @@ fn load(args: &InputArgs) -> Result<Inputs<f64>, Failure> {
 
 fn simulate(args: &InputArgs, options: &RunOptions) -> Result<(Inputs<f64>, FullOutput), Failure> {
     let inputs = load(args)?;
-    let mut result = FullOutput::new();
+    let mut result = FullOutput::with_capacity(inputs.n_months(), inputs.species.len());
     run(&inputs, options, &mut result);
     Ok((inputs, result))
 }

@@ -33,6 +33,35 @@ pub struct ClimateRow<R> {
     pub d13catm: R,
 }
 
+/// `MonthView::value` (one output variable, by name) and `MonthView::values` (all of them at
+/// once, in the catalogue's order, without a branch per variable) from one table of
+/// `variable => expression`, the expressions written with the names given for the species'
+/// cohort, month tables, water balance, climate, bias corrections and the Weibull guard.
+macro_rules! month_values {
+    (|$c:ident, $t:ident, $w:ident, $cl:ident, $b:ident, $undefined:ident| { $($var:ident => $e:expr,)* }) => {
+        /// The value of output variable `v` of species `s`.
+        pub fn value(&self, s: usize, v: Var) -> R {
+            let ($c, $t, $w, $cl) = (&self.cohorts[s], &self.tables[s], self.water, &self.climate);
+            let $b = &$c.bias;
+            let $undefined = |x: R| if self.weibull_defined { x } else { R::cst(f64::NAN) };
+            match v {
+                $(Var::$var => $e,)*
+            }
+        }
+
+        /// The value of every output variable of species `s`, indexed by [`Var`] (the order of
+        /// [`Var::ALL`]).
+        pub fn values(&self, s: usize) -> [R; N_OUTPUTS] {
+            let ($c, $t, $w, $cl) = (&self.cohorts[s], &self.tables[s], self.water, &self.climate);
+            let $b = &$c.bias;
+            let $undefined = |x: R| if self.weibull_defined { x } else { R::cst(f64::NAN) };
+            let mut out = [R::cst(0.0); N_OUTPUTS];
+            $(out[Var::$var as usize] = $e;)*
+            out
+        }
+    };
+}
+
 /// The state at the end of one month (row 1 = the initial state).
 #[derive(Debug, Clone, Copy)]
 pub struct MonthView<'a, R> {
@@ -67,122 +96,114 @@ impl<R: Real> MonthView<'_, R> {
         no_trees | age_negative
     }
 
-    /// The value of output variable `v` of species `s`.
-    pub fn value(&self, s: usize, v: Var) -> R {
-        let c = &self.cohorts[s];
-        let t = &self.tables[s];
-        let w = self.water;
-        let cl = &self.climate;
-        let b = &c.bias;
-        let undefined = |x: R| if self.weibull_defined { x } else { R::cst(f64::NAN) };
-        use Var::*;
-        match v {
-            tmp_min => cl.tmp_min,
-            tmp_max => cl.tmp_max,
-            tmp_ave => cl.tmp_ave,
-            frost_days => cl.frost_days,
-            solar_rad => cl.solar_rad,
-            day_length => cl.day_length,
-            prcp => cl.prcp,
-            vpd_day => cl.vpd_day,
-            co2 => cl.co2,
-            delta13c => cl.d13catm,
-            age => R::cst(t.age),
-            stems_n => c.stems_n,
-            basal_area => c.basal_area,
-            basal_area_prop => c.basal_area_prop,
-            dbh => c.dbh,
-            height => c.height,
-            height_rel => b.height_rel,
-            crown_length => c.crown_length,
-            crown_width => c.crown_width,
-            volume => c.volume,
-            volume_mai => c.volume_mai,
-            volume_change => c.volume_change,
-            volume_cum => c.volume_cum,
-            layer_id => c.layer_id,
-            sla => t.sla,
-            lai => c.lai,
-            lai_above => c.lai_above,
-            lai_sa_ratio => c.lai_sa_ratio,
-            canopy_vol_frac => c.canopy_vol_frac,
-            canopy_cover => c.canopy_cover,
-            lambda_v => c.lambda_v,
-            lambda_h => c.lambda_h,
-            aero_resist => c.aero_resist,
-            vpd_sp => c.vpd_sp,
-            biom_stem => c.biom_stem,
-            biom_root => c.biom_root,
-            biom_foliage => c.biom_foliage,
-            biom_tree => c.biom_tree,
-            wood_density => t.wood_density,
-            fracBB => t.frac_bb,
-            biom_loss_foliage => c.biom_loss_foliage,
-            biom_loss_root => c.biom_loss_root,
-            biom_incr_foliage => c.biom_incr_foliage,
-            biom_incr_root => c.biom_incr_root,
-            biom_incr_stem => c.biom_incr_stem,
-            f_age => t.f_age,
-            f_vpd => c.f_vpd,
-            f_tmp => t.f_tmp,
-            f_tmp_gc => t.f_tmp_gc,
-            f_frost => t.f_frost,
-            f_sw => c.f_sw,
-            f_nutr => c.f_nutr,
-            f_calpha => t.f_calpha,
-            f_cg => t.f_cg,
-            f_phys => c.f_phys,
-            gammaF => t.gamma_f,
-            f_transp_scale => w.f_transp_scale,
-            gpp => c.gpp,
-            npp => c.npp_f,
-            apar => c.apar,
-            fi => c.fi,
-            alpha_c => c.alpha_c,
-            epsilon_gpp => c.epsilon_gpp,
-            epsilon_npp => c.epsilon_npp,
-            epsilon_biom_stem => c.epsilon_biom_stem,
-            npp_fract_stem => c.npp_fract_stem,
-            npp_fract_foliage => c.npp_fract_foliage,
-            npp_fract_root => c.npp_fract_root,
-            pFS => c.pfs,
-            biom_foliage_debt => c.biom_foliage_debt,
-            conduct_canopy => c.conduct_canopy,
-            conduct_soil => w.conduct_soil,
-            evapotra_soil => w.evapotra_soil,
-            prcp_interc => c.prcp_interc,
-            prcp_interc_fract => c.prcp_interc_fract,
-            prcp_runoff => w.prcp_runoff,
-            irrig_supl => w.irrig_supl,
-            wue => c.wue,
-            wue_transp => c.wue_transp,
-            evapo_transp => w.evapo_transp,
-            transp_veg => c.transp_veg,
-            asw => w.asw,
-            water_runoff_polled => w.water_runoff_polled,
-            biom_tree_max => c.biom_tree_max,
-            gammaN => t.gamma_n,
-            mort_thinn => c.mort_thinn,
-            mort_stress => c.mort_stress,
-            Gc_mol => c.gc_mol,
-            Gw_mol => c.gw_mol,
-            D13CNewPS => c.d13c_new_ps,
-            D13CTissue => c.d13c_tissue,
-            InterCi => c.inter_ci * R::cst(1000000.0),
-            Dweibullscale => undefined(b.d_scale),
-            Dweibullshape => undefined(b.d_shape),
-            Dweibulllocation => undefined(b.d_location),
-            wsweibullscale => undefined(b.ws_scale),
-            wsweibullshape => undefined(b.ws_shape),
-            wsweibulllocation => undefined(b.ws_location),
-            CVdbhDistribution => undefined(b.cv_dbh),
-            CVwsDistribution => undefined(b.cv_ws),
-            wsrelBias => b.ws_rel,
-            DrelBiaspFS => b.pfs_rel,
-            DrelBiasheight => b.height_rel_bias,
-            DrelBiasBasArea => b.basal_area_rel,
-            DrelBiasLCL => b.lcl_rel,
-            DrelBiasCrowndiameter => b.crown_rel,
+    month_values! {
+        |c, t, w, cl, b, undefined| {
+                tmp_min => cl.tmp_min,
+                tmp_max => cl.tmp_max,
+                tmp_ave => cl.tmp_ave,
+                frost_days => cl.frost_days,
+                solar_rad => cl.solar_rad,
+                day_length => cl.day_length,
+                prcp => cl.prcp,
+                vpd_day => cl.vpd_day,
+                co2 => cl.co2,
+                delta13c => cl.d13catm,
+                age => R::cst(t.age),
+                stems_n => c.stems_n,
+                basal_area => c.basal_area,
+                basal_area_prop => c.basal_area_prop,
+                dbh => c.dbh,
+                height => c.height,
+                height_rel => b.height_rel,
+                crown_length => c.crown_length,
+                crown_width => c.crown_width,
+                volume => c.volume,
+                volume_mai => c.volume_mai,
+                volume_change => c.volume_change,
+                volume_cum => c.volume_cum,
+                layer_id => c.layer_id,
+                sla => t.sla,
+                lai => c.lai,
+                lai_above => c.lai_above,
+                lai_sa_ratio => c.lai_sa_ratio,
+                canopy_vol_frac => c.canopy_vol_frac,
+                canopy_cover => c.canopy_cover,
+                lambda_v => c.lambda_v,
+                lambda_h => c.lambda_h,
+                aero_resist => c.aero_resist,
+                vpd_sp => c.vpd_sp,
+                biom_stem => c.biom_stem,
+                biom_root => c.biom_root,
+                biom_foliage => c.biom_foliage,
+                biom_tree => c.biom_tree,
+                wood_density => t.wood_density,
+                fracBB => t.frac_bb,
+                biom_loss_foliage => c.biom_loss_foliage,
+                biom_loss_root => c.biom_loss_root,
+                biom_incr_foliage => c.biom_incr_foliage,
+                biom_incr_root => c.biom_incr_root,
+                biom_incr_stem => c.biom_incr_stem,
+                f_age => t.f_age,
+                f_vpd => c.f_vpd,
+                f_tmp => t.f_tmp,
+                f_tmp_gc => t.f_tmp_gc,
+                f_frost => t.f_frost,
+                f_sw => c.f_sw,
+                f_nutr => c.f_nutr,
+                f_calpha => t.f_calpha,
+                f_cg => t.f_cg,
+                f_phys => c.f_phys,
+                gammaF => t.gamma_f,
+                f_transp_scale => w.f_transp_scale,
+                gpp => c.gpp,
+                npp => c.npp_f,
+                apar => c.apar,
+                fi => c.fi,
+                alpha_c => c.alpha_c,
+                epsilon_gpp => c.epsilon_gpp,
+                epsilon_npp => c.epsilon_npp,
+                epsilon_biom_stem => c.epsilon_biom_stem,
+                npp_fract_stem => c.npp_fract_stem,
+                npp_fract_foliage => c.npp_fract_foliage,
+                npp_fract_root => c.npp_fract_root,
+                pFS => c.pfs,
+                biom_foliage_debt => c.biom_foliage_debt,
+                conduct_canopy => c.conduct_canopy,
+                conduct_soil => w.conduct_soil,
+                evapotra_soil => w.evapotra_soil,
+                prcp_interc => c.prcp_interc,
+                prcp_interc_fract => c.prcp_interc_fract,
+                prcp_runoff => w.prcp_runoff,
+                irrig_supl => w.irrig_supl,
+                wue => c.wue,
+                wue_transp => c.wue_transp,
+                evapo_transp => w.evapo_transp,
+                transp_veg => c.transp_veg,
+                asw => w.asw,
+                water_runoff_polled => w.water_runoff_polled,
+                biom_tree_max => c.biom_tree_max,
+                gammaN => t.gamma_n,
+                mort_thinn => c.mort_thinn,
+                mort_stress => c.mort_stress,
+                Gc_mol => c.gc_mol,
+                Gw_mol => c.gw_mol,
+                D13CNewPS => c.d13c_new_ps,
+                D13CTissue => c.d13c_tissue,
+                InterCi => c.inter_ci * R::cst(1000000.0),
+                Dweibullscale => undefined(b.d_scale),
+                Dweibullshape => undefined(b.d_shape),
+                Dweibulllocation => undefined(b.d_location),
+                wsweibullscale => undefined(b.ws_scale),
+                wsweibullshape => undefined(b.ws_shape),
+                wsweibulllocation => undefined(b.ws_location),
+                CVdbhDistribution => undefined(b.cv_dbh),
+                CVwsDistribution => undefined(b.cv_ws),
+                wsrelBias => b.ws_rel,
+                DrelBiaspFS => b.pfs_rel,
+                DrelBiasheight => b.height_rel_bias,
+                DrelBiasBasArea => b.basal_area_rel,
+                DrelBiasLCL => b.lcl_rel,
+                DrelBiasCrowndiameter => b.crown_rel,
         }
     }
 }
@@ -212,6 +233,17 @@ impl FullOutput {
         Self::default()
     }
 
+    /// An empty output with room for `n_months` rows (with the initial state: `Inputs::n_months`)
+    /// of `n_species` species, so that a run fills it without growing it.
+    pub fn with_capacity(n_months: usize, n_species: usize) -> Self {
+        FullOutput {
+            n_species,
+            dates: Vec::with_capacity(n_months),
+            values: Vec::with_capacity(n_months * n_species * N_OUTPUTS),
+            masked: Vec::with_capacity(n_months * n_species),
+        }
+    }
+
     /// Number of months (rows), including the initial state.
     pub fn n_months(&self) -> usize {
         self.dates.len()
@@ -226,6 +258,13 @@ impl FullOutput {
         } else {
             Some(self.values[cell * N_OUTPUTS + v as usize])
         }
+    }
+
+    /// The value of every output variable of species `s` in month row `m`, indexed by
+    /// [`Var`]; `None` where masked (as [`Self::get`]).
+    pub fn row(&self, m: usize, s: usize) -> Option<&[f64]> {
+        let cell = m * self.n_species + s;
+        (!self.masked[cell]).then(|| &self.values[cell * N_OUTPUTS..(cell + 1) * N_OUTPUTS])
     }
 }
 
@@ -250,7 +289,7 @@ impl Observer<f64> for FullOutput {
     fn month(&mut self, view: &MonthView<'_, f64>) {
         self.push_month(view.date, view.n_species());
         for s in 0..view.n_species() {
-            self.push_species(view.masked(s), Var::ALL.iter().map(|&v| view.value(s, v)));
+            self.push_species(view.masked(s), view.values(s));
         }
     }
 }

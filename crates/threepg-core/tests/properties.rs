@@ -120,3 +120,32 @@ fn built_in_example_grows_a_plausible_spruce_stand() {
     assert!(n <= 650.0 + 1e-9, "thinned to 650 trees/ha at age 50: {n}");
     assert!((10.0..45.0).contains(&h), "height {h}");
 }
+
+/// Compares, every month, the outputs read all at once with those read one by one.
+struct BothWays(usize);
+impl Observer<f64> for BothWays {
+    fn month(&mut self, view: &MonthView<'_, f64>) {
+        for s in 0..view.n_species() {
+            let all = view.values(s);
+            for &v in Var::ALL {
+                let one = view.value(s, v);
+                assert_eq!(all[v as usize].to_bits(), one.to_bits(), "{} of species {s} at {}", v.name(), view.date);
+                self.0 += 1;
+            }
+        }
+    }
+}
+
+#[test]
+fn all_outputs_at_once_are_the_outputs_one_by_one() {
+    // the built-in example, and every reference case (mixtures, bias correction, d13C, thinnings)
+    let mut inputs = vec![example::inputs()];
+    if let Some(shared) = shared::dir() {
+        inputs.extend(cases(&shared).iter().map(|c| resolved_inputs(c)));
+    }
+    for i in &inputs {
+        let mut both = BothWays(0);
+        run(i, &RunOptions::default(), &mut both);
+        assert_eq!(both.0, i.n_months() * i.species.len() * Var::ALL.len());
+    }
+}

@@ -166,7 +166,7 @@ impl CalibrationProblem {
         for (stand, part) in self.stands.iter().zip(self.likelihood.parts()) {
             let local: Vec<f64> = part.coordinates.iter().map(|&i| x[i]).collect();
             let (inputs, _) = part.objective.at(&local).map_err(Error::Eval)?;
-            let mut out = FullOutput::new();
+            let mut out = FullOutput::with_capacity(inputs.n_months(), inputs.species.len());
             threepg_core::run(&inputs, part.objective.options(), &mut out);
             let from = inputs.site.from.index();
             for o in &stand.observations {

@@ -61,7 +61,7 @@ fn main() {
             std::hint::black_box(o.0);
         });
         let full = time(|| {
-            let mut o = FullOutput::new();
+            let mut o = FullOutput::with_capacity(inputs.n_months(), inputs.species.len());
             run(&inputs, &RunOptions::default(), &mut o);
             std::hint::black_box(o.n_months());
         });

@@ -77,41 +77,44 @@ fn table(source: &str, df: &Robj) -> Result<Table> {
         Some(n) => n.map(|s| s.trim().to_string()).collect(),
         None => vec![String::new(); columns.len()],
     };
-    let mut cols: Vec<Vec<(Cell, String)>> = Vec::with_capacity(columns.len());
+    let n = columns.values().next().map_or(0, |c| c.len());
+    let mut rows: Vec<Row> = (0..n)
+        .map(|i| Row {
+            number: i + 1,
+            cells: Vec::with_capacity(headers.len()),
+            texts: Vec::with_capacity(headers.len()),
+        })
+        .collect();
     for (name, col) in headers.iter().zip(columns.values()) {
-        let cells: Vec<(Cell, String)> = if let Some(x) = col.as_real_slice() {
+        if col.len() != n {
+            return Err(fail(format!("{source}, column \"{name}\": {} values for {n} rows", col.len())));
+        }
+        if let Some(x) = col.as_real_slice() {
             // messages quote a number as written only where it is not finite, implausibly
             // large, or not expected (a month such as `from`): formatting every climate cell
             // would double the call's time
-            x.iter()
-                .map(|&v| {
-                    if v.is_nan() {
-                        (Cell::Empty, String::new())
-                    } else if v.is_finite() && v.abs() < 1e4 && !TEXT_COLUMNS.contains(&name.as_str()) {
-                        (Cell::Number(v), String::new())
-                    } else {
-                        (Cell::Number(v), shown(v))
-                    }
-                })
-                .collect()
-        } else if let Some(s) = col.as_str_iter() {
-            s.map(|t| {
+            let quoted = TEXT_COLUMNS.contains(&name.as_str());
+            for (row, &v) in rows.iter_mut().zip(x) {
+                let (cell, text) = if v.is_nan() {
+                    (Cell::Empty, String::new())
+                } else if v.is_finite() && v.abs() < 1e4 && !quoted {
+                    (Cell::Number(v), String::new())
+                } else {
+                    (Cell::Number(v), shown(v))
+                };
+                row.cells.push(cell);
+                row.texts.push(text);
+            }
+        } else if let Some(texts) = col.as_str_iter() {
+            for (row, t) in rows.iter_mut().zip(texts) {
                 let t = t.trim();
-                (Cell::from_field(t), t.to_string())
-            })
-            .collect()
+                row.cells.push(Cell::from_field(t));
+                row.texts.push(t.to_string());
+            }
         } else {
             return Err(fail(format!("{source}, column \"{name}\": expected numbers or text")));
-        };
-        cols.push(cells);
+        }
     }
-    let n = cols.first().map_or(0, Vec::len);
-    let rows = (0..n)
-        .map(|i| {
-            let (cells, texts) = cols.iter().map(|c| c[i].clone()).unzip();
-            Row { number: i + 1, cells, texts }
-        })
-        .collect();
     Ok(Table { source: source.to_string(), headers, rows })
 }
 
@@ -205,48 +208,53 @@ fn coded_strings(codes: Robj, levels: &[String]) -> Robj {
     })
 }
 
-/// Visits the cells of r3PG's output array of one run, `[month, species, group, slot]`
-/// column-major, in array order: `cell(k, month, species, slot, value)`, `slot` being
-/// `group + 10 slot` (0-based), masked cohort-months NA in every slot, unused slots 0.
-fn output_cells(out: &FullOutput, n_s: usize, mut cell: impl FnMut(usize, usize, usize, usize, f64)) {
+/// A new R vector of `len` elements of type `rtype`, not initialised: the caller writes every
+/// element before R sees it (extendr's `Integers::new` and `Doubles::new` write each element
+/// once more, which costs a tenth of the long table's time).
+fn r_vector(rtype: Rtype, len: usize) -> Robj {
+    Robj::alloc_vector(extendr_api::rtype_to_sxp(rtype), len)
+}
+
+/// r3PG's output array of one run, `[month, species, group, slot]` column-major, written into
+/// `array` (`n_months * n_s * 150` cells): masked cohort-months NA in every slot (as r3PG blanks
+/// them), unused slots 0. The months go in blocks whose cells of one slot share cache lines, so
+/// that the transpose from the run's month-major rows reads and writes memory in order.
+fn fill_array(out: &FullOutput, n_s: usize, array: &mut [f64]) {
     let mut slot_var: [Option<Var>; N_GROUPS * N_SLOTS] = [None; N_GROUPS * N_SLOTS];
     for var in Var::ALL {
         let info = var.info();
         slot_var[info.group_id as usize - 1 + N_GROUPS * (info.variable_id as usize - 1)] = Some(*var);
     }
     let n_m = out.n_months();
-    let masked: Vec<bool> = (0..n_s)
-        .flat_map(|s| (0..n_m).map(move |m| (m, s)))
-        .map(|(m, s)| out.get(m, s, Var::stems_n).is_none())
-        .collect();
-    let mut k = 0;
-    for (gv, var) in slot_var.into_iter().enumerate() {
+    debug_assert_eq!(array.len(), n_m * n_s * N_GROUPS * N_SLOTS);
+    const BLOCK: usize = 8;
+    for m0 in (0..n_m).step_by(BLOCK) {
         for s in 0..n_s {
-            let masked = &masked[s * n_m..(s + 1) * n_m];
-            for (m, &blank) in masked.iter().enumerate() {
-                // r3PG blanks every slot of a species in a month where it is masked
-                let x = match (blank, var) {
-                    (true, _) => na_real(),
-                    (false, None) => 0.0,
-                    (false, Some(v)) => out.get(m, s, v).unwrap_or(f64::NAN),
-                };
-                cell(k, m, s, gv, x);
-                k += 1;
+            for m in m0..(m0 + BLOCK).min(n_m) {
+                let row = out.row(m, s);
+                for (gv, var) in slot_var.iter().enumerate() {
+                    array[m + n_m * (s + n_s * gv)] = match (row, var) {
+                        (None, _) => na_real(),
+                        (Some(_), None) => 0.0,
+                        (Some(r), Some(v)) => r[*v as usize],
+                    };
+                }
             }
         }
     }
 }
 
-/// r3PG's long table of one run: every cell of the output array that is not NA or NaN, months
-/// fastest, then species, groups and slots, with the cells' array positions (1-based) as row
-/// names; `date` (Date), `species`, `group`, `variable` (text), `value`.
-fn long_table(out: &FullOutput, days: &[f64], species: &[String]) -> Result<Robj> {
-    let mut n = 0;
-    output_cells(out, species.len(), |_, _, _, _, x| n += usize::from(!x.is_nan()));
+/// r3PG's long table of one run: every cell of the output array (`array`, as [`fill_array`]
+/// writes it) that is not NA or NaN, months fastest, then species, groups and slots, with the
+/// cells' array positions (1-based) as row names; `date` (Date), `species`, `group`,
+/// `variable` (text), `value`.
+fn long_table(array: &[f64], days: &[f64], species: &[String]) -> Result<Robj> {
+    let (n_m, n_s) = (days.len(), species.len());
+    let n = array.iter().filter(|x| !x.is_nan()).count();
     // the columns are R vectors filled in place (no copy of 80,000-row columns)
-    let (mut row, mut sp, mut group, mut variable): (Robj, Robj, Robj, Robj) =
-        (Integers::new(n).into(), Integers::new(n).into(), Integers::new(n).into(), Integers::new(n).into());
-    let (mut date, mut value): (Robj, Robj) = (Doubles::new(n).into(), Doubles::new(n).into());
+    let ints = || r_vector(Rtype::Integers, n);
+    let (mut row, mut sp, mut group, mut variable) = (ints(), ints(), ints(), ints());
+    let (mut date, mut value) = (r_vector(Rtype::Doubles, n), r_vector(Rtype::Doubles, n));
     {
         let ints = "an integer vector just made";
         let (row_, sp_) = (row.as_integer_slice_mut().expect(ints), sp.as_integer_slice_mut().expect(ints));
@@ -254,18 +262,25 @@ fn long_table(out: &FullOutput, days: &[f64], species: &[String]) -> Result<Robj
             (group.as_integer_slice_mut().expect(ints), variable.as_integer_slice_mut().expect(ints));
         let reals = "a double vector just made";
         let (date_, value_) = (date.as_real_slice_mut().expect(reals), value.as_real_slice_mut().expect(reals));
-        let mut i = 0;
-        output_cells(out, species.len(), |k, m, s, gv, x| {
-            if !x.is_nan() {
-                row_[i] = k as i32 + 1;
-                date_[i] = days[m];
-                sp_[i] = s as i32 + 1;
-                group_[i] = (gv % N_GROUPS) as i32 + 1;
-                variable_[i] = gv as i32 + 1;
-                value_[i] = x;
-                i += 1;
+        let (mut i, mut k) = (0, 0);
+        for gv in 0..N_GROUPS * N_SLOTS {
+            for s in 0..n_s {
+                for &day in days {
+                    let x = array[k];
+                    k += 1;
+                    if !x.is_nan() {
+                        row_[i] = k as i32;
+                        date_[i] = day;
+                        sp_[i] = s as i32 + 1;
+                        group_[i] = (gv % N_GROUPS) as i32 + 1;
+                        variable_[i] = gv as i32 + 1;
+                        value_[i] = x;
+                        i += 1;
+                    }
+                }
             }
-        });
+        }
+        assert_eq!((i, k), (n, n_m * n_s * N_GROUPS * N_SLOTS));
     }
     let (groups, variables) = catalogue();
     date.set_class(&["Date"])?;
@@ -286,16 +301,18 @@ fn threepg_run(tables: List, first_call: bool, correct: &str, df_out: bool) -> R
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
         let (options, notes) = run_options(first_call, correct)?;
-        let mut out = FullOutput::new();
-        run(&inputs, &options, &mut out);
         let n_s = inputs.species.len();
+        let mut out = FullOutput::with_capacity(inputs.n_months(), n_s);
+        run(&inputs, &options, &mut out);
+        let cells = out.n_months() * n_s * N_GROUPS * N_SLOTS;
         let result = if df_out {
+            let mut array = vec![0.0; cells];
+            fill_array(&out, n_s, &mut array);
             let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-            long_table(&out, &dates(&inputs), &species)?
+            long_table(&array, &dates(&inputs), &species)?
         } else {
-            let mut array = Vec::with_capacity(out.n_months() * n_s * N_GROUPS * N_SLOTS);
-            output_cells(&out, n_s, |_, _, _, _, x| array.push(x));
-            let mut a = Robj::from(array);
+            let mut a = r_vector(Rtype::Doubles, cells);
+            fill_array(&out, n_s, a.as_real_slice_mut().expect("a double vector just made"));
             let dim = [out.n_months(), n_s, N_GROUPS, N_SLOTS];
             a.set_attrib("dim", dim.iter().map(|&d| d as i32).collect::<Vec<i32>>())?;
             a
