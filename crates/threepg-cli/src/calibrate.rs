@@ -237,7 +237,8 @@ fn read_observations(path: &Path, inputs: &Inputs<f64>, ignore_outside: bool) ->
     let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
     let points = threepg_io::read_observations(path, &names).map_err(Failure::input)?;
     let kept = threepg_stand_calibration::simulated(points, inputs, ignore_outside).map_err(|e| {
-        let hint = if e.contains("outside") { " (--ignore-outside leaves such observations out)" } else { "" };
+        let hint =
+            if matches!(e, Error::Outside { .. }) { " (--ignore-outside leaves such observations out)" } else { "" };
         Failure::input(format!("{}: {e}{hint}", path.display()))
     })?;
     if kept.left_out > 0 {
@@ -505,7 +506,7 @@ fn sample_and_write(
         eprintln!("warning: R-hat above 1.01: the chains have not converged (run longer)");
     }
     let best = sample::best_draw(&natural);
-    let centre = problem.centre();
+    let centre = problem.space().centre();
     report_rmse(problem, &best, &centre)?;
     report_flat(&problem.not_identified(&[&centre, &best]));
     println!("written: {} (draws.csv, summary.csv, posterior.zarr)", args.output_dir.display());

@@ -232,6 +232,11 @@ impl ParameterSpace {
         Self::from_csv_with(&text, &path.display().to_string(), outside)
     }
 
+    /// The centre of every factor's range, `(min + max) / 2`, in the order of the factors.
+    pub fn centre(&self) -> Vec<f64> {
+        self.factors.iter().map(|f| 0.5 * (f.lower + f.upper)).collect()
+    }
+
     /// The factors whose default lies outside their range (accepted with
     /// [`OutsideDefault::Allow`]).
     pub fn defaults_outside(&self) -> impl Iterator<Item = &Factor> {

@@ -1,6 +1,7 @@
 //! What can go wrong: the problem as given (the faces add their option's name), or a method.
 
 use threepg_calibration::CalibrationError;
+use threepg_core::YearMonth;
 
 /// A calibration that cannot be set up or run.
 #[derive(Debug, thiserror::Error)]
@@ -20,6 +21,21 @@ pub enum Error {
         /// Its upper bound.
         upper: f64,
     },
+    /// An observation outside the simulated months ([`crate::simulated`]).
+    #[error("the observation of {variable} at {date} lies outside the simulated months {first} to {last}")]
+    Outside {
+        /// The observed variable.
+        variable: &'static str,
+        /// Its month.
+        date: YearMonth,
+        /// The first simulated month.
+        first: YearMonth,
+        /// The last simulated month.
+        last: YearMonth,
+    },
+    /// No observations (left inside the simulated months).
+    #[error("no observations")]
+    NoObservations,
     /// Two stands with one label.
     #[error("two stands are labelled `{0}`; give them distinct names")]
     SameLabel(String),

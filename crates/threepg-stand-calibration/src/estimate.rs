@@ -91,7 +91,7 @@ impl Estimated {
 /// prior with `seed`.
 pub fn starts(space: &ParameterSpace, first: FirstStart, count: usize, seed: u64) -> Result<Vec<Vec<f64>>, Error> {
     let first = match first {
-        FirstStart::Centre => space.factors().iter().map(|f| 0.5 * (f.lower + f.upper)).collect(),
+        FirstStart::Centre => space.centre(),
         FirstStart::Defaults => {
             if let Some(f) = space.factors().iter().find(|f| !(f.lower < f.default && f.default < f.upper)) {
                 return Err(Error::DefaultStart {

@@ -43,21 +43,18 @@ pub struct Simulated {
 }
 
 /// The observations inside the months that `inputs` simulate. One outside is an error naming
-/// it, unless `ignore_outside` (then it is left out and counted); none left is an error.
-pub fn simulated(points: Vec<Observation>, inputs: &Inputs<f64>, ignore_outside: bool) -> Result<Simulated, String> {
+/// it ([`Error::Outside`]), unless `ignore_outside` (then it is left out and counted); none left
+/// is [`Error::NoObservations`].
+pub fn simulated(points: Vec<Observation>, inputs: &Inputs<f64>, ignore_outside: bool) -> Result<Simulated, Error> {
     let (first, last) = (inputs.date(0), inputs.date(inputs.n_months() - 1));
     let inside = |p: &Observation| first <= p.date && p.date <= last;
     if let Some(o) = points.iter().find(|p| !inside(p)).filter(|_| !ignore_outside) {
-        return Err(format!(
-            "the observation of {} at {} lies outside the simulated months {first} to {last}",
-            o.variable.name(),
-            o.date
-        ));
+        return Err(Error::Outside { variable: o.variable.name(), date: o.date, first, last });
     }
     let before = points.len();
     let observations: Vec<Observation> = points.into_iter().filter(inside).collect();
     if observations.is_empty() {
-        return Err("no observations".into());
+        return Err(Error::NoObservations);
     }
     Ok(Simulated { left_out: before - observations.len(), observations, first, last })
 }
@@ -109,7 +106,11 @@ impl CalibrationProblem {
         let mut unused: Vec<&'static str> = Vec::new();
         for (stand, (local, coordinates)) in stands.iter().zip(locals) {
             let (ll, left_out) = likelihood(stand.observations.clone(), sigmas, &local).map_err(Error::Sigma)?;
-            unused.extend(left_out.into_iter().filter(|v| !unused.contains(v)).collect::<Vec<_>>());
+            for v in left_out {
+                if !unused.contains(&v) {
+                    unused.push(v);
+                }
+            }
             let objective = StandObjective::new(&stand.inputs, &Target::LogLikelihood(ll), &local)
                 .map_err(|e| {
                     Error::Stand(if stands.len() > 1 { format!("stand {}: {e}", stand.label) } else { e.to_string() })
@@ -151,11 +152,6 @@ impl CalibrationProblem {
     /// The calibrated parameters' names.
     pub fn names(&self) -> Vec<String> {
         self.space.factors().iter().map(|f| f.name.clone()).collect()
-    }
-
-    /// The centre of every range.
-    pub fn centre(&self) -> Vec<f64> {
-        self.space.factors().iter().map(|f| 0.5 * (f.lower + f.upper)).collect()
     }
 
     /// The root mean square error and the number of observations per stand and observed

@@ -81,7 +81,7 @@ fn the_estimate_recovers_the_parameter_that_made_the_observations() {
     assert_eq!(rmse.len(), 1);
     assert_eq!((rmse[0].0.as_str(), rmse[0].2), ("biom_stem", p.stands()[0].observations.len()));
     assert!(rmse[0].1 < 1e-4, "{rmse:?}");
-    let at_centre = p.rmse(&p.centre()).unwrap();
+    let at_centre = p.rmse(&p.space().centre()).unwrap();
     assert!(at_centre[0].1 > 1.0, "{at_centre:?}");
     // the maximum likelihood sigma goes to the bottom of its range (the fit is exact)
     assert!((e.x[2] - 1.0).abs() < 1e-6, "sigma {}", e.x[2]);
@@ -177,7 +177,7 @@ fn observations_outside_the_simulated_months_are_an_error_or_left_out() {
     let last = inputs.date(inputs.n_months() - 1);
     let e = simulated(obs.clone(), &inputs, false).err().unwrap();
     assert_eq!(
-        e,
+        e.to_string(),
         format!(
             "the observation of biom_stem at {} lies outside the simulated months {} to {last}",
             last.plus(1),
@@ -186,7 +186,7 @@ fn observations_outside_the_simulated_months_are_an_error_or_left_out() {
     );
     let kept = simulated(obs, &inputs, true).unwrap();
     assert_eq!((kept.observations.len(), kept.left_out), (n, 1));
-    assert_eq!(simulated(Vec::new(), &inputs, true).err().unwrap(), "no observations");
+    assert_eq!(simulated(Vec::new(), &inputs, true).err().unwrap().to_string(), "no observations");
 }
 
 #[test]

@@ -65,15 +65,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
       all_stands[[length(all_stands) + 1]] <- do.call(.stand, c(list(label = nm), s))
     }
   }
-  if (is.null(sigma)) sigma <- numeric()
-  if (length(sigma) > 0 && is.null(names(sigma))) {
-    stop("sigma: a named vector is needed, e.g. c(biom_stem = 3, dbh = 0.5)", call. = FALSE)
-  }
-  whole <- function(x, name) {
-    if (is.null(x)) return(NULL)
-    if (!is.numeric(x) || length(x) != 1 || is.na(x)) stop(sprintf("%s: one number is needed", name), call. = FALSE)
-    as.double(x)
-  }
+  sigma <- .sigma(sigma)
   if (!is.null(checkpoint) && method != "dezs") {
     stop("checkpoint: only the DEzs sampler writes checkpoints (the long runs)", call. = FALSE)
   }
@@ -82,13 +74,13 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
     method = method, calibrate = if (is.null(calibrate)) NULL else as.character(calibrate),
     sigma_names = as.character(names(sigma)), sigma_values = as.double(sigma),
     ignore_outside = isTRUE(ignore_outside), sigmas = sigmas, estimate = estimate,
-    starts = whole(starts, "starts"), start = start, iterations = whole(iterations, "iterations"),
-    learning_rate = whole(learning_rate, "learning_rate"),
-    gradient_tolerance = whole(gradient_tolerance, "gradient_tolerance"),
-    relative_tolerance = whole(relative_tolerance, "relative_tolerance"),
-    chains = whole(chains, "chains"), tune = whole(tune, "tune"), draws = whole(draws, "draws"),
-    burnin = whole(burnin, "burnin"), seed = whole(seed, "seed"), checkpoint = checkpoint,
-    checkpoint_every = whole(checkpoint_every, "checkpoint_every"), math = math,
+    starts = .number(starts, "starts"), start = start, iterations = .number(iterations, "iterations"),
+    learning_rate = .number(learning_rate, "learning_rate"),
+    gradient_tolerance = .number(gradient_tolerance, "gradient_tolerance"),
+    relative_tolerance = .number(relative_tolerance, "relative_tolerance"),
+    chains = .number(chains, "chains"), tune = .number(tune, "tune"), draws = .number(draws, "draws"),
+    burnin = .number(burnin, "burnin"), seed = .number(seed, "seed"), checkpoint = checkpoint,
+    checkpoint_every = .number(checkpoint_every, "checkpoint_every"), math = math,
     allow_outside_defaults = isTRUE(allow_outside_defaults), first_call = isTRUE(first_call),
     correct = .correct(correct)
   )

@@ -57,6 +57,22 @@
   paste(correct, collapse = ",")
 }
 
+# Standard deviations by observed variable: a named numeric vector (NULL for none).
+.sigma <- function(sigma) {
+  if (is.null(sigma)) return(numeric())
+  if (length(sigma) > 0 && is.null(names(sigma))) {
+    stop("sigma: a named vector is needed, e.g. c(biom_stem = 3, dbh = 0.5)", call. = FALSE)
+  }
+  sigma
+}
+
+# One number (as a double), or NULL for the default.
+.number <- function(x, name) {
+  if (is.null(x)) return(NULL)
+  if (!is.numeric(x) || length(x) != 1 || is.na(x)) stop(sprintf("%s: one number is needed", name), call. = FALSE)
+  as.double(x)
+}
+
 .Date <- function(days) structure(days, class = "Date")
 
 # Calls a Rust function, which answers list(ok = value) or list(error = message); an error
@@ -95,10 +111,7 @@ run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = 
 
 .gradient <- function(tables, wrt, values, objective, observations, sigma, mode, first_call, correct) {
   mode <- match.arg(mode, c("reverse", "forward"))
-  if (is.null(sigma)) sigma <- numeric()
-  if (length(sigma) > 0 && is.null(names(sigma))) {
-    stop("sigma: a named vector is needed, e.g. c(biom_stem = 3, dbh = 0.5)", call. = FALSE)
-  }
+  sigma <- .sigma(sigma)
   .rust(function() .Call(wrap__threepg_gradient, tables, as.character(wrt), as.double(values),
                          objective, .columns(observations, "observations"),
                          as.character(names(sigma)), as.double(sigma), mode == "reverse",

@@ -14,25 +14,17 @@ sensitivity_3PG <- function(site, species, climate, thinning = NULL, parameters 
   sampling <- match.arg(sampling)
   math <- match.arg(math)
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
-  if (is.null(sigma)) sigma <- numeric()
-  if (length(sigma) > 0 && is.null(names(sigma))) {
-    stop("sigma: a named vector is needed, e.g. c(biom_stem = 3, dbh = 0.5)", call. = FALSE)
-  }
+  sigma <- .sigma(sigma)
   if (!is.character(objective) || length(objective) == 0) {
     stop("objective: one or more texts such as \"loglik\" or \"biom_stem@last\" are needed", call. = FALSE)
-  }
-  whole <- function(x, name) {
-    if (is.null(x)) return(NULL)
-    if (!is.numeric(x) || length(x) != 1 || is.na(x)) stop(sprintf("%s: one number is needed", name), call. = FALSE)
-    as.double(x)
   }
   options <- list(
     method = method, objective = objective,
     sigma_names = as.character(names(sigma)), sigma_values = as.double(sigma),
-    trajectories = whole(trajectories, "trajectories"), levels = whole(levels, "levels"),
-    jump = whole(jump, "jump"), pool = whole(pool, "pool"), n = whole(n, "n"),
-    second_order = isTRUE(second_order), sampling = sampling, seed = whole(seed, "seed"),
-    resamples = whole(resamples, "resamples"), conf_level = whole(conf_level, "conf_level"),
+    trajectories = .number(trajectories, "trajectories"), levels = .number(levels, "levels"),
+    jump = .number(jump, "jump"), pool = .number(pool, "pool"), n = .number(n, "n"),
+    second_order = isTRUE(second_order), sampling = sampling, seed = .number(seed, "seed"),
+    resamples = .number(resamples, "resamples"), conf_level = .number(conf_level, "conf_level"),
     math = math, strict = isTRUE(strict), allow_outside_defaults = isTRUE(allow_outside_defaults),
     first_call = isTRUE(first_call), correct = .correct(correct)
   )

@@ -556,6 +556,61 @@ fn text_option(options: &List, name: &str, default: &str) -> Result<String> {
     v.as_str().map(str::to_string).ok_or_else(|| fail(format!("{name}: one text is needed")))
 }
 
+/// A whole number ≥ 0 of the options, `None` when NULL.
+fn optional_count(options: &List, name: &str) -> Result<Option<usize>> {
+    if option(options, name).is_null() {
+        Ok(None)
+    } else {
+        count(options, name, 0).map(Some)
+    }
+}
+
+/// The texts of the options (empty when NULL).
+fn texts(options: &List, name: &str) -> Vec<String> {
+    option(options, name).as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default()
+}
+
+/// The run options of the options' `first_call` and `correct`, with the corrections' note.
+fn options_run(options: &List) -> Result<(RunOptions, Vec<String>)> {
+    run_options(option(options, "first_call").as_bool().unwrap_or(false), &text_option(options, "correct", "")?)
+}
+
+/// The factor or prior table `df` (the argument `source`) as a parameter space, a default
+/// outside its range accepted with the options' `allow_outside_defaults` (and then a warning);
+/// `methods` says why the methods never use such a default. With the warnings.
+fn space_option(source: &str, df: &Robj, options: &List, methods: &str) -> Result<(ParameterSpace, Vec<String>)> {
+    let outside = if option(options, "allow_outside_defaults").as_bool().unwrap_or(false) {
+        OutsideDefault::Allow
+    } else {
+        OutsideDefault::Error
+    };
+    let space = ParameterSpace::from_csv_with(&csv_text(source, df)?, source, outside)
+        .map_err(|e| fail(e.with_outside_hint(methods, "allow_outside_defaults = TRUE")))?;
+    let warnings = space.outside_default_warnings();
+    Ok((space, warnings))
+}
+
+/// The standard deviations of the options' `sigma_names` and `sigma_values`.
+fn sigma_pairs(options: &List) -> Vec<(String, f64)> {
+    let values: Vec<f64> = option(options, "sigma_values").as_real_vector().unwrap_or_default();
+    texts(options, "sigma_names").into_iter().zip(values).collect()
+}
+
+/// The kernel of the options' `math`.
+fn kernel_option(options: &List) -> Result<Kernel> {
+    match text_option(options, "math", "exact")?.as_str() {
+        "exact" => Ok(Kernel::Libm),
+        "fast" => Ok(Kernel::Vector),
+        m => Err(fail(format!("math: `{m}` is not exact or fast"))),
+    }
+}
+
+/// The note on observed variables left out of a likelihood for want of a sigma, if any.
+fn unused_note(unused: &[&str]) -> Option<String> {
+    (!unused.is_empty())
+        .then(|| format!("observed variables without a sigma are left out of the likelihood: {}", unused.join(", ")))
+}
+
 /// A result of threepg-stand-sensitivity as columns: `objective`, `factor`, then the method's.
 fn result_columns<R: ResultTable>(stand: &StandProblem, result: &R) -> Result<Robj> {
     let factors = stand.problem().factors();
@@ -584,53 +639,24 @@ fn result_columns<R: ResultTable>(stand: &StandProblem, result: &R) -> Result<Ro
 #[extendr]
 fn threepg_sensitivity(tables: List, factors: Robj, observations: Robj, options: List) -> Robj {
     guarded(|| {
-        let (inputs, warnings) = prepare(&tables)?;
-        let (run_opts, mut notes) = run_options(
-            option(&options, "first_call").as_bool().unwrap_or(false),
-            &text_option(&options, "correct", "")?,
-        )?;
-        let outside = if option(&options, "allow_outside_defaults").as_bool().unwrap_or(false) {
-            OutsideDefault::Allow
-        } else {
-            OutsideDefault::Error
-        };
-        let space =
-            ParameterSpace::from_csv_with(&csv_text("factors", &factors)?, "factors", outside).map_err(|e| {
-                fail(e.with_outside_hint("the sensitivity methods sample the range", "allow_outside_defaults = TRUE"))
-            })?;
-        let mut warnings = warnings;
-        warnings.extend(space.outside_default_warnings());
+        let (inputs, mut warnings) = prepare(&tables)?;
+        let (run_opts, mut notes) = options_run(&options)?;
+        let (space, w) = space_option("factors", &factors, &options, "the sensitivity methods sample the range")?;
+        warnings.extend(w);
         let likelihood = if observations.is_null() {
             None
         } else {
             let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
             let points = threepg_io::observations(&table("observations", &observations)?, &names).map_err(fail)?;
-            let sigma_names: Vec<String> = option(&options, "sigma_names")
-                .as_str_iter()
-                .map(|i| i.map(str::to_string).collect())
-                .unwrap_or_default();
-            let sigma_values: Vec<f64> = option(&options, "sigma_values").as_real_vector().unwrap_or_default();
-            let pairs: Vec<(String, f64)> = sigma_names.into_iter().zip(sigma_values).collect();
-            let (ll, unused) = threepg_problem::likelihood::likelihood(points, &pairs, &space)
+            let (ll, unused) = threepg_problem::likelihood::likelihood(points, &sigma_pairs(&options), &space)
                 .map_err(|e| fail(format!("sigma: {e}")))?;
-            if !unused.is_empty() {
-                notes.push(format!(
-                    "observed variables without a sigma are left out of the likelihood: {}",
-                    unused.join(", ")
-                ));
-            }
+            notes.extend(unused_note(&unused));
             Some(ll)
         };
-        let specs: Vec<String> =
-            option(&options, "objective").as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default();
-        let named = threepg_stand_sensitivity::parse_objectives(&specs, &inputs, likelihood.as_ref())
-            .map_err(|e| fail(format!("objective {e}")))?;
-        let kernel = match text_option(&options, "math", "exact")?.as_str() {
-            "exact" => Kernel::Libm,
-            "fast" => Kernel::Vector,
-            m => return Err(fail(format!("math: `{m}` is not exact or fast"))),
-        };
-        let stand = StandProblem::new(&inputs, &named, &space, run_opts, kernel).map_err(fail)?;
+        let named =
+            threepg_stand_sensitivity::parse_objectives(&texts(&options, "objective"), &inputs, likelihood.as_ref())
+                .map_err(|e| fail(format!("objective {e}")))?;
+        let stand = StandProblem::new(&inputs, &named, &space, run_opts, kernel_option(&options)?).map_err(fail)?;
         let seed = count(&options, "seed", 0)? as u64;
         let conf_level = number_option(&options, "conf_level", 0.95)?;
         if !(conf_level > 0.0 && conf_level < 1.0) {
@@ -730,24 +756,14 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
     use threepg_calibration::{adam, lbfgs, nuts, optimise, summary::Summary};
     use threepg_stand_calibration::{sample, CalibrationProblem, EstimateOptions, FirstStart, Kind, SigmaSharing};
     guarded(|| {
-        let (run_opts, mut notes) = run_options(
-            option(&options, "first_call").as_bool().unwrap_or(false),
-            &text_option(&options, "correct", "")?,
+        let (run_opts, mut notes) = options_run(&options)?;
+        let (space, mut warnings) = space_option(
+            "priors",
+            &priors,
+            &options,
+            "the calibration methods start from the centre or from prior draws",
         )?;
-        let outside = if option(&options, "allow_outside_defaults").as_bool().unwrap_or(false) {
-            OutsideDefault::Allow
-        } else {
-            OutsideDefault::Error
-        };
-        let space = ParameterSpace::from_csv_with(&csv_text("priors", &priors)?, "priors", outside).map_err(|e| {
-            fail(e.with_outside_hint(
-                "the calibration methods start from the centre or from prior draws",
-                "allow_outside_defaults = TRUE",
-            ))
-        })?;
-        let mut warnings = space.outside_default_warnings();
-        let calibrate: Vec<String> =
-            option(&options, "calibrate").as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default();
+        let calibrate = texts(&options, "calibrate");
         let space = if calibrate.is_empty() {
             space
         } else {
@@ -767,8 +783,8 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
             let points = threepg_io::observations(&table("observations", &observations)?, &names)
                 .map_err(|e| fail(at(e.to_string())))?;
             let kept = threepg_stand_calibration::simulated(points, &inputs, ignore_outside).map_err(|e| {
-                let hint =
-                    if e.contains("outside") { " (ignore_outside = TRUE leaves such observations out)" } else { "" };
+                let outside = matches!(e, threepg_stand_calibration::Error::Outside { .. });
+                let hint = if outside { " (ignore_outside = TRUE leaves such observations out)" } else { "" };
                 fail(at(format!("observations: {e}{hint}")))
             })?;
             if kept.left_out > 0 {
@@ -779,33 +795,18 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
             }
             given.push(threepg_stand_calibration::Stand { label, inputs, observations: kept.observations });
         }
-        let sigma_names: Vec<String> =
-            option(&options, "sigma_names").as_str_iter().map(|i| i.map(str::to_string).collect()).unwrap_or_default();
-        let sigma_values: Vec<f64> = option(&options, "sigma_values").as_real_vector().unwrap_or_default();
-        let sigmas: Vec<(String, f64)> = sigma_names.into_iter().zip(sigma_values).collect();
         let sharing = match text_option(&options, "sigmas", "shared")?.as_str() {
             "shared" => SigmaSharing::Shared,
             "per_stand" => SigmaSharing::PerStand,
             s => return Err(fail(format!("sigmas: `{s}` is not shared or per_stand"))),
         };
-        let kernel = match text_option(&options, "math", "exact")?.as_str() {
-            "exact" => Kernel::Libm,
-            "fast" => Kernel::Vector,
-            m => return Err(fail(format!("math: `{m}` is not exact or fast"))),
-        };
         let problem =
-            CalibrationProblem::new(given, space, &sigmas, sharing, run_opts, kernel).map_err(calibration_failure)?;
-        if !problem.unused().is_empty() {
-            notes.push(format!(
-                "observed variables without a sigma are left out of the likelihood: {}",
-                problem.unused().join(", ")
-            ));
-        }
+            CalibrationProblem::new(given, space, &sigma_pairs(&options), sharing, run_opts, kernel_option(&options)?)
+                .map_err(calibration_failure)?;
+        notes.extend(unused_note(problem.unused()));
         let seed = count(&options, "seed", 0)? as u64;
-        let iterations = option(&options, "iterations");
-        let iterations = (!iterations.is_null()).then(|| count(&options, "iterations", 0)).transpose()?;
-        let chains = option(&options, "chains");
-        let chains = (!chains.is_null()).then(|| count(&options, "chains", 0)).transpose()?;
+        let iterations = optional_count(&options, "iterations")?;
+        let chains = optional_count(&options, "chains")?;
         let rmse = |start: &[f64], x: &[f64]| -> Result<Robj> {
             let (a, b) =
                 (problem.rmse(start).map_err(calibration_failure)?, problem.rmse(x).map_err(calibration_failure)?);
@@ -925,19 +926,15 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     }
                     (run.sampled, Some(run.divergences), None)
                 } else {
-                    let checkpoint = option(&options, "checkpoint");
+                    let every = count(&options, "checkpoint_every", 1000)? as u64;
                     let run = sample::DezsRun {
                         chains: chains.unwrap_or(3),
                         iterations: iterations.unwrap_or(10_000) as u64,
-                        burnin: {
-                            let b = option(&options, "burnin");
-                            (!b.is_null()).then(|| count(&options, "burnin", 0)).transpose()?.map(|b| b as u64)
-                        },
+                        burnin: optional_count(&options, "burnin")?.map(|b| b as u64),
                         seed,
-                        checkpoint: checkpoint.as_str().map(|p| sample::Checkpoint {
-                            path: p.into(),
-                            every: count(&options, "checkpoint_every", 1000).unwrap_or(1000) as u64,
-                        }),
+                        checkpoint: option(&options, "checkpoint")
+                            .as_str()
+                            .map(|p| sample::Checkpoint { path: p.into(), every }),
                     };
                     let sampler =
                         sample::Dezs::new(&problem, &run, &Default::default()).map_err(calibration_failure)?;
@@ -970,7 +967,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     summary_cols.push(table.rows.iter().map(|r| r.values()[c]).collect::<Vec<f64>>().into());
                 }
                 let best = sample::best_draw(draws);
-                let centre = problem.centre();
+                let centre = problem.space().centre();
                 list!(
                     method = method.clone(),
                     draws = draw_columns(draws)?,
