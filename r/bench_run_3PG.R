@@ -12,6 +12,24 @@ thinning <- rd("thinning.csv"); parameters <- rd("parameters.csv")
 r3pg_lib <- Sys.getenv("R3PG_LIB", "")
 have_r3pg <- requireNamespace("r3PG", lib.loc = if (nzchar(r3pg_lib)) c(r3pg_lib, .libPaths()) else NULL,
                               quietly = TRUE)
+# The arguments of r3PG's compiled entry point `s_3PG_c` for inputs as r3PG's prepare_input
+# returns them: site, species and climate matrices (months as year and month numbers), the
+# thinning array, parameter and size-distribution matrices (one column per species), the counts
+# of species, months, thinning rows and each species' thinnings, and the integer settings.
+core_arguments <- function(p) {
+  year_month <- function(x) as.numeric(strsplit(as.character(x), "-", fixed = TRUE)[[1]][1:2])
+  s <- p$site
+  site_m <- matrix(c(s$latitude, s$altitude, s$soil_class, s$asw_i, s$asw_min, s$asw_max, year_month(s$from)), nrow = 1)
+  sp <- p$species
+  planted <- matrix(vapply(sp$planted, year_month, numeric(2)), ncol = 2, byrow = TRUE)
+  species_m <- cbind(planted, sp$fertility, sp$stems_n, sp$biom_stem, sp$biom_root, sp$biom_foliage)
+  forcing <- c("tmp_min", "tmp_max", "tmp_ave", "prcp", "srad", "frost_days", "vpd_day", "co2", "d13catm")
+  climate_m <- as.matrix(p$climate[, forcing])
+  n_sp <- nrow(species_m)
+  thinnings <- as.integer(colSums(matrix(!is.na(p$thinning[, 1, ]), ncol = n_sp)))
+  list(site_m, species_m, climate_m, p$thinning, as.matrix(p$parameters[, -1]), as.matrix(p$size_dist[, -1]),
+       n_sp, nrow(climate_m), dim(p$thinning)[1], thinnings, as.integer(unlist(p$settings)))
+}
 calls <- alist(
   df_out_TRUE = threepg::run_3PG(site, species, climate, thinning, parameters, check_input = TRUE, df_out = TRUE),
   df_out_FALSE = threepg::run_3PG(site, species, climate, thinning, parameters, check_input = TRUE, df_out = FALSE)
@@ -37,9 +55,21 @@ if (have_r3pg) {
             identical(long_ours$date, long_theirs$date), identical(long_ours$variable, long_theirs$variable),
             identical(long_ours$value, long_theirs$value))
   cat("outputs identical (array and long table)\n")
+  # r3PG's compiled core alone: its entry point called on the matrices that r3PG's run_3PG makes
+  # of the prepared inputs (checked to give run_3PG's array), and run_3PG on prepared inputs
+  # without its checks.
+  prepared <- r3PG::prepare_input(site, species, climate, thinning, parameters, NULL, list())
+  core <- core_arguments(prepared)
+  call_core <- function() do.call(.Call, c(list("s_3PG_c"), core, list(PACKAGE = "r3PG")))
+  kept <- !is.na(theirs) & slice.index(theirs, 3) != 10
+  stopifnot(identical(call_core()[kept], theirs[kept]))
   calls <- c(calls, alist(
     r3PG_df_out_TRUE = r3PG::run_3PG(site, species, climate, thinning, parameters, check_input = TRUE, df_out = TRUE),
-    r3PG_df_out_FALSE = r3PG::run_3PG(site, species, climate, thinning, parameters, check_input = TRUE, df_out = FALSE)
+    r3PG_df_out_FALSE = r3PG::run_3PG(site, species, climate, thinning, parameters, check_input = TRUE, df_out = FALSE),
+    r3PG_no_check = r3PG::run_3PG(prepared$site, prepared$species, prepared$climate, prepared$thinning,
+                                  prepared$parameters, prepared$size_dist, prepared$settings,
+                                  check_input = FALSE, df_out = FALSE),
+    r3PG_core = call_core()
   ))
 }
 res <- do.call(bench::mark, c(calls, list(check = FALSE, min_iterations = 200, time_unit = "ms")))
