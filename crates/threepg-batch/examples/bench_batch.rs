@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run -p threepg-batch --release --example bench_batch -- [--runs 1000,100000] [--threads 1,2]
-//!     [--lanes scalar,x4,x8,x16,x32] [--kernels libm,vector] [--isa portable,avx2,avx512]
+//!     [--lanes scalar,x8,x16] [--kernels libm,vector] [--isa portable,avx2,avx512]
 //!     [--full 16] [--case solling_vignette_s1]
 //! ```
 //! `--isa`: the instruction-set variants the `Vector` rows are run with (the kernels and the
@@ -130,15 +130,13 @@ fn main() {
     let runs_list = list(&arg(&args, "--runs").unwrap_or("1000,100000".into()));
     let threads_list = list(&arg(&args, "--threads").unwrap_or("1,2".into()));
     let lanes_list: Vec<LaneWidth> = arg(&args, "--lanes")
-        .unwrap_or("scalar,x4,x8,x16".into())
+        .unwrap_or("scalar,x8,x16".into())
         .split(',')
         .map(|l| match l {
             "scalar" => LaneWidth::Scalar,
-            "x4" => LaneWidth::X4,
             "x8" => LaneWidth::X8,
             "x16" => LaneWidth::X16,
-            "x32" => LaneWidth::X32,
-            _ => panic!("lanes: scalar, x4, x8, x16 or x32"),
+            _ => panic!("lanes: scalar, x8 or x16"),
         })
         .collect();
     let kernels: Vec<Kernel> = arg(&args, "--kernels")

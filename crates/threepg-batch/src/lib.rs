@@ -66,14 +66,10 @@ pub enum LaneWidth {
     Auto,
     /// One run per pass: the plain `f64` path (the baseline).
     Scalar,
-    /// 4 runs per pass.
-    X4,
     /// 8 runs per pass.
     X8,
     /// 16 runs per pass.
     X16,
-    /// 32 runs per pass.
-    X32,
 }
 
 impl LaneWidth {
@@ -90,10 +86,8 @@ impl LaneWidth {
     pub fn lanes(self, kernel: Kernel) -> usize {
         match self.resolve(kernel) {
             LaneWidth::Scalar => 1,
-            LaneWidth::X4 => 4,
             LaneWidth::Auto | LaneWidth::X8 => 8,
             LaneWidth::X16 => 16,
-            LaneWidth::X32 => 32,
         }
     }
 }
@@ -439,15 +433,11 @@ macro_rules! with_pack {
     ($opts:expr, $f:ident, $($args:expr),*) => {
         match ($opts.kernel, $opts.lanes.resolve($opts.kernel)) {
             (Kernel::Libm, LaneWidth::Scalar) => $f::<f64>($($args),*),
-            (Kernel::Libm, LaneWidth::X4) => $f::<Lanes<4, Libm>>($($args),*),
             (Kernel::Libm, LaneWidth::Auto | LaneWidth::X8) => $f::<Lanes<8, Libm>>($($args),*),
             (Kernel::Libm, LaneWidth::X16) => $f::<Lanes<16, Libm>>($($args),*),
-            (Kernel::Libm, LaneWidth::X32) => $f::<Lanes<32, Libm>>($($args),*),
             (Kernel::Vector, LaneWidth::Scalar) => $f::<Lanes<1, Vector>>($($args),*),
-            (Kernel::Vector, LaneWidth::X4) => $f::<Lanes<4, Vector>>($($args),*),
             (Kernel::Vector, LaneWidth::X8) => $f::<Lanes<8, Vector>>($($args),*),
             (Kernel::Vector, LaneWidth::Auto | LaneWidth::X16) => $f::<Lanes<16, Vector>>($($args),*),
-            (Kernel::Vector, LaneWidth::X32) => $f::<Lanes<32, Vector>>($($args),*),
         }
     };
 }

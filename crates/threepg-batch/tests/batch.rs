@@ -125,13 +125,13 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
             let (first_call, corrections) = (ro.first_call, ro.corrections);
             let mut want = FullOutput::new();
             threepg_core::run(&base, &ro, &mut want);
-            // 11 runs: the reference run unperturbed at positions 0, 5 and 10 (lanes 0 and 1 of
-            // a 4-wide chunk, lane 5 of an 8-wide one, lane 2 of the 4-wide tail chunk)
+            // 11 runs: the reference run unperturbed at positions 0, 5 and 10 (lanes 0, 5 and 10
+            // of a 16-wide chunk; lanes 0 and 5 of an 8-wide one and lane 2 of its tail chunk)
             let at = [0usize, 5, 10];
             let runs = |i: usize| if at.contains(&i) { base.clone() } else { perturbed(&base, i) };
             for kernel in [Kernel::Libm, Kernel::Vector] {
                 let mut first: Option<FullOutput> = None;
-                for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8, LaneWidth::X16, LaneWidth::X32] {
+                for lanes in [LaneWidth::Scalar, LaneWidth::X8, LaneWidth::X16] {
                     let opts = BatchOptions { lanes, kernel, threads: 1, run_options: ro, ..Default::default() };
                     let out = run_full(11, &runs, &opts).unwrap();
                     for &i in &at {
@@ -191,7 +191,7 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
                 &BatchOptions { lanes: LaneWidth::Scalar, kernel, threads: 1, ..Default::default() },
             )
             .unwrap();
-            for lanes in [LaneWidth::Scalar, LaneWidth::X4, LaneWidth::X8, LaneWidth::X16, LaneWidth::X32] {
+            for lanes in [LaneWidth::Scalar, LaneWidth::X8, LaneWidth::X16] {
                 for threads in [1, 2] {
                     for task_runs in [1, 8, 64] {
                         let opts = BatchOptions { lanes, kernel, threads, task_runs, ..Default::default() };
@@ -248,7 +248,7 @@ fn results_do_not_depend_on_the_instruction_set() {
     for (case, base) in stands() {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
-        for lanes in [LaneWidth::X4, LaneWidth::X16] {
+        for lanes in [LaneWidth::X8, LaneWidth::X16] {
             let out: Vec<Reduced> = variants
                 .iter()
                 .map(|&v| {
@@ -283,10 +283,10 @@ fn progress_reaches_the_total() {
         calls.fetch_add(1, Ordering::Relaxed);
         last.fetch_max(done, Ordering::Relaxed);
     };
-    let opts = BatchOptions { lanes: LaneWidth::X4, task_runs: 4, progress: Some(&p), ..Default::default() };
+    let opts = BatchOptions { lanes: LaneWidth::X8, task_runs: 8, progress: Some(&p), ..Default::default() };
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
     run_reduced(21, &runs, &cells, &opts).unwrap();
-    assert_eq!(calls.load(Ordering::Relaxed), 6);
+    assert_eq!(calls.load(Ordering::Relaxed), 3);
     assert_eq!(last.load(Ordering::Relaxed), 21);
 }
 

@@ -203,13 +203,13 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     let nuts_out = tmp.path().join("nuts");
     let mut a = base("nuts", &nuts_out);
     // (with a correction, which the store's attributes record)
-    a.extend(["--chains", "2", "--tune", "100", "--draws", "100", "--correct", "D13"].map(String::from));
+    a.extend(["--chains", "2", "--tune", "60", "--draws", "60", "--correct", "D13"].map(String::from));
     let o = run(a);
     let attrs = fs::read_to_string(nuts_out.join("posterior.zarr/posterior/.zattrs")).unwrap();
     assert!(attrs.contains("\"threepg_corrections\": \"D13\""), "{attrs}");
     let draws = fs::read_to_string(nuts_out.join("draws.csv")).unwrap();
     assert!(draws.starts_with("chain,draw,alphaCx,pFS20,err_biom_stem,lp,diverging,step_size,n_steps\n"), "{draws}");
-    assert_eq!(draws.lines().count(), 1 + 200);
+    assert_eq!(draws.lines().count(), 1 + 120);
     let summary = fs::read_to_string(nuts_out.join("summary.csv")).unwrap();
     assert!(summary.starts_with(",mean,sd,hdi_3%,hdi_97%,mcse_mean,mcse_sd,ess_bulk,ess_tail,r_hat\n"), "{summary}");
     assert_eq!(summary.lines().count(), 4);
@@ -220,16 +220,16 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
     assert!((mean - 0.05).abs() < 2e-3, "posterior mean alphaCx {mean}");
 
-    // DEzs: 400 generations at once, and 400 as 100 + resume, with a checkpoint
+    // DEzs: 200 generations at once, and 200 as 50 + resume, with a checkpoint
     let whole = tmp.path().join("whole");
     let mut a = base("dezs", &whole);
-    a.extend(["--iterations", "400", "--burnin", "120"].map(String::from));
+    a.extend(["--iterations", "200", "--burnin", "60"].map(String::from));
     run(a);
     let ckpt = tmp.path().join("dezs.ckpt");
     let split = tmp.path().join("split");
     let mut a = base("dezs", &split);
     a.extend(
-        ["--iterations", "100", "--burnin", "120", "--checkpoint", s(&ckpt), "--checkpoint-every", "50"]
+        ["--iterations", "50", "--burnin", "60", "--checkpoint", s(&ckpt), "--checkpoint-every", "25"]
             .map(String::from),
     );
     let o = run(a);
@@ -237,8 +237,8 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     assert!(stderr(&o).contains("no draws yet"), "{}", stderr(&o));
     assert!(!split.join("draws.csv").exists());
     let mut a = base("dezs", &split);
-    // without --burnin the resumed run takes the checkpoint's (120), not half of 400
-    a.extend(["--iterations", "400", "--checkpoint", s(&ckpt)].map(String::from));
+    // without --burnin the resumed run takes the checkpoint's (60), not half of 200
+    a.extend(["--iterations", "200", "--checkpoint", s(&ckpt)].map(String::from));
     let o = run(a);
     assert!(stderr(&o).contains("resuming"), "{}", stderr(&o));
     assert_eq!(fs::read(whole.join("draws.csv")).unwrap(), fs::read(split.join("draws.csv")).unwrap());

@@ -3,7 +3,7 @@
 //! calibration parameters (20 model + 6 σ) and w.r.t. all 82 species parameters, forward and
 //! reverse, as a ratio to one f64 run of the same objective measured in the same process.
 //!
-//! `CARGO_TARGET_DIR=/tmp/target-diff cargo run --release -p threepg-diff --example bench_gradient`
+//! `CARGO_TARGET_DIR=/tmp/target-diff cargo run --release -p threepg-diff --features bench --example bench_gradient`
 
 use threepg_testkit::shared;
 

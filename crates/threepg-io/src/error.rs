@@ -112,7 +112,7 @@ pub(crate) use threepg_core::catalogue::did_you_mean;
 /// A number in a message as a person writes it: the shortest decimal that reads back as the
 /// same value, with an exponent for very large or small ones (`1e308`, not 309 digits), and no
 /// `.0` on whole numbers.
-pub(crate) struct Num(pub f64);
+pub struct Num(pub f64);
 
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -30,12 +30,12 @@ mod table;
 mod thinning;
 mod workbook;
 
-pub use error::{InputError, Location};
+pub use error::{InputError, Location, Num};
 pub use example::example_tables;
 pub use observations::{observations, read_observations};
 pub use parameters::parameter_use;
 pub use settings::read_settings;
-pub use table::{read_csv, read_dir, Cell, Row, Table, Tables};
+pub use table::{read_csv, read_dir, Cell, Column, Row, Table, Tables};
 pub use workbook::read_workbook;
 
 use parameters::{SpeciesValues, PARAMETER_TABLE, SIZE_DIST_TABLE};

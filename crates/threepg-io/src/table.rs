@@ -3,7 +3,7 @@
 //! A [`Table`] is a header row and data rows of [`Cell`]s. The CSV reader here is one source; a
 //! spreadsheet reader can fill the same structure (with typed cells and its own row numbers).
 
-use crate::error::{did_you_mean, InputError, Location};
+use crate::error::{did_you_mean, InputError, Location, Num};
 use std::path::Path;
 use threepg_core::YearMonth;
 
@@ -115,7 +115,79 @@ pub fn read_csv(path: &Path) -> Result<Table, InputError> {
     Table::from_csv(name, &text)
 }
 
+/// One column of a data frame (R's, pandas'), as [`Table::from_columns`] takes it.
+#[derive(Debug, Clone, Copy)]
+pub enum Column<'a> {
+    /// Numbers; NaN (R's `NA`, pandas' missing value) is an empty cell.
+    Numbers(&'a [f64]),
+    /// Text (also dates and factors as their labels); an empty string is an empty cell, and a
+    /// text that reads as a number is that number, as in a CSV file.
+    Texts(&'a [&'a str]),
+}
+
+impl Column<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Column::Numbers(x) => x.len(),
+            Column::Texts(t) => t.len(),
+        }
+    }
+}
+
+/// Columns whose numbers messages quote as written, because they hold text or months.
+const TEXT_COLUMNS: &[&str] = &["from", "to", "planted", "species", "parameter", "setting", "value", "date", "run"];
+
 impl Table {
+    /// The table `source` from the columns of a data frame, named by `headers` (trimmed). Rows
+    /// are numbered as data frames number them: the first data row is row 1. A column of
+    /// another length than the first is an error naming it.
+    pub fn from_columns(source: &str, headers: &[String], columns: &[Column<'_>]) -> Result<Table, InputError> {
+        let headers: Vec<String> = headers.iter().map(|h| h.trim().to_string()).collect();
+        let n = columns.first().map_or(0, Column::len);
+        let mut rows: Vec<Row> = (0..n)
+            .map(|i| Row {
+                number: i + 1,
+                cells: Vec::with_capacity(headers.len()),
+                texts: Vec::with_capacity(headers.len()),
+            })
+            .collect();
+        for (name, column) in headers.iter().zip(columns) {
+            if column.len() != n {
+                return Err(InputError::invalid(
+                    Location::table(source).column(name),
+                    format!("{} values for {n} rows", column.len()),
+                ));
+            }
+            match column {
+                Column::Numbers(x) => {
+                    // messages quote a number as written only where it is not finite, implausibly
+                    // large, or not expected (a month such as `from`): formatting every climate
+                    // cell would double the time of a run from R
+                    let quoted = TEXT_COLUMNS.contains(&name.as_str());
+                    for (row, &v) in rows.iter_mut().zip(x.iter()) {
+                        let (cell, text) = if v.is_nan() {
+                            (Cell::Empty, String::new())
+                        } else if v.is_finite() && v.abs() < 1e4 && !quoted {
+                            (Cell::Number(v), String::new())
+                        } else {
+                            (Cell::Number(v), Num(v).to_string())
+                        };
+                        row.cells.push(cell);
+                        row.texts.push(text);
+                    }
+                }
+                Column::Texts(texts) => {
+                    for (row, t) in rows.iter_mut().zip(texts.iter()) {
+                        let t = t.trim();
+                        row.cells.push(Cell::from_field(t));
+                        row.texts.push(t.to_string());
+                    }
+                }
+            }
+        }
+        Ok(Table { source: source.to_string(), headers, rows })
+    }
+
     /// Parses CSV text: comma-separated, one header row, quoted fields allowed, fields and headers
     /// trimmed, a leading UTF-8 byte-order mark and blank lines ignored.
     pub fn from_csv(source: impl Into<String>, text: &str) -> Result<Table, InputError> {

@@ -17,17 +17,16 @@ use extendr_api::{single_threaded, Error, GetSexp, SEXP};
 type Result<T> = std::result::Result<T, Error>;
 use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, Cell as OutCell, Kernel, Month, ParameterTable};
-use threepg_core::catalogue::{GROUPS, OUTPUTS};
-use threepg_core::{run, Corrections, FullOutput, Inputs, RunOptions, Var};
-use threepg_io::{Cell, Row, Table, Tables};
+use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, Month, ParameterTable};
+use threepg_bindings::{
+    batch_cells, gradient_at, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS, N_SLOTS,
+};
+use threepg_core::catalogue::GROUPS;
+use threepg_core::{run, FullOutput, Inputs, RunOptions};
+use threepg_io::{Column, Table, Tables};
 use threepg_problem::{OutsideDefault, ParameterSpace};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions};
 use threepg_stand_sensitivity::{AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
-
-/// r3PG's output array: 10 groups of 15 slots.
-const N_GROUPS: usize = 10;
-const N_SLOTS: usize = 15;
 
 /// R's NA_real_ (a NaN with payload 1954).
 fn na_real() -> f64 {
@@ -60,62 +59,28 @@ fn guarded<T: Into<Robj>>(f: impl FnOnce() -> Result<T>) -> Robj {
     }
 }
 
-/// Columns that hold text or months, whose numbers messages quote as written.
-const TEXT_COLUMNS: &[&str] = &["from", "to", "planted", "species", "parameter", "setting", "value", "date", "run"];
-
-/// A number as it is shown in messages (shortest round-trip form).
-fn shown(x: f64) -> String {
-    let s = format!("{x:?}");
-    s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
-}
-
 /// The table `source` from a data frame given as a named list of double or character columns.
 /// Rows are numbered as R numbers them (the first data row is row 1).
 fn table(source: &str, df: &Robj) -> Result<Table> {
     let columns = df.as_list().ok_or_else(|| fail(format!("{source}: expected a data frame")))?;
     let headers: Vec<String> = match df.names() {
-        Some(n) => n.map(|s| s.trim().to_string()).collect(),
+        Some(n) => n.map(str::to_string).collect(),
         None => vec![String::new(); columns.len()],
     };
-    let n = columns.values().next().map_or(0, |c| c.len());
-    let mut rows: Vec<Row> = (0..n)
-        .map(|i| Row {
-            number: i + 1,
-            cells: Vec::with_capacity(headers.len()),
-            texts: Vec::with_capacity(headers.len()),
-        })
+    let values: Vec<Robj> = columns.values().collect();
+    let texts: Vec<Option<Vec<&str>>> = values
+        .iter()
+        .map(|c| if c.as_real_slice().is_some() { None } else { c.as_str_iter().map(|t| t.collect()) })
         .collect();
-    for (name, col) in headers.iter().zip(columns.values()) {
-        if col.len() != n {
-            return Err(fail(format!("{source}, column \"{name}\": {} values for {n} rows", col.len())));
-        }
-        if let Some(x) = col.as_real_slice() {
-            // messages quote a number as written only where it is not finite, implausibly
-            // large, or not expected (a month such as `from`): formatting every climate cell
-            // would double the call's time
-            let quoted = TEXT_COLUMNS.contains(&name.as_str());
-            for (row, &v) in rows.iter_mut().zip(x) {
-                let (cell, text) = if v.is_nan() {
-                    (Cell::Empty, String::new())
-                } else if v.is_finite() && v.abs() < 1e4 && !quoted {
-                    (Cell::Number(v), String::new())
-                } else {
-                    (Cell::Number(v), shown(v))
-                };
-                row.cells.push(cell);
-                row.texts.push(text);
-            }
-        } else if let Some(texts) = col.as_str_iter() {
-            for (row, t) in rows.iter_mut().zip(texts) {
-                let t = t.trim();
-                row.cells.push(Cell::from_field(t));
-                row.texts.push(t.to_string());
-            }
-        } else {
-            return Err(fail(format!("{source}, column \"{name}\": expected numbers or text")));
-        }
+    let mut cols = Vec::with_capacity(values.len());
+    for ((name, col), texts) in headers.iter().zip(&values).zip(&texts) {
+        cols.push(match (col.as_real_slice(), texts) {
+            (Some(x), _) => Column::Numbers(x),
+            (None, Some(t)) => Column::Texts(t),
+            (None, None) => return Err(fail(format!("{source}, column \"{name}\": expected numbers or text"))),
+        });
     }
-    Ok(Table { source: source.to_string(), headers, rows })
+    Table::from_columns(source, &headers, &cols).map_err(|e| fail(e.to_string()))
 }
 
 fn optional_table(source: &str, df: &Robj) -> Result<Option<Table>> {
@@ -143,49 +108,19 @@ fn prepare(tables: &List) -> Result<(Inputs<f64>, Vec<String>)> {
     Ok((prepared.inputs, prepared.warnings))
 }
 
-/// The run options: r3PG's first-call behaviour and the corrections that `correct` names
-/// (`D1,D7` or `all`, as the command line's `--correct`; empty for none), with the note that R
-/// shows when any is on.
+/// The run options and their notice (threepg-bindings), errors as R errors.
 fn run_options(first_call: bool, correct: &str) -> Result<(RunOptions, Vec<String>)> {
-    let corrections = match correct.trim() {
-        "" => Corrections::NONE,
-        text => text.parse::<Corrections>().map_err(|e| fail(format!("correct: {e}")))?,
-    };
-    Ok((RunOptions { first_call, corrections }, corrections.notice().into_iter().collect()))
+    threepg_bindings::run_options(first_call, correct).map_err(fail)
 }
 
-/// Days since 1970-01-01 of the last day of month `m` of `year` (R's Date).
-fn month_end_days(year: i32, month: u32) -> f64 {
-    // the first day of the next month, minus one (days_from_civil, H. Hinnant)
-    let (y, m) = if month == 12 { (year + 1, 1) } else { (year, month + 1) };
-    let y = if m <= 2 { y - 1 } else { y } as i64;
-    let era = y.div_euclid(400);
-    let yoe = y - era * 400;
-    let mp = (m as i64 + 9) % 12;
-    let doy = (153 * mp + 2) / 5;
-    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    (era * 146097 + doe - 719468 - 1) as f64
-}
-
+/// The month-end date of every output month, as R's Date numbers (days since 1970-01-01).
 fn dates(inputs: &Inputs<f64>) -> Vec<f64> {
-    (0..inputs.n_months()).map(|i| inputs.date(i)).map(|d| month_end_days(d.year, d.month)).collect()
+    output_dates(inputs).into_iter().map(|d| d as f64).collect()
 }
 
-/// The output catalogue in r3PG's array order: the 10 group names and the 150 variable names
-/// (`[group, slot]`, column-major), the unused slots named as r3PG names them.
+/// The output catalogue in r3PG's array order: the 10 group names and the 150 slot names.
 fn catalogue() -> (Vec<String>, Vec<String>) {
-    let mut names: Vec<String> = Vec::with_capacity(N_GROUPS * N_SLOTS);
-    for v in 1..=N_SLOTS {
-        for g in 1..=N_GROUPS {
-            let name = OUTPUTS
-                .iter()
-                .find(|o| o.group_id as usize == g && o.variable_id as usize == v)
-                .map(|o| o.name.to_string())
-                .unwrap_or_else(|| if (g, v) == (8, 6) { "volume_extracted".into() } else { format!("var_{g}_{v}") });
-            names.push(name);
-        }
-    }
-    (GROUPS.iter().map(|s| s.to_string()).collect(), names)
+    (GROUPS.iter().map(|s| s.to_string()).collect(), slot_names())
 }
 
 extern "C" {
@@ -215,36 +150,7 @@ fn r_vector(rtype: Rtype, len: usize) -> Robj {
     Robj::alloc_vector(extendr_api::rtype_to_sxp(rtype), len)
 }
 
-/// r3PG's output array of one run, `[month, species, group, slot]` column-major, written into
-/// `array` (`n_months * n_s * 150` cells): masked cohort-months NA in every slot (as r3PG blanks
-/// them), unused slots 0. The months go in blocks whose cells of one slot share cache lines, so
-/// that the transpose from the run's month-major rows reads and writes memory in order.
-fn fill_array(out: &FullOutput, n_s: usize, array: &mut [f64]) {
-    let mut slot_var: [Option<Var>; N_GROUPS * N_SLOTS] = [None; N_GROUPS * N_SLOTS];
-    for var in Var::ALL {
-        let info = var.info();
-        slot_var[info.group_id as usize - 1 + N_GROUPS * (info.variable_id as usize - 1)] = Some(*var);
-    }
-    let n_m = out.n_months();
-    debug_assert_eq!(array.len(), n_m * n_s * N_GROUPS * N_SLOTS);
-    const BLOCK: usize = 8;
-    for m0 in (0..n_m).step_by(BLOCK) {
-        for s in 0..n_s {
-            for m in m0..(m0 + BLOCK).min(n_m) {
-                let row = out.row(m, s);
-                for (gv, var) in slot_var.iter().enumerate() {
-                    array[m + n_m * (s + n_s * gv)] = match (row, var) {
-                        (None, _) => na_real(),
-                        (Some(_), None) => 0.0,
-                        (Some(r), Some(v)) => r[*v as usize],
-                    };
-                }
-            }
-        }
-    }
-}
-
-/// r3PG's long table of one run: every cell of the output array (`array`, as [`fill_array`]
+/// r3PG's long table of one run: every cell of the output array (`array`, as [`r3pg_array`]
 /// writes it) that is not NA or NaN, months fastest, then species, groups and slots, with the
 /// cells' array positions (1-based) as row names; `date` (Date), `species`, `group`,
 /// `variable` (text), `value`.
@@ -307,12 +213,12 @@ fn threepg_run(tables: List, first_call: bool, correct: &str, df_out: bool) -> R
         let cells = out.n_months() * n_s * N_GROUPS * N_SLOTS;
         let result = if df_out {
             let mut array = vec![0.0; cells];
-            fill_array(&out, n_s, &mut array);
+            r3pg_array(&out, na_real(), &mut array);
             let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
             long_table(&array, &dates(&inputs), &species)?
         } else {
             let mut a = r_vector(Rtype::Doubles, cells);
-            fill_array(&out, n_s, a.as_real_slice_mut().expect("a double vector just made"));
+            r3pg_array(&out, na_real(), a.as_real_slice_mut().expect("a double vector just made"));
             let dim = [out.n_months(), n_s, N_GROUPS, N_SLOTS];
             a.set_attrib("dim", dim.iter().map(|&d| d as i32).collect::<Vec<i32>>())?;
             a
@@ -321,34 +227,9 @@ fn threepg_run(tables: List, first_call: bool, correct: &str, df_out: bool) -> R
     })
 }
 
-/// CSV text of a data frame, numbers in their shortest round-trip form, so that the batch
-/// crate's own parameter-table reader (its checks and messages) reads exactly these values.
+/// CSV text of a data frame (threepg-bindings' `csv_text`).
 fn csv_text(source: &str, df: &Robj) -> Result<String> {
-    let t = table(source, df)?;
-    let field = |s: &str| {
-        if s.contains([',', '"', '\n', '\r']) || s != s.trim() {
-            format!("\"{}\"", s.replace('"', "\"\""))
-        } else {
-            s.to_string()
-        }
-    };
-    let mut text = t.headers.iter().map(|h| field(h)).collect::<Vec<_>>().join(",");
-    text.push('\n');
-    for row in &t.rows {
-        let cells: Vec<String> = row
-            .cells
-            .iter()
-            .zip(&row.texts)
-            .map(|(c, s)| match c {
-                Cell::Empty => String::new(),
-                Cell::Number(x) => shown(*x),
-                Cell::Text(_) => field(s),
-            })
-            .collect();
-        text.push_str(&cells.join(","));
-        text.push('\n');
-    }
-    Ok(text)
+    Ok(threepg_bindings::csv_text(&table(source, df)?))
 }
 
 /// Many runs: the parameter sets applied to the stand, the chosen variables kept at the chosen
@@ -366,22 +247,7 @@ fn threepg_batch(
         let (inputs, warnings) = prepare(&tables)?;
         let (options, notes) = run_options(first_call, correct)?;
         let sets = ParameterTable::from_csv(csv_text("parameter_sets", &parameter_sets)?.as_bytes()).map_err(fail)?;
-        let vars = variables
-            .iter()
-            .map(|v| Var::from_name(v).ok_or_else(|| fail(format!("variables: unknown output variable `{v}`"))))
-            .collect::<Result<Vec<_>>>()?;
-        let months = at
-            .iter()
-            .map(|a| inputs.output_row(a).map_err(|e| fail(format!("at: {e}"))))
-            .collect::<Result<Vec<_>>>()?;
-        let mut cells: Vec<OutCell> = Vec::new();
-        for &m in &months {
-            for s in 0..inputs.species.len() {
-                for &var in &vars {
-                    cells.push(OutCell { species: s, var, month: Month::Index(m) });
-                }
-            }
-        }
+        let cells = batch_cells(&inputs, &variables, &at).map_err(fail)?;
         let opts = BatchOptions { run_options: options, ..BatchOptions::default() };
         let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(fail)?;
         let day = dates(&inputs);
@@ -429,45 +295,20 @@ fn threepg_gradient(
     correct: &str,
 ) -> Robj {
     guarded(|| {
-        let (mut inputs, warnings) = prepare(&tables)?;
+        let (inputs, warnings) = prepare(&tables)?;
         let (options, notes) = run_options(first_call, correct)?;
-        let wrt = threepg_diff::spec::parse_wrt(wrt.iter().map(String::as_str), &inputs)
-            .map_err(|e| fail(format!("wrt: {e}")))?;
-        let mut unused: Vec<&str> = Vec::new();
-        let mut objective = if let Some(text) = objective.as_str() {
-            threepg_diff::spec::parse_output_objective(text, &inputs).map_err(|e| fail(format!("objective: {e}")))?
-        } else {
-            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-            let obs = threepg_io::observations(&table("observations", &observations)?, &names).map_err(fail)?;
-            let sigmas = threepg_diff::spec::parse_sigmas(
-                sigma_names.iter().map(String::as_str).zip(sigma_values.iter().copied()),
-            )
-            .map_err(|e| fail(format!("sigma: {e}")))?;
-            let (o, u) = threepg_diff::spec::likelihood(obs, sigmas);
-            unused = u;
-            o
+        let observations = match objective.as_str() {
+            Some(_) => None,
+            None => Some(table("observations", &observations)?),
         };
-        if !values.is_empty() && values.len() != wrt.len() {
-            return Err(fail(format!("values: {} values for {} inputs in wrt", values.len(), wrt.len())));
-        }
-        for (w, &v) in wrt.iter().zip(&values) {
-            if !v.is_nan() {
-                threepg_diff::set(&mut inputs, &mut objective, w, v).map_err(|e| fail(format!("values: {e}")))?;
-            }
-        }
-        let start = wrt
-            .iter()
-            .map(|w| threepg_diff::get(&inputs, &objective, w))
-            .collect::<std::result::Result<Vec<f64>, String>>()
-            .map_err(fail)?;
-        let mode = if reverse { threepg_diff::Mode::Reverse } else { threepg_diff::Mode::Forward };
-        let mut g = threepg_diff::gradient_with(&inputs, &options, &wrt, &objective, mode).map_err(fail)?;
-        if g.value.is_nan() {
-            g.gradient.iter_mut().for_each(|d| *d = f64::NAN);
-        }
-        let (input, species): (Vec<String>, Vec<String>) =
-            wrt.iter().map(|w| threepg_diff::spec::describe(w, &inputs)).unzip();
-        let unused: Vec<String> = unused.into_iter().map(str::to_string).collect();
+        let sigmas: Vec<(String, f64)> = sigma_names.into_iter().zip(sigma_values).collect();
+        let target = match (objective.as_str(), &observations) {
+            (None, Some(observations)) => Target::LogLikelihood { observations, sigmas: &sigmas },
+            (text, _) => Target::Output(text.unwrap_or_default()),
+        };
+        let g = gradient_at(inputs, &options, &wrt, &values, target, reverse).map_err(fail)?;
+        let (input, species): (Vec<String>, Vec<String>) = g.input.into_iter().unzip();
+        let (start, unused) = (g.at, g.unused);
         Ok(list!(
             value = g.value,
             input = input,
@@ -483,19 +324,17 @@ fn threepg_gradient(
 
 /// A table as a named list of columns for R: numbers as doubles (empty = NA), text otherwise.
 fn table_to_r(t: &Table) -> Result<Robj> {
-    let values: Vec<Robj> = (0..t.headers.len())
-        .map(|c| {
-            let cells: Vec<&Cell> = t.rows.iter().map(|r| r.cells.get(c).unwrap_or(&Cell::Empty)).collect();
-            if cells.iter().all(|x| matches!(x, Cell::Number(_) | Cell::Empty)) {
-                let v: Vec<f64> = cells.iter().map(|x| if let Cell::Number(v) = x { *v } else { na_real() }).collect();
-                Robj::from(v)
-            } else {
-                let v: Vec<String> = t.rows.iter().map(|r| r.texts.get(c).cloned().unwrap_or_default()).collect();
-                Robj::from(v)
-            }
+    let (names, values): (Vec<String>, Vec<Robj>) = threepg_bindings::columns(t, na_real())
+        .into_iter()
+        .map(|(name, v)| {
+            let v = match v {
+                Values::Numbers(x) => Robj::from(x),
+                Values::Texts(t) => Robj::from(t),
+            };
+            (name, v)
         })
-        .collect();
-    Ok(List::from_names_and_values(t.headers.clone(), values)?.into())
+        .unzip();
+    Ok(List::from_names_and_values(names, values)?.into())
 }
 
 /// The built-in example stand (threepg-io's example tables) as named tables for R.

@@ -1,0 +1,309 @@
+//! The functions of `threepg._threepg` (see the crate's documentation).
+
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, Month, ParameterTable};
+use threepg_bindings::{
+    batch_cells, columns, gradient_at, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS, N_SLOTS,
+};
+use threepg_core::catalogue::{GROUPS, OUTPUTS};
+use threepg_core::{run, FullOutput, Inputs, RunOptions, Settings};
+use threepg_io::{Column, Table, Tables};
+
+/// Runs `f` without the GIL, a panic turned into a `RuntimeError` and an error message into a
+/// `ValueError`.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T, String> + Send) -> PyResult<T> {
+    let result = py.detach(|| catch_unwind(AssertUnwindSafe(f)));
+    match result {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(message)) => Err(PyValueError::new_err(message)),
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(PyRuntimeError::new_err(format!("internal error in threepg (please report it): {what}")))
+        }
+    }
+}
+
+/// One column as Python hands it over: a float64 numpy array, or a list of strings.
+enum PyColumn<'py> {
+    Numbers(PyReadonlyArray1<'py, f64>),
+    Texts(Vec<String>),
+}
+
+/// The table `source` from a dict of columns (`None`: no table).
+fn table(source: &str, columns: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Table>> {
+    let Some(columns) = columns.filter(|c| !c.is_none()) else { return Ok(None) };
+    let dict = columns
+        .cast::<PyDict>()
+        .map_err(|_| PyValueError::new_err(format!("{source}: expected a table (a DataFrame or a dict of columns)")))?;
+    let mut headers = Vec::with_capacity(dict.len());
+    let mut held = Vec::with_capacity(dict.len());
+    for (name, column) in dict.iter() {
+        let name: String = name.extract()?;
+        let column = if let Ok(x) = column.extract::<PyReadonlyArray1<'_, f64>>() {
+            PyColumn::Numbers(x)
+        } else if let Ok(t) = column.extract::<Vec<String>>() {
+            PyColumn::Texts(t)
+        } else {
+            return Err(PyValueError::new_err(format!("{source}, column \"{name}\": expected numbers or text")));
+        };
+        headers.push(name);
+        held.push(column);
+    }
+    let texts: Vec<Vec<&str>> = held
+        .iter()
+        .map(|c| match c {
+            PyColumn::Texts(t) => t.iter().map(String::as_str).collect(),
+            PyColumn::Numbers(_) => Vec::new(),
+        })
+        .collect();
+    let mut cols = Vec::with_capacity(held.len());
+    for (c, t) in held.iter().zip(&texts) {
+        cols.push(match c {
+            PyColumn::Numbers(x) => Column::Numbers(x.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?),
+            PyColumn::Texts(_) => Column::Texts(t),
+        });
+    }
+    Table::from_columns(source, &headers, &cols).map(Some).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The tables and settings of one run: `stand` is a folder of CSV tables or a workbook (a
+/// path, read as the command line reads it), or a dict of tables (keys `site`, `species`,
+/// `climate`, `thinning`, `parameters`, `size_dist`, `settings`; each a dict of columns).
+fn stand(stand: &Bound<'_, PyAny>) -> PyResult<(Tables, Settings)> {
+    if let Ok(path) = stand.extract::<std::path::PathBuf>() {
+        return threepg_io::read_input(&path).map_err(|e| PyValueError::new_err(e.to_string()));
+    }
+    let tables = stand
+        .cast::<PyDict>()
+        .map_err(|_| PyValueError::new_err("stand: expected a folder or workbook path, or a dict of tables"))?;
+    let get = |name: &str| -> PyResult<Option<Table>> { table(name, tables.get_item(name)?.as_ref()) };
+    let required = |name: &str| -> PyResult<Table> {
+        get(name)?.ok_or_else(|| PyValueError::new_err(format!("{name}: the table is required")))
+    };
+    let t = Tables {
+        site: required("site")?,
+        species: required("species")?,
+        climate: required("climate")?,
+        thinning: get("thinning")?,
+        parameters: get("parameters")?,
+        size_dist: get("size_dist")?,
+    };
+    let settings = match get("settings")? {
+        Some(s) => threepg_io::read_settings(&s).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        None => Settings::default(),
+    };
+    Ok((t, settings))
+}
+
+/// The prepared inputs of the tables (threepg-io's checks and messages) and its warnings.
+fn prepare(t: &Tables, settings: Settings) -> Result<(Inputs<f64>, Vec<String>), String> {
+    let prepared = threepg_io::prepare(t, settings).map_err(|e| e.to_string())?;
+    Ok((prepared.inputs, prepared.warnings))
+}
+
+/// A table as a dict of columns: numbers as a float64 array (empty = NaN), text as a list.
+fn table_to_py<'py>(py: Python<'py>, t: &Table) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, values) in columns(t, f64::NAN) {
+        match values {
+            Values::Numbers(x) => d.set_item(name, x.into_pyarray(py))?,
+            Values::Texts(t) => d.set_item(name, t)?,
+        }
+    }
+    Ok(d)
+}
+
+/// The built-in example stand: its tables as dicts of columns (with its settings table).
+#[pyfunction]
+fn example(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for (file, text) in threepg_io::example_tables() {
+        let name = file.trim_end_matches(".csv");
+        let t = Table::from_csv(name, &text).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        out.set_item(name, table_to_py(py, &t)?)?;
+    }
+    Ok(out)
+}
+
+/// A CSV file read by threepg-io's reader (numbers correctly rounded), as a dict of columns.
+#[pyfunction]
+fn read_csv<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
+    let t = threepg_io::read_csv(std::path::Path::new(path)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    table_to_py(py, &t)
+}
+
+/// r3PG's output catalogue: per output, `(name, group, group_id, variable_id, unit,
+/// description)`; and the 10 group names and 150 slot names of the output array.
+#[pyfunction]
+fn catalogue(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let outputs: Vec<(&str, &str, u8, u8, &str, &str)> =
+        OUTPUTS.iter().map(|o| (o.name, o.group, o.group_id, o.variable_id, o.unit, o.description)).collect();
+    d.set_item("outputs", outputs)?;
+    d.set_item("groups", GROUPS.to_vec())?;
+    d.set_item("slots", slot_names())?;
+    Ok(d)
+}
+
+/// One run: r3PG's output array (`[month, species, group, slot]`, column-major, flattened;
+/// masked cohort-months NaN), its dimensions, the species, the month-end dates (days since
+/// 1970-01-01), the preparation's warnings and the corrections' notice.
+#[pyfunction]
+#[pyo3(signature = (stand, first_call = false, correct = ""))]
+fn run_stand<'py>(
+    py: Python<'py>,
+    stand: &Bound<'py, PyAny>,
+    first_call: bool,
+    correct: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, settings) = self::stand(stand)?;
+    let (array, dims, species, dates, warnings, notes) = detached(py, || {
+        let (inputs, warnings) = prepare(&t, settings)?;
+        let (options, notes) = threepg_bindings::run_options(first_call, correct)?;
+        let n_s = inputs.species.len();
+        let mut out = FullOutput::with_capacity(inputs.n_months(), n_s);
+        run(&inputs, &options, &mut out);
+        let mut array = vec![0.0; out.n_months() * n_s * N_GROUPS * N_SLOTS];
+        r3pg_array(&out, f64::NAN, &mut array);
+        let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
+        Ok((array, (out.n_months(), n_s, N_GROUPS, N_SLOTS), species, output_dates(&inputs), warnings, notes))
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("array", array.into_pyarray(py))?;
+    d.set_item("dims", dims)?;
+    d.set_item("species", species)?;
+    d.set_item("dates", dates.into_pyarray(py))?;
+    d.set_item("warnings", warnings)?;
+    d.set_item("notes", notes)?;
+    Ok(d)
+}
+
+/// Many runs of one stand: the parameter sets (a table as `--parameter-sets` reads it) applied
+/// to it, the variables kept at the months of `at`, on all cores (or `threads`) with the GIL
+/// released. Returns the long columns `run, species, variable, date, value`.
+// One argument per option that `threepg.run_batch` hands over.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+#[pyo3(signature = (stand, parameter_sets, variables, at, math = "exact", threads = 0, first_call = false, correct = ""))]
+fn run_batch<'py>(
+    py: Python<'py>,
+    stand: &Bound<'py, PyAny>,
+    parameter_sets: &Bound<'py, PyAny>,
+    variables: Vec<String>,
+    at: Vec<String>,
+    math: &str,
+    threads: usize,
+    first_call: bool,
+    correct: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, settings) = self::stand(stand)?;
+    let sets = table("parameter_sets", Some(parameter_sets))?
+        .ok_or_else(|| PyValueError::new_err("parameter_sets: a table of parameter sets is needed"))?;
+    let kernel = match math {
+        "exact" => Kernel::Libm,
+        "fast" => Kernel::Vector,
+        other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
+    };
+    type Columns = (Vec<String>, Vec<String>, Vec<String>, Vec<i64>, Vec<f64>, Vec<String>, Vec<String>);
+    let (run_id, species, variable, date, value, warnings, notes): Columns = detached(py, || {
+        let (inputs, warnings) = prepare(&t, settings)?;
+        let (options, notes) = threepg_bindings::run_options(first_call, correct)?;
+        let sets = ParameterTable::from_csv(threepg_bindings::csv_text(&sets).as_bytes()).map_err(|e| e.to_string())?;
+        let cells = batch_cells(&inputs, &variables, &at)?;
+        let opts = BatchOptions { run_options: options, kernel, threads, ..BatchOptions::default() };
+        let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(|e| e.to_string())?;
+        let day = output_dates(&inputs);
+        let mut c: Columns = Default::default();
+        for r in 0..reduced.n_runs() {
+            for (k, cell) in reduced.cells.iter().enumerate() {
+                let Some(v) = reduced.get(r, k) else { continue };
+                let Month::Index(m) = cell.month else { continue };
+                c.0.push(sets.run_id(r).to_string());
+                c.1.push(inputs.species[cell.species].name.clone());
+                c.2.push(cell.var.name().to_string());
+                c.3.push(day[m]);
+                c.4.push(v);
+            }
+        }
+        c.5 = warnings;
+        c.6 = notes;
+        Ok(c)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("run", run_id)?;
+    d.set_item("species", species)?;
+    d.set_item("variable", variable)?;
+    d.set_item("date", date.into_pyarray(py))?;
+    d.set_item("value", value.into_pyarray(py))?;
+    d.set_item("warnings", warnings)?;
+    d.set_item("notes", notes)?;
+    Ok(d)
+}
+
+/// The value of an output objective (`objective`) or of the log-likelihood of `observations`
+/// (with the standard deviations `sigma`, a dict by variable) and its exact gradient with
+/// respect to `wrt`, the inputs first set to `values` where given (NaN keeps the stand's).
+// One argument per option that `threepg.gradient` and `threepg.log_likelihood` hand over.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+#[pyo3(signature = (stand, wrt, values, objective, observations, sigma, reverse = true, first_call = false, correct = ""))]
+fn gradient<'py>(
+    py: Python<'py>,
+    stand: &Bound<'py, PyAny>,
+    wrt: Vec<String>,
+    values: Vec<f64>,
+    objective: Option<String>,
+    observations: Option<Bound<'py, PyAny>>,
+    sigma: Vec<(String, f64)>,
+    reverse: bool,
+    first_call: bool,
+    correct: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, settings) = self::stand(stand)?;
+    let observations = match &objective {
+        Some(_) => None,
+        None => Some(
+            table("observations", observations.as_ref())?
+                .ok_or_else(|| PyValueError::new_err("observations: a table of observations is needed"))?,
+        ),
+    };
+    let (g, warnings, notes) = detached(py, || {
+        let (inputs, warnings) = prepare(&t, settings)?;
+        let (options, notes): (RunOptions, Vec<String>) = threepg_bindings::run_options(first_call, correct)?;
+        let target = match (&objective, &observations) {
+            (None, Some(observations)) => Target::LogLikelihood { observations, sigmas: &sigma },
+            (text, _) => Target::Output(text.as_deref().unwrap_or_default()),
+        };
+        Ok((gradient_at(inputs, &options, &wrt, &values, target, reverse)?, warnings, notes))
+    })?;
+    let (input, species): (Vec<String>, Vec<String>) = g.input.into_iter().unzip();
+    let d = PyDict::new(py);
+    d.set_item("value", g.value)?;
+    d.set_item("input", input)?;
+    d.set_item("species", species)?;
+    d.set_item("gradient", g.gradient.into_pyarray(py))?;
+    d.set_item("at", g.at.into_pyarray(py))?;
+    d.set_item("unused", g.unused)?;
+    d.set_item("warnings", warnings)?;
+    d.set_item("notes", notes)?;
+    Ok(d)
+}
+
+#[pymodule]
+fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(example, m)?)?;
+    m.add_function(wrap_pyfunction!(read_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(catalogue, m)?)?;
+    m.add_function(wrap_pyfunction!(run_stand, m)?)?;
+    m.add_function(wrap_pyfunction!(run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(gradient, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,361 @@
+"""threepg: the 3-PG forest growth model (3-PGpjs and 3-PGmix) as r3PG computes it, fast,
+with batches of runs and exact gradients.
+
+Nothing of the model is in Python: these functions turn DataFrames into columns, call the Rust
+library threepg (the crates the ``threepg`` command line uses, so the checks and messages are
+the same) with the GIL released, and turn its results into pandas and xarray objects.
+
+A *stand* is what one run needs: a dict of r3PG's input tables (``site``, ``species``,
+``climate`` and optionally ``thinning``, ``parameters``, ``size_dist``, as pandas DataFrames
+with r3PG's column names, and ``settings`` as a dict such as ``{"light_model": 2}``), as
+:func:`example` returns it; or the path of a folder of CSV tables or of a workbook, as the
+command line reads them.
+
+>>> import threepg
+>>> stand = threepg.example()
+>>> out = threepg.run(**stand)
+>>> out[(out.variable == "biom_stem")].tail(1)["value"].round(2).tolist()
+[262.81]
+"""
+
+from __future__ import annotations
+
+import os
+import warnings as _warnings
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from . import _threepg
+
+__all__ = [
+    "ThreepgNotice",
+    "catalogue",
+    "example",
+    "gradient",
+    "log_likelihood",
+    "read_table",
+    "run",
+    "run_batch",
+]
+
+_TABLES = ("site", "species", "climate", "thinning", "parameters", "size_dist")
+
+
+class ThreepgNotice(UserWarning):
+    """A notice of threepg's that is not a problem with the inputs: which corrections of
+    r3PG's behaviours a run has on (its results are then no longer r3PG's)."""
+
+
+def _columns(table: Any, name: str) -> dict[str, Any] | None:
+    """A table (DataFrame, dict of columns, or anything ``pandas.DataFrame`` takes) as the glue
+    takes it: numbers and booleans as contiguous float64 arrays (missing = NaN), anything else
+    (text, dates, categories) as a list of strings (missing = empty; dates as ``YYYY-MM``)."""
+    if table is None:
+        return None
+    try:
+        df = table if isinstance(table, pd.DataFrame) else pd.DataFrame(table)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name}: expected a table (a DataFrame or a dict of columns): {e}") from None
+    out: dict[str, Any] = {}
+    for col in df.columns:
+        s = df[col]
+        if isinstance(s, pd.DataFrame):
+            raise ValueError(f'{name}, column "{col}": the column appears twice')
+        if pd.api.types.is_bool_dtype(s) or (
+            pd.api.types.is_numeric_dtype(s) and not isinstance(s.dtype, pd.CategoricalDtype)
+        ):
+            out[str(col)] = np.ascontiguousarray(s.to_numpy(dtype=np.float64, na_value=np.nan))
+        elif pd.api.types.is_datetime64_any_dtype(s):
+            out[str(col)] = ["" if pd.isna(v) else v.strftime("%Y-%m") for v in s]
+        else:
+            out[str(col)] = ["" if _missing(v) else str(v) for v in s]
+    return out
+
+
+def _missing(v: Any) -> bool:
+    return v is None or v is pd.NA or v is pd.NaT or (isinstance(v, float) and np.isnan(v))
+
+
+def _settings(settings: Mapping[str, Any] | None) -> dict[str, list[str]] | None:
+    """The settings dict as the settings table ``setting,value``."""
+    if settings is None:
+        return None
+    if not isinstance(settings, Mapping):
+        raise ValueError("settings: a dict is needed, e.g. {'light_model': 2, 'correct_bias': 1}")
+    return {"setting": [str(k) for k in settings], "value": [str(v) for v in settings.values()]}
+
+
+def _stand(stand: Any) -> Any:
+    """A stand as the glue takes it: a path as it is, a dict of tables as dicts of columns."""
+    if isinstance(stand, (str, os.PathLike)):
+        return os.fspath(stand)
+    if not isinstance(stand, Mapping):
+        raise ValueError("stand: expected a dict of tables (as threepg.example() returns) or a folder or workbook path")
+    unknown = sorted(set(stand) - set(_TABLES) - {"settings"})
+    if unknown:
+        raise ValueError(f"stand: unknown table {unknown[0]!r}; the tables are {', '.join(_TABLES)} and settings")
+    out: dict[str, Any] = {name: _columns(stand.get(name), name) for name in _TABLES}
+    out["settings"] = _settings(stand.get("settings"))
+    return out
+
+
+def _report(result: Mapping[str, Any]) -> None:
+    for w in result["warnings"]:
+        _warnings.warn(w, UserWarning, stacklevel=3)
+    for n in result["notes"]:
+        _warnings.warn(n, ThreepgNotice, stacklevel=3)
+
+
+def _dates(days: np.ndarray) -> np.ndarray:
+    return np.asarray(days, dtype="datetime64[D]").astype("datetime64[ns]")
+
+
+_CATALOGUE: dict[str, Any] | None = None
+
+
+def catalogue() -> pd.DataFrame:
+    """r3PG's output catalogue: one row per output (``name, group, group_id, variable_id, unit,
+    description``), ``group_id``/``variable_id`` being its place in r3PG's output array."""
+    return pd.DataFrame(
+        _catalogue()["outputs"], columns=["name", "group", "group_id", "variable_id", "unit", "description"]
+    )
+
+
+def _catalogue() -> dict[str, Any]:
+    global _CATALOGUE
+    if _CATALOGUE is None:
+        _CATALOGUE = _threepg.catalogue()
+    return _CATALOGUE
+
+
+def example() -> dict[str, Any]:
+    """The built-in Norway spruce stand (30 years old in 2000, simulated 2000-01 to 2029-12 with a
+    mean-year climate, thinned at 40 and 50 years) as r3PG's input tables: DataFrames ``site``,
+    ``species``, ``climate``, ``thinning``, ``parameters`` and the dict ``settings``.
+
+    >>> sorted(threepg.example())
+    ['climate', 'parameters', 'settings', 'site', 'species', 'thinning']
+    """
+    tables = _threepg.example()
+    out: dict[str, Any] = {}
+    for name, cols in tables.items():
+        if name == "settings":
+            out[name] = {s: _setting_value(v) for s, v in zip(cols["setting"], cols["value"])}
+        else:
+            out[name] = pd.DataFrame(cols)
+    return out
+
+
+def _setting_value(v: Any) -> Any:
+    return int(v) if isinstance(v, float) and v.is_integer() else v
+
+
+def read_table(path: str | os.PathLike) -> pd.DataFrame:
+    """An r3PG input table from a CSV file, read by threepg's reader: every number exactly the
+    double its shortest decimal stands for (pandas' fast parser is not always correctly rounded)."""
+    return pd.DataFrame(_threepg.read_csv(os.fspath(path)))
+
+
+def run(
+    site: Any,
+    species: Any = None,
+    climate: Any = None,
+    thinning: Any = None,
+    parameters: Any = None,
+    size_dist: Any = None,
+    settings: Mapping[str, Any] | None = None,
+    *,
+    output: str = "long",
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> Any:
+    """Runs 3-PG on one stand, computed bit for bit as r3PG 0.1.7 computes it.
+
+    The tables are r3PG's (``run_3PG``'s arguments): DataFrames with r3PG's column names;
+    ``parameters``/``size_dist`` with the parameter name column and one column per species;
+    ``settings`` a dict of r3PG's settings. ``site`` may instead be a stand folder or workbook
+    path (then the other tables come from it).
+
+    ``output``:
+
+    - ``"long"`` (default): r3PG's long table (its ``df_out = TRUE``), a DataFrame ``date``
+      (datetime64, the month's last day), ``species``, ``group``, ``variable`` (categoricals)
+      and ``value``: every defined cell, months fastest, then species, groups and slots;
+    - ``"xarray"``: an ``xarray.Dataset`` with dimensions ``time`` and ``species``, one
+      variable per output with its unit, description and group as attributes;
+    - ``"array"``: r3PG's 4-D array ``[month, species, group_id, variable_id]`` (its
+      ``df_out = FALSE``), NaN where r3PG has NA.
+
+    ``first_call=True`` reproduces r3PG's very first call in an R session; ``correct`` turns on
+    corrections of r3PG's behaviours (``"all"`` or names such as ``["D1", "D7"]``). Bad input
+    raises ``ValueError`` with the command line's message (table, row, column); implausible
+    values give warnings.
+    """
+    if isinstance(site, (str, os.PathLike)):
+        stand: Any = os.fspath(site)
+    else:
+        stand = {"site": site, "species": species, "climate": climate, "thinning": thinning,
+                 "parameters": parameters, "size_dist": size_dist, "settings": settings}
+    if output not in ("long", "xarray", "array"):
+        raise ValueError(f"output: {output!r}: expected 'long', 'xarray' or 'array'")
+    r = _threepg.run_stand(_stand(stand), first_call=bool(first_call), correct=_correct(correct))
+    _report(r)
+    dims = tuple(r["dims"])
+    array = np.reshape(r["array"], dims, order="F")
+    if output == "array":
+        return array
+    cat = _catalogue()
+    if output == "xarray":
+        return _dataset(array, r, cat)
+    return _long(r["array"], dims, r, cat)
+
+
+def _correct(correct: str | Sequence[str] | None) -> str:
+    if correct is None:
+        return ""
+    if isinstance(correct, str):
+        return correct
+    return ",".join(str(c) for c in correct)
+
+
+def _long(flat: np.ndarray, dims: tuple[int, ...], r: Mapping[str, Any], cat: Mapping[str, Any]) -> pd.DataFrame:
+    """r3PG's long table from the flattened array: every cell that is not NaN, in array order."""
+    n_m, n_s = dims[0], dims[1]
+    at = np.flatnonzero(~np.isnan(flat))
+    month, rest = at % n_m, at // n_m
+    sp, slot = rest % n_s, rest // n_s
+    groups, slots = list(cat["groups"]), list(cat["slots"])
+    # cohorts of one species share its name: one category per name
+    species_names = list(dict.fromkeys(r["species"]))
+    species_code = np.array([species_names.index(s) for s in r["species"]], dtype=np.int64)
+    return pd.DataFrame(
+        {
+            "date": _dates(r["dates"])[month],
+            "species": pd.Categorical.from_codes(species_code[sp], categories=species_names),
+            "group": pd.Categorical.from_codes(slot % len(groups), categories=groups),
+            "variable": pd.Categorical.from_codes(slot, categories=pd.Index(slots)),
+            "value": flat[at],
+        }
+    )
+
+
+def _dataset(array: np.ndarray, r: Mapping[str, Any], cat: Mapping[str, Any]) -> Any:
+    import xarray as xr
+
+    coords = {"time": _dates(r["dates"]), "species": list(r["species"])}
+    data = {}
+    for name, group, g, v, unit, description in cat["outputs"]:
+        data[name] = xr.Variable(
+            ("time", "species"), array[:, :, g - 1, v - 1], attrs={"units": unit, "long_name": description, "group": group}
+        )
+    return xr.Dataset(data, coords=coords, attrs={"source": "threepg (3-PG as r3PG 0.1.7 computes it)"})
+
+
+def _parameter_sets(sets: Any, names: Sequence[str] | None) -> dict[str, Any]:
+    if isinstance(sets, np.ndarray) and sets.dtype.names is None:
+        if names is None:
+            raise ValueError("parameter_sets: a 2-D array needs names= (one parameter name per column)")
+        if sets.ndim != 2 or sets.shape[1] != len(names):
+            raise ValueError(f"parameter_sets: expected a 2-D array of {len(names)} columns, got shape {sets.shape}")
+        sets = pd.DataFrame(sets, columns=list(names))
+    cols = _columns(sets, "parameter_sets")
+    assert cols is not None
+    return cols
+
+
+def run_batch(
+    stand: Any,
+    parameter_sets: Any,
+    variables: Sequence[str] = ("biom_stem",),
+    at: str | Sequence[str] = "last",
+    *,
+    names: Sequence[str] | None = None,
+    math: str = "exact",
+    threads: int = 0,
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> pd.DataFrame:
+    """Many runs of one stand, each with its own parameter values, on all cores (``threads``; 0 =
+    all) with the GIL released.
+
+    ``parameter_sets``: a DataFrame (or a structured array, or a 2-D array with ``names``) with
+    one column per parameter (``alphaCx``, or ``alphaCx:SPECIES`` for one species), optionally
+    ``run`` (the run's id; rows with the same id make one run) and ``species`` (the species the
+    row's plain columns set); empty cells keep the stand's value, as the command line's
+    ``--parameter-sets``. ``variables`` are kept at the months of ``at`` (``"last"``,
+    ``"first"``, ``"YYYY-MM"``). ``math="exact"`` gives every value bit for bit as one run;
+    ``"fast"`` uses threepg's vector kernels (within 1e-12).
+
+    Returns the long DataFrame ``run, species, variable, date, value``.
+    """
+    at = [at] if isinstance(at, str) else list(at)
+    variables = [variables] if isinstance(variables, str) else list(variables)
+    r = _threepg.run_batch(
+        _stand(stand), _parameter_sets(parameter_sets, names), variables, at,
+        math=math, threads=int(threads), first_call=bool(first_call), correct=_correct(correct),
+    )
+    _report(r)
+    return pd.DataFrame(
+        {"run": r["run"], "species": r["species"], "variable": r["variable"], "date": _dates(r["date"]), "value": r["value"]}
+    )
+
+
+def gradient(
+    stand: Any,
+    wrt: Sequence[str],
+    objective: str = "variable:biom_stem@last",
+    x: Sequence[float] | np.ndarray | None = None,
+    *,
+    mode: str = "reverse",
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> tuple[float, np.ndarray]:
+    """The value of one output at one month (``"variable:NAME[:SPECIES]@last"``, ``@first`` or
+    ``@YYYY-MM``) and its exact gradient with respect to the inputs ``wrt`` (parameter names
+    such as ``"alphaCx"`` or ``"alphaCx:SPECIES"``, ``"initial:biom_stem"``, ``"site:asw_i"``,
+    ``"climate:tmp_ave:12"``, ...), those inputs first set to ``x`` where given (NaN keeps the
+    stand's value). ``mode``: ``"reverse"`` (a tape, one sweep) or ``"forward"`` (dual numbers).
+    Returns ``(value, gradient)``, the gradient a float64 array in the order of ``wrt``."""
+    r = _gradient(stand, wrt, x, objective, None, None, mode, first_call, correct)
+    return r["value"], r["gradient"]
+
+
+def log_likelihood(
+    stand: Any,
+    observations: Any,
+    sigmas: Mapping[str, float],
+    wrt: Sequence[str] = (),
+    x: Sequence[float] | np.ndarray | None = None,
+    *,
+    grad: bool = True,
+    mode: str = "reverse",
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> Any:
+    """The Gaussian log-likelihood of ``observations`` (a table ``date`` (``YYYY-MM``),
+    optionally ``species``, and one column per observed output variable) with the standard
+    deviations ``sigmas`` (a dict by variable), at the inputs ``wrt`` set to ``x`` (a sigma is
+    an input too: ``"sigma:dbh"``). With ``grad=True`` returns ``(value, gradient)``, so that
+
+    >>> f = lambda x: tuple(-v for v in threepg.log_likelihood(stand, obs, sigmas, wrt, x))
+    >>> scipy.optimize.minimize(f, x0, jac=True, method="L-BFGS-B")  # doctest: +SKIP
+
+    maximises it; with ``grad=False`` the value alone."""
+    r = _gradient(stand, wrt, x, None, observations, sigmas, mode, first_call, correct)
+    return (r["value"], r["gradient"]) if grad else r["value"]
+
+
+def _gradient(stand, wrt, x, objective, observations, sigmas, mode, first_call, correct):
+    if mode not in ("reverse", "forward"):
+        raise ValueError(f"mode: {mode!r}: expected 'reverse' or 'forward'")
+    wrt = [wrt] if isinstance(wrt, str) else [str(w) for w in wrt]
+    values = [] if x is None else [float(v) for v in np.atleast_1d(np.asarray(x, dtype=np.float64))]
+    sigma = [] if sigmas is None else [(str(k), float(v)) for k, v in dict(sigmas).items()]
+    r = _threepg.gradient(
+        _stand(stand), wrt, values, objective, _columns(observations, "observations"), sigma,
+        reverse=(mode == "reverse"), first_call=bool(first_call), correct=_correct(correct),
+    )
+    _report(r)
+    return r

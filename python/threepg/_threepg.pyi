@@ -1,0 +1,35 @@
+"""The Rust glue of threepg (python/src/glue.rs): conversions only; see threepg's functions."""
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+Columns = dict[str, npt.NDArray[np.float64] | list[str]]
+Stand = str | dict[str, Columns | None]
+
+def example() -> dict[str, Columns]: ...
+def read_csv(path: str) -> Columns: ...
+def catalogue() -> dict[str, Any]: ...
+def run_stand(stand: Stand, first_call: bool = False, correct: str = "") -> dict[str, Any]: ...
+def run_batch(
+    stand: Stand,
+    parameter_sets: Columns,
+    variables: list[str],
+    at: list[str],
+    math: str = "exact",
+    threads: int = 0,
+    first_call: bool = False,
+    correct: str = "",
+) -> dict[str, Any]: ...
+def gradient(
+    stand: Stand,
+    wrt: list[str],
+    values: list[float],
+    objective: str | None,
+    observations: Columns | None,
+    sigma: list[tuple[str, float]],
+    reverse: bool = True,
+    first_call: bool = False,
+    correct: str = "",
+) -> dict[str, Any]: ...
