@@ -21,8 +21,10 @@ import warnings
 import numpy as np
 import pandas as pd
 
-import threepg
-from threepg import _threepg
+# the installed package, not the source folder beside this script (which has no extension)
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+import threepg  # noqa: E402
+from threepg import _threepg  # noqa: E402
 
 shared = os.environ.get("THREEPG_SHARED", "../shared")
 case = os.path.join(shared, "reference", "solling_vignette_s1", "inputs")

@@ -7,7 +7,8 @@ use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, Month, ParameterTable};
 use threepg_bindings::{
-    batch_cells, columns, gradient_at, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS, N_SLOTS,
+    batch_cells, columns, gradient_at, long_cells, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS,
+    N_SLOTS,
 };
 use threepg_core::catalogue::{GROUPS, OUTPUTS};
 use threepg_core::{run, FullOutput, Inputs, RunOptions, Settings};
@@ -154,30 +155,56 @@ fn catalogue(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 }
 
 /// One run: r3PG's output array (`[month, species, group, slot]`, column-major, flattened;
-/// masked cohort-months NaN), its dimensions, the species, the month-end dates (days since
-/// 1970-01-01), the preparation's warnings and the corrections' notice.
+/// masked cohort-months NaN), or with `long` the rows of r3PG's long table (per row its month,
+/// species and slot indices and its value); its dimensions, the species, the month-end dates
+/// (days since 1970-01-01), the preparation's warnings and the corrections' notice.
 #[pyfunction]
-#[pyo3(signature = (stand, first_call = false, correct = ""))]
+#[pyo3(signature = (stand, long = false, first_call = false, correct = ""))]
 fn run_stand<'py>(
     py: Python<'py>,
     stand: &Bound<'py, PyAny>,
+    long: bool,
     first_call: bool,
     correct: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, settings) = self::stand(stand)?;
-    let (array, dims, species, dates, warnings, notes) = detached(py, || {
+    type Long = (Vec<i32>, Vec<i32>, Vec<i32>, Vec<f64>);
+    let (array, rows, dims, species, dates, warnings, notes) = detached(py, || {
         let (inputs, warnings) = prepare(&t, settings)?;
         let (options, notes) = threepg_bindings::run_options(first_call, correct)?;
         let n_s = inputs.species.len();
         let mut out = FullOutput::with_capacity(inputs.n_months(), n_s);
         run(&inputs, &options, &mut out);
-        let mut array = vec![0.0; out.n_months() * n_s * N_GROUPS * N_SLOTS];
+        let n_m = out.n_months();
+        let mut array = vec![0.0; n_m * n_s * N_GROUPS * N_SLOTS];
         r3pg_array(&out, f64::NAN, &mut array);
+        let mut rows: Option<Long> = None;
+        if long {
+            let n = array.iter().filter(|x| !x.is_nan()).count();
+            let mut r: Long =
+                (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+            long_cells(&array, n_m, n_s, |c| {
+                r.0.push(c.month as i32);
+                r.1.push(c.species as i32);
+                r.2.push(c.slot as i32);
+                r.3.push(c.value);
+            });
+            rows = Some(r);
+            array = Vec::new();
+        }
         let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-        Ok((array, (out.n_months(), n_s, N_GROUPS, N_SLOTS), species, output_dates(&inputs), warnings, notes))
+        Ok((array, rows, (n_m, n_s, N_GROUPS, N_SLOTS), species, output_dates(&inputs), warnings, notes))
     })?;
     let d = PyDict::new(py);
-    d.set_item("array", array.into_pyarray(py))?;
+    match rows {
+        Some((month, species, slot, value)) => {
+            d.set_item("month", month.into_pyarray(py))?;
+            d.set_item("species_index", species.into_pyarray(py))?;
+            d.set_item("slot", slot.into_pyarray(py))?;
+            d.set_item("value", value.into_pyarray(py))?;
+        }
+        None => d.set_item("array", array.into_pyarray(py))?,
+    }
     d.set_item("dims", dims)?;
     d.set_item("species", species)?;
     d.set_item("dates", dates.into_pyarray(py))?;

@@ -200,16 +200,16 @@ def run(
                  "parameters": parameters, "size_dist": size_dist, "settings": settings}
     if output not in ("long", "xarray", "array"):
         raise ValueError(f"output: {output!r}: expected 'long', 'xarray' or 'array'")
-    r = _threepg.run_stand(_stand(stand), first_call=bool(first_call), correct=_correct(correct))
+    long = output == "long"
+    r = _threepg.run_stand(_stand(stand), long=long, first_call=bool(first_call), correct=_correct(correct))
     _report(r)
-    dims = tuple(r["dims"])
-    array = np.reshape(r["array"], dims, order="F")
-    if output == "array":
-        return array
     cat = _catalogue()
+    if long:
+        return _long(r, cat)
+    array = np.reshape(r["array"], tuple(r["dims"]), order="F")
     if output == "xarray":
         return _dataset(array, r, cat)
-    return _long(r["array"], dims, r, cat)
+    return array
 
 
 def _correct(correct: str | Sequence[str] | None) -> str:
@@ -220,24 +220,23 @@ def _correct(correct: str | Sequence[str] | None) -> str:
     return ",".join(str(c) for c in correct)
 
 
-def _long(flat: np.ndarray, dims: tuple[int, ...], r: Mapping[str, Any], cat: Mapping[str, Any]) -> pd.DataFrame:
-    """r3PG's long table from the flattened array: every cell that is not NaN, in array order."""
-    n_m, n_s = dims[0], dims[1]
-    at = np.flatnonzero(~np.isnan(flat))
-    month, rest = at % n_m, at // n_m
-    sp, slot = rest % n_s, rest // n_s
+def _long(r: Mapping[str, Any], cat: Mapping[str, Any]) -> pd.DataFrame:
+    """r3PG's long table from its rows as the glue lists them (month, species and slot indices,
+    value): the text columns as categoricals of the rows' codes."""
     groups, slots = list(cat["groups"]), list(cat["slots"])
     # cohorts of one species share its name: one category per name
-    species_names = list(dict.fromkeys(r["species"]))
-    species_code = np.array([species_names.index(s) for s in r["species"]], dtype=np.int64)
+    names = list(dict.fromkeys(r["species"]))
+    code = np.array([names.index(s) for s in r["species"]], dtype=np.int32)
+    slot = r["slot"]
     return pd.DataFrame(
         {
-            "date": _dates(r["dates"])[month],
-            "species": pd.Categorical.from_codes(species_code[sp], categories=species_names),
+            "date": _dates(r["dates"])[r["month"]],
+            "species": pd.Categorical.from_codes(code[r["species_index"]], categories=names),
             "group": pd.Categorical.from_codes(slot % len(groups), categories=groups),
-            "variable": pd.Categorical.from_codes(slot, categories=pd.Index(slots)),
-            "value": flat[at],
-        }
+            "variable": pd.Categorical.from_codes(slot, categories=slots),
+            "value": r["value"],
+        },
+        copy=False,
     )
 
 

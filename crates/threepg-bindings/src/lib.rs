@@ -6,6 +6,7 @@
 //!   line's `--correct` takes them;
 //! - [`r3pg_array`] and [`slot_names`]: r3PG's 4-D output array `[month, species, group, slot]`
 //!   and the names of its slots;
+//! - [`long_cells`]: the rows of r3PG's long table of that array;
 //! - [`month_end_days`]: the date of an output month as days since 1970-01-01 (R's `Date`,
 //!   numpy's `datetime64[D]`);
 //! - [`batch_cells`] and [`csv_text`]: the outputs a batch keeps, from variable names and
@@ -64,6 +65,41 @@ pub fn r3pg_array(out: &FullOutput, missing: f64, array: &mut [f64]) {
                         (Some(r), Some(v)) => r[*v as usize],
                     };
                 }
+            }
+        }
+    }
+}
+
+/// A defined cell of r3PG's output array, as r3PG's long table (`df_out = TRUE`) lists it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LongCell {
+    /// The cell's position in the flattened array (0-based; r3PG's row name is this + 1).
+    pub at: usize,
+    /// Output month (0-based).
+    pub month: usize,
+    /// Species (0-based).
+    pub species: usize,
+    /// Slot of the array, `group + 10 * slot` (0-based): the index into [`slot_names`], the
+    /// group being `slot % 10`.
+    pub slot: usize,
+    /// The value.
+    pub value: f64,
+}
+
+/// The rows of r3PG's long table of the output `array` ([`r3pg_array`], `n_months` ×
+/// `n_species`): every cell that is not NA or NaN, months fastest, then species, groups and
+/// slots, given to `row` in that order.
+pub fn long_cells(array: &[f64], n_months: usize, n_species: usize, mut row: impl FnMut(LongCell)) {
+    assert_eq!(array.len(), n_months * n_species * N_GROUPS * N_SLOTS, "the output array's size");
+    let mut at = 0;
+    for slot in 0..N_GROUPS * N_SLOTS {
+        for species in 0..n_species {
+            for month in 0..n_months {
+                let value = array[at];
+                if !value.is_nan() {
+                    row(LongCell { at, month, species, slot, value });
+                }
+                at += 1;
             }
         }
     }
@@ -381,5 +417,22 @@ mod tests {
         assert_eq!(c[0], ("a".into(), Values::Numbers(vec![1.0, 2.5])));
         assert_eq!(c[1], ("b".into(), Values::Texts(vec!["x".into(), "3".into()])));
         assert_eq!(c[2], ("c".into(), Values::Numbers(vec![-9.0, -9.0])));
+    }
+
+    #[test]
+    fn long_cells_are_the_defined_cells_in_array_order() {
+        let (n_m, n_s) = (3, 2);
+        let mut a = vec![0.0; n_m * n_s * N_GROUPS * N_SLOTS];
+        a[1] = f64::NAN; // month 1, species 0, slot 0
+        a[n_m + 2] = 7.0; // month 2, species 1, slot 0
+        a[2 * n_m * n_s + 4] = f64::NAN; // month 1, species 1, slot 1
+        let mut rows = Vec::new();
+        long_cells(&a, n_m, n_s, |c| rows.push(c));
+        assert_eq!(rows.len(), a.len() - 2);
+        assert_eq!(rows[0], LongCell { at: 0, month: 0, species: 0, slot: 0, value: 0.0 });
+        assert_eq!(rows[1].at, 2);
+        assert_eq!(rows[4], LongCell { at: 5, month: 2, species: 1, slot: 0, value: 7.0 });
+        assert!(rows.iter().all(|c| c.at != 1 && c.at != 2 * n_m * n_s + 4));
+        assert!(rows.windows(2).all(|w| w[0].at < w[1].at));
     }
 }

@@ -19,7 +19,7 @@ use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, Month, ParameterTable};
 use threepg_bindings::{
-    batch_cells, gradient_at, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS, N_SLOTS,
+    batch_cells, gradient_at, long_cells, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS, N_SLOTS,
 };
 use threepg_core::catalogue::GROUPS;
 use threepg_core::{run, FullOutput, Inputs, RunOptions};
@@ -168,25 +168,17 @@ fn long_table(array: &[f64], days: &[f64], species: &[String]) -> Result<Robj> {
             (group.as_integer_slice_mut().expect(ints), variable.as_integer_slice_mut().expect(ints));
         let reals = "a double vector just made";
         let (date_, value_) = (date.as_real_slice_mut().expect(reals), value.as_real_slice_mut().expect(reals));
-        let (mut i, mut k) = (0, 0);
-        for gv in 0..N_GROUPS * N_SLOTS {
-            for s in 0..n_s {
-                for &day in days {
-                    let x = array[k];
-                    k += 1;
-                    if !x.is_nan() {
-                        row_[i] = k as i32;
-                        date_[i] = day;
-                        sp_[i] = s as i32 + 1;
-                        group_[i] = (gv % N_GROUPS) as i32 + 1;
-                        variable_[i] = gv as i32 + 1;
-                        value_[i] = x;
-                        i += 1;
-                    }
-                }
-            }
-        }
-        assert_eq!((i, k), (n, n_m * n_s * N_GROUPS * N_SLOTS));
+        let mut i = 0;
+        long_cells(array, n_m, n_s, |c| {
+            row_[i] = c.at as i32 + 1;
+            date_[i] = days[c.month];
+            sp_[i] = c.species as i32 + 1;
+            group_[i] = (c.slot % N_GROUPS) as i32 + 1;
+            variable_[i] = c.slot as i32 + 1;
+            value_[i] = c.value;
+            i += 1;
+        });
+        assert_eq!(i, n);
     }
     let (groups, variables) = catalogue();
     date.set_class(&["Date"])?;
