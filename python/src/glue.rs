@@ -5,10 +5,10 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, Month, ParameterTable};
+use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, ParameterTable};
 use threepg_bindings::{
-    batch_cells, columns, gradient_at, long_cells, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS,
-    N_SLOTS,
+    batch_cells, batch_rows, columns, gradient_at, long_cells, output_dates, panic_message, r3pg_array, slot_names,
+    Target, Values, N_GROUPS, N_SLOTS,
 };
 use threepg_core::catalogue::{GROUPS, OUTPUTS};
 use threepg_core::{run, FullOutput, Inputs, RunOptions, Settings};
@@ -21,14 +21,7 @@ fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T, String> + Sen
     match result {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(message)) => Err(PyValueError::new_err(message)),
-        Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown".into());
-            Err(PyRuntimeError::new_err(format!("internal error in threepg (please report it): {what}")))
-        }
+        Err(p) => Err(PyRuntimeError::new_err(panic_message(p.as_ref()))),
     }
 }
 
@@ -249,17 +242,13 @@ fn run_batch<'py>(
         let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(|e| e.to_string())?;
         let day = output_dates(&inputs);
         let mut c: Columns = Default::default();
-        for r in 0..reduced.n_runs() {
-            for (k, cell) in reduced.cells.iter().enumerate() {
-                let Some(v) = reduced.get(r, k) else { continue };
-                let Month::Index(m) = cell.month else { continue };
-                c.0.push(sets.run_id(r).to_string());
-                c.1.push(inputs.species[cell.species].name.clone());
-                c.2.push(cell.var.name().to_string());
-                c.3.push(day[m]);
-                c.4.push(v);
-            }
-        }
+        batch_rows(&reduced, &sets, |r| {
+            c.0.push(r.run.to_string());
+            c.1.push(inputs.species[r.species].name.clone());
+            c.2.push(r.var.name().to_string());
+            c.3.push(day[r.month]);
+            c.4.push(r.value);
+        });
         c.5 = warnings;
         c.6 = notes;
         Ok(c)

@@ -9,14 +9,17 @@
 //! - [`long_cells`]: the rows of r3PG's long table of that array;
 //! - [`month_end_days`]: the date of an output month as days since 1970-01-01 (R's `Date`,
 //!   numpy's `datetime64[D]`);
-//! - [`batch_cells`] and [`csv_text`]: the outputs a batch keeps, from variable names and
-//!   months, and a parameter-set table as the batch crate's own reader reads it;
+//! - [`batch_cells`], [`csv_text`] and [`batch_rows`]: the outputs a batch keeps, from
+//!   variable names and months, a parameter-set table as the batch crate's own reader reads it,
+//!   and the kept values as rows;
+//! - [`panic_message`]: what a binding reports for a panic, which must not cross into R or
+//!   Python;
 //! - [`columns`]: a table (the example's, one read from a file) as typed columns for a data
 //!   frame;
 //! - [`gradient_at`]: the value and gradient of an output or of the log-likelihood, the inputs
 //!   set to given values first.
 
-use threepg_batch::{Cell, Month};
+use threepg_batch::{Cell, Month, ParameterTable, Reduced};
 use threepg_core::catalogue::OUTPUTS;
 use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Var};
 use threepg_io::{Num, Table};
@@ -187,6 +190,44 @@ pub fn columns(t: &Table, missing: f64) -> Vec<(String, Values)> {
             (t.headers[c].clone(), values)
         })
         .collect()
+}
+
+/// One kept value of a batch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BatchRow<'a> {
+    /// The run's id in the parameter-set table.
+    pub run: &'a str,
+    /// Species (0-based).
+    pub species: usize,
+    /// The output variable.
+    pub var: Var,
+    /// Output month (0-based).
+    pub month: usize,
+    /// The value.
+    pub value: f64,
+}
+
+/// The kept values of `reduced`, a batch of the parameter sets `sets` keeping the cells of
+/// [`batch_cells`], run by run in cell order; masked cells (a cohort not planted yet, or
+/// without trees) are left out.
+pub fn batch_rows<'a>(reduced: &Reduced, sets: &'a ParameterTable, mut row: impl FnMut(BatchRow<'a>)) {
+    for r in 0..reduced.n_runs() {
+        for (k, cell) in reduced.cells.iter().enumerate() {
+            let (Some(value), Month::Index(month)) = (reduced.get(r, k), cell.month) else { continue };
+            row(BatchRow { run: sets.run_id(r), species: cell.species, var: cell.var, month, value });
+        }
+    }
+}
+
+/// The message a binding gives for the panic `payload` (caught at its boundary): an internal
+/// error, with the panic's text.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown".into());
+    format!("internal error in threepg (please report it): {what}")
 }
 
 /// CSV text of a table, numbers in their shortest round-trip form, so that the batch crate's own
@@ -434,5 +475,22 @@ mod tests {
         assert_eq!(rows[4], LongCell { at: 5, month: 2, species: 1, slot: 0, value: 7.0 });
         assert!(rows.iter().all(|c| c.at != 1 && c.at != 2 * n_m * n_s + 4));
         assert!(rows.windows(2).all(|w| w[0].at < w[1].at));
+    }
+
+    #[test]
+    fn batch_rows_are_the_kept_values_run_by_run() {
+        let inputs = threepg_core::example::inputs();
+        let sets = ParameterTable::from_csv("run,alphaCx\na,0.04\nb,0.06\n".as_bytes()).unwrap();
+        let cells = batch_cells(&inputs, &["biom_stem".into(), "dbh".into()], &["last".into()]).unwrap();
+        let reduced = threepg_batch::run_parameter_sets(&inputs, &sets, &cells, &Default::default()).unwrap();
+        let mut rows = Vec::new();
+        batch_rows(&reduced, &sets, |r| rows.push(r));
+        assert_eq!(rows.len(), 4);
+        assert_eq!((rows[0].run, rows[0].var, rows[0].month), ("a", Var::biom_stem, inputs.n_months() - 1));
+        assert_eq!((rows[3].run, rows[3].var), ("b", Var::dbh));
+        assert_eq!(rows[2].value.to_bits(), reduced.get(1, 0).unwrap().to_bits());
+        let message = panic_message(&"boom");
+        assert_eq!(message, "internal error in threepg (please report it): boom");
+        assert!(panic_message(&String::from("x")).ends_with(": x"));
     }
 }

@@ -17,9 +17,10 @@ use extendr_api::{single_threaded, Error, GetSexp, SEXP};
 type Result<T> = std::result::Result<T, Error>;
 use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, Month, ParameterTable};
+use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, ParameterTable};
 use threepg_bindings::{
-    batch_cells, gradient_at, long_cells, output_dates, r3pg_array, slot_names, Target, Values, N_GROUPS, N_SLOTS,
+    batch_cells, batch_rows, gradient_at, long_cells, output_dates, panic_message, r3pg_array, slot_names, Target,
+    Values, N_GROUPS, N_SLOTS,
 };
 use threepg_core::catalogue::GROUPS;
 use threepg_core::{run, FullOutput, Inputs, RunOptions};
@@ -43,14 +44,7 @@ fn fail(message: impl ToString) -> Error {
 fn guarded<T: Into<Robj>>(f: impl FnOnce() -> Result<T>) -> Robj {
     let result = match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
-        Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown".into());
-            Err(fail(format!("internal error in threepg (please report it): {what}")))
-        }
+        Err(p) => Err(fail(panic_message(p.as_ref()))),
     };
     match result {
         Ok(v) => list!(ok = v.into()).into(),
@@ -244,17 +238,13 @@ fn threepg_batch(
         let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(fail)?;
         let day = dates(&inputs);
         let (mut run_id, mut species, mut variable, mut date, mut value) = (vec![], vec![], vec![], vec![], vec![]);
-        for r in 0..reduced.n_runs() {
-            for (k, cell) in reduced.cells.iter().enumerate() {
-                let Some(v) = reduced.get(r, k) else { continue };
-                let Month::Index(m) = cell.month else { continue };
-                run_id.push(sets.run_id(r).to_string());
-                species.push(inputs.species[cell.species].name.clone());
-                variable.push(cell.var.name().to_string());
-                date.push(day[m]);
-                value.push(v);
-            }
-        }
+        batch_rows(&reduced, &sets, |r| {
+            run_id.push(r.run.to_string());
+            species.push(inputs.species[r.species].name.clone());
+            variable.push(r.var.name().to_string());
+            date.push(day[r.month]);
+            value.push(r.value);
+        });
         Ok(list!(
             run = run_id,
             species = species,
