@@ -129,15 +129,7 @@ pub fn slot_names() -> Vec<String> {
 /// Days since 1970-01-01 of the last day of month `month` (1–12) of `year`: the date r3PG gives
 /// an output month.
 pub fn month_end_days(year: i32, month: u32) -> i64 {
-    // the first day of the next month, minus one (days_from_civil, H. Hinnant)
-    let (y, m) = if month == 12 { (year + 1, 1) } else { (year, month + 1) };
-    let y = if m <= 2 { y - 1 } else { y } as i64;
-    let era = y.div_euclid(400);
-    let yoe = y - era * 400;
-    let mp = (m as i64 + 9) % 12;
-    let doy = (153 * mp + 2) / 5;
-    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    era * 146097 + doe - 719468 - 1
+    threepg_core::YearMonth::new(year, month).end_days()
 }
 
 /// The month-end date of every output month of `inputs`, as [`month_end_days`].

@@ -158,7 +158,7 @@ fn median(x: &[f64]) -> f64 {
 /// The quantile `prob` of sorted values as ArviZ takes it (`scipy.stats.mstats.mquantiles` with
 /// `alphap = betap = 1`, R's type 7, numpy's default "linear"): with `h = n·p + (1 − p)`,
 /// `k = ⌊clip(h, 1, n − 1)⌋` and `g = clip(h − k, 0, 1)`, `(1 − g)·x₍ₖ₎ + g·x₍ₖ₊₁₎` (1-based).
-pub(crate) fn quantile_sorted(sorted: &[f64], prob: f64) -> f64 {
+pub fn quantile_sorted(sorted: &[f64], prob: f64) -> f64 {
     let n = sorted.len();
     match n {
         0 => f64::NAN,

@@ -10,6 +10,7 @@ mod calibration_plot;
 mod example;
 mod files;
 mod gradient;
+mod grid;
 mod output;
 mod plot;
 mod predict;
@@ -46,6 +47,16 @@ posterior, sample_stats, observed_data) for dezs and nuts. Prints the RMSE per o
 Example (the r3PG vignette's Solling calibration):
   threepg calibrate solling/ --observations observ_solling.csv \\
       --priors param_solling.csv,error_solling.csv --allow-outside-defaults --method lbfgs";
+
+const GRID_HELP: &str = "INPUT is the stand (as for `threepg run`; a folder may leave out climate.csv when
+--climate gives every cell's): its settings, species, parameters and thinnings, and the values
+that no cell gives. Each cell's runs are those of the stand with the cell's values written in.
+Cells without data (mask 0, empty or NA values, no climate rows) are skipped.
+
+Examples:
+  threepg grid --example -o demo.csv                       # the synthetic Swiss-like demo grid
+  threepg grid stand/ --cells cells.csv --climate climate.csv --draws cal/draws.csv -o grid.csv
+  threepg grid stand/ --cells cells.csv --slice 0:5000 -o part-0.csv   # one task of many";
 
 #[derive(Subcommand)]
 enum Command {
@@ -152,6 +163,10 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
         after_help = "Example:\n  threepg predict solling/ --draws cal-nuts/posterior.zarr --observations observ_solling.csv --plot bands.png -o bands.csv"
     )]
     Predict(predict::PredictArgs),
+    /// Spatial runs: the stand over a grid of cells (each its own site and climate) at every
+    /// parameter draw, and per cell the quantiles, mean and sd of outputs.
+    #[command(after_help = GRID_HELP)]
+    Grid(grid::GridArgs),
     /// Global sensitivity analysis of outputs or the log-likelihood: Morris, Sobol, DGSM (and
     /// their designs and analyses as separate steps).
     Sensitivity {
@@ -522,6 +537,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
         Command::Sensitivity { command } => sensitivity::execute(command),
         Command::Calibrate(args) => calibrate::execute(args),
         Command::Predict(args) => predict::execute(args),
+        Command::Grid(args) => grid::execute(args),
         Command::Example { dir } => example::write(dir),
         Command::Variables => write_stdout(|w| {
             writeln!(w, "group\tvariable\tunit\tdescription")?;

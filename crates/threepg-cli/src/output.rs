@@ -65,14 +65,7 @@ impl Format {
 
 /// Last day of a month, as r3PG's data-frame `date` column (`YYYY-MM-DD`).
 pub fn month_end(d: YearMonth) -> String {
-    let leap = (d.year % 4 == 0 && d.year % 100 != 0) || d.year % 400 == 0;
-    let day = match d.month {
-        2 if leap => 29,
-        2 => 28,
-        4 | 6 | 9 | 11 => 30,
-        _ => 31,
-    };
-    format!("{:04}-{:02}-{:02}", d.year, d.month, day)
+    d.end_date()
 }
 
 /// A number as R writes it in full precision: shortest round-trip decimal, `Inf`, `-Inf`, `NaN`.

@@ -65,6 +65,35 @@ impl YearMonth {
         let i = self.index() + n;
         Self { year: i.div_euclid(12) as i32, month: (i.rem_euclid(12) + 1) as u32 }
     }
+
+    /// Days in the month (Gregorian calendar).
+    pub fn days(self) -> u32 {
+        let leap = (self.year % 4 == 0 && self.year % 100 != 0) || self.year % 400 == 0;
+        match self.month {
+            2 if leap => 29,
+            2 => 28,
+            4 | 6 | 9 | 11 => 30,
+            _ => 31,
+        }
+    }
+
+    /// The last day of the month as `YYYY-MM-DD`: the date r3PG's data frame gives an output
+    /// month.
+    pub fn end_date(self) -> String {
+        format!("{:04}-{:02}-{:02}", self.year, self.month, self.days())
+    }
+
+    /// Days since 1970-01-01 of the last day of the month (proleptic Gregorian calendar).
+    pub fn end_days(self) -> i64 {
+        // the first day of the next month, minus one (days_from_civil, H. Hinnant)
+        let next = self.plus(1);
+        let (m, y) = (next.month as i64, if next.month <= 2 { next.year - 1 } else { next.year } as i64);
+        let era = y.div_euclid(400);
+        let yoe = y - era * 400;
+        let doy = (153 * ((m + 9) % 12) + 2) / 5;
+        let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+        era * 146097 + doe - 719468 - 1
+    }
 }
 
 impl fmt::Display for YearMonth {

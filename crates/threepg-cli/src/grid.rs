@@ -1,0 +1,216 @@
+//! `threepg grid`: a stand run over a grid of cells (each its own site values and climate) at
+//! every parameter draw, and per cell the quantiles, mean and sd of chosen outputs
+//! (`threepg-grid`); `--example` runs the synthetic Swiss-like demo grid.
+
+use crate::batch::{Math, Progress};
+use crate::files::{write_stdout, Outputs};
+use crate::{apply_settings, Failure, InputArgs};
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+use threepg_batch::{BatchOptions, Kernel, Month};
+use threepg_core::{Var, YearMonth};
+use threepg_grid::sink::csv::CsvSink;
+use threepg_grid::source::csv::CsvGrid;
+use threepg_grid::{synthetic, DrawSet, GridOptions, GridSource, Request, Stand};
+
+/// `threepg grid`'s arguments.
+#[derive(Args)]
+pub struct GridArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Per-cell site and species values: a CSV table with a `cell` column (the id), optionally
+    /// `x`, `y` and `mask` (0: skip the cell), and any of latitude, altitude, soil_class,
+    /// asw_i, asw_min, asw_max, fertility, stems_n, biom_stem, biom_root, biom_foliage.
+    #[arg(long, value_name = "FILE")]
+    cells: Option<PathBuf>,
+    /// Per-cell monthly climate: a CSV table `cell,year,month,tmp_min,tmp_max,prcp,srad,
+    /// frost_days` (optionally tmp_ave, vpd_day, co2, d13catm). Without it every cell takes
+    /// the stand's climate.csv.
+    #[arg(long, value_name = "FILE")]
+    climate: Option<PathBuf>,
+    /// Parameter draws: the draws.csv of `threepg calibrate`, or a parameter-set table as
+    /// `threepg run --parameter-sets` reads it. Without it, each cell runs once, with the
+    /// stand's parameters (the synthetic grid's illustrative draws with --example).
+    #[arg(long, value_name = "FILE")]
+    draws: Option<PathBuf>,
+    /// Posterior draws to run, evenly spaced over the chains (all if there are fewer).
+    #[arg(long, default_value_t = 500)]
+    n: usize,
+    /// Output variables, comma-separated (of every species).
+    #[arg(long, value_name = "NAME,...", default_value = "biom_stem")]
+    variables: String,
+    /// Output months: `last`, `first` or `YYYY-MM`, comma-separated.
+    #[arg(long, value_name = "MONTH,...", default_value = "last")]
+    at: String,
+    /// Quantiles in percent, comma-separated (empty: none).
+    #[arg(long, value_name = "P,...", default_value = "5,50,95")]
+    quantiles: String,
+    /// Leave out the mean and standard deviation over the draws.
+    #[arg(long)]
+    no_moments: bool,
+    /// Keep every draw's value too.
+    #[arg(long)]
+    every_draw: bool,
+    /// Run only the cells START:END (0-based, END excluded), e.g. one task of a Slurm array.
+    #[arg(long = "slice", value_name = "START:END")]
+    slice: Option<String>,
+    /// Cells read and run together (memory is bounded by one block).
+    #[arg(long, default_value_t = 256)]
+    block: usize,
+    /// The table by cell `cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd` (.csv; default:
+    /// standard output).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// With --example: the full synthetic grid (18,745 forest cells) instead of every 8th row
+    /// and column of it.
+    #[arg(long, requires = "example")]
+    full: bool,
+    /// With --example and no --draws: the number of illustrative draws.
+    #[arg(long, default_value_t = 20)]
+    example_draws: usize,
+    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow (within 1e-12).
+    #[arg(long, value_enum, default_value = "exact")]
+    math: Math,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+fn parse_months(text: &str) -> Result<Vec<Month>, Failure> {
+    text.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| match s {
+            "last" => Ok(Month::Last),
+            "first" => Ok(Month::Index(0)),
+            _ => YearMonth::parse(s)
+                .map(Month::Date)
+                .ok_or_else(|| Failure::input(format!("--at: `{s}` is not `last`, `first` or a month YYYY-MM"))),
+        })
+        .collect()
+}
+
+fn parse_variables(text: &str) -> Result<Vec<Var>, Failure> {
+    text.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            Var::from_name(s).ok_or_else(|| {
+                Failure::input(format!("--variables: `{s}` is not an output variable (see `threepg variables`)"))
+            })
+        })
+        .collect()
+}
+
+fn parse_quantiles(text: &str) -> Result<Vec<f64>, Failure> {
+    text.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| match s.parse::<f64>() {
+            Ok(p) if (0.0..=100.0).contains(&p) => Ok(p / 100.0),
+            _ => Err(Failure::input(format!("--quantiles: `{s}` is not a percentage between 0 and 100"))),
+        })
+        .collect()
+}
+
+fn grid_error(e: threepg_grid::GridError) -> Failure {
+    match e {
+        threepg_grid::GridError::Input(m) => Failure::input(m),
+        other => Failure::internal(other),
+    }
+}
+
+/// Runs `threepg grid`.
+pub fn execute(args: &GridArgs) -> Result<(), Failure> {
+    let run_options = args.input.run_options()?;
+    let request = Request {
+        variables: parse_variables(&args.variables)?,
+        months: parse_months(&args.at)?,
+        quantiles: parse_quantiles(&args.quantiles)?,
+        moments: !args.no_moments,
+        every_draw: args.every_draw,
+    };
+    request.check().map_err(grid_error)?;
+    let mut outs = Outputs::new();
+    let table = crate::file_output(&args.output).map(|p| outs.add(p)).transpose()?;
+    let (mut source, mut stand, draws): (Box<dyn GridSource>, Stand, DrawSet) = if args.input.example {
+        if args.cells.is_some() || args.climate.is_some() {
+            return Err(Failure::input("--example runs the synthetic grid: leave out --cells and --climate"));
+        }
+        let draws = match &args.draws {
+            Some(p) => DrawSet::read(p, args.n).map_err(grid_error)?,
+            None => synthetic::draws(args.example_draws),
+        };
+        (Box::new(synthetic::Synthetic::swiss(if args.full { 1 } else { 8 })), synthetic::stand(), draws)
+    } else {
+        let Some(path) = args.input.input.as_deref() else {
+            return Err(Failure::input("give the stand folder or workbook (INPUT), or --example"));
+        };
+        if args.cells.is_none() && args.climate.is_none() {
+            return Err(Failure::input(
+                "give the grid: --cells (site values by cell) and/or --climate (climate by cell)",
+            ));
+        }
+        let source = CsvGrid::read(args.cells.as_deref(), args.climate.as_deref()).map_err(grid_error)?;
+        let stand = Stand::read(path).map_err(grid_error)?;
+        let draws = match &args.draws {
+            Some(p) => DrawSet::read(p, args.n).map_err(grid_error)?,
+            None => {
+                DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).map_err(Failure::internal)?)
+            }
+        };
+        (Box::new(source), stand, draws)
+    };
+    stand.settings = apply_settings(stand.settings, args.input.settings.as_deref())?;
+    stand.prepare.replay_past_thinnings = args.input.replay_past_thinnings;
+    let slice = args
+        .slice
+        .as_deref()
+        .map(|s| threepg_grid::parse_cells(s, source.grid().n_cells()))
+        .transpose()
+        .map_err(grid_error)?;
+    let batch = BatchOptions {
+        kernel: match args.math {
+            Math::Exact => Kernel::Libm,
+            Math::Fast => Kernel::Vector,
+        },
+        threads: args.threads,
+        run_options,
+        ..BatchOptions::default()
+    };
+    let started = Instant::now();
+    let bar = Progress::new(0);
+    let progress = |p: threepg_grid::GridProgress| bar.update_of(p.cells_done, p.cells);
+    let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress) };
+    let report = match table {
+        Some(t) => {
+            let file = std::fs::File::create(outs.path(t))
+                .map_err(|e| Failure::input(format!("{}: {}", outs.shown(t).display(), crate::files::describe(&e))))?;
+            let mut sink = CsvSink::new(std::io::BufWriter::new(file));
+            threepg_grid::run(source.as_mut(), &stand, &draws, &request, &options, &mut sink).map_err(grid_error)?
+        }
+        None => {
+            // into memory first, so that a closed pipe is told apart from a failed run
+            let mut sink = CsvSink::new(Vec::new());
+            let report = threepg_grid::run(source.as_mut(), &stand, &draws, &request, &options, &mut sink)
+                .map_err(grid_error)?;
+            write_stdout(|w| w.write_all(&sink.into_inner()))?;
+            report
+        }
+    };
+    bar.finish();
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{} cells x {} draws = {} runs in {seconds:.1} s ({:.0} runs/s); {} cells without data skipped",
+        report.cells,
+        draws.len(),
+        report.runs,
+        report.runs as f64 / seconds.max(1e-9),
+        report.skipped
+    );
+    outs.commit()
+}

@@ -1,0 +1,56 @@
+//! `threepg grid`: the synthetic demo grid writes its table by cell (the same with a slice of
+//! the cells, and on standard output), posterior draws are read, and bad input exits 2.
+
+mod common;
+use common::{assert_input_error, s, stderr, stdout, threepg};
+
+use std::fs;
+
+#[test]
+fn the_demo_grid_writes_a_table_by_cell_and_slices_join_to_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = dir.path().join("all.csv");
+    let o = threepg(&["grid", "--example", "--example-draws", "4", "--at", "2015-12,last", "-o", s(&all)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cells x 4 draws"), "{}", stderr(&o));
+    let table = fs::read_to_string(&all).unwrap();
+    assert!(table.starts_with("cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd\n"), "{table}");
+    assert!(table.lines().nth(1).unwrap().contains(",Picea abies,biom_stem,2015-12-31,4,"), "{table}");
+    assert!(table.lines().count() > 400);
+    let mut joined = String::new();
+    for (i, slice) in ["0:500", "500:"].iter().enumerate() {
+        let o = threepg(&["grid", "--example", "--example-draws", "4", "--at", "2015-12,last", "--slice", slice]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let t = stdout(&o);
+        joined.push_str(if i == 0 { &t } else { t.split_once('\n').unwrap().1 });
+    }
+    assert!(joined == table);
+}
+
+#[test]
+fn posterior_draws_and_bad_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let draws = dir.path().join("draws.csv");
+    fs::write(
+        &draws,
+        "chain,draw,alphaCx,err_biom_stem,lp\n0,0,0.06,1,-1\n0,1,0.07,1,-1\n1,0,0.08,1,-1\n1,1,0.065,1,-1\n",
+    )
+    .unwrap();
+    let o = threepg(&["grid", "--example", "--draws", s(&draws), "--every-draw", "--slice", "0:300"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = stdout(&o);
+    assert!(t.lines().next().unwrap().ends_with(",mean,sd,draw_0.0,draw_0.1,draw_1.0,draw_1.1"), "{t}");
+    let o = threepg(&["grid", "--example", "--variables", "biomstem"]);
+    assert_input_error(&o, &["--variables: `biomstem` is not an output variable"]);
+    let o = threepg(&["grid", "--example", "--slice", "0:99999"]);
+    assert_input_error(&o, &["--slice `0:99999`", "cells (0 to"]);
+    let o = threepg(&["grid", "--example", "--at", "2040-01"]);
+    assert_input_error(&o, &["output month 2040-01: the runs' output months are 2000-01 to 2027-12"]);
+    let o = threepg(&["grid", "--example", "--quantiles", "5,150"]);
+    assert_input_error(&o, &["--quantiles: `150` is not a percentage"]);
+    fs::write(&draws, "chain,draw,alphaCy,lp\n0,0,0.06,-1\n").unwrap();
+    let o = threepg(&["grid", "--example", "--draws", s(&draws)]);
+    assert_input_error(&o, &["--draws: column `alphaCy`"]);
+    let o = threepg(&["grid", "--example", "-o", "/nonexistent/dir/x.csv"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -1,0 +1,300 @@
+//! The grid run: block by block, every cell with data at every draw on the batch engine, and
+//! the cells' statistics handed to the sink as each block completes.
+
+use crate::cell::Stand;
+use crate::draws::{DrawSet, Resolved};
+use crate::sink::{GridSink, OutputLayout};
+use crate::source::GridSource;
+use crate::stats::{reduce, CellStats, Request};
+use crate::{CellData, GridError};
+use std::ops::Range;
+use std::sync::Mutex;
+use threepg_batch::{pack::incompatibility, run_reduced, BatchOptions, Kernel, Month};
+use threepg_core::{Inputs, YearMonth};
+
+/// How to run a grid.
+#[derive(Clone)]
+pub struct GridOptions<'a> {
+    /// The batch engine's options (lanes, kernel, threads, run options); its `progress` is
+    /// replaced by the grid's.
+    pub batch: BatchOptions<'a>,
+    /// Cells read and run together (memory: the block's inputs and `9 · draws · outputs` bytes
+    /// per cell).
+    pub block: usize,
+    /// The cells to run (`None`: all); the others are neither read nor written.
+    pub cells: Option<Range<usize>>,
+    /// Called with the progress after every batch of runs.
+    pub progress: Option<&'a (dyn Fn(GridProgress) + Sync)>,
+}
+
+impl Default for GridOptions<'_> {
+    fn default() -> Self {
+        GridOptions { batch: BatchOptions::default(), block: 256, cells: None, progress: None }
+    }
+}
+
+/// Progress of a grid run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GridProgress {
+    /// Cells finished (with data or skipped).
+    pub cells_done: usize,
+    /// Cells to run.
+    pub cells: usize,
+    /// Runs finished.
+    pub runs_done: usize,
+}
+
+/// What a grid run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Cells run.
+    pub cells: usize,
+    /// Cells skipped (no data).
+    pub skipped: usize,
+    /// Runs (cells × draws).
+    pub runs: usize,
+    /// The preparation's first warnings (each names its cell) and a line saying how many more.
+    pub warnings: Vec<String>,
+}
+
+/// Warnings of the cells' preparation: the first few in full (each names its cell), then how
+/// many more.
+#[derive(Default)]
+struct Warnings {
+    shown: Vec<String>,
+    more: usize,
+    cells: usize,
+}
+
+/// Warnings given in full.
+const SHOWN_WARNINGS: usize = 5;
+
+impl Warnings {
+    fn add(&mut self, texts: Vec<String>) {
+        self.cells += usize::from(!texts.is_empty());
+        for t in texts {
+            if self.shown.len() < SHOWN_WARNINGS {
+                self.shown.push(t);
+            } else {
+                self.more += 1;
+            }
+        }
+    }
+
+    fn lines(mut self) -> Vec<String> {
+        if self.more > 0 {
+            self.shown.push(format!("... and {} more warnings ({} cells gave warnings)", self.more, self.cells));
+        }
+        self.shown
+    }
+}
+
+/// The calendar month of each output month of `request` for runs like `base`, checked.
+fn output_months(request: &Request, base: &Inputs<f64>) -> Result<Vec<YearMonth>, GridError> {
+    let n = base.n_months();
+    let (first, last) = (base.date(0), base.date(n.saturating_sub(1)));
+    request
+        .months
+        .iter()
+        .map(|m| {
+            let row = match *m {
+                Month::Last => n.checked_sub(1),
+                Month::Index(i) => Some(i),
+                Month::Date(d) => usize::try_from(d.index() - base.site.from.index()).ok(),
+            };
+            match row {
+                Some(r) if r < n => Ok(base.date(r)),
+                _ => Err(GridError::Input(format!(
+                    "output month {}: the runs' output months are {first} to {last}",
+                    match m {
+                        Month::Date(d) => d.to_string(),
+                        Month::Index(i) => format!("row {i}"),
+                        Month::Last => "last".into(),
+                    }
+                ))),
+            }
+        })
+        .collect()
+}
+
+/// Runs every cell of `source` (or `options.cells`) with data at every draw of `draws`, the
+/// cells' stands made from `stand`, and writes the statistics of `request` to `sink`. Cells
+/// without data are skipped; every cell must be compatible with the first (the same months and
+/// species: the stand's).
+pub fn run(
+    source: &mut dyn GridSource,
+    stand: &Stand,
+    draws: &DrawSet,
+    request: &Request,
+    options: &GridOptions,
+    sink: &mut dyn GridSink,
+) -> Result<Report, GridError> {
+    request.check()?;
+    if draws.is_empty() {
+        return Err(GridError::Input("--draws: no draws".into()));
+    }
+    let n_cells = source.grid().n_cells();
+    let range = options.cells.clone().unwrap_or(0..n_cells);
+    if range.end > n_cells || range.start >= range.end {
+        return Err(GridError::Input(format!("cells {}:{} of a grid of {n_cells} cells", range.start, range.end)));
+    }
+    let block = options.block.max(1);
+    let blocks: Vec<Range<usize>> =
+        (range.start..range.end).step_by(block).map(|s| s..(s + block).min(range.end)).collect();
+
+    // the first cell with data: the runs' structure, the draws and the output months
+    let mut first_block: Option<(usize, Vec<Option<CellData>>)> = None;
+    let mut base = None;
+    for (b, cells) in blocks.iter().enumerate() {
+        let data = source.read(cells.clone())?;
+        if let Some((i, d)) = data.iter().enumerate().find_map(|(i, d)| d.as_ref().map(|d| (i, d))) {
+            base = Some(stand.cell(source.grid(), cells.start + i, d)?.0);
+            first_block = Some((b, data));
+            break;
+        }
+    }
+    let base = base.ok_or_else(|| {
+        GridError::Input(format!(
+            "no cell of the grid has data (cells {}:{}; all masked or NaN)",
+            range.start, range.end
+        ))
+    })?;
+    let resolved = draws.resolve(&base)?;
+    let months = output_months(request, &base)?;
+    let wanted = request.cells(&base);
+    let n_draws = draws.len();
+    let mut layout = OutputLayout::new(source.grid(), range.clone(), request, months);
+    layout.species = base.species.iter().map(|s| s.name.clone()).collect();
+    layout.n_draws = n_draws;
+    if request.every_draw {
+        layout.draws = (0..n_draws).map(|k| draws.id(k)).collect();
+    }
+    layout.metadata = metadata(options, n_draws, &range);
+    sink.begin(&layout)?;
+
+    let mut report = Report { cells: 0, skipped: 0, runs: 0, warnings: Vec::new() };
+    let mut warnings = Warnings::default();
+    let total = range.len();
+    let mut cells_done = 0;
+    let (skip_to, mut kept) = match first_block {
+        Some((b, d)) => (b, Some(d)),
+        None => (0, None),
+    };
+    for (b, cells) in blocks.iter().enumerate() {
+        if b < skip_to {
+            // blocks before the first cell with data have none
+            sink.write(cells.start, &vec![None; cells.len()])?;
+            report.skipped += cells.len();
+            cells_done += cells.len();
+            continue;
+        }
+        let data = match kept.take() {
+            Some(d) if b == skip_to => d,
+            _ => source.read(cells.clone())?,
+        };
+        let grid = source.grid();
+        let mut inputs: Vec<Option<Inputs<f64>>> = Vec::with_capacity(data.len());
+        for (i, d) in data.iter().enumerate() {
+            inputs.push(match d {
+                Some(d) => {
+                    let k = cells.start + i;
+                    let (cell, w) = stand.cell(grid, k, d)?;
+                    warnings.add(w);
+                    Some(cell)
+                }
+                None => None,
+            });
+        }
+        let stats = run_block(&inputs, &resolved, request, &wanted, n_draws, options, |runs_done| {
+            if let Some(p) = options.progress {
+                p(GridProgress { cells_done, cells: total, runs_done: report.runs + runs_done });
+            }
+        })?;
+        let with_data = inputs.iter().filter(|i| i.is_some()).count();
+        report.cells += with_data;
+        report.skipped += inputs.len() - with_data;
+        report.runs += with_data * n_draws;
+        cells_done += cells.len();
+        sink.write(cells.start, &stats)?;
+        if let Some(p) = options.progress {
+            p(GridProgress { cells_done, cells: total, runs_done: report.runs });
+        }
+    }
+    sink.finish()?;
+    report.warnings = warnings.lines();
+    Ok(report)
+}
+
+/// The run's description for the outputs' metadata.
+fn metadata(options: &GridOptions, n_draws: usize, range: &Range<usize>) -> Vec<(String, String)> {
+    let mut out = vec![
+        ("threepg_version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        (
+            "threepg_math".to_string(),
+            match options.batch.kernel {
+                Kernel::Libm => "exact",
+                Kernel::Vector => "fast",
+            }
+            .to_string(),
+        ),
+        ("threepg_draws".to_string(), n_draws.to_string()),
+        ("threepg_cells".to_string(), format!("{}:{}", range.start, range.end)),
+    ];
+    let corrections = options.batch.run_options.corrections;
+    if !corrections.is_empty() {
+        out.push(("threepg_corrections".to_string(), corrections.to_string()));
+    }
+    if options.batch.run_options.first_call {
+        out.push(("threepg_first_call".to_string(), "true".to_string()));
+    }
+    out
+}
+
+/// Runs the cells of one block (those with inputs) at every draw, in groups of cells that can
+/// share lanes (the same soil class), and reduces each cell.
+fn run_block(
+    inputs: &[Option<Inputs<f64>>],
+    resolved: &Resolved,
+    request: &Request,
+    wanted: &[threepg_batch::Cell],
+    n_draws: usize,
+    options: &GridOptions,
+    progress: impl Fn(usize) + Sync,
+) -> Result<Vec<Option<CellStats>>, GridError> {
+    // groups of compatible cells, in order of their first cell
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, cell) in inputs.iter().enumerate() {
+        let Some(cell) = cell else { continue };
+        let fits = |g: &Vec<usize>| inputs[g[0]].as_ref().is_some_and(|r| incompatibility(r, cell).is_none());
+        match groups.iter_mut().find(|g| fits(g)) {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    let mut out: Vec<Option<CellStats>> = vec![None; inputs.len()];
+    let mut done = 0;
+    for group in groups {
+        let failure: Mutex<Option<GridError>> = Mutex::new(None);
+        let cell_of = |i: usize| inputs[group[i / n_draws]].as_ref().expect("grouped cells have inputs");
+        let runs = |i: usize| {
+            let cell = cell_of(i);
+            resolved.apply(cell, i % n_draws).unwrap_or_else(|e| {
+                if let Ok(mut f) = failure.lock() {
+                    f.get_or_insert(e);
+                }
+                cell.clone()
+            })
+        };
+        let report = |d: usize, _: usize| progress(done + d);
+        let batch = BatchOptions { progress: Some(&report), ..options.batch };
+        let reduced = run_reduced(group.len() * n_draws, &runs, wanted, &batch)?;
+        if let Some(e) = failure.into_inner().ok().flatten() {
+            return Err(e);
+        }
+        for (c, &i) in group.iter().enumerate() {
+            out[i] = Some(reduce(request, &reduced, c, n_draws));
+        }
+        done += group.len() * n_draws;
+    }
+    Ok(out)
+}

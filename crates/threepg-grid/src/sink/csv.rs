@@ -1,0 +1,103 @@
+//! The statistics as a CSV table by cell: one row per cell with data, output variable,
+//! species and month: `cell[,x,y],species,variable,date,n,<statistics>[,draw_<id>...]`.
+//! Cells without data have no rows. Numbers are shortest round-trip decimals (R reads them
+//! back exactly).
+
+use super::{GridSink, OutputLayout};
+use crate::{CellStats, GridError};
+use std::io::Write;
+use threepg_io::Num;
+
+/// A CSV table by cell written to `W`.
+pub struct CsvSink<W: Write> {
+    out: W,
+    layout: Option<OutputLayout>,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// A sink writing to `out`.
+    pub fn new(out: W) -> Self {
+        CsvSink { out, layout: None }
+    }
+
+    /// The writer back (after [`GridSink::finish`]).
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn io(e: std::io::Error) -> GridError {
+    GridError::Output(e.to_string())
+}
+
+impl<W: Write> GridSink for CsvSink<W> {
+    fn begin(&mut self, layout: &OutputLayout) -> Result<(), GridError> {
+        let mut header = String::from("cell");
+        if layout.grid.has_coordinates() {
+            header.push_str(",x,y");
+        }
+        header.push_str(",species,variable,date,n");
+        for s in &layout.stats {
+            header.push(',');
+            header.push_str(s);
+        }
+        for d in &layout.draws {
+            header.push_str(&format!(",{}", field(&format!("draw_{d}"))));
+        }
+        writeln!(self.out, "{header}").map_err(io)?;
+        self.layout = Some(layout.clone());
+        Ok(())
+    }
+
+    fn write(&mut self, first: usize, cells: &[Option<CellStats>]) -> Result<(), GridError> {
+        let layout = self.layout.as_ref().ok_or_else(|| GridError::Output("write before begin".into()))?;
+        let n_stats = layout.stats.len();
+        let n_draws = layout.draws.len();
+        let mut line = String::new();
+        for (i, stats) in cells.iter().enumerate() {
+            let Some(stats) = stats else { continue };
+            let k = first + i;
+            let mut head = field(&layout.grid.id(k));
+            if let Some((x, y)) = layout.grid.xy(k) {
+                head.push_str(&format!(",{},{}", Num(x), Num(y)));
+            }
+            for (v, var) in layout.variables.iter().enumerate() {
+                for (t, month) in layout.months.iter().enumerate() {
+                    for (s, species) in layout.species.iter().enumerate() {
+                        let o = layout.output(v, t, s);
+                        line.clear();
+                        line.push_str(&format!(
+                            "{head},{},{},{},{}",
+                            field(species),
+                            var.name(),
+                            month.end_date(),
+                            stats.n[o]
+                        ));
+                        for x in &stats.values[o * n_stats..(o + 1) * n_stats] {
+                            line.push_str(&format!(",{}", Num(*x)));
+                        }
+                        if n_draws > 0 {
+                            for x in &stats.draws[o * n_draws..(o + 1) * n_draws] {
+                                line.push_str(&format!(",{}", Num(*x)));
+                            }
+                        }
+                        writeln!(self.out, "{line}").map_err(io)?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), GridError> {
+        self.out.flush().map_err(io)
+    }
+}

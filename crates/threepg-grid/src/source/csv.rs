@@ -1,0 +1,291 @@
+//! Grids as CSV tables by cell: a cell table (`cell`, optionally `x`, `y` and `mask`, and site
+//! and species values) and a long climate table (`cell, year, month` and the climate
+//! variables). Either may be left out: without the cell table the cells are those of the
+//! climate table, in order of first appearance; without the climate table every cell takes the
+//! stand's climate. Both are read whole (for grids of moderate size; NetCDF is read block by
+//! block).
+
+use super::{checked, GridSource};
+use crate::cell::{CLIMATE_OPTIONAL, CLIMATE_REQUIRED, SITE_VALUES, SPECIES_VALUES};
+use crate::grid::{Coord, Grid, Layout};
+use crate::{CellData, GridError};
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::Path;
+use threepg_core::YearMonth;
+use threepg_io::{Cell, Table};
+
+/// A grid read from CSV tables.
+#[derive(Debug, Clone)]
+pub struct CsvGrid {
+    grid: Grid,
+    /// Per cell: values, or `None` when masked or without climate rows.
+    cells: Vec<Option<CellData>>,
+}
+
+fn input(e: threepg_io::InputError) -> GridError {
+    GridError::Input(e.to_string())
+}
+
+fn at(table: &Table, row: usize, col: usize) -> String {
+    format!("{}, row {}, column `{}`", table.source, table.rows[row].number, table.headers[col])
+}
+
+fn number(table: &Table, row: usize, col: usize) -> Result<f64, GridError> {
+    match &table.rows[row].cells[col] {
+        Cell::Number(v) => Ok(*v),
+        Cell::Empty => Ok(f64::NAN),
+        Cell::Text(t) => Err(GridError::Input(format!("{}: `{t}` is not a number", at(table, row, col)))),
+    }
+}
+
+fn id(table: &Table, row: usize, col: usize) -> Result<String, GridError> {
+    let text = table.rows[row].texts[col].trim().to_string();
+    if text.is_empty() {
+        return Err(GridError::Input(format!("{}: the cell id is empty", at(table, row, col))));
+    }
+    Ok(text)
+}
+
+impl CsvGrid {
+    /// Reads the cell table `cells` and the climate table `climate` (at least one of them).
+    pub fn read(cells: Option<&Path>, climate: Option<&Path>) -> Result<CsvGrid, GridError> {
+        let cells = cells.map(threepg_io::read_csv).transpose().map_err(input)?;
+        let climate = climate.map(threepg_io::read_csv).transpose().map_err(input)?;
+        CsvGrid::from_tables(cells.as_ref(), climate.as_ref())
+    }
+
+    /// The grid of a cell table and a climate table (at least one of them).
+    pub fn from_tables(cells: Option<&Table>, climate: Option<&Table>) -> Result<CsvGrid, GridError> {
+        let mut order: Vec<String> = Vec::new();
+        let mut index: HashMap<String, usize> = HashMap::new();
+        let mut site_names = Vec::new();
+        let mut species_names = Vec::new();
+        let mut site_values: Vec<Vec<f64>> = Vec::new();
+        let mut species_values: Vec<Vec<f64>> = Vec::new();
+        let mut masked: Vec<bool> = Vec::new();
+        let mut xy: Option<(Vec<f64>, Vec<f64>)> = None;
+        if let Some(t) = cells {
+            let col = |name: &str| t.column_index(name);
+            let id_col = col("cell").ok_or_else(|| {
+                GridError::Input(format!("{}: the cell table needs a column `cell` (the cell's id)", t.source))
+            })?;
+            for (c, h) in t.headers.iter().enumerate() {
+                let known = ["cell", "x", "y", "mask"].contains(&h.as_str())
+                    || SITE_VALUES.contains(&h.as_str())
+                    || SPECIES_VALUES.contains(&h.as_str());
+                if !known {
+                    return Err(GridError::Input(format!(
+                        "{}, column {}: `{h}` is not a column of a cell table (cell, x, y, mask, the site values {} \
+                         or the species values {})",
+                        t.source,
+                        c + 1,
+                        SITE_VALUES.join(", "),
+                        SPECIES_VALUES.join(", ")
+                    )));
+                }
+                if t.headers[..c].contains(h) {
+                    return Err(GridError::Input(format!("{}: column `{h}` appears twice", t.source)));
+                }
+            }
+            let site_cols: Vec<(usize, &'static str)> =
+                SITE_VALUES.iter().filter_map(|&n| col(n).map(|c| (c, n))).collect();
+            let species_cols: Vec<(usize, &'static str)> =
+                SPECIES_VALUES.iter().filter_map(|&n| col(n).map(|c| (c, n))).collect();
+            site_names = site_cols.iter().map(|&(_, n)| n).collect();
+            species_names = species_cols.iter().map(|&(_, n)| n).collect();
+            let (x_col, y_col) = (col("x"), col("y"));
+            if x_col.is_some() != y_col.is_some() {
+                return Err(GridError::Input(format!("{}: give both `x` and `y`, or neither", t.source)));
+            }
+            let mut xs = Vec::new();
+            let mut ys = Vec::new();
+            for r in 0..t.rows.len() {
+                let name = id(t, r, id_col)?;
+                if let Some(&first) = index.get(&name) {
+                    return Err(GridError::Input(format!(
+                        "{}: cell `{name}` is given twice (rows {} and {})",
+                        t.source, t.rows[first].number, t.rows[r].number
+                    )));
+                }
+                index.insert(name.clone(), order.len());
+                order.push(name);
+                site_values.push(site_cols.iter().map(|&(c, _)| number(t, r, c)).collect::<Result<_, _>>()?);
+                species_values.push(species_cols.iter().map(|&(c, _)| number(t, r, c)).collect::<Result<_, _>>()?);
+                masked.push(match col("mask") {
+                    Some(c) => {
+                        let m = number(t, r, c)?;
+                        m.is_nan() || m == 0.0
+                    }
+                    None => false,
+                });
+                if let (Some(xc), Some(yc)) = (x_col, y_col) {
+                    xs.push(number(t, r, xc)?);
+                    ys.push(number(t, r, yc)?);
+                }
+            }
+            if x_col.is_some() {
+                xy = Some((xs, ys));
+            }
+        }
+        let (climate_names, months, series) = match climate {
+            Some(t) => {
+                let (names, months, series) = read_climate(t, cells.is_some(), &mut order, &mut index)?;
+                (names, Some(months), Some(series))
+            }
+            None => (Vec::new(), None, None),
+        };
+        if cells.is_none() {
+            site_values = vec![Vec::new(); order.len()];
+            species_values = vec![Vec::new(); order.len()];
+            masked = vec![false; order.len()];
+        }
+        let grid = Grid {
+            layout: Layout::List { ids: order.clone(), xy: xy.map(|(x, y)| (Coord::new("x", x), Coord::new("y", y))) },
+            crs: None,
+            site: site_names,
+            species: species_names,
+            climate: climate_names,
+            months,
+            attributes: Vec::new(),
+        };
+        let mut out = Vec::with_capacity(order.len());
+        let mut series = series;
+        for k in 0..order.len() {
+            let climate = match &mut series {
+                Some(s) => match s[k].take() {
+                    Some(c) => c,
+                    None => {
+                        out.push(None);
+                        continue;
+                    }
+                },
+                None => Vec::new(),
+            };
+            let data = CellData {
+                site: std::mem::take(&mut site_values[k]),
+                species: std::mem::take(&mut species_values[k]),
+                climate,
+            };
+            out.push(if masked[k] { None } else { checked(&grid, k, data)? });
+        }
+        Ok(CsvGrid { grid, cells: out })
+    }
+}
+
+/// A cell's climate while read: its first month, the row of that month, the series.
+type CellSeries = (YearMonth, usize, Vec<Vec<f64>>);
+
+type ClimateColumns = (Vec<&'static str>, (YearMonth, usize), Vec<Option<Vec<Vec<f64>>>>);
+
+/// The long climate table by cell: per cell (in `order`, extended by new cells unless
+/// `fixed`) its series, which must cover the same consecutive months in every cell.
+fn read_climate(
+    t: &Table,
+    fixed: bool,
+    order: &mut Vec<String>,
+    index: &mut HashMap<String, usize>,
+) -> Result<ClimateColumns, GridError> {
+    let col = |name: &str| t.column_index(name);
+    let need = |name: &str| {
+        col(name)
+            .ok_or_else(|| GridError::Input(format!("{}: the climate table by cell needs a column `{name}`", t.source)))
+    };
+    let (id_col, year_col, month_col) = (need("cell")?, need("year")?, need("month")?);
+    for name in CLIMATE_REQUIRED {
+        need(name)?;
+    }
+    for (c, h) in t.headers.iter().enumerate() {
+        if !["cell", "year", "month"].contains(&h.as_str())
+            && !CLIMATE_REQUIRED.contains(&h.as_str())
+            && !CLIMATE_OPTIONAL.contains(&h.as_str())
+        {
+            return Err(GridError::Input(format!(
+                "{}, column {}: `{h}` is not a climate variable ({}, {})",
+                t.source,
+                c + 1,
+                CLIMATE_REQUIRED.join(", "),
+                CLIMATE_OPTIONAL.join(", ")
+            )));
+        }
+    }
+    let names: Vec<&'static str> =
+        CLIMATE_REQUIRED.iter().chain(CLIMATE_OPTIONAL.iter()).copied().filter(|n| col(n).is_some()).collect();
+    let cols: Vec<usize> = names.iter().map(|n| col(n).unwrap_or_default()).collect();
+    // per cell: (first month, its row, values per variable)
+    let mut per_cell: Vec<Option<CellSeries>> = vec![None; order.len()];
+    for r in 0..t.rows.len() {
+        let name = id(t, r, id_col)?;
+        let k = match index.get(&name) {
+            Some(&k) => k,
+            None if fixed => {
+                return Err(GridError::Input(format!("{}: cell `{name}` is not in the cell table", at(t, r, id_col))))
+            }
+            None => {
+                index.insert(name.clone(), order.len());
+                order.push(name);
+                per_cell.push(None);
+                order.len() - 1
+            }
+        };
+        let year = number(t, r, year_col)?;
+        let month = number(t, r, month_col)?;
+        let ym = (year.fract() == 0.0 && month.fract() == 0.0 && (1.0..=12.0).contains(&month) && year >= 1.0)
+            .then(|| YearMonth::new(year as i32, month as u32))
+            .ok_or_else(|| {
+                GridError::Input(format!("{}: `{}`-`{}` is not a year and month", at(t, r, year_col), year, month))
+            })?;
+        let values: Vec<f64> = cols.iter().map(|&c| number(t, r, c)).collect::<Result<_, _>>()?;
+        match &mut per_cell[k] {
+            None => per_cell[k] = Some((ym, r, values.into_iter().map(|v| vec![v]).collect())),
+            Some((first, _, series)) => {
+                let expected = first.plus(series[0].len() as i64);
+                if ym != expected {
+                    return Err(GridError::Input(format!(
+                        "{}: cell `{}` has {ym} after {}: each cell's months must follow one another without gaps",
+                        at(t, r, year_col),
+                        order[k],
+                        expected.plus(-1)
+                    )));
+                }
+                for (s, v) in series.iter_mut().zip(values) {
+                    s.push(v);
+                }
+            }
+        }
+    }
+    let mut axis: Option<(YearMonth, usize, usize)> = None;
+    let mut out = Vec::with_capacity(order.len());
+    for (k, c) in per_cell.into_iter().enumerate() {
+        match c {
+            None => out.push(None),
+            Some((first, row, series)) => {
+                let n = series[0].len();
+                match axis {
+                    None => axis = Some((first, n, k)),
+                    Some((f0, n0, k0)) if (f0, n0) != (first, n) => {
+                        return Err(GridError::Input(format!(
+                            "{}: cell `{}` has climate from {first} for {n} months, but cell `{}` from {f0} for {n0} \
+                             months (row {}): every cell needs the same months",
+                            t.source, order[k], order[k0], t.rows[row].number
+                        )))
+                    }
+                    Some(_) => {}
+                }
+                out.push(Some(series));
+            }
+        }
+    }
+    let (first, n, _) = axis.ok_or_else(|| GridError::Input(format!("{}: the climate table has no rows", t.source)))?;
+    Ok((names, (first, n), out))
+}
+
+impl GridSource for CsvGrid {
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    fn read(&mut self, cells: Range<usize>) -> Result<Vec<Option<CellData>>, GridError> {
+        Ok(self.cells[cells].to_vec())
+    }
+}
