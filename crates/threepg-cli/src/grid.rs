@@ -29,6 +29,15 @@ pub struct GridArgs {
     /// the stand's climate.csv.
     #[arg(long, value_name = "FILE")]
     climate: Option<PathBuf>,
+    /// The grid as CF NetCDF (repeatable: the variables of several files are joined): climate
+    /// `(time, y, x)` or `(time, cell)`, site and species values `(y, x)` or `(cell)`, an
+    /// optional `mask`, named as r3PG's columns. Needs a threepg built with `--features netcdf`.
+    #[arg(long = "grid", value_name = "FILE.nc")]
+    grid: Vec<PathBuf>,
+    /// Write the grid's inputs (the synthetic grid with --example, or the tables by cell) as a
+    /// NetCDF file that --grid reads, and stop.
+    #[arg(long, value_name = "FILE.nc")]
+    write_grid: Option<PathBuf>,
     /// Parameter draws: the draws.csv of `threepg calibrate`, or a parameter-set table as
     /// `threepg run --parameter-sets` reads it. Without it, each cell runs once, with the
     /// stand's parameters (the synthetic grid's illustrative draws with --example).
@@ -58,8 +67,9 @@ pub struct GridArgs {
     /// Cells read and run together (memory is bounded by one block).
     #[arg(long, default_value_t = 256)]
     block: usize,
-    /// The table by cell `cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd` (.csv; default:
-    /// standard output).
+    /// The results: a `.nc` file (CF NetCDF on the grid: VAR(time, species, quantile, y, x),
+    /// VAR_mean, VAR_sd, VAR_n, VAR_draws), or else the table by cell
+    /// `cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd` (default: standard output).
     #[arg(long, short)]
     output: Option<PathBuf>,
     /// With --example: the full synthetic grid (18,745 forest cells) instead of every 8th row
@@ -121,6 +131,59 @@ fn grid_error(e: threepg_grid::GridError) -> Failure {
     }
 }
 
+#[cfg(feature = "netcdf")]
+fn open_netcdf(paths: &[PathBuf]) -> Result<Box<dyn GridSource>, Failure> {
+    let paths: Vec<&std::path::Path> = paths.iter().map(PathBuf::as_path).collect();
+    Ok(Box::new(threepg_grid::source::netcdf::NetcdfGrid::open(&paths).map_err(grid_error)?))
+}
+
+#[cfg(feature = "netcdf")]
+fn run_netcdf(
+    source: &mut dyn GridSource,
+    stand: &Stand,
+    draws: &DrawSet,
+    request: &Request,
+    options: &GridOptions,
+    path: &std::path::Path,
+) -> Result<threepg_grid::Report, Failure> {
+    let mut sink = threepg_grid::sink::netcdf::NetcdfSink::new(path);
+    threepg_grid::run(source, stand, draws, request, options, &mut sink).map_err(grid_error)
+}
+
+#[cfg(feature = "netcdf")]
+fn write_netcdf_grid(source: &mut dyn GridSource, path: &std::path::Path, mut outs: Outputs) -> Result<(), Failure> {
+    let out = outs.add(path)?;
+    threepg_grid::source::netcdf::write_grid(source, outs.path(out)).map_err(grid_error)?;
+    eprintln!("written: {} ({} cells)", path.display(), source.grid().n_cells());
+    outs.commit()
+}
+
+#[cfg(not(feature = "netcdf"))]
+const NO_NETCDF: &str = "this threepg was built without NetCDF: build it with `cargo build --release -p threepg-cli \
+    --features netcdf` (needs the netCDF-C library; Debian: apt-get install libnetcdf-dev)";
+
+#[cfg(not(feature = "netcdf"))]
+fn open_netcdf(_: &[PathBuf]) -> Result<Box<dyn GridSource>, Failure> {
+    Err(Failure::input(format!("--grid: {NO_NETCDF}")))
+}
+
+#[cfg(not(feature = "netcdf"))]
+fn run_netcdf(
+    _: &mut dyn GridSource,
+    _: &Stand,
+    _: &DrawSet,
+    _: &Request,
+    _: &GridOptions,
+    _: &std::path::Path,
+) -> Result<threepg_grid::Report, Failure> {
+    Err(Failure::input(format!("--output .nc: {NO_NETCDF}")))
+}
+
+#[cfg(not(feature = "netcdf"))]
+fn write_netcdf_grid(_: &mut dyn GridSource, _: &std::path::Path, _: Outputs) -> Result<(), Failure> {
+    Err(Failure::input(format!("--write-grid: {NO_NETCDF}")))
+}
+
 /// Runs `threepg grid`.
 pub fn execute(args: &GridArgs) -> Result<(), Failure> {
     let run_options = args.input.run_options()?;
@@ -133,26 +196,37 @@ pub fn execute(args: &GridArgs) -> Result<(), Failure> {
     };
     request.check().map_err(grid_error)?;
     let mut outs = Outputs::new();
+    let files = !args.grid.is_empty() || args.cells.is_some() || args.climate.is_some();
+    if !args.grid.is_empty() && (args.cells.is_some() || args.climate.is_some()) {
+        return Err(Failure::input(
+            "give the grid as NetCDF (--grid) or as tables by cell (--cells, --climate), not both",
+        ));
+    }
+    let mut source: Box<dyn GridSource> = if !args.grid.is_empty() {
+        open_netcdf(&args.grid)?
+    } else if files {
+        Box::new(CsvGrid::read(args.cells.as_deref(), args.climate.as_deref()).map_err(grid_error)?)
+    } else if args.input.example {
+        Box::new(synthetic::Synthetic::swiss(if args.full { 1 } else { 8 }))
+    } else {
+        return Err(Failure::input(
+            "give the grid: --grid FILE.nc, or --cells (site values by cell) and/or --climate (climate by cell)",
+        ));
+    };
+    if let Some(path) = &args.write_grid {
+        return write_netcdf_grid(source.as_mut(), path, outs);
+    }
     let table = crate::file_output(&args.output).map(|p| outs.add(p)).transpose()?;
-    let (mut source, mut stand, draws): (Box<dyn GridSource>, Stand, DrawSet) = if args.input.example {
-        if args.cells.is_some() || args.climate.is_some() {
-            return Err(Failure::input("--example runs the synthetic grid: leave out --cells and --climate"));
-        }
+    let (mut stand, draws) = if args.input.example {
         let draws = match &args.draws {
             Some(p) => DrawSet::read(p, args.n).map_err(grid_error)?,
             None => synthetic::draws(args.example_draws),
         };
-        (Box::new(synthetic::Synthetic::swiss(if args.full { 1 } else { 8 })), synthetic::stand(), draws)
+        (synthetic::stand(), draws)
     } else {
         let Some(path) = args.input.input.as_deref() else {
             return Err(Failure::input("give the stand folder or workbook (INPUT), or --example"));
         };
-        if args.cells.is_none() && args.climate.is_none() {
-            return Err(Failure::input(
-                "give the grid: --cells (site values by cell) and/or --climate (climate by cell)",
-            ));
-        }
-        let source = CsvGrid::read(args.cells.as_deref(), args.climate.as_deref()).map_err(grid_error)?;
         let stand = Stand::read(path).map_err(grid_error)?;
         let draws = match &args.draws {
             Some(p) => DrawSet::read(p, args.n).map_err(grid_error)?,
@@ -160,7 +234,7 @@ pub fn execute(args: &GridArgs) -> Result<(), Failure> {
                 DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).map_err(Failure::internal)?)
             }
         };
-        (Box::new(source), stand, draws)
+        (stand, draws)
     };
     stand.settings = apply_settings(stand.settings, args.input.settings.as_deref())?;
     stand.prepare.replay_past_thinnings = args.input.replay_past_thinnings;
@@ -183,7 +257,9 @@ pub fn execute(args: &GridArgs) -> Result<(), Failure> {
     let bar = Progress::new(0);
     let progress = |p: threepg_grid::GridProgress| bar.update_of(p.cells_done, p.cells);
     let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress) };
+    let netcdf = args.output.as_deref().is_some_and(|p| p.extension().is_some_and(|e| e == "nc"));
     let report = match table {
+        Some(t) if netcdf => run_netcdf(source.as_mut(), &stand, &draws, &request, &options, outs.path(t))?,
         Some(t) => {
             let file = std::fs::File::create(outs.path(t))
                 .map_err(|e| Failure::input(format!("{}: {}", outs.shown(t).display(), crate::files::describe(&e))))?;

@@ -54,3 +54,36 @@ fn posterior_draws_and_bad_options() {
     let o = threepg(&["grid", "--example", "-o", "/nonexistent/dir/x.csv"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// NetCDF through the command line: the demo grid written with --write-grid and read back with
+/// --grid gives the in-memory grid's table byte for byte, and a .nc output is written.
+#[cfg(feature = "netcdf")]
+#[test]
+fn netcdf_grids_round_trip_through_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let nc = dir.path().join("demo.nc");
+    let o = threepg(&["grid", "--example", "--write-grid", s(&nc)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let args = ["grid", "--example", "--example-draws", "3", "--slice", "200:700"];
+    let memory = threepg(&args);
+    let mut from_file = args.to_vec();
+    from_file.extend(["--grid", s(&nc)]);
+    let file = threepg(&from_file);
+    assert!(file.status.success(), "{}", stderr(&file));
+    assert!(stdout(&memory) == stdout(&file));
+    let out = dir.path().join("out.nc");
+    let mut to_nc = from_file.clone();
+    to_nc.extend(["-o", s(&out)]);
+    let o = threepg(&to_nc);
+    assert!(o.status.success() && out.is_file(), "{}", stderr(&o));
+    let o = threepg(&["grid", "--example", "--grid", s(&dir.path().join("none.nc"))]);
+    assert_input_error(&o, &["none.nc: cannot open as NetCDF"]);
+}
+
+#[cfg(not(feature = "netcdf"))]
+#[test]
+fn without_the_netcdf_feature_netcdf_is_a_clear_error() {
+    let o = threepg(&["grid", "--example", "-o", "x.nc"]);
+    assert_input_error(&o, &["built without NetCDF", "--features netcdf", "libnetcdf-dev"]);
+    assert!(!std::path::Path::new("x.nc").exists());
+}

@@ -7,7 +7,8 @@
 //! - [`Grid`]: the cells (a regular `y × x` grid with its coordinates and CRS, or a list of
 //!   cells), which site, species and climate values they carry, and the climate's months.
 //! - [`GridSource`]: reads the values of a block of cells (CSV tables by cell in
-//!   [`source::csv`], the synthetic Swiss-like grid in [`synthetic`]). A cell with no data (NaN, a fill value, a mask) is
+//!   [`source::csv`], CF NetCDF in `source::netcdf` with the `netcdf` feature, the synthetic
+//!   Swiss-like grid in [`synthetic`]). A cell with no data (NaN, a fill value, a mask) is
 //!   skipped and stays empty in the output.
 //! - [`Stand`]: the stand folder's tables (settings, species, parameters, thinnings and the
 //!   values that no cell overrides). Each cell's tables are the stand's with the cell's values
@@ -16,7 +17,7 @@
 //! - [`DrawSet`]: the parameter draws applied to every cell.
 //! - [`run`]: block by block, the cells' runs on the batch engine's lanes and threads, reduced
 //!   per cell ([`Request`], [`CellStats`]) and handed to a [`GridSink`] as each block completes
-//!   (CSV in [`sink::csv`]). Memory is bounded by one block.
+//!   (CSV in [`sink::csv`], NetCDF in `sink::netcdf`). Memory is bounded by one block.
 //!
 //! Results do not depend on the block size, the thread count, the lane width or a slice of
 //! the cells run alone (`cells`): each run is computed as it would be alone, and the reduction
@@ -24,6 +25,7 @@
 #![warn(missing_docs)]
 
 mod cell;
+pub mod cf;
 mod draws;
 mod grid;
 mod runner;

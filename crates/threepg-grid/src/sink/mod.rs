@@ -1,6 +1,8 @@
 //! Where the cells' statistics go: a [`GridSink`] receives them block by block, in cell order.
 
 pub mod csv;
+#[cfg(feature = "netcdf")]
+pub mod netcdf;
 
 use crate::{CellStats, Grid, GridError, Request};
 use std::ops::Range;

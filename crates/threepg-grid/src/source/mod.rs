@@ -1,6 +1,8 @@
 //! Where the cells' values come from: a [`GridSource`] reads blocks of cells.
 
 pub mod csv;
+#[cfg(feature = "netcdf")]
+pub mod netcdf;
 
 use crate::{CellData, Grid, GridError};
 use std::ops::Range;
