@@ -4,6 +4,7 @@
 
 use crate::batch::{Math, Progress};
 use crate::files::{write_stdout, Outputs};
+use crate::grid_map::MapCollector;
 use crate::{apply_settings, Failure, InputArgs};
 use clap::Args;
 use std::path::PathBuf;
@@ -11,8 +12,9 @@ use std::time::Instant;
 use threepg_batch::{BatchOptions, Kernel, Month};
 use threepg_core::{Var, YearMonth};
 use threepg_grid::sink::csv::CsvSink;
+use threepg_grid::sink::Tee;
 use threepg_grid::source::csv::CsvGrid;
-use threepg_grid::{synthetic, DrawSet, GridOptions, GridSource, Request, Stand};
+use threepg_grid::{synthetic, DrawSet, GridOptions, GridSink, GridSource, Request, Stand};
 
 /// `threepg grid`'s arguments.
 #[derive(Args)]
@@ -72,6 +74,10 @@ pub struct GridArgs {
     /// `cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd` (default: standard output).
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// A map (.png or .svg) of the first variable, species and month: the median over the draws
+    /// and the width of the interval between the first and last quantiles.
+    #[arg(long, value_name = "FILE")]
+    map: Option<PathBuf>,
     /// With --example: the full synthetic grid (18,745 forest cells) instead of every 8th row
     /// and column of it.
     #[arg(long, requires = "example")]
@@ -138,16 +144,8 @@ fn open_netcdf(paths: &[PathBuf]) -> Result<Box<dyn GridSource>, Failure> {
 }
 
 #[cfg(feature = "netcdf")]
-fn run_netcdf(
-    source: &mut dyn GridSource,
-    stand: &Stand,
-    draws: &DrawSet,
-    request: &Request,
-    options: &GridOptions,
-    path: &std::path::Path,
-) -> Result<threepg_grid::Report, Failure> {
-    let mut sink = threepg_grid::sink::netcdf::NetcdfSink::new(path);
-    threepg_grid::run(source, stand, draws, request, options, &mut sink).map_err(grid_error)
+fn netcdf_sink(path: &std::path::Path) -> Result<Box<dyn GridSink>, Failure> {
+    Ok(Box::new(threepg_grid::sink::netcdf::NetcdfSink::new(path)))
 }
 
 #[cfg(feature = "netcdf")]
@@ -168,14 +166,7 @@ fn open_netcdf(_: &[PathBuf]) -> Result<Box<dyn GridSource>, Failure> {
 }
 
 #[cfg(not(feature = "netcdf"))]
-fn run_netcdf(
-    _: &mut dyn GridSource,
-    _: &Stand,
-    _: &DrawSet,
-    _: &Request,
-    _: &GridOptions,
-    _: &std::path::Path,
-) -> Result<threepg_grid::Report, Failure> {
+fn netcdf_sink(_: &std::path::Path) -> Result<Box<dyn GridSink>, Failure> {
     Err(Failure::input(format!("--output .nc: {NO_NETCDF}")))
 }
 
@@ -216,7 +207,12 @@ pub fn execute(args: &GridArgs) -> Result<(), Failure> {
     if let Some(path) = &args.write_grid {
         return write_netcdf_grid(source.as_mut(), path, outs);
     }
+    if let Some(p) = &args.map {
+        crate::check_plot_path(p)?;
+    }
     let table = crate::file_output(&args.output).map(|p| outs.add(p)).transpose()?;
+    let picture = args.map.as_deref().map(|p| outs.add(p)).transpose()?;
+    let mut map = picture.map(|_| MapCollector::default());
     let (mut stand, draws) = if args.input.example {
         let draws = match &args.draws {
             Some(p) => DrawSet::read(p, args.n).map_err(grid_error)?,
@@ -258,23 +254,31 @@ pub fn execute(args: &GridArgs) -> Result<(), Failure> {
     let progress = |p: threepg_grid::GridProgress| bar.update_of(p.cells_done, p.cells);
     let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress) };
     let netcdf = args.output.as_deref().is_some_and(|p| p.extension().is_some_and(|e| e == "nc"));
+    let mut run = |sink: &mut dyn GridSink| -> Result<threepg_grid::Report, Failure> {
+        let mut sinks: Vec<&mut dyn GridSink> = vec![sink];
+        if let Some(m) = map.as_mut() {
+            sinks.push(m);
+        }
+        threepg_grid::run(source.as_mut(), &stand, &draws, &request, &options, &mut Tee(sinks)).map_err(grid_error)
+    };
     let report = match table {
-        Some(t) if netcdf => run_netcdf(source.as_mut(), &stand, &draws, &request, &options, outs.path(t))?,
+        Some(t) if netcdf => run(netcdf_sink(outs.path(t))?.as_mut())?,
         Some(t) => {
             let file = std::fs::File::create(outs.path(t))
                 .map_err(|e| Failure::input(format!("{}: {}", outs.shown(t).display(), crate::files::describe(&e))))?;
-            let mut sink = CsvSink::new(std::io::BufWriter::new(file));
-            threepg_grid::run(source.as_mut(), &stand, &draws, &request, &options, &mut sink).map_err(grid_error)?
+            run(&mut CsvSink::new(std::io::BufWriter::new(file)))?
         }
         None => {
             // into memory first, so that a closed pipe is told apart from a failed run
             let mut sink = CsvSink::new(Vec::new());
-            let report = threepg_grid::run(source.as_mut(), &stand, &draws, &request, &options, &mut sink)
-                .map_err(grid_error)?;
+            let report = run(&mut sink)?;
             write_stdout(|w| w.write_all(&sink.into_inner()))?;
             report
         }
     };
+    if let (Some(pic), Some(map)) = (picture, &map) {
+        map.draw(outs.path(pic), outs.shown(pic)).map_err(Failure::input)?;
+    }
     bar.finish();
     for w in &report.warnings {
         eprintln!("warning: {w}");

@@ -11,6 +11,7 @@ mod example;
 mod files;
 mod gradient;
 mod grid;
+mod grid_map;
 mod output;
 mod plot;
 mod predict;

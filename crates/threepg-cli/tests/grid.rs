@@ -87,3 +87,37 @@ fn without_the_netcdf_feature_netcdf_is_a_clear_error() {
     assert_input_error(&o, &["built without NetCDF", "--features netcdf", "libnetcdf-dev"]);
     assert!(!std::path::Path::new("x.nc").exists());
 }
+
+#[test]
+fn the_map_colours_the_cells_from_the_lowest_to_the_highest_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("map.png");
+    let o =
+        threepg(&["grid", "--example", "--example-draws", "5", "--map", s(&png), "-o", s(&dir.path().join("t.csv"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&png).unwrap().to_rgb8();
+    let (w, h) = img.dimensions();
+    // each panel: the colours of viridis' ends (the lowest and the highest cell, and the bar)
+    for panel in 0..2 {
+        let near = |target: [u8; 3]| {
+            (panel * w / 2..(panel + 1) * w / 2)
+                .flat_map(|x| (0..h).map(move |y| (x, y)))
+                .filter(|&(x, y)| {
+                    let p = img.get_pixel(x, y).0;
+                    p.iter().zip(target).all(|(&a, b)| (a as i32 - b as i32).abs() < 30)
+                })
+                .count()
+        };
+        let (dark, yellow, teal) = (near([68, 1, 84]), near([253, 231, 37]), near([33, 145, 140]));
+        assert!(
+            dark > 50 && yellow > 50 && teal > 50,
+            "panel {panel}: {dark} dark, {yellow} yellow, {teal} teal pixels"
+        );
+    }
+    let svg = dir.path().join("map.svg");
+    let o = threepg(&["grid", "--example", "--example-draws", "3", "--map", s(&svg), "--slice", "0:400"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let o = threepg(&["grid", "--example", "--map", s(&dir.path().join("map.jpg"))]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -74,3 +74,20 @@ pub trait GridSink {
     /// Called once after the last block: the output is complete.
     fn finish(&mut self) -> Result<(), GridError>;
 }
+
+/// Several sinks fed the same results (a file and a map, say), in order.
+pub struct Tee<'a>(pub Vec<&'a mut dyn GridSink>);
+
+impl GridSink for Tee<'_> {
+    fn begin(&mut self, layout: &OutputLayout) -> Result<(), GridError> {
+        self.0.iter_mut().try_for_each(|s| s.begin(layout))
+    }
+
+    fn write(&mut self, first: usize, cells: &[Option<CellStats>]) -> Result<(), GridError> {
+        self.0.iter_mut().try_for_each(|s| s.write(first, cells))
+    }
+
+    fn finish(&mut self) -> Result<(), GridError> {
+        self.0.iter_mut().try_for_each(|s| s.finish())
+    }
+}
