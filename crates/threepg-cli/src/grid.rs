@@ -7,6 +7,7 @@ use crate::files::{write_stdout, Outputs};
 use crate::grid_map::MapCollector;
 use crate::{apply_settings, Failure, InputArgs};
 use clap::Args;
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 use threepg_batch::{BatchOptions, Kernel, Month};
@@ -15,6 +16,30 @@ use threepg_grid::sink::csv::CsvSink;
 use threepg_grid::sink::Tee;
 use threepg_grid::source::csv::CsvGrid;
 use threepg_grid::{synthetic, DrawSet, GridOptions, GridSink, GridSource, Request, Stand};
+
+/// `threepg grid`: a run, or `threepg grid merge`.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct GridCommand {
+    #[command(subcommand)]
+    command: Option<GridSub>,
+    #[command(flatten)]
+    run: GridArgs,
+}
+
+#[derive(clap::Subcommand)]
+enum GridSub {
+    /// Join the outputs of `threepg grid --slice` runs (NetCDF, in any order; or tables by
+    /// cell, in the order of their slices) into the output of one run.
+    Merge {
+        /// The joined file (.nc or .csv, as the parts).
+        #[arg(long, short)]
+        output: PathBuf,
+        /// The parts.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+    },
+}
 
 /// `threepg grid`'s arguments.
 #[derive(Args)]
@@ -175,8 +200,47 @@ fn write_netcdf_grid(_: &mut dyn GridSource, _: &std::path::Path, _: Outputs) ->
     Err(Failure::input(format!("--write-grid: {NO_NETCDF}")))
 }
 
-/// Runs `threepg grid`.
-pub fn execute(args: &GridArgs) -> Result<(), Failure> {
+/// Runs `threepg grid` or `threepg grid merge`.
+pub fn execute(command: &GridCommand) -> Result<(), Failure> {
+    match &command.command {
+        Some(GridSub::Merge { output, parts }) => merge(output, parts),
+        None => run_grid(&command.run),
+    }
+}
+
+fn merge(output: &std::path::Path, parts: &[PathBuf]) -> Result<(), Failure> {
+    let mut outs = Outputs::new();
+    let out = outs.add(output)?;
+    if output.extension().is_some_and(|e| e == "nc") {
+        merge_netcdf(parts, outs.path(out))?;
+    } else {
+        let texts = parts
+            .iter()
+            .map(|p| {
+                std::fs::read_to_string(p)
+                    .map(|t| (p.display().to_string(), t))
+                    .map_err(|e| Failure::input(format!("{}: {}", p.display(), crate::files::describe(&e))))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let joined = threepg_grid::sink::csv::merge(&texts).map_err(grid_error)?;
+        outs.write(out, |w| w.write_all(joined.as_bytes()))?;
+    }
+    eprintln!("written: {} ({} parts)", output.display(), parts.len());
+    outs.commit()
+}
+
+#[cfg(feature = "netcdf")]
+fn merge_netcdf(parts: &[PathBuf], out: &std::path::Path) -> Result<(), Failure> {
+    let parts: Vec<&std::path::Path> = parts.iter().map(PathBuf::as_path).collect();
+    threepg_grid::sink::netcdf::merge(&parts, out).map_err(grid_error)
+}
+
+#[cfg(not(feature = "netcdf"))]
+fn merge_netcdf(_: &[PathBuf], _: &std::path::Path) -> Result<(), Failure> {
+    Err(Failure::input(format!("merge .nc: {NO_NETCDF}")))
+}
+
+fn run_grid(args: &GridArgs) -> Result<(), Failure> {
     let run_options = args.input.run_options()?;
     let request = Request {
         variables: parse_variables(&args.variables)?,

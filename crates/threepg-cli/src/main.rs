@@ -57,7 +57,8 @@ Cells without data (mask 0, empty or NA values, no climate rows) are skipped.
 Examples:
   threepg grid --example -o demo.csv                       # the synthetic Swiss-like demo grid
   threepg grid stand/ --cells cells.csv --climate climate.csv --draws cal/draws.csv -o grid.csv
-  threepg grid stand/ --cells cells.csv --slice 0:5000 -o part-0.csv   # one task of many";
+  threepg grid stand/ --cells cells.csv --slice 0:5000 -o part-0.csv   # one task of many
+  threepg grid merge -o all.csv part-0.csv part-1.csv                   # the tasks joined";
 
 #[derive(Subcommand)]
 enum Command {
@@ -167,7 +168,7 @@ tape through the same model); at kinks it is the one-sided derivative of docs/gr
     /// Spatial runs: the stand over a grid of cells (each its own site and climate) at every
     /// parameter draw, and per cell the quantiles, mean and sd of outputs.
     #[command(after_help = GRID_HELP)]
-    Grid(grid::GridArgs),
+    Grid(grid::GridCommand),
     /// Global sensitivity analysis of outputs or the log-likelihood: Morris, Sobol, DGSM (and
     /// their designs and analyses as separate steps).
     Sensitivity {

@@ -76,6 +76,17 @@ fn netcdf_grids_round_trip_through_the_command_line() {
     to_nc.extend(["-o", s(&out)]);
     let o = threepg(&to_nc);
     assert!(o.status.success() && out.is_file(), "{}", stderr(&o));
+    // slices as NetCDF, merged
+    let mut parts = Vec::new();
+    for (i, slice) in ["200:450", "450:700"].iter().enumerate() {
+        let p = dir.path().join(format!("p{i}.nc"));
+        let o = threepg(&["grid", "--example", "--example-draws", "3", "--slice", slice, "-o", s(&p)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        parts.push(p);
+    }
+    let merged = dir.path().join("merged.nc");
+    let o = threepg(&["grid", "merge", "-o", s(&merged), s(&parts[1]), s(&parts[0])]);
+    assert!(o.status.success() && merged.is_file(), "{}", stderr(&o));
     let o = threepg(&["grid", "--example", "--grid", s(&dir.path().join("none.nc"))]);
     assert_input_error(&o, &["none.nc: cannot open as NetCDF"]);
 }
@@ -120,4 +131,28 @@ fn the_map_colours_the_cells_from_the_lowest_to_the_highest_value() {
     assert!(fs::read_to_string(&svg).unwrap().starts_with("<svg"));
     let o = threepg(&["grid", "--example", "--map", s(&dir.path().join("map.jpg"))]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn merge_joins_slices_into_the_one_run_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["grid", "--example", "--example-draws", "3", "--at", "2010-12,last"];
+    let mut whole = args.to_vec();
+    let all = dir.path().join("all.csv");
+    whole.extend(["-o", s(&all)]);
+    assert!(threepg(&whole).status.success());
+    let mut parts = Vec::new();
+    for (i, slice) in ["0:300", "300:900", "900:"].iter().enumerate() {
+        let p = dir.path().join(format!("part{i}.csv"));
+        let mut a = args.to_vec();
+        a.extend(["--slice", slice, "-o", s(&p)]);
+        assert!(threepg(&a).status.success());
+        parts.push(p);
+    }
+    let merged = dir.path().join("merged.csv");
+    let o = threepg(&["grid", "merge", "-o", s(&merged), s(&parts[0]), s(&parts[1]), s(&parts[2])]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(fs::read(&merged).unwrap() == fs::read(&all).unwrap());
+    let o = threepg(&["grid", "merge", "-o", s(&merged), s(&parts[0]), s(&parts[0])]);
+    assert_input_error(&o, &["the slices overlap"]);
 }

@@ -43,6 +43,60 @@ fn netcdf_grids() {
     a_grid_written_as_netcdf_reads_back_to_the_same_runs();
     the_output_opens_in_xarray_with_the_tables_values();
     bad_netcdf_grids_are_errors_naming_the_file_and_variable();
+    merged_slices_are_the_one_run_bit_for_bit();
+}
+
+/// Every variable of a file, as (name, dimensions, values as bits; strings as bytes).
+fn contents(path: &Path) -> Vec<(String, Vec<String>, Vec<u64>)> {
+    let f = netcdf::open(path).unwrap();
+    let mut out: Vec<_> = f
+        .variables()
+        .map(|v| {
+            let dims = v.dimensions().iter().map(|d| format!("{}={}", d.name(), d.len())).collect();
+            let values = match v.vartype() {
+                netcdf::types::NcVariableType::String => {
+                    (0..v.len()).flat_map(|i| v.get_string(i).unwrap().into_bytes()).map(u64::from).collect()
+                }
+                _ if v.dimensions().is_empty() => vec![],
+                _ => v.get_values::<f64, _>(..).unwrap().into_iter().map(f64::to_bits).collect(),
+            };
+            (v.name(), dims, values)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+fn merged_slices_are_the_one_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole.nc");
+    run(&mut Synthetic::swiss(16), &mut NetcdfSink::new(&whole), Some(30..300));
+    let mut parts = Vec::new();
+    for (i, cells) in [(30..111), (111..250), (250..300)].into_iter().enumerate() {
+        let p = dir.path().join(format!("part{i}.nc"));
+        run(&mut Synthetic::swiss(16), &mut NetcdfSink::new(&p), Some(cells));
+        parts.push(p);
+    }
+    let merged = dir.path().join("merged.nc");
+    // in any order
+    let order: Vec<&Path> = vec![&parts[2], &parts[0], &parts[1]];
+    threepg_grid::sink::netcdf::merge(&order, &merged).unwrap();
+    let (a, b) = (contents(&whole), contents(&merged));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x == y, "variable {} differs", x.0);
+    }
+    let f = netcdf::open(&merged).unwrap();
+    assert_eq!(f.attribute("threepg_cells").unwrap().value().unwrap(), netcdf::AttributeValue::Str("30:300".into()));
+    drop(f);
+    // a gap, and an overlap
+    let e = threepg_grid::sink::netcdf::merge(&[&parts[0], &parts[2]], &merged).unwrap_err().to_string();
+    assert!(
+        e.contains("has cells 30:111") && e.contains("cells 250:300") && e.contains("without gaps or overlaps"),
+        "{e}"
+    );
+    let e = threepg_grid::sink::netcdf::merge(&[&parts[0], &parts[0]], &merged).unwrap_err().to_string();
+    assert!(e.contains("without gaps or overlaps"), "{e}");
 }
 
 fn a_grid_written_as_netcdf_reads_back_to_the_same_runs() {

@@ -101,3 +101,38 @@ impl<W: Write> GridSink for CsvSink<W> {
         self.out.flush().map_err(io)
     }
 }
+
+/// Joins tables by cell of `threepg grid --slice` runs (`(name, text)`, in the order of their
+/// slices): the same header, each row once (a cell, species, variable and date in two parts is
+/// an error naming both), the rows one part after the other.
+pub fn merge(parts: &[(String, String)]) -> Result<String, GridError> {
+    let Some((first_name, first)) = parts.first() else {
+        return Err(GridError::Input("no tables to merge".into()));
+    };
+    let header = first.lines().next().unwrap_or_default();
+    if !header.starts_with("cell,") {
+        return Err(GridError::Input(format!("{first_name}: not a table of `threepg grid` (its header: `{header}`)")));
+    }
+    let key_columns = header.split(',').position(|c| c == "date").map_or(0, |d| d + 1);
+    let mut seen: std::collections::HashMap<String, &str> = std::collections::HashMap::new();
+    let mut out = format!("{header}\n");
+    for (name, text) in parts {
+        let mut lines = text.lines();
+        if lines.next() != Some(header) {
+            return Err(GridError::Input(format!(
+                "{name}: its header differs from {first_name}'s: the tables are not slices of one grid run"
+            )));
+        }
+        for line in lines.filter(|l| !l.is_empty()) {
+            let key: String = line.splitn(key_columns + 1, ',').take(key_columns).collect::<Vec<_>>().join(",");
+            if let Some(other) = seen.insert(key.clone(), name) {
+                return Err(GridError::Input(format!(
+                    "the row of `{key}` is in {other} and in {name}: the slices overlap"
+                )));
+            }
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Ok(out)
+}

@@ -270,3 +270,173 @@ impl GridSink for NetcdfSink {
         Ok(())
     }
 }
+
+/// The `threepg_cells` slice `START:END` of a grid output.
+fn slice_of(f: &netcdf::File, path: &Path) -> Result<(usize, usize), GridError> {
+    let text = f.attribute("threepg_cells").and_then(|a| a.value().ok()).and_then(|v| match v {
+        AttributeValue::Str(s) => Some(s),
+        _ => None,
+    });
+    let parsed = text.as_deref().and_then(|t| {
+        let (a, b) = t.split_once(':')?;
+        Some((a.parse().ok()?, b.parse().ok()?))
+    });
+    parsed.ok_or_else(|| {
+        GridError::Input(format!("{}: not an output of `threepg grid` (no threepg_cells attribute)", path.display()))
+    })
+}
+
+/// The values of variable `name` of `f` as doubles (numbers) or texts (strings).
+enum Values {
+    Numbers(Vec<f64>, bool),
+    Texts(Vec<String>),
+}
+
+fn read_values(v: &netcdf::Variable) -> Result<Values, netcdf::Error> {
+    use netcdf::types::{IntType, NcVariableType as T};
+    Ok(match v.vartype() {
+        T::String => Values::Texts((0..v.len()).map(|i| v.get_string(i)).collect::<Result<_, _>>()?),
+        T::Int(IntType::I32) => Values::Numbers(v.get_values::<f64, _>(..)?, true),
+        _ => Values::Numbers(v.get_values::<f64, _>(..)?, false),
+    })
+}
+
+/// Joins the outputs of `threepg grid --slice` runs (`parts`, in any order; their slices must
+/// follow one another without gaps or overlaps) into one file `out`: the values of every cell
+/// from the part that ran it, everything else from the first part. The result has the values
+/// of one run over the joined slices, bit for bit.
+pub fn merge(parts: &[&Path], out: &Path) -> Result<(), GridError> {
+    fn err(p: &Path) -> impl Fn(netcdf::Error) -> GridError + '_ {
+        move |e| GridError::Input(format!("{}: {e}", p.display()))
+    }
+    let mut files = Vec::new();
+    for p in parts {
+        let f =
+            netcdf::open(p).map_err(|e| GridError::Input(format!("{}: cannot open as NetCDF: {e}", p.display())))?;
+        let slice = slice_of(&f, p)?;
+        files.push((slice, *p, f));
+    }
+    files.sort_by_key(|x| x.0);
+    let Some(((start, _), first_path, first)) = files.first() else {
+        return Err(GridError::Input("no files to merge".into()));
+    };
+    for w in files.windows(2) {
+        if w[1].0 .0 != w[0].0 .1 {
+            return Err(GridError::Input(format!(
+                "{} has cells {}:{} and {} cells {}:{}: the slices must follow one another without gaps or overlaps",
+                w[0].1.display(),
+                w[0].0 .0,
+                w[0].0 .1,
+                w[1].1.display(),
+                w[1].0 .0,
+                w[1].0 .1
+            )));
+        }
+    }
+    let end = files.last().map_or(0, |x| x.0 .1);
+    let shape = |f: &netcdf::File| -> Vec<(String, usize, Vec<(String, usize)>)> {
+        f.variables()
+            .map(|v| (v.name(), v.len(), v.dimensions().iter().map(|d| (d.name(), d.len())).collect()))
+            .collect()
+    };
+    let reference = shape(first);
+    for (_, p, f) in &files[1..] {
+        if shape(f) != reference {
+            return Err(GridError::Input(format!(
+                "{} and {} hold different variables or dimensions: they are not slices of one grid run",
+                first_path.display(),
+                p.display()
+            )));
+        }
+    }
+    // the grid's dimensions: those after time, species and the statistic of a count variable
+    let count = reference
+        .iter()
+        .find(|(name, _, _)| name.ends_with("_n"))
+        .ok_or_else(|| GridError::Input(format!("{}: not an output of `threepg grid`", first_path.display())))?;
+    let spatial: Vec<(String, usize)> = count.2[2..].to_vec();
+    let n_cells: usize = spatial.iter().map(|d| d.1).product();
+    let w = err(out);
+    let mut o = netcdf::create(out).map_err(&w)?;
+    for d in first.dimensions() {
+        o.add_dimension(&d.name(), d.len()).map_err(&w)?;
+    }
+    for a in first.attributes() {
+        let value = if a.name() == "threepg_cells" {
+            AttributeValue::Str(format!("{start}:{end}"))
+        } else {
+            a.value().map_err(err(first_path))?
+        };
+        o.add_attribute(a.name(), value).map_err(&w)?;
+    }
+    for v in first.variables() {
+        let name = v.name();
+        let dims: Vec<String> = v.dimensions().iter().map(|d| d.name()).collect();
+        let dims: Vec<&str> = dims.iter().map(String::as_str).collect();
+        let per_cell = dims.len() >= spatial.len()
+            && dims[dims.len() - spatial.len()..].iter().zip(&spatial).all(|(a, b)| *a == b.0)
+            && !spatial.iter().any(|s| s.0 == name);
+        match read_values(&v).map_err(err(first_path))? {
+            Values::Texts(texts) => {
+                let mut nv = o.add_string_variable(&name, &dims).map_err(&w)?;
+                for a in v.attributes() {
+                    nv.put_attribute(a.name(), a.value().map_err(err(first_path))?).map_err(&w)?;
+                }
+                for (i, t) in texts.iter().enumerate() {
+                    nv.put_string(t, i).map_err(&w)?;
+                }
+            }
+            Values::Numbers(mut values, int) => {
+                if per_cell {
+                    for ((a, b), p, f) in &files {
+                        let part = f.variable(&name).expect("same variables");
+                        let Values::Numbers(theirs, _) = read_values(&part).map_err(err(p))? else { unreachable!() };
+                        for (i, x) in theirs.into_iter().enumerate() {
+                            if (*a..*b).contains(&(i % n_cells)) {
+                                values[i] = x;
+                            }
+                        }
+                    }
+                }
+                let fill = v.attribute_value("_FillValue").and_then(|r| r.ok());
+                if int {
+                    let mut nv = o.add_variable::<i32>(&name, &dims).map_err(&w)?;
+                    if let Some(f) = fill.and_then(|f| attr_number(&f)) {
+                        nv.set_fill_value(f as i32).map_err(&w)?;
+                    }
+                    copy_attributes(&v, &mut nv).map_err(&w)?;
+                    let ints: Vec<i32> = values.iter().map(|&x| x as i32).collect();
+                    nv.put_values(&ints, ..).map_err(&w)?;
+                } else {
+                    let mut nv = o.add_variable::<f64>(&name, &dims).map_err(&w)?;
+                    if let Some(f) = fill.and_then(|f| attr_number(&f)) {
+                        nv.set_fill_value(f).map_err(&w)?;
+                    }
+                    copy_attributes(&v, &mut nv).map_err(&w)?;
+                    if !dims.is_empty() {
+                        nv.put_values(&values, ..).map_err(&w)?;
+                    }
+                }
+            }
+        }
+    }
+    o.close().map_err(&w)
+}
+
+fn attr_number(v: &AttributeValue) -> Option<f64> {
+    match v {
+        AttributeValue::Double(x) => Some(*x),
+        AttributeValue::Float(x) => Some(*x as f64),
+        AttributeValue::Int(x) => Some(*x as f64),
+        _ => None,
+    }
+}
+
+fn copy_attributes(from: &netcdf::Variable, to: &mut netcdf::VariableMut) -> Result<(), netcdf::Error> {
+    for a in from.attributes() {
+        if a.name() != "_FillValue" {
+            to.put_attribute(a.name(), a.value()?)?;
+        }
+    }
+    Ok(())
+}
