@@ -13,6 +13,7 @@ use std::time::Instant;
 use threepg_batch::{BatchOptions, Kernel, Month};
 use threepg_core::{Var, YearMonth};
 use threepg_grid::sink::csv::CsvSink;
+use threepg_grid::sink::geotiff::GeoTiffSink;
 use threepg_grid::sink::Tee;
 use threepg_grid::source::csv::CsvGrid;
 use threepg_grid::{synthetic, DrawSet, GridOptions, GridSink, GridSource, Request, Stand};
@@ -95,7 +96,9 @@ pub struct GridArgs {
     #[arg(long, default_value_t = 256)]
     block: usize,
     /// The results: a `.nc` file (CF NetCDF on the grid: VAR(time, species, quantile, y, x),
-    /// VAR_mean, VAR_sd, VAR_n, VAR_draws), or else the table by cell
+    /// VAR_mean, VAR_sd, VAR_n, VAR_draws), `.tif` (GeoTIFF rasters of a regular grid with an
+    /// EPSG code, a band per statistic; with several outputs one file each, FILE_VAR_YYYY-MM.tif),
+    /// or else the table by cell
     /// `cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd` (default: standard output).
     #[arg(long, short)]
     output: Option<PathBuf>,
@@ -274,7 +277,12 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
     if let Some(p) = &args.map {
         crate::check_plot_path(p)?;
     }
-    let table = crate::file_output(&args.output).map(|p| outs.add(p)).transpose()?;
+    let geotiff = args.output.as_deref().filter(|p| {
+        p.extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+    });
+    let table = crate::file_output(&args.output).filter(|_| geotiff.is_none()).map(|p| outs.add(p)).transpose()?;
     let picture = args.map.as_deref().map(|p| outs.add(p)).transpose()?;
     let mut map = picture.map(|_| MapCollector::default());
     let (mut stand, draws) = if args.input.example {
@@ -325,7 +333,9 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         }
         threepg_grid::run(source.as_mut(), &stand, &draws, &request, &options, &mut Tee(sinks)).map_err(grid_error)
     };
+    let mut rasters = GeoTiffSink::default();
     let report = match table {
+        None if geotiff.is_some() => run(&mut rasters)?,
         Some(t) if netcdf => run(netcdf_sink(outs.path(t))?.as_mut())?,
         Some(t) => {
             let file = std::fs::File::create(outs.path(t))
@@ -340,6 +350,21 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
             report
         }
     };
+    if let Some(path) = geotiff {
+        // one file per output: PATH itself for one, else PATH's stem and the output's name
+        let files = rasters.files().map_err(grid_error)?;
+        let single = files.len() == 1;
+        for (name, bytes) in files {
+            let target = if single {
+                path.to_path_buf()
+            } else {
+                let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("grid");
+                path.with_file_name(format!("{stem}_{name}.tif"))
+            };
+            let out = outs.add(&target)?;
+            outs.write(out, |w| w.write_all(&bytes))?;
+        }
+    }
     if let (Some(pic), Some(map)) = (picture, &map) {
         map.draw(outs.path(pic), outs.shown(pic)).map_err(Failure::input)?;
     }

@@ -156,3 +156,30 @@ fn merge_joins_slices_into_the_one_run_table() {
     let o = threepg(&["grid", "merge", "-o", s(&merged), s(&parts[0]), s(&parts[0])]);
     assert_input_error(&o, &["the slices overlap"]);
 }
+
+#[test]
+fn geotiff_output_writes_one_file_per_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("median.tif");
+    let o = threepg(&["grid", "--example", "--example-draws", "3", "-o", s(&one)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(fs::read(&one).unwrap().starts_with(b"II*\0"));
+    let many = dir.path().join("g.tif");
+    let o = threepg(&[
+        "grid",
+        "--example",
+        "--example-draws",
+        "3",
+        "--variables",
+        "biom_stem,dbh",
+        "--at",
+        "2010-12,last",
+        "-o",
+        s(&many),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["g_biom_stem_2010-12.tif", "g_biom_stem_2027-12.tif", "g_dbh_2010-12.tif", "g_dbh_2027-12.tif"] {
+        assert!(dir.path().join(name).is_file(), "{name}");
+    }
+    assert!(!many.exists());
+}

@@ -1,6 +1,7 @@
 //! Where the cells' statistics go: a [`GridSink`] receives them block by block, in cell order.
 
 pub mod csv;
+pub mod geotiff;
 #[cfg(feature = "netcdf")]
 pub mod netcdf;
 
