@@ -41,12 +41,26 @@ pub(crate) struct Progress {
 
 impl Progress {
     pub(crate) fn new(total: usize) -> Self {
+        Progress::with_template(total, "{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, {eta} left)")
+    }
+
+    /// A bar counting `unit` (`cells`), with a message after it ([`Progress::message`]).
+    pub(crate) fn counting(total: usize, unit: &str) -> Self {
+        Progress::with_template(
+            total,
+            &format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{eta}} left, {{msg}})"),
+        )
+    }
+
+    fn with_template(total: usize, template: &str) -> Self {
         let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden());
-        bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, {eta} left)")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
+        bar.set_style(ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()));
         Progress { bar, start: Instant::now(), show: std::io::stderr().is_terminal() }
+    }
+
+    /// The message after the bar (e.g. a rate).
+    pub(crate) fn message(&self, text: String) {
+        self.bar.set_message(text);
     }
 
     pub(crate) fn update(&self, done: usize) {

@@ -322,8 +322,11 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         ..BatchOptions::default()
     };
     let started = Instant::now();
-    let bar = Progress::new(0);
-    let progress = |p: threepg_grid::GridProgress| bar.update_of(p.cells_done, p.cells);
+    let bar = Progress::counting(0, "cells");
+    let progress = |p: threepg_grid::GridProgress| {
+        bar.update_of(p.cells_done, p.cells);
+        bar.message(format!("{:.0} runs/s", p.runs_done as f64 / started.elapsed().as_secs_f64().max(1e-9)));
+    };
     let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress) };
     let netcdf = args.output.as_deref().is_some_and(|p| p.extension().is_some_and(|e| e == "nc"));
     let mut run = |sink: &mut dyn GridSink| -> Result<threepg_grid::Report, Failure> {

@@ -183,3 +183,25 @@ fn geotiff_output_writes_one_file_per_output() {
     }
     assert!(!many.exists());
 }
+
+#[test]
+fn ctrl_c_during_a_grid_run_leaves_no_file_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("grid.csv");
+    let map = dir.path().join("map.png");
+    let mut child = std::process::Command::new(common::BIN)
+        .args(["grid", "--example", "--full", "-o", s(&out), "--map", s(&map)])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while fs::read_dir(dir.path()).unwrap().count() == 0 {
+        assert!(start.elapsed().as_secs() < 30, "no temporary appeared");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let left: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "{left:?}");
+}
