@@ -14,8 +14,9 @@ use threepg_batch::{BatchOptions, Kernel, Month};
 use threepg_core::{Var, YearMonth};
 use threepg_grid::sink::csv::CsvSink;
 use threepg_grid::sink::geotiff::GeoTiffSink;
+use threepg_grid::sink::parquet::ParquetSink;
 use threepg_grid::sink::Tee;
-use threepg_grid::source::csv::CsvGrid;
+use threepg_grid::source::tables::TableGrid;
 use threepg_grid::{synthetic, DrawSet, GridOptions, GridSink, GridSource, Request, Stand};
 
 /// `threepg grid`: a run, or `threepg grid merge`.
@@ -47,12 +48,12 @@ enum GridSub {
 pub struct GridArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Per-cell site and species values: a CSV table with a `cell` column (the id), optionally
+    /// Per-cell site and species values: a CSV (or .parquet) table with a `cell` column (the id), optionally
     /// `x`, `y` and `mask` (0: skip the cell), and any of latitude, altitude, soil_class,
     /// asw_i, asw_min, asw_max, fertility, stems_n, biom_stem, biom_root, biom_foliage.
     #[arg(long, value_name = "FILE")]
     cells: Option<PathBuf>,
-    /// Per-cell monthly climate: a CSV table `cell,year,month,tmp_min,tmp_max,prcp,srad,
+    /// Per-cell monthly climate: a CSV (or .parquet) table `cell,year,month,tmp_min,tmp_max,prcp,srad,
     /// frost_days` (optionally tmp_ave, vpd_day, co2, d13catm). Without it every cell takes
     /// the stand's climate.csv.
     #[arg(long, value_name = "FILE")]
@@ -98,7 +99,7 @@ pub struct GridArgs {
     /// The results: a `.nc` file (CF NetCDF on the grid: VAR(time, species, quantile, y, x),
     /// VAR_mean, VAR_sd, VAR_n, VAR_draws), `.tif` (GeoTIFF rasters of a regular grid with an
     /// EPSG code, a band per statistic; with several outputs one file each, FILE_VAR_YYYY-MM.tif),
-    /// or else the table by cell
+    /// `.parquet` (the table by cell as Parquet), or else the table by cell
     /// `cell,x,y,species,variable,date,n,q5,q50,q95,mean,sd` (default: standard output).
     #[arg(long, short)]
     output: Option<PathBuf>,
@@ -263,7 +264,7 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
     let mut source: Box<dyn GridSource> = if !args.grid.is_empty() {
         open_netcdf(&args.grid)?
     } else if files {
-        Box::new(CsvGrid::read(args.cells.as_deref(), args.climate.as_deref()).map_err(grid_error)?)
+        Box::new(TableGrid::read(args.cells.as_deref(), args.climate.as_deref()).map_err(grid_error)?)
     } else if args.input.example {
         Box::new(synthetic::Synthetic::swiss(if args.full { 1 } else { 8 }))
     } else {
@@ -343,7 +344,12 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         Some(t) => {
             let file = std::fs::File::create(outs.path(t))
                 .map_err(|e| Failure::input(format!("{}: {}", outs.shown(t).display(), crate::files::describe(&e))))?;
-            run(&mut CsvSink::new(std::io::BufWriter::new(file)))?
+            let file = std::io::BufWriter::new(file);
+            if args.output.as_deref().is_some_and(|p| p.extension().is_some_and(|e| e == "parquet")) {
+                run(&mut ParquetSink::new(file))?
+            } else {
+                run(&mut CsvSink::new(file))?
+            }
         }
         None => {
             // into memory first, so that a closed pipe is told apart from a failed run

@@ -182,6 +182,10 @@ fn geotiff_output_writes_one_file_per_output() {
         assert!(dir.path().join(name).is_file(), "{name}");
     }
     assert!(!many.exists());
+    let pq = dir.path().join("g.parquet");
+    let o = threepg(&["grid", "--example", "--example-draws", "3", "-o", s(&pq)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(fs::read(&pq).unwrap().starts_with(b"PAR1"));
 }
 
 #[test]

@@ -7,7 +7,7 @@
 //! - [`Grid`]: the cells (a regular `y × x` grid with its coordinates and CRS, or a list of
 //!   cells), which site, species and climate values they carry, and the climate's months.
 //! - [`GridSource`]: reads the values of a block of cells (CSV tables by cell in
-//!   [`source::csv`], CF NetCDF in `source::netcdf` with the `netcdf` feature, the synthetic
+//!   [`source::tables`], CF NetCDF in `source::netcdf` with the `netcdf` feature, the synthetic
 //!   Swiss-like grid in [`synthetic`]). A cell with no data (NaN, a fill value, a mask) is
 //!   skipped and stays empty in the output.
 //! - [`Stand`]: the stand folder's tables (settings, species, parameters, thinnings and the

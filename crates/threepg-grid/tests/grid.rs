@@ -6,7 +6,7 @@ use std::io::Write;
 use threepg_batch::{BatchOptions, Kernel, Month};
 use threepg_core::{FullOutput, Inputs, RunOptions, Var, YearMonth};
 use threepg_grid::sink::csv::CsvSink;
-use threepg_grid::source::csv::CsvGrid;
+use threepg_grid::source::tables::TableGrid;
 use threepg_grid::synthetic::{self, Synthetic};
 use threepg_grid::{DrawSet, GridOptions, GridSource, Request, Stand};
 
@@ -161,7 +161,7 @@ fn write(dir: &std::path::Path, name: &str, text: &str) -> std::path::PathBuf {
 }
 
 /// A stand folder (the example without climate) and two cells with their own climate.
-fn csv_grid(dir: &std::path::Path, climate_rows: impl Fn(&str, YearMonth) -> Option<String>) -> (Stand, CsvGrid) {
+fn csv_grid(dir: &std::path::Path, climate_rows: impl Fn(&str, YearMonth) -> Option<String>) -> (Stand, TableGrid) {
     for (name, text) in threepg_io::example_tables() {
         if name != "climate.csv" {
             write(dir, name, &text);
@@ -183,7 +183,7 @@ fn csv_grid(dir: &std::path::Path, climate_rows: impl Fn(&str, YearMonth) -> Opt
     }
     let climate = write(dir, "climate_by_cell.csv", &climate);
     let stand = Stand::read(dir).unwrap();
-    (stand, CsvGrid::read(Some(&cells), Some(&climate)).map_err(|e| e.to_string()).unwrap())
+    (stand, TableGrid::read(Some(&cells), Some(&climate)).map_err(|e| e.to_string()).unwrap())
 }
 
 fn normal_row(cell: &str, m: YearMonth) -> Option<String> {
@@ -254,7 +254,7 @@ fn bad_tables_by_cell_are_errors_naming_the_place() {
     let err = |cells: Option<&str>, climate: &str| {
         let c = cells.map(|t| write(dir.path(), "cells.csv", t));
         let k = write(dir.path(), "clim.csv", climate);
-        CsvGrid::read(c.as_deref(), Some(&k)).unwrap_err().to_string()
+        TableGrid::read(c.as_deref(), Some(&k)).unwrap_err().to_string()
     };
     let gap = format!("{header}{}{}", row("A", 2000, 1), row("A", 2000, 3));
     let e = err(None, &gap);
@@ -279,7 +279,7 @@ fn bad_tables_by_cell_are_errors_naming_the_place() {
     // a climate not covering the simulation: the cell's preparation names the cell
     let stand = Stand::read(dir.path()).unwrap();
     let short = write(dir.path(), "short.csv", &format!("{header}{}{}", row("A", 2000, 1), row("A", 2000, 2)));
-    let mut grid = CsvGrid::read(None, Some(&short)).unwrap();
+    let mut grid = TableGrid::read(None, Some(&short)).unwrap();
     let one = DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).unwrap());
     let e =
         threepg_grid::run(&mut grid, &stand, &one, &request(), &GridOptions::default(), &mut CsvSink::new(Vec::new()))

@@ -59,42 +59,20 @@ impl<W: Write> GridSink for CsvSink<W> {
 
     fn write(&mut self, first: usize, cells: &[Option<CellStats>]) -> Result<(), GridError> {
         let layout = self.layout.as_ref().ok_or_else(|| GridError::Output("write before begin".into()))?;
-        let n_stats = layout.stats.len();
-        let n_draws = layout.draws.len();
+        let out = &mut self.out;
         let mut line = String::new();
-        for (i, stats) in cells.iter().enumerate() {
-            let Some(stats) = stats else { continue };
-            let k = first + i;
-            let mut head = field(&layout.grid.id(k));
-            if let Some((x, y)) = layout.grid.xy(k) {
-                head.push_str(&format!(",{},{}", Num(x), Num(y)));
+        super::for_each_row(layout, first, cells, |row| {
+            line.clear();
+            line.push_str(&field(&row.cell));
+            if let Some((x, y)) = row.xy {
+                line.push_str(&format!(",{},{}", Num(x), Num(y)));
             }
-            for (v, var) in layout.variables.iter().enumerate() {
-                for (t, month) in layout.months.iter().enumerate() {
-                    for (s, species) in layout.species.iter().enumerate() {
-                        let o = layout.output(v, t, s);
-                        line.clear();
-                        line.push_str(&format!(
-                            "{head},{},{},{},{}",
-                            field(species),
-                            var.name(),
-                            month.end_date(),
-                            stats.n[o]
-                        ));
-                        for x in &stats.values[o * n_stats..(o + 1) * n_stats] {
-                            line.push_str(&format!(",{}", Num(*x)));
-                        }
-                        if n_draws > 0 {
-                            for x in &stats.draws[o * n_draws..(o + 1) * n_draws] {
-                                line.push_str(&format!(",{}", Num(*x)));
-                            }
-                        }
-                        writeln!(self.out, "{line}").map_err(io)?;
-                    }
-                }
+            line.push_str(&format!(",{},{},{},{}", field(row.species), row.variable, row.date, row.n));
+            for x in row.stats.iter().chain(row.draws) {
+                line.push_str(&format!(",{}", Num(*x)));
             }
-        }
-        Ok(())
+            writeln!(out, "{line}").map_err(io)
+        })
     }
 
     fn finish(&mut self) -> Result<(), GridError> {

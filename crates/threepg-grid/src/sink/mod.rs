@@ -4,6 +4,7 @@ pub mod csv;
 pub mod geotiff;
 #[cfg(feature = "netcdf")]
 pub mod netcdf;
+pub mod parquet;
 
 use crate::{CellStats, Grid, GridError, Request};
 use std::ops::Range;
@@ -63,6 +64,52 @@ impl OutputLayout {
             metadata: Vec::new(),
         }
     }
+}
+
+/// One row of a table by cell: a cell with data, an output variable, species and month.
+pub(crate) struct Row<'a> {
+    pub cell: String,
+    pub xy: Option<(f64, f64)>,
+    pub species: &'a str,
+    pub variable: &'static str,
+    pub date: String,
+    pub n: usize,
+    pub stats: &'a [f64],
+    pub draws: &'a [f64],
+}
+
+/// The rows of a table by cell of the cells `first, ...` (those with data), cell by cell,
+/// variable by variable, month by month, species by species.
+pub(crate) fn for_each_row<E>(
+    layout: &OutputLayout,
+    first: usize,
+    cells: &[Option<CellStats>],
+    mut f: impl FnMut(Row) -> Result<(), E>,
+) -> Result<(), E> {
+    let (n_stats, n_draws) = (layout.stats.len(), layout.draws.len());
+    for (i, stats) in cells.iter().enumerate() {
+        let Some(stats) = stats else { continue };
+        let k = first + i;
+        let (cell, xy) = (layout.grid.id(k), layout.grid.xy(k));
+        for (v, var) in layout.variables.iter().enumerate() {
+            for (t, month) in layout.months.iter().enumerate() {
+                for (s, species) in layout.species.iter().enumerate() {
+                    let o = layout.output(v, t, s);
+                    f(Row {
+                        cell: cell.clone(),
+                        xy,
+                        species,
+                        variable: var.name(),
+                        date: month.end_date(),
+                        n: stats.n[o],
+                        stats: &stats.values[o * n_stats..(o + 1) * n_stats],
+                        draws: if n_draws > 0 { &stats.draws[o * n_draws..(o + 1) * n_draws] } else { &[] },
+                    })?;
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Receives a grid run's results.

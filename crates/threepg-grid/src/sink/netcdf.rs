@@ -271,6 +271,9 @@ impl GridSink for NetcdfSink {
     }
 }
 
+/// A variable's name, length and dimensions (name, length).
+type VariableShape = (String, usize, Vec<(String, usize)>);
+
 /// The `threepg_cells` slice `START:END` of a grid output.
 fn slice_of(f: &netcdf::File, path: &Path) -> Result<(usize, usize), GridError> {
     let text = f.attribute("threepg_cells").and_then(|a| a.value().ok()).and_then(|v| match v {
@@ -334,7 +337,7 @@ pub fn merge(parts: &[&Path], out: &Path) -> Result<(), GridError> {
         }
     }
     let end = files.last().map_or(0, |x| x.0 .1);
-    let shape = |f: &netcdf::File| -> Vec<(String, usize, Vec<(String, usize)>)> {
+    let shape = |f: &netcdf::File| -> Vec<VariableShape> {
         f.variables()
             .map(|v| (v.name(), v.len(), v.dimensions().iter().map(|d| (d.name(), d.len())).collect()))
             .collect()

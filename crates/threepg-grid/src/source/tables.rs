@@ -1,4 +1,4 @@
-//! Grids as CSV tables by cell: a cell table (`cell`, optionally `x`, `y` and `mask`, and site
+//! Grids as tables by cell (CSV, or Parquet for a `.parquet` file): a cell table (`cell`, optionally `x`, `y` and `mask`, and site
 //! and species values) and a long climate table (`cell, year, month` and the climate
 //! variables). Either may be left out: without the cell table the cells are those of the
 //! climate table, in order of first appearance; without the climate table every cell takes the
@@ -15,9 +15,9 @@ use std::path::Path;
 use threepg_core::YearMonth;
 use threepg_io::{Cell, Table};
 
-/// A grid read from CSV tables.
+/// A grid read from tables by cell.
 #[derive(Debug, Clone)]
-pub struct CsvGrid {
+pub struct TableGrid {
     grid: Grid,
     /// Per cell: values, or `None` when masked or without climate rows.
     cells: Vec<Option<CellData>>,
@@ -25,6 +25,59 @@ pub struct CsvGrid {
 
 fn input(e: threepg_io::InputError) -> GridError {
     GridError::Input(e.to_string())
+}
+
+/// A CSV or Parquet table (by its extension), rows numbered from 2 as a spreadsheet shows a
+/// CSV file (the header is row 1) and from 1 for Parquet.
+pub fn read_table(path: &Path) -> Result<Table, GridError> {
+    if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
+        return threepg_io::read_csv(path).map_err(input);
+    }
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let name = path.display().to_string();
+    let bad = |e: String| GridError::Input(format!("{name}: {e}"));
+    let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
+    let reader = SerializedFileReader::new(file).map_err(|e| bad(format!("not a Parquet file: {e}")))?;
+    let headers: Vec<String> =
+        reader.metadata().file_metadata().schema_descr().columns().iter().map(|c| c.name().to_string()).collect();
+    let mut rows = Vec::new();
+    for (i, row) in reader.get_row_iter(None).map_err(|e| bad(e.to_string()))?.enumerate() {
+        let row = row.map_err(|e| bad(e.to_string()))?;
+        let mut cells = Vec::with_capacity(headers.len());
+        let mut texts = Vec::with_capacity(headers.len());
+        for (column, field) in row.get_column_iter() {
+            let (cell, text) = match field {
+                Field::Null => (Cell::Empty, String::new()),
+                Field::Str(s) => (Cell::from_field(s.trim()), s.trim().to_string()),
+                Field::Double(x) if x.is_nan() => (Cell::Empty, String::new()),
+                Field::Double(x) => (Cell::Number(*x), threepg_io::Num(*x).to_string()),
+                Field::Float(x) if x.is_nan() => (Cell::Empty, String::new()),
+                Field::Float(x) => (Cell::Number(*x as f64), threepg_io::Num(*x as f64).to_string()),
+                Field::Byte(_)
+                | Field::Short(_)
+                | Field::Int(_)
+                | Field::Long(_)
+                | Field::UByte(_)
+                | Field::UShort(_)
+                | Field::UInt(_)
+                | Field::ULong(_) => {
+                    let text = field.to_string();
+                    (Cell::from_field(&text), text)
+                }
+                other => {
+                    return Err(bad(format!(
+                        "row {}, column `{column}`: {other} is not a number or a text (write dates as YYYY-MM text)",
+                        i + 1
+                    )))
+                }
+            };
+            cells.push(cell);
+            texts.push(text);
+        }
+        rows.push(threepg_io::Row { number: i + 1, cells, texts });
+    }
+    Ok(Table { source: name, headers, rows })
 }
 
 fn at(table: &Table, row: usize, col: usize) -> String {
@@ -47,16 +100,17 @@ fn id(table: &Table, row: usize, col: usize) -> Result<String, GridError> {
     Ok(text)
 }
 
-impl CsvGrid {
-    /// Reads the cell table `cells` and the climate table `climate` (at least one of them).
-    pub fn read(cells: Option<&Path>, climate: Option<&Path>) -> Result<CsvGrid, GridError> {
-        let cells = cells.map(threepg_io::read_csv).transpose().map_err(input)?;
-        let climate = climate.map(threepg_io::read_csv).transpose().map_err(input)?;
-        CsvGrid::from_tables(cells.as_ref(), climate.as_ref())
+impl TableGrid {
+    /// Reads the cell table `cells` and the climate table `climate` (at least one of them;
+    /// CSV, or Parquet where the name ends in `.parquet`).
+    pub fn read(cells: Option<&Path>, climate: Option<&Path>) -> Result<TableGrid, GridError> {
+        let cells = cells.map(read_table).transpose()?;
+        let climate = climate.map(read_table).transpose()?;
+        TableGrid::from_tables(cells.as_ref(), climate.as_ref())
     }
 
     /// The grid of a cell table and a climate table (at least one of them).
-    pub fn from_tables(cells: Option<&Table>, climate: Option<&Table>) -> Result<CsvGrid, GridError> {
+    pub fn from_tables(cells: Option<&Table>, climate: Option<&Table>) -> Result<TableGrid, GridError> {
         let mut order: Vec<String> = Vec::new();
         let mut index: HashMap<String, usize> = HashMap::new();
         let mut site_names = Vec::new();
@@ -169,7 +223,7 @@ impl CsvGrid {
             };
             out.push(if masked[k] { None } else { checked(&grid, k, data)? });
         }
-        Ok(CsvGrid { grid, cells: out })
+        Ok(TableGrid { grid, cells: out })
     }
 }
 
@@ -280,7 +334,7 @@ fn read_climate(
     Ok((names, (first, n), out))
 }
 
-impl GridSource for CsvGrid {
+impl GridSource for TableGrid {
     fn grid(&self) -> &Grid {
         &self.grid
     }
