@@ -72,7 +72,16 @@ fn table(source: &str, columns: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Ta
 /// path, read as the command line reads it), or a dict of tables (keys `site`, `species`,
 /// `climate`, `thinning`, `parameters`, `size_dist`, `settings`; each a dict of columns).
 fn stand(stand: &Bound<'_, PyAny>) -> PyResult<(Tables, Settings)> {
+    stand_tables(stand, true)
+}
+
+/// [`stand`], its climate table optional where `climate` is false (a grid gives each cell's).
+fn stand_tables(stand: &Bound<'_, PyAny>, climate: bool) -> PyResult<(Tables, Settings)> {
     if let Ok(path) = stand.extract::<std::path::PathBuf>() {
+        if !climate {
+            let s = threepg_grid::Stand::read(&path).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            return Ok((s.tables, s.settings));
+        }
         return threepg_io::read_input(&path).map_err(|e| PyValueError::new_err(e.to_string()));
     }
     let tables = stand
@@ -85,7 +94,11 @@ fn stand(stand: &Bound<'_, PyAny>) -> PyResult<(Tables, Settings)> {
     let t = Tables {
         site: required("site")?,
         species: required("species")?,
-        climate: required("climate")?,
+        climate: match get("climate")? {
+            Some(t) => t,
+            None if !climate => Table { source: "climate".into(), headers: vec![], rows: vec![] },
+            None => return Err(PyValueError::new_err("climate: the table is required")),
+        },
         thinning: get("thinning")?,
         parameters: get("parameters")?,
         size_dist: get("size_dist")?,
@@ -313,6 +326,107 @@ fn gradient<'py>(
     Ok(d)
 }
 
+/// A grid run: `n` cells with their site and species `values` (a dict of float64 arrays over
+/// the cells) and `climate` (a dict of float64 arrays of `n × len(months)` values, cell after
+/// cell; `months` as `YYYY-MM`), each run at every parameter set of `draws` (a table as
+/// `--parameter-sets` reads it, or `None`: the stand's parameters), reduced per cell. Returns
+/// the arrays of `threepg_grid::sink::memory::MemorySink` and the layout's labels.
+// One argument per option that `threepg.xarray.run_grid` hands over.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+#[pyo3(signature = (stand, n, values, climate, months, draws, variables, at, quantiles, moments = true,
+    every_draw = false, math = "exact", threads = 0, first_call = false, correct = ""))]
+fn grid<'py>(
+    py: Python<'py>,
+    stand: &Bound<'py, PyAny>,
+    n: usize,
+    values: Vec<(String, PyReadonlyArray1<'py, f64>)>,
+    climate: Vec<(String, PyReadonlyArray1<'py, f64>)>,
+    months: Vec<String>,
+    draws: Option<Bound<'py, PyAny>>,
+    variables: Vec<String>,
+    at: Vec<String>,
+    quantiles: Vec<f64>,
+    moments: bool,
+    every_draw: bool,
+    math: &str,
+    threads: usize,
+    first_call: bool,
+    correct: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (tables, settings) = stand_tables(stand, false)?;
+    let draws = match &draws {
+        Some(d) if !d.is_none() => Some(
+            table("draws", Some(d))?.ok_or_else(|| PyValueError::new_err("draws: a table of parameter sets is needed"))?,
+        ),
+        _ => None,
+    };
+    let kernel = match math {
+        "exact" => Kernel::Libm,
+        "fast" => Kernel::Vector,
+        other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
+    };
+    let owned = |list: Vec<(String, PyReadonlyArray1<'py, f64>)>| -> PyResult<Vec<(String, Vec<f64>)>> {
+        list.into_iter().map(|(k, v)| Ok((k, v.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec()))).collect()
+    };
+    let (values, climate) = (owned(values)?, owned(climate)?);
+    let sink = detached(py, || {
+        let months = months
+            .iter()
+            .map(|m| threepg_core::YearMonth::parse(m).ok_or_else(|| format!("months: `{m}` is not a month YYYY-MM")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut source = threepg_grid::source::arrays::ArrayGrid::new(n, values, climate, &months).map_err(|e| e.to_string())?;
+        let (run_options, notes) = threepg_bindings::run_options(first_call, correct)?;
+        let sets = match &draws {
+            Some(t) => ParameterTable::from_csv(threepg_bindings::csv_text(t).as_bytes()).map_err(|e| format!("draws: {e}"))?,
+            None => ParameterTable::new(&[], None, vec![vec![]]).map_err(|e| e.to_string())?,
+        };
+        let request = threepg_grid::Request {
+            variables: variables
+                .iter()
+                .map(|v| threepg_core::Var::from_name(v).ok_or_else(|| format!("variables: `{v}` is not an output variable")))
+                .collect::<Result<_, _>>()?,
+            months: at
+                .iter()
+                .map(|a| match a.as_str() {
+                    "last" => Ok(threepg_batch::Month::Last),
+                    "first" => Ok(threepg_batch::Month::Index(0)),
+                    m => threepg_core::YearMonth::parse(m)
+                        .map(threepg_batch::Month::Date)
+                        .ok_or_else(|| format!("at: `{m}` is not `last`, `first` or a month YYYY-MM")),
+                })
+                .collect::<Result<_, _>>()?,
+            quantiles,
+            moments,
+            every_draw,
+        };
+        let stand = threepg_grid::Stand { tables, settings, prepare: Default::default() };
+        let options = threepg_grid::GridOptions {
+            batch: BatchOptions { kernel, threads, run_options, ..BatchOptions::default() },
+            ..Default::default()
+        };
+        let mut sink = threepg_grid::sink::memory::MemorySink::default();
+        let report =
+            threepg_grid::run(&mut source, &stand, &threepg_grid::DrawSet::Sets(sets), &request, &options, &mut sink)
+                .map_err(|e| e.to_string())?;
+        Ok((sink, report.warnings, notes))
+    })?;
+    let (sink, warnings, notes) = sink;
+    let layout = sink.layout.expect("the run began");
+    let d = PyDict::new(py);
+    d.set_item("values", sink.values.into_pyarray(py))?;
+    d.set_item("n", sink.n.into_iter().map(|x| x as i64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("draws", sink.draws.into_pyarray(py))?;
+    d.set_item("variables", layout.variables.iter().map(|v| v.name()).collect::<Vec<_>>())?;
+    d.set_item("months", layout.months.iter().map(|m| m.end_days()).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("species", layout.species)?;
+    d.set_item("stats", layout.stats)?;
+    d.set_item("draw_ids", layout.draws)?;
+    d.set_item("warnings", warnings)?;
+    d.set_item("notes", notes)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(example, m)?)?;
@@ -321,5 +435,6 @@ fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_stand, m)?)?;
     m.add_function(wrap_pyfunction!(run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(gradient, m)?)?;
+    m.add_function(wrap_pyfunction!(grid, m)?)?;
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 pub mod csv;
 pub mod geotiff;
+pub mod memory;
 #[cfg(feature = "netcdf")]
 pub mod netcdf;
 pub mod parquet;

@@ -2,6 +2,7 @@
 
 #[cfg(feature = "netcdf")]
 pub mod netcdf;
+pub mod arrays;
 pub mod tables;
 
 use crate::{CellData, Grid, GridError};

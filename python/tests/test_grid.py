@@ -1,0 +1,127 @@
+"""threepg.xarray.run_grid: every cell equals run_batch of that cell's stand; dask-backed grids
+(threads, and a dask.distributed LocalCluster of two processes) equal the numpy-backed run
+bit for bit whatever the chunks; bad grids raise the runner's ValueErrors."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+import threepg
+import threepg.xarray as tx
+
+NY, NX = 3, 4
+MONTHS = pd.date_range("2000-01-01", "2029-12-01", freq="MS")
+
+
+def grid(masked=((0, 1),)):
+    """A 3 x 4 grid: the example's climate normal, warmer to the east, wetter to the north;
+    altitude and fertility per cell; the cells of `masked` without data."""
+    normal = threepg.example()["climate"]
+    m = MONTHS.month.values - 1
+    shift_t = np.linspace(-2.0, 2.0, NX)
+    rain = np.linspace(0.8, 1.2, NY)
+    clim = {}
+    for name in ["tmp_min", "tmp_max", "prcp", "srad", "frost_days"]:
+        base = np.asarray(normal[name], dtype=float)[m]
+        v = np.broadcast_to(base[:, None, None], (len(MONTHS), NY, NX)).copy()
+        if name.startswith("tmp"):
+            v += shift_t[None, None, :]
+        if name == "prcp":
+            v *= rain[None, :, None]
+        clim[name] = (("time", "y", "x"), v)
+    coords = {"y": np.arange(NY) * 1000.0 + 5e5, "x": np.arange(NX) * 1000.0 + 2e5}
+    climate = xr.Dataset(clim, coords={"time": MONTHS, **coords})
+    altitude = 300.0 + 100.0 * np.arange(NY * NX, dtype=float).reshape(NY, NX)
+    fertility = np.linspace(0.4, 0.9, NY * NX).reshape(NY, NX)
+    for y, x in masked:
+        fertility[y, x] = np.nan
+    site = xr.Dataset({"altitude": (("y", "x"), altitude), "fertility": (("y", "x"), fertility)}, coords=coords)
+    return site, climate
+
+
+def stand():
+    s = threepg.example()
+    del s["climate"]
+    return s
+
+
+DRAWS = pd.DataFrame({"alphaCx": [0.05, 0.06, 0.07, 0.08, 0.065]})
+
+
+def test_every_cell_is_run_batch_of_its_own_stand():
+    site, climate = grid()
+    ds = tx.run_grid(site, climate, stand(), draws=DRAWS, variables=["biom_stem", "dbh"], at=["2010-12", "last"], every_draw=True)
+    assert ds.biom_stem.dims == ("time", "species", "quantile", "y", "x")
+    assert ds.biom_stem_draws.dims == ("time", "species", "draw", "y", "x")
+    assert [str(t)[:10] for t in ds.time.values] == ["2010-12-31", "2029-12-31"]
+    assert list(ds["quantile"].values) == [0.05, 0.5, 0.95]
+    assert np.isnan(ds.biom_stem.values[..., 0, 1]).all() and (ds.biom_stem_n.values[..., 0, 1] == 0).all()
+    for y in range(NY):
+        for x in range(NX):
+            if (y, x) == (0, 1):
+                continue
+            s = threepg.example()
+            s["site"] = s["site"].assign(altitude=float(site.altitude[y, x]))
+            s["species"] = s["species"].assign(fertility=float(site.fertility[y, x]))
+            cell = climate.isel(y=y, x=x)
+            s["climate"] = pd.DataFrame(
+                {"year": MONTHS.year, "month": MONTHS.month, **{k: cell[k].values for k in climate.data_vars}}
+            )
+            b = threepg.run_batch(s, DRAWS, ["biom_stem", "dbh"], at=["2010-12", "last"])
+            for v in ["biom_stem", "dbh"]:
+                for t, date in enumerate(["2010-12-31", "2029-12-31"]):
+                    expected = b[(b.variable == v) & (b.date == date)].value.values
+                    got = ds[f"{v}_draws"].values[t, 0, :, y, x]
+                    assert np.array_equal(got, expected), (y, x, v, date)
+                    assert ds[f"{v}_mean"].values[t, 0, y, x] == pytest.approx(expected.mean(), rel=1e-14)
+                    assert ds[f"{v}_sd"].values[t, 0, y, x] == pytest.approx(expected.std(ddof=1), rel=1e-12)
+                    q = np.quantile(expected, [0.05, 0.5, 0.95])
+                    np.testing.assert_allclose(ds[v].values[t, 0, :, y, x], q, rtol=1e-13)
+
+
+def identical(a, b):
+    assert set(a.data_vars) == set(b.data_vars)
+    for k in a.data_vars:
+        assert np.array_equal(a[k].values, b[k].values, equal_nan=True), k
+
+
+def test_dask_chunks_and_a_local_cluster_give_the_numpy_result_bit_for_bit():
+    distributed = pytest.importorskip("distributed")
+    site, climate = grid(masked=((0, 1), (2, 3)))
+    kw = dict(draws=DRAWS, variables=["biom_stem"], every_draw=True, threads=1)
+    plain = tx.run_grid(site, climate, stand(), **kw)
+    lazy = tx.run_grid(site.chunk({"y": 1, "x": 2}), climate.chunk({"y": 1, "x": 2, "time": -1}), stand(), **kw)
+    assert lazy.biom_stem.chunks is not None
+    identical(plain, lazy.compute())
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster):
+            other = tx.run_grid(site.chunk({"y": 2}), climate.chunk({"y": 2, "time": -1}), stand(), **kw).compute()
+    identical(plain, other)
+
+
+def test_cells_as_a_list_and_the_stands_climate():
+    site, climate = grid()
+    flat = site.stack(cell=("y", "x")).reset_index("cell", drop=True)
+    ds = tx.run_grid(flat, climate.stack(cell=("y", "x")).reset_index("cell", drop=True), stand(), draws=DRAWS)
+    assert ds.biom_stem.dims == ("time", "species", "quantile", "cell")
+    full = tx.run_grid(site, climate, stand(), draws=DRAWS)
+    assert np.array_equal(ds.biom_stem.values.reshape(full.biom_stem.shape), full.biom_stem.values, equal_nan=True)
+    # no climate: every cell takes the stand's
+    only_site = tx.run_grid(site, None, threepg.example(), draws=DRAWS)
+    assert np.isfinite(only_site.biom_stem.values[..., 0, 0]).all()
+
+
+def test_bad_grids_raise_the_runners_messages():
+    site, climate = grid()
+    with pytest.raises(ValueError, match="the climate variable `frost_days` is missing"):
+        tx.run_grid(site, climate.drop_vars("frost_days"), stand(), draws=DRAWS)
+    gap = climate.isel(time=[i for i in range(len(MONTHS)) if i != 5])
+    with pytest.raises(ValueError, match="time step 6 is in 2000-07 after 2000-05"):
+        tx.run_grid(site, gap, stand(), draws=DRAWS)
+    with pytest.raises(ValueError, match="`elevation` is not a site or species value"):
+        tx.run_grid(site.rename(altitude="elevation"), climate, stand(), draws=DRAWS)
+    partial = climate.copy(deep=True)
+    partial["tmp_min"][3, 1, 1] = np.nan
+    with pytest.raises(ValueError, match="`tmp_min` has no value in 2000-04"):
+        tx.run_grid(site, partial, stand(), draws=DRAWS)

@@ -1,0 +1,225 @@
+"""Grids as xarray Datasets: :func:`run_grid` runs a stand over every cell of a grid (its own
+site values and monthly climate) at every parameter draw, and keeps per cell the quantiles,
+mean and sd over the draws, as the command line's ``threepg grid`` does (the same Rust
+runner, ``threepg-grid``; nothing of the model is in Python).
+
+The grid is numpy-backed or dask-backed. With dask the cells are run chunk by chunk through
+``xarray.apply_ufunc(..., dask="parallelized")``, so the same call runs on the threads of one
+machine, on a ``dask.distributed.LocalCluster``, or on a cluster of many machines (a Slurm
+cluster through dask-jobqueue). Chunk along the cells only; keep ``time`` in one chunk.
+
+>>> import threepg, threepg.xarray as tx
+>>> ds = tx.run_grid(site, climate, stand, draws=draws)     # doctest: +SKIP
+>>> ds.biom_stem.sel(quantile=0.5).isel(time=-1, species=0)  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from . import _correct, _parameter_sets, _report, _stand, _threepg
+
+__all__ = ["run_grid"]
+
+
+def _months(time: xr.DataArray) -> list[str]:
+    """The calendar months of a time coordinate (datetime64 or cftime), as ``YYYY-MM``."""
+    values = time.values
+    if np.issubdtype(values.dtype, np.datetime64):
+        return [str(v)[:7] for v in values.astype("datetime64[M]")]
+    try:
+        return [f"{v.year:04d}-{v.month:02d}" for v in values]
+    except AttributeError:
+        raise ValueError(
+            f"climate: the coordinate `{time.name}` holds {values.dtype} values, not dates "
+            "(decode the file's times, e.g. xarray.open_dataset(..., decode_times=True))"
+        ) from None
+
+
+def _aligned(x: Any) -> Any:
+    """``x`` with every numpy array in it float64, C-contiguous and aligned, as the glue reads
+    them (arrays that dask moved between processes may be neither)."""
+    if isinstance(x, np.ndarray):
+        return np.require(x, dtype=np.float64 if x.dtype.kind in "fiub" else None, requirements=["C", "A"])
+    if isinstance(x, dict):
+        return {k: _aligned(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_aligned(v) for v in x]
+    return x
+
+
+def _block(*arrays: np.ndarray, names: Sequence[str], n_values: int, options: Mapping[str, Any]) -> np.ndarray:
+    """The statistics of the cells of one chunk: ``arrays`` are the site and species values
+    (shape ``(..., )``) then the climate (``(..., time)``); the result ``(..., output, stat)``."""
+    shape = arrays[0].shape[: arrays[0].ndim - (0 if n_values else 1)]
+    n = int(np.prod(shape)) if shape else 1
+    values = [(k, _aligned(np.asarray(a).reshape(n))) for k, a in zip(names[:n_values], arrays)]
+    climate = [(k, _aligned(np.asarray(a).reshape(n * a.shape[-1]))) for k, a in zip(names[n_values:], arrays[n_values:])]
+    out = _threepg.grid(n=n, values=values, climate=climate, **_aligned(dict(options)))
+    n_out = len(out["variables"]) * len(out["months"]) * len(out["species"])
+    stats = out["values"].reshape(n, n_out, len(out["stats"]))
+    counts = out["n"].reshape(n, n_out, 1).astype(np.float64)
+    parts = [stats, counts]
+    if options.get("every_draw"):
+        parts.append(out["draws"].reshape(n, n_out, len(out["draw_ids"])))
+    return np.concatenate(parts, axis=2).reshape(*shape, n_out, -1)
+
+
+def run_grid(
+    site: xr.Dataset | None,
+    climate: xr.Dataset | None,
+    stand: Any,
+    *,
+    draws: Any = None,
+    variables: Sequence[str] = ("biom_stem",),
+    at: Sequence[str] = ("last",),
+    quantiles: Sequence[float] = (0.05, 0.5, 0.95),
+    moments: bool = True,
+    every_draw: bool = False,
+    math: str = "exact",
+    threads: int = 0,
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> xr.Dataset:
+    """Runs ``stand`` over every cell of a grid at every draw, and keeps per cell the statistics
+    over the draws.
+
+    Parameters
+    ----------
+    site
+        Site and species values per cell (``altitude``, ``soil_class``, ``fertility``, ... as
+        r3PG's columns) on the grid's dimensions, e.g. ``(y, x)`` or ``(cell,)``; or ``None``.
+    climate
+        Monthly climate per cell (``tmp_min``, ``tmp_max``, ``prcp``, ``srad``, ``frost_days``
+        and optionally ``tmp_ave``, ``vpd_day``, ``co2``, ``d13catm``; the model's units) on
+        ``(time, *grid)``, one step per month; or ``None`` (the stand's climate).
+    stand
+        The stand every cell starts from (:func:`threepg.example`'s dict or a folder / workbook
+        path); its climate may be left out when ``climate`` gives it.
+    draws
+        Parameter sets (a DataFrame as :func:`threepg.run_batch` takes it), or ``None`` (one run
+        per cell with the stand's parameters).
+    variables, at
+        Outputs (of every species) and months (``"last"``, ``"first"`` or ``"YYYY-MM"``).
+    quantiles, moments, every_draw
+        Probabilities of the quantiles; whether to keep the mean and sd; every draw's value.
+    math, threads, first_call, correct
+        As for :func:`threepg.run_batch` (``threads`` per chunk; with dask keep it at 1 and let
+        dask spread the chunks).
+
+    Returns
+    -------
+    xarray.Dataset
+        Per variable ``VAR(time, species, quantile, *grid)``, ``VAR_mean``, ``VAR_sd``,
+        ``VAR_n`` (the draws with a finite value) and with ``every_draw`` ``VAR_draws(...,
+        draw, ...)``: NaN where a cell has no data. Lazy (dask) when the inputs are.
+
+    Raises
+    ------
+    ValueError
+        The Rust runner's messages: a missing climate variable, a time axis with gaps, a cell
+        with some months missing, ... .
+    """
+    if site is None and climate is None:
+        raise ValueError("run_grid: give the site values or the climate of the cells (or both)")
+    if climate is not None and "time" not in climate.dims:
+        raise ValueError("climate: the Dataset needs a `time` dimension")
+    value_names = list(site.data_vars) if site is not None else []
+    climate_names = list(climate.data_vars) if climate is not None else []
+    grid_dims = [d for d in (climate[climate_names[0]].dims if climate_names else site[value_names[0]].dims) if d != "time"]
+    months = _months(climate["time"]) if climate is not None else []
+    options = dict(
+        stand=_stand(stand),
+        months=months,
+        draws=None if draws is None else _parameter_sets(draws, None),
+        variables=list(variables),
+        at=list(at),
+        quantiles=[float(q) for q in quantiles],
+        moments=moments,
+        every_draw=every_draw,
+        math=math,
+        threads=threads,
+        first_call=first_call,
+        correct=_correct(correct),
+    )
+    arrays = [site[k] for k in value_names] + [climate[k].transpose(*grid_dims, "time") for k in climate_names]
+    # the labels (and the layout) from one cell with data, run at once
+    probe = _probe(arrays, value_names, climate_names, grid_dims, options)
+    n_q, n_stats = len(options["quantiles"]), len(probe["stats"])
+    n_draws = len(probe["draw_ids"]) if every_draw else 0
+    width = n_stats + 1 + n_draws
+    n_out = len(probe["variables"]) * len(probe["months"]) * len(probe["species"])
+    block = functools.partial(_block, names=value_names + climate_names, n_values=len(value_names), options=options)
+    result = xr.apply_ufunc(
+        block,
+        *arrays,
+        input_core_dims=[[]] * len(value_names) + [["time"]] * len(climate_names),
+        output_core_dims=[["output", "column"]],
+        dask="parallelized",
+        output_dtypes=[np.float64],
+        dask_gufunc_kwargs={"output_sizes": {"output": n_out, "column": width}},
+    )
+    times = pd.to_datetime(np.asarray(probe["months"]), unit="D")
+    coords = {"time": times, "species": list(probe["species"])}
+    out = xr.Dataset(coords=coords)
+    nt, ns = len(probe["months"]), len(probe["species"])
+    for v, name in enumerate(probe["variables"]):
+        part = result.isel(output=slice(v * nt * ns, (v + 1) * nt * ns))
+        # (*grid, output, column) with output = (time, species)
+        data = part.data.reshape(part.shape[:-2] + (nt, ns, width))
+        full = xr.DataArray(data, dims=(*grid_dims, "time", "species", "column"))
+        full = full.assign_coords({d: result[d] for d in grid_dims if d in result.coords})
+        if n_q:
+            q = full.isel(column=slice(0, n_q)).rename(column="quantile")
+            out[name] = q.assign_coords(quantile=options["quantiles"]).transpose("time", "species", "quantile", *grid_dims)
+        if moments:
+            out[f"{name}_mean"] = full.isel(column=n_q).transpose("time", "species", *grid_dims)
+            out[f"{name}_sd"] = full.isel(column=n_q + 1).transpose("time", "species", *grid_dims)
+        out[f"{name}_n"] = full.isel(column=n_stats).transpose("time", "species", *grid_dims)
+        if n_draws:
+            d = full.isel(column=slice(n_stats + 1, width)).rename(column="draw")
+            out[f"{name}_draws"] = d.assign_coords(draw=list(probe["draw_ids"])).transpose(
+                "time", "species", "draw", *grid_dims
+            )
+    for d in grid_dims:
+        source = site if site is not None and d in site.coords else climate
+        if source is not None and d in source.coords:
+            out = out.assign_coords({d: source[d]})
+    _report(probe)
+    return out
+
+
+def _probe(
+    arrays: list[xr.DataArray],
+    value_names: list[str],
+    climate_names: list[str],
+    grid_dims: list[str],
+    options: Mapping[str, Any],
+) -> dict[str, Any]:
+    """Runs the first cell with data (every value finite) at the first draw, for the labels."""
+    stacked = [(a.stack(_cell=grid_dims) if grid_dims else a.expand_dims(_cell=1)).transpose("_cell", ...) for a in arrays]
+    finite = None
+    for a in stacked:
+        ok = np.isfinite(a.values)
+        ok = ok if ok.ndim == 1 else ok.all(axis=-1)
+        finite = ok if finite is None else finite & ok
+    cells = np.flatnonzero(finite)
+    if cells.size == 0:
+        raise ValueError("no cell of the grid has data (every cell has a missing value)")
+    k = int(cells[0])
+    values = [(n, np.array([float(a.values[k])])) for n, a in zip(value_names, stacked)]
+    climate = [(n, _aligned(np.array(a.values[k]))) for n, a in zip(climate_names, stacked[len(value_names):])]
+    probe_options = dict(options)
+    draws = probe_options["draws"]
+    if draws is not None:
+        probe_options["draws"] = {c: v[:1] for c, v in draws.items()}
+    out = _threepg.grid(n=1, values=values, climate=climate, **probe_options)
+    if options.get("every_draw") and draws is not None:
+        full = _threepg.grid(n=1, values=values, climate=climate, **options)
+        out["draw_ids"] = full["draw_ids"]
+    return out
