@@ -427,6 +427,34 @@ fn grid<'py>(
     Ok(d)
 }
 
+/// A parameter-range table (`param_name,default,min,max[,mean,sd]`, as `threepg sensitivity
+/// --ranges` and `threepg calibrate --priors` read it) as its factors (names, bounds, defaults)
+/// and fixed values, with the problem layer's checks and messages.
+#[pyfunction]
+#[pyo3(signature = (ranges, allow_outside_defaults = true))]
+fn parameter_space<'py>(
+    py: Python<'py>,
+    ranges: &Bound<'py, PyAny>,
+    allow_outside_defaults: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    use threepg_problem::space::{OutsideDefault, ParameterSpace};
+    let t = table("ranges", Some(ranges))?.ok_or_else(|| PyValueError::new_err("ranges: a table is needed"))?;
+    let outside = if allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
+    let space = ParameterSpace::from_csv_with(&threepg_bindings::csv_text(&t), "ranges", outside).map_err(|e| {
+        PyValueError::new_err(e.with_outside_hint("Morris, Sobol and DGSM only sample the ranges", "allow_outside_defaults=True"))
+    })?;
+    let f = space.factors();
+    let d = PyDict::new(py);
+    d.set_item("names", f.iter().map(|f| f.name.clone()).collect::<Vec<_>>())?;
+    d.set_item("lower", f.iter().map(|f| f.lower).collect::<Vec<_>>())?;
+    d.set_item("upper", f.iter().map(|f| f.upper).collect::<Vec<_>>())?;
+    d.set_item("default", f.iter().map(|f| f.default).collect::<Vec<_>>())?;
+    let fixed: Vec<(String, f64)> = space.fixed().iter().filter_map(|x| x.value.map(|v| (x.name.clone(), v))).collect();
+    d.set_item("fixed", fixed)?;
+    d.set_item("warnings", space.outside_default_warnings())?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(example, m)?)?;
@@ -436,5 +464,6 @@ fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(gradient, m)?)?;
     m.add_function(wrap_pyfunction!(grid, m)?)?;
+    m.add_function(wrap_pyfunction!(parameter_space, m)?)?;
     Ok(())
 }

@@ -38,6 +38,8 @@ __all__ = [
     "read_table",
     "run",
     "run_batch",
+    "salib_evaluator",
+    "salib_problem",
 ]
 
 _TABLES = ("site", "species", "climate", "thinning", "parameters", "size_dist")
@@ -358,3 +360,75 @@ def _gradient(stand, wrt, x, objective, observations, sigmas, mode, first_call, 
     )
     _report(r)
     return r
+
+
+def salib_problem(ranges: Any, *, allow_outside_defaults: bool = True) -> Any:
+    """A SALib ``ProblemSpec`` of the factors of a parameter-range table.
+
+    ``ranges`` is a table ``param_name, default, min, max`` (a DataFrame or a path; as
+    ``threepg sensitivity --ranges`` and the r3PG vignette's ``param_solling.csv``): each row
+    with a range is a factor, read with the command line's checks and messages. Rows without a
+    range are fixed values: the evaluator of :func:`salib_evaluator` sets them in every run
+    (the problem keeps them under ``"threepg_fixed"``). A default outside its range is accepted
+    by default (these methods sample the range only).
+
+    >>> sp = threepg.salib_problem(ranges)                     # doctest: +SKIP
+    >>> sp.sample_sobol(256).evaluate(threepg.salib_evaluator(sp, stand)).analyze_sobol()  # doctest: +SKIP
+    """
+    from SALib import ProblemSpec
+
+    if isinstance(ranges, (str, os.PathLike)):
+        ranges = read_table(ranges)
+    r = _threepg.parameter_space(_columns(ranges, "ranges"), allow_outside_defaults=bool(allow_outside_defaults))
+    for w in r["warnings"]:
+        _warnings.warn(w, UserWarning, stacklevel=2)
+    sp = ProblemSpec(
+        {
+            "names": list(r["names"]),
+            "bounds": [[lo, hi] for lo, hi in zip(r["lower"], r["upper"])],
+            "num_vars": len(r["names"]),
+        }
+    )
+    sp["threepg_fixed"] = dict(r["fixed"])
+    sp["threepg_defaults"] = list(r["default"])
+    return sp
+
+
+def salib_evaluator(
+    problem: Mapping[str, Any],
+    stand: Any,
+    variables: str | Sequence[str] = "biom_stem",
+    at: str | Sequence[str] = "last",
+    *,
+    math: str = "exact",
+    threads: int = 0,
+) -> Any:
+    """A function of a SALib sample matrix (one row per point, one column per factor of
+    ``problem``) that runs ``stand`` at every row on all cores (:func:`run_batch`, with the
+    problem's fixed values) and returns the outputs: shape ``(N,)`` for one output, else
+    ``(N, K)`` with the columns variable by variable, species by species, month by month, as
+    ``ProblemSpec.evaluate`` takes it. Factors are parameters (``alphaCx``, ``alphaCx:SPECIES``)
+    or size-distribution coefficients."""
+    names = list(problem["names"])
+    fixed = dict(problem.get("threepg_fixed", {}))
+    variables = [variables] if isinstance(variables, str) else list(variables)
+    at = [at] if isinstance(at, str) else list(at)
+
+    def evaluate(X: np.ndarray, *_: Any, **__: Any) -> np.ndarray:
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != len(names):
+            raise ValueError(f"the sample matrix needs {len(names)} columns ({', '.join(names)}), got shape {X.shape}")
+        sets = pd.DataFrame(X, columns=names)
+        for k, v in fixed.items():
+            if k not in sets:
+                sets[k] = v
+        long = run_batch(stand, sets, variables, at, math=math, threads=threads)
+        long["run"] = long["run"].astype(int)
+        keys = ["variable", "species", "date"]
+        order = [tuple(k) for k in long.drop_duplicates(keys)[keys].itertuples(index=False)]
+        wide = long.pivot(index="run", columns=keys, values="value").reindex(index=range(1, len(X) + 1))
+        wide = wide[order]
+        y = wide.to_numpy()
+        return y[:, 0] if y.shape[1] == 1 else y
+
+    return evaluate

@@ -33,3 +33,22 @@ def gradient(
     first_call: bool = False,
     correct: str = "",
 ) -> dict[str, Any]: ...
+
+def grid(
+    stand: Stand,
+    n: int,
+    values: list[tuple[str, npt.NDArray[np.float64]]],
+    climate: list[tuple[str, npt.NDArray[np.float64]]],
+    months: list[str],
+    draws: Columns | None,
+    variables: list[str],
+    at: list[str],
+    quantiles: list[float],
+    moments: bool = True,
+    every_draw: bool = False,
+    math: str = "exact",
+    threads: int = 0,
+    first_call: bool = False,
+    correct: str = "",
+) -> dict[str, Any]: ...
+def parameter_space(ranges: Columns, allow_outside_defaults: bool = True) -> dict[str, Any]: ...
