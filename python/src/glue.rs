@@ -357,7 +357,8 @@ fn grid<'py>(
     let (tables, settings) = stand_tables(stand, false)?;
     let draws = match &draws {
         Some(d) if !d.is_none() => Some(
-            table("draws", Some(d))?.ok_or_else(|| PyValueError::new_err("draws: a table of parameter sets is needed"))?,
+            table("draws", Some(d))?
+                .ok_or_else(|| PyValueError::new_err("draws: a table of parameter sets is needed"))?,
         ),
         _ => None,
     };
@@ -367,7 +368,9 @@ fn grid<'py>(
         other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
     };
     let owned = |list: Vec<(String, PyReadonlyArray1<'py, f64>)>| -> PyResult<Vec<(String, Vec<f64>)>> {
-        list.into_iter().map(|(k, v)| Ok((k, v.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec()))).collect()
+        list.into_iter()
+            .map(|(k, v)| Ok((k, v.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec())))
+            .collect()
     };
     let (values, climate) = (owned(values)?, owned(climate)?);
     let sink = detached(py, || {
@@ -375,16 +378,21 @@ fn grid<'py>(
             .iter()
             .map(|m| threepg_core::YearMonth::parse(m).ok_or_else(|| format!("months: `{m}` is not a month YYYY-MM")))
             .collect::<Result<Vec<_>, _>>()?;
-        let mut source = threepg_grid::source::arrays::ArrayGrid::new(n, values, climate, &months).map_err(|e| e.to_string())?;
+        let mut source =
+            threepg_grid::source::arrays::ArrayGrid::new(n, values, climate, &months).map_err(|e| e.to_string())?;
         let (run_options, notes) = threepg_bindings::run_options(first_call, correct)?;
         let sets = match &draws {
-            Some(t) => ParameterTable::from_csv(threepg_bindings::csv_text(t).as_bytes()).map_err(|e| format!("draws: {e}"))?,
+            Some(t) => {
+                ParameterTable::from_csv(threepg_bindings::csv_text(t).as_bytes()).map_err(|e| format!("draws: {e}"))?
+            }
             None => ParameterTable::new(&[], None, vec![vec![]]).map_err(|e| e.to_string())?,
         };
         let request = threepg_grid::Request {
             variables: variables
                 .iter()
-                .map(|v| threepg_core::Var::from_name(v).ok_or_else(|| format!("variables: `{v}` is not an output variable")))
+                .map(|v| {
+                    threepg_core::Var::from_name(v).ok_or_else(|| format!("variables: `{v}` is not an output variable"))
+                })
                 .collect::<Result<_, _>>()?,
             months: at
                 .iter()
@@ -441,7 +449,9 @@ fn parameter_space<'py>(
     let t = table("ranges", Some(ranges))?.ok_or_else(|| PyValueError::new_err("ranges: a table is needed"))?;
     let outside = if allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
     let space = ParameterSpace::from_csv_with(&threepg_bindings::csv_text(&t), "ranges", outside).map_err(|e| {
-        PyValueError::new_err(e.with_outside_hint("Morris, Sobol and DGSM only sample the ranges", "allow_outside_defaults=True"))
+        PyValueError::new_err(
+            e.with_outside_hint("Morris, Sobol and DGSM only sample the ranges", "allow_outside_defaults=True"),
+        )
     })?;
     let f = space.factors();
     let d = PyDict::new(py);
@@ -455,6 +465,143 @@ fn parameter_space<'py>(
     Ok(d)
 }
 
+/// A posterior of the stands' parameters (`stands`: a list of `(label, stand, observations)`)
+/// sampled by `method` (`nuts` or `dezs`) under the prior table `priors`, as `threepg
+/// calibrate` samples it (threepg-bindings' calibration, which R's `calibrate_3PG` uses too).
+/// Returns the draws per chain (`values[chain][draw][quantity]`, `lp`, the sampler's
+/// statistics), ArviZ's summary as threepg computes it, and the sampler's report; `None` for
+/// the draws while a DEzs run is within its burn-in.
+// One argument per option that `threepg.calibrate` hands over.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+#[pyo3(signature = (stands, priors, method = "nuts", calibrate = vec![], sigma = vec![], sigmas = "shared",
+    ignore_outside = false, allow_outside_defaults = false, chains = None, tune = 1000, draws = 1000,
+    iterations = None, burnin = None, seed = 0, checkpoint = None, checkpoint_every = 1000, math = "exact",
+    first_call = false, correct = ""))]
+fn calibrate<'py>(
+    py: Python<'py>,
+    stands: Vec<(String, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    priors: &Bound<'py, PyAny>,
+    method: &str,
+    calibrate: Vec<String>,
+    sigma: Vec<(String, f64)>,
+    sigmas: &str,
+    ignore_outside: bool,
+    allow_outside_defaults: bool,
+    chains: Option<usize>,
+    tune: u64,
+    draws: u64,
+    iterations: Option<u64>,
+    burnin: Option<u64>,
+    seed: u64,
+    checkpoint: Option<std::path::PathBuf>,
+    checkpoint_every: u64,
+    math: &str,
+    first_call: bool,
+    correct: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    use threepg_bindings::calibration::{self as cal, GivenStand, Sampling, Setup};
+    use threepg_problem::space::{OutsideDefault, ParameterSpace};
+    let priors = table("priors", Some(priors))?.ok_or_else(|| PyValueError::new_err("priors: a table is needed"))?;
+    let mut given = Vec::with_capacity(stands.len());
+    for (label, stand, observations) in &stands {
+        let (t, settings) = self::stand(stand)?;
+        let observations = table("observations", Some(observations))?
+            .ok_or_else(|| PyValueError::new_err("observations: a table of observations is needed"))?;
+        given.push((label.clone(), t, settings, observations));
+    }
+    let kernel = match math {
+        "exact" => Kernel::Libm,
+        "fast" => Kernel::Vector,
+        other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
+    };
+    let method = method.to_string();
+    type Out = (Option<cal::Posterior>, Vec<String>, Vec<String>, Vec<String>);
+    let (posterior, names, warnings, notes): Out = detached(py, || {
+        let (run_options, mut notes) = threepg_bindings::run_options(first_call, correct)?;
+        let outside = if allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
+        let space =
+            ParameterSpace::from_csv_with(&threepg_bindings::csv_text(&priors), "priors", outside).map_err(|e| {
+                e.with_outside_hint(
+                    "the calibration methods start from the centre or from prior draws",
+                    "allow_outside_defaults=True",
+                )
+            })?;
+        let mut warnings = space.outside_default_warnings();
+        let several = given.len() > 1;
+        let mut stands = Vec::with_capacity(given.len());
+        for (label, t, settings, observations) in &given {
+            let at = |m: String| if several { format!("stand {label}: {m}") } else { m };
+            let (inputs, w) = prepare(t, *settings).map_err(at)?;
+            warnings.extend(w.into_iter().map(at));
+            stands.push(GivenStand { label: label.clone(), inputs, observations: observations.clone() });
+        }
+        let setup = Setup {
+            space,
+            calibrate: &calibrate,
+            ignore_outside,
+            ignore_outside_option: "ignore_outside=True",
+            sigmas: &sigma,
+            sharing: sigmas,
+            run_options,
+            kernel,
+        };
+        let (problem, n) = cal::problem(stands, setup)?;
+        notes.extend(n);
+        let sampling = Sampling {
+            method: method.clone(),
+            chains,
+            tune,
+            draws,
+            iterations,
+            burnin,
+            seed,
+            checkpoint: checkpoint.map(|p| (p, checkpoint_every)),
+        };
+        let posterior = cal::posterior(&problem, &sampling, &mut warnings, &mut notes)?;
+        if let Some(p) = &posterior {
+            warnings.extend(cal::convergence_warning(&threepg_calibration::summary::Summary::new(&p.draws)));
+        }
+        Ok((posterior, problem.names(), warnings, notes))
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("names", names)?;
+    d.set_item("warnings", warnings)?;
+    d.set_item("notes", notes)?;
+    let Some(p) = posterior else {
+        d.set_item("values", py.None())?;
+        return Ok(d);
+    };
+    let (dim, n) = (p.draws.dim(), p.draws.draws());
+    let values: Vec<f64> = p.draws.chains.iter().flat_map(|c| c.values[..n * dim].iter().copied()).collect();
+    let lp: Vec<f64> = p.draws.chains.iter().flat_map(|c| c.log_density[..n].iter().copied()).collect();
+    let stats = PyDict::new(py);
+    let stat_names: Vec<String> =
+        p.draws.chains.first().map(|c| c.stats.iter().map(|(s, _)| s.clone()).collect()).unwrap_or_default();
+    for name in &stat_names {
+        let v: Vec<f64> =
+            p.draws.chains.iter().flat_map(|c| c.stat(name).map(|v| v[..n].to_vec()).unwrap_or_default()).collect();
+        stats.set_item(name, v.into_pyarray(py))?;
+    }
+    let summary = threepg_calibration::summary::Summary::new(&p.draws);
+    let columns = PyDict::new(py);
+    columns.set_item("parameter", summary.rows.iter().map(|r| r.name.clone()).collect::<Vec<_>>())?;
+    for (c, name) in summary.columns().iter().enumerate() {
+        columns.set_item(name, summary.rows.iter().map(|r| r.values()[c]).collect::<Vec<f64>>().into_pyarray(py))?;
+    }
+    d.set_item("chains", p.draws.chains.len())?;
+    d.set_item("draws", n)?;
+    d.set_item("quantities", p.draws.names.clone())?;
+    d.set_item("values", values.into_pyarray(py))?;
+    d.set_item("lp", lp.into_pyarray(py))?;
+    d.set_item("stats", stats)?;
+    d.set_item("summary", columns)?;
+    d.set_item("evaluations", p.evaluations)?;
+    d.set_item("divergences", p.divergences)?;
+    d.set_item("acceptance_rate", p.acceptance_rate)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(example, m)?)?;
@@ -465,5 +612,6 @@ fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gradient, m)?)?;
     m.add_function(wrap_pyfunction!(grid, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_space, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     Ok(())
 }

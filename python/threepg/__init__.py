@@ -31,6 +31,7 @@ from . import _threepg
 
 __all__ = [
     "ThreepgNotice",
+    "calibrate",
     "catalogue",
     "example",
     "gradient",
@@ -432,3 +433,106 @@ def salib_evaluator(
         return y[:, 0] if y.shape[1] == 1 else y
 
     return evaluate
+
+
+def _priors(priors: Any) -> dict[str, Any]:
+    """One prior table from a DataFrame, a path, or a list of them (joined in order)."""
+    tables = priors if isinstance(priors, (list, tuple)) else [priors]
+    frames = [read_table(t) if isinstance(t, (str, os.PathLike)) else pd.DataFrame(t) for t in tables]
+    cols = _columns(pd.concat(frames, ignore_index=True), "priors")
+    assert cols is not None
+    return cols
+
+
+def calibrate(
+    stand: Any,
+    observations: Any,
+    priors: Any,
+    *,
+    method: str = "nuts",
+    stands: Mapping[str, tuple[Any, Any]] | None = None,
+    label: str = "stand",
+    calibrate: Sequence[str] | None = None,
+    sigma: Mapping[str, float] | None = None,
+    sigmas: str = "shared",
+    ignore_outside: bool = False,
+    allow_outside_defaults: bool = False,
+    chains: int | None = None,
+    tune: int = 1000,
+    draws: int = 1000,
+    iterations: int | None = None,
+    burnin: int | None = None,
+    seed: int = 0,
+    checkpoint: str | os.PathLike | None = None,
+    checkpoint_every: int = 1000,
+    math: str = "exact",
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> Any:
+    """Posterior draws of a stand's parameters given its observations, as ``arviz.InferenceData``.
+
+    The same calibration as ``threepg calibrate --method nuts|dezs`` and R's ``calibrate_3PG``
+    (the Rust crates threepg-stand-calibration and threepg-calibration): the Gaussian
+    log-likelihood of ``observations`` (``date``, optionally ``species``, one column per
+    variable) with the ``err_VARIABLE`` rows of ``priors`` as calibrated error sigmas (or fixed
+    ones in ``sigma``), the priors of ``priors`` (a table ``param_name, default, min, max[,
+    mean, sd]``, a path, or a list of them joined in order; uniform, or truncated normal), and
+    NUTS (nuts-rs; ``chains`` 4, ``tune``, ``draws``) or DEzs (``chains`` 3, ``iterations``,
+    ``burnin``, ``checkpoint``). ``calibrate`` chooses the factors by name (default: every row
+    with a range); ``stands`` adds stands that share the parameters (``{label: (stand,
+    observations)}``, ``sigmas="shared"`` or ``"per_stand"``).
+
+    Returns ``arviz.InferenceData`` with the groups ``posterior`` (one variable per parameter,
+    dims ``chain, draw``, in the model's units) and ``sample_stats`` (``lp`` and the sampler's
+    statistics: ``diverging``, ``step_size``, ``n_steps`` for NUTS), so that ``az.summary``,
+    ``az.plot_trace`` and the rest work; ``None`` while a DEzs run is within its burn-in (its
+    checkpoint written). Divergences and an R-hat above 1.01 come as warnings.
+
+    >>> idata = threepg.calibrate(stand, obs, priors, tune=300, draws=300)   # doctest: +SKIP
+    >>> import arviz as az; az.summary(idata)                                 # doctest: +SKIP
+    """
+    import arviz as az
+
+    if method not in ("nuts", "dezs"):
+        raise ValueError(f"method: {method!r}: threepg.calibrate samples with 'nuts' or 'dezs'")
+    given = [(label, _stand(stand), _columns(observations, "observations"))]
+    for name, (s, obs) in (stands or {}).items():
+        given.append((str(name), _stand(s), _columns(obs, "observations")))
+    r = _threepg.calibrate(
+        given,
+        _priors(priors),
+        method=method,
+        calibrate=list(calibrate or []),
+        sigma=[(str(k), float(v)) for k, v in (sigma or {}).items()],
+        sigmas=sigmas,
+        ignore_outside=bool(ignore_outside),
+        allow_outside_defaults=bool(allow_outside_defaults),
+        chains=None if chains is None else int(chains),
+        tune=int(tune),
+        draws=int(draws),
+        iterations=None if iterations is None else int(iterations),
+        burnin=None if burnin is None else int(burnin),
+        seed=int(seed),
+        checkpoint=None if checkpoint is None else os.fspath(checkpoint),
+        checkpoint_every=int(checkpoint_every),
+        math=math,
+        first_call=bool(first_call),
+        correct=_correct(correct),
+    )
+    _report(r)
+    if r["values"] is None:
+        return None
+    c, n, names = r["chains"], r["draws"], list(r["quantities"])
+    values = np.asarray(r["values"]).reshape(c, n, len(names))
+    posterior = {q: values[:, :, i] for i, q in enumerate(names)}
+    stats = {"lp": np.asarray(r["lp"]).reshape(c, n)}
+    for k, v in r["stats"].items():
+        v = np.asarray(v).reshape(c, n)
+        stats[k] = v.astype(bool) if k == "diverging" else v
+    attrs = {
+        "inference_library": "threepg",
+        "sampling_method": method,
+        "seed": int(seed),
+        "evaluations": int(r["evaluations"]),
+    }
+    return az.from_dict(posterior=posterior, sample_stats=stats, attrs=attrs)

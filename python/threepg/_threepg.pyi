@@ -52,3 +52,24 @@ def grid(
     correct: str = "",
 ) -> dict[str, Any]: ...
 def parameter_space(ranges: Columns, allow_outside_defaults: bool = True) -> dict[str, Any]: ...
+def calibrate(
+    stands: list[tuple[str, Stand, Columns]],
+    priors: Columns,
+    method: str = "nuts",
+    calibrate: list[str] = ...,
+    sigma: list[tuple[str, float]] = ...,
+    sigmas: str = "shared",
+    ignore_outside: bool = False,
+    allow_outside_defaults: bool = False,
+    chains: int | None = None,
+    tune: int = 1000,
+    draws: int = 1000,
+    iterations: int | None = None,
+    burnin: int | None = None,
+    seed: int = 0,
+    checkpoint: str | None = None,
+    checkpoint_every: int = 1000,
+    math: str = "exact",
+    first_call: bool = False,
+    correct: str = "",
+) -> dict[str, Any]: ...

@@ -17,7 +17,11 @@
 //! - [`columns`]: a table (the example's, one read from a file) as typed columns for a data
 //!   frame;
 //! - [`gradient_at`]: the value and gradient of an output or of the log-likelihood, the inputs
-//!   set to given values first.
+//!   set to given values first;
+//! - [`calibration`]: a calibration problem from the stands and options, its posterior sampled,
+//!   the messages worded with the packages' arguments.
+
+pub mod calibration;
 
 use threepg_batch::{Cell, Month, ParameterTable, Reduced};
 use threepg_core::catalogue::OUTPUTS;

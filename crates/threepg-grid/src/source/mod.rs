@@ -1,8 +1,8 @@
 //! Where the cells' values come from: a [`GridSource`] reads blocks of cells.
 
+pub mod arrays;
 #[cfg(feature = "netcdf")]
 pub mod netcdf;
-pub mod arrays;
 pub mod tables;
 
 use crate::{CellData, Grid, GridError};

@@ -553,17 +553,7 @@ fn rmse_columns(at_start: &[(String, f64, usize)], at_x: &[(String, f64, usize)]
 
 /// A calibration error as R reports it: with the argument it concerns.
 fn calibration_failure(e: threepg_stand_calibration::Error) -> Error {
-    use threepg_stand_calibration::Error as E;
-    match e {
-        E::NothingToCalibrate | E::Priors(_) => fail(format!("priors: {e}")),
-        E::SameLabel(_) => {
-            fail(format!("stands: {e} (the first stand is labelled by `label`, the others by their names in `stands`)"))
-        }
-        E::Sigma(m) => fail(format!("sigma: {m}")),
-        E::DefaultStart { .. } => fail(format!("start = \"defaults\": {e}")),
-        E::Burnin { .. } => fail(format!("burnin: {e}")),
-        e => fail(e),
-    }
+    fail(threepg_bindings::calibration::message(e))
 }
 
 /// Calibration of the stands' parameters against their observations, as `threepg calibrate`
@@ -574,8 +564,8 @@ fn calibration_failure(e: threepg_stand_calibration::Error) -> Error {
 /// (samplers), with the RMSE of the fit and the parameters the observations do not identify.
 #[extendr]
 fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
-    use threepg_calibration::{adam, lbfgs, nuts, optimise, summary::Summary};
-    use threepg_stand_calibration::{sample, CalibrationProblem, EstimateOptions, FirstStart, Kind, SigmaSharing};
+    use threepg_calibration::{adam, lbfgs, optimise, summary::Summary};
+    use threepg_stand_calibration::{sample, EstimateOptions, FirstStart, Kind};
     guarded(|| {
         let (run_opts, mut notes) = options_run(&options)?;
         let (space, mut warnings) = space_option(
@@ -585,11 +575,6 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
             "the calibration methods start from the centre or from prior draws",
         )?;
         let calibrate = texts(&options, "calibrate");
-        let space = if calibrate.is_empty() {
-            space
-        } else {
-            space.select(&calibrate).map_err(|e| fail(format!("calibrate: {e}")))?
-        };
         let ignore_outside = option(&options, "ignore_outside").as_bool().unwrap_or(false);
         let mut given = Vec::with_capacity(stands.len());
         for stand in stands.values() {
@@ -599,32 +584,22 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
             let at = |m: String| if stands.len() > 1 { format!("stand {label}: {m}") } else { m };
             let (inputs, w) = prepare(&tables).map_err(|e| fail(at(e.to_string())))?;
             warnings.extend(w.into_iter().map(at));
-            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
             let observations = stand.dollar("observations").unwrap_or_else(|_| r!(NULL));
-            let points = threepg_io::observations(&table("observations", &observations)?, &names)
-                .map_err(|e| fail(at(e.to_string())))?;
-            let kept = threepg_stand_calibration::simulated(points, &inputs, ignore_outside).map_err(|e| {
-                let outside = matches!(e, threepg_stand_calibration::Error::Outside { .. });
-                let hint = if outside { " (ignore_outside = TRUE leaves such observations out)" } else { "" };
-                fail(at(format!("observations: {e}{hint}")))
-            })?;
-            if kept.left_out > 0 {
-                notes.push(at(format!(
-                    "observations: {} observations outside {} to {} left out",
-                    kept.left_out, kept.first, kept.last
-                )));
-            }
-            given.push(threepg_stand_calibration::Stand { label, inputs, observations: kept.observations });
+            let observations = table("observations", &observations)?;
+            given.push(threepg_bindings::calibration::GivenStand { label, inputs, observations });
         }
-        let sharing = match text_option(&options, "sigmas", "shared")?.as_str() {
-            "shared" => SigmaSharing::Shared,
-            "per_stand" => SigmaSharing::PerStand,
-            s => return Err(fail(format!("sigmas: `{s}` is not shared or per_stand"))),
+        let setup = threepg_bindings::calibration::Setup {
+            space,
+            calibrate: &calibrate,
+            ignore_outside,
+            ignore_outside_option: "ignore_outside = TRUE",
+            sigmas: &sigma_pairs(&options),
+            sharing: &text_option(&options, "sigmas", "shared")?,
+            run_options: run_opts,
+            kernel: kernel_option(&options)?,
         };
-        let problem =
-            CalibrationProblem::new(given, space, &sigma_pairs(&options), sharing, run_opts, kernel_option(&options)?)
-                .map_err(calibration_failure)?;
-        notes.extend(unused_note(problem.unused()));
+        let (problem, n) = threepg_bindings::calibration::problem(given, setup).map_err(fail)?;
+        notes.extend(n);
         let seed = count(&options, "seed", 0)? as u64;
         let iterations = optional_count(&options, "iterations")?;
         let chains = optional_count(&options, "chains")?;
@@ -728,58 +703,29 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                 .into()
             }
             "nuts" | "dezs" => {
-                let (sampled, divergences, acceptance) = if method == "nuts" {
-                    let opts = nuts::NutsOptions {
-                        chains: chains.unwrap_or(4),
-                        tune: count(&options, "tune", 1000)? as u64,
-                        draws: count(&options, "draws", 1000)? as u64,
-                        seed,
-                        ..nuts::NutsOptions::default()
-                    };
-                    let run =
-                        sample::nuts(&problem, &opts, &Default::default(), &|_| {}).map_err(calibration_failure)?;
-                    let total: usize = run.divergences.iter().sum();
-                    if total > 0 {
-                        warnings.push(format!(
-                            "{total} divergent transitions after tuning (per chain {:?})",
-                            run.divergences
-                        ));
-                    }
-                    (run.sampled, Some(run.divergences), None)
-                } else {
-                    let every = count(&options, "checkpoint_every", 1000)? as u64;
-                    let run = sample::DezsRun {
-                        chains: chains.unwrap_or(3),
-                        iterations: iterations.unwrap_or(10_000) as u64,
-                        burnin: optional_count(&options, "burnin")?.map(|b| b as u64),
-                        seed,
-                        checkpoint: option(&options, "checkpoint")
-                            .as_str()
-                            .map(|p| sample::Checkpoint { path: p.into(), every }),
-                    };
-                    let sampler =
-                        sample::Dezs::new(&problem, &run, &Default::default()).map_err(calibration_failure)?;
-                    if let (Some(g), Some(c)) = (sampler.resumed_at(), &run.checkpoint) {
-                        notes.push(format!("resuming {} at generation {g}", c.path.display()));
-                    }
-                    match sampler.run(|_| {}).map_err(calibration_failure)? {
-                        Some((s, rate)) => (s, None, Some(rate)),
-                        None => {
-                            notes.push(
-                                "no draws yet (every generation so far is in the burn-in): the checkpoint is written; \
-                                 resume with more iterations"
-                                    .into(),
-                            );
-                            return Ok(list!(result = r!(NULL), warnings = warnings, notes = notes));
-                        }
-                    }
+                let sampling = threepg_bindings::calibration::Sampling {
+                    method: method.clone(),
+                    chains,
+                    tune: count(&options, "tune", 1000)? as u64,
+                    draws: count(&options, "draws", 1000)? as u64,
+                    iterations: iterations.map(|i| i as u64),
+                    burnin: optional_count(&options, "burnin")?.map(|b| b as u64),
+                    seed,
+                    checkpoint: match option(&options, "checkpoint").as_str() {
+                        Some(p) => Some((p.into(), count(&options, "checkpoint_every", 1000)? as u64)),
+                        None => None,
+                    },
                 };
+                let Some(sampled) =
+                    threepg_bindings::calibration::posterior(&problem, &sampling, &mut warnings, &mut notes)
+                        .map_err(fail)?
+                else {
+                    return Ok(list!(result = r!(NULL), warnings = warnings, notes = notes));
+                };
+                let (divergences, acceptance) = (sampled.divergences.clone(), sampled.acceptance_rate);
                 let draws = &sampled.draws;
                 let table = Summary::new(draws);
-                let worst = table.rows.iter().map(|r| r.r_hat).fold(f64::NAN, f64::max);
-                if worst.is_nan() || worst > 1.01 {
-                    warnings.push("R-hat above 1.01: the chains have not converged (run longer)".into());
-                }
+                warnings.extend(threepg_bindings::calibration::convergence_warning(&table));
                 let mut summary_names = vec!["parameter".to_string()];
                 summary_names.extend(table.columns());
                 let mut summary_cols: Vec<Robj> =
