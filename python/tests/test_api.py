@@ -1,6 +1,7 @@
 """threepg's Python functions on the built-in stand: objects, batches against single runs, the
 GIL released, gradients against finite differences, the likelihood with scipy, and errors."""
 
+import os
 import threading
 import time
 import warnings
@@ -106,6 +107,32 @@ def test_batches_release_the_gil(stand):
     assert len(during) > 100, len(during)
     gaps = np.diff([start] + during + [end])
     assert gaps.max() < 0.5 * (end - start), (gaps.max(), end - start)
+
+
+def test_two_threads_run_batches_concurrently_faster_than_one_after_the_other(stand):
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("one core: threads cannot run batches at the same time")
+    sets = pd.DataFrame({"alphaCx": np.linspace(0.03, 0.07, 1500)})
+    threepg.run_batch(stand, sets.head(50), threads=1)  # warm up
+    ratios = []
+    for _ in range(3):
+        start = time.perf_counter()
+        a = threepg.run_batch(stand, sets, threads=1)
+        b = threepg.run_batch(stand, sets, threads=1)
+        one_after_the_other = time.perf_counter() - start
+        results = []
+        threads = [threading.Thread(target=lambda: results.append(threepg.run_batch(stand, sets, threads=1))) for _ in range(2)]
+        start = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        together = time.perf_counter() - start
+        assert all(r.equals(a) for r in results) and a.equals(b)
+        ratios.append(together / one_after_the_other)
+    # two single-threaded batches at once take less than 85 % of the time of one after the other
+    # (about 55 % on two idle cores); the best of three tries, for a busy machine
+    assert min(ratios) < 0.85, ratios
 
 
 def test_gradient_matches_finite_differences(stand):

@@ -94,6 +94,12 @@ def test_dask_chunks_and_a_local_cluster_give_the_numpy_result_bit_for_bit():
     lazy = tx.run_grid(site.chunk({"y": 1, "x": 2}), climate.chunk({"y": 1, "x": 2, "time": -1}), stand(), **kw)
     assert lazy.biom_stem.chunks is not None
     identical(plain, lazy.compute())
+    # a chunk whose cells all lack data comes back NaN
+    empty = site.copy(deep=True)
+    empty["fertility"][0, :2] = np.nan
+    one = tx.run_grid(empty.chunk({"y": 1, "x": 2}), climate.chunk({"y": 1, "x": 2, "time": -1}), stand(), **kw).compute()
+    assert np.isnan(one.biom_stem.values[..., 0, :2]).all()
+    assert np.array_equal(one.biom_stem.values[..., 1:, :], plain.biom_stem.values[..., 1:, :], equal_nan=True)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster):
             other = tx.run_grid(site.chunk({"y": 2}), climate.chunk({"y": 2, "time": -1}), stand(), **kw).compute()

@@ -53,13 +53,25 @@ def _aligned(x: Any) -> Any:
     return x
 
 
-def _block(*arrays: np.ndarray, names: Sequence[str], n_values: int, options: Mapping[str, Any]) -> np.ndarray:
+def _block(
+    *arrays: np.ndarray, names: Sequence[str], n_values: int, size: tuple[int, int], options: Mapping[str, Any]
+) -> np.ndarray:
     """The statistics of the cells of one chunk: ``arrays`` are the site and species values
-    (shape ``(..., )``) then the climate (``(..., time)``); the result ``(..., output, stat)``."""
+    (shape ``(..., )``) then the climate (``(..., time)``); the result ``(..., output, column)``
+    of ``size`` (NaN for a chunk without a cell with data)."""
     shape = arrays[0].shape[: arrays[0].ndim - (0 if n_values else 1)]
     n = int(np.prod(shape)) if shape else 1
     values = [(k, _aligned(np.asarray(a).reshape(n))) for k, a in zip(names[:n_values], arrays)]
     climate = [(k, _aligned(np.asarray(a).reshape(n * a.shape[-1]))) for k, a in zip(names[n_values:], arrays[n_values:])]
+    # a cell without data (a missing site value, or no climate at all) is skipped by the runner,
+    # which refuses a grid without any cell with data: such a chunk is all NaN here
+    data = np.ones(n, dtype=bool)
+    for _, v in values:
+        data &= ~np.isnan(v)
+    for _, c in climate:
+        data &= ~np.isnan(c.reshape(n, -1)).all(axis=1)
+    if not data.any():
+        return np.full((*shape, *size), np.nan)
     out = _threepg.grid(n=n, values=values, climate=climate, **_aligned(dict(options)))
     n_out = len(out["variables"]) * len(out["months"]) * len(out["species"])
     stats = out["values"].reshape(n, n_out, len(out["stats"]))
@@ -154,7 +166,9 @@ def run_grid(
     n_draws = len(probe["draw_ids"]) if every_draw else 0
     width = n_stats + 1 + n_draws
     n_out = len(probe["variables"]) * len(probe["months"]) * len(probe["species"])
-    block = functools.partial(_block, names=value_names + climate_names, n_values=len(value_names), options=options)
+    block = functools.partial(
+        _block, names=value_names + climate_names, n_values=len(value_names), size=(n_out, width), options=options
+    )
     result = xr.apply_ufunc(
         block,
         *arrays,

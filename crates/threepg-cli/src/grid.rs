@@ -31,7 +31,7 @@ pub struct GridCommand {
 
 #[derive(clap::Subcommand)]
 enum GridSub {
-    /// Join the outputs of `threepg grid --slice` runs (NetCDF, in any order; or tables by
+    /// Join the outputs of `threepg grid --cells START:END` runs (NetCDF, in any order; or tables by
     /// cell, in the order of their slices) into the output of one run.
     Merge {
         /// The joined file (.nc or .csv, as the parts).
@@ -52,7 +52,7 @@ pub struct GridArgs {
     /// `x`, `y` and `mask` (0: skip the cell), and any of latitude, altitude, soil_class,
     /// asw_i, asw_min, asw_max, fertility, stems_n, biom_stem, biom_root, biom_foliage.
     #[arg(long, value_name = "FILE")]
-    cells: Option<PathBuf>,
+    sites: Option<PathBuf>,
     /// Per-cell monthly climate: a CSV (or .parquet) table `cell,year,month,tmp_min,tmp_max,prcp,srad,
     /// frost_days` (optionally tmp_ave, vpd_day, co2, d13catm). Without it every cell takes
     /// the stand's climate.csv.
@@ -91,7 +91,7 @@ pub struct GridArgs {
     #[arg(long)]
     every_draw: bool,
     /// Run only the cells START:END (0-based, END excluded), e.g. one task of a Slurm array.
-    #[arg(long = "slice", value_name = "START:END")]
+    #[arg(long = "cells", value_name = "START:END")]
     slice: Option<String>,
     /// Cells read and run together (memory is bounded by one block).
     #[arg(long, default_value_t = 256)]
@@ -255,21 +255,21 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
     };
     request.check().map_err(grid_error)?;
     let mut outs = Outputs::new();
-    let files = !args.grid.is_empty() || args.cells.is_some() || args.climate.is_some();
-    if !args.grid.is_empty() && (args.cells.is_some() || args.climate.is_some()) {
+    let files = !args.grid.is_empty() || args.sites.is_some() || args.climate.is_some();
+    if !args.grid.is_empty() && (args.sites.is_some() || args.climate.is_some()) {
         return Err(Failure::input(
-            "give the grid as NetCDF (--grid) or as tables by cell (--cells, --climate), not both",
+            "give the grid as NetCDF (--grid) or as tables by cell (--sites, --climate), not both",
         ));
     }
     let mut source: Box<dyn GridSource> = if !args.grid.is_empty() {
         open_netcdf(&args.grid)?
     } else if files {
-        Box::new(TableGrid::read(args.cells.as_deref(), args.climate.as_deref()).map_err(grid_error)?)
+        Box::new(TableGrid::read(args.sites.as_deref(), args.climate.as_deref()).map_err(grid_error)?)
     } else if args.input.example {
         Box::new(synthetic::Synthetic::swiss(if args.full { 1 } else { 8 }))
     } else {
         return Err(Failure::input(
-            "give the grid: --grid FILE.nc, or --cells (site values by cell) and/or --climate (climate by cell)",
+            "give the grid: --grid FILE.nc, or --sites (site values by cell) and/or --climate (climate by cell)",
         ));
     };
     if let Some(path) = &args.write_grid {

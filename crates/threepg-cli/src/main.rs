@@ -56,8 +56,8 @@ Cells without data (mask 0, empty or NA values, no climate rows) are skipped.
 
 Examples:
   threepg grid --example -o demo.csv                       # the synthetic Swiss-like demo grid
-  threepg grid stand/ --cells cells.csv --climate climate.csv --draws cal/draws.csv -o grid.csv
-  threepg grid stand/ --cells cells.csv --slice 0:5000 -o part-0.csv   # one task of many
+  threepg grid stand/ --sites sites.csv --climate climate.csv --draws cal/draws.csv -o grid.csv
+  threepg grid stand/ --sites sites.csv --cells 0:5000 -o part-0.csv   # one task of many
   threepg grid merge -o all.csv part-0.csv part-1.csv                   # the tasks joined";
 
 #[derive(Subcommand)]

@@ -19,7 +19,7 @@ fn the_demo_grid_writes_a_table_by_cell_and_slices_join_to_it() {
     assert!(table.lines().count() > 400);
     let mut joined = String::new();
     for (i, slice) in ["0:500", "500:"].iter().enumerate() {
-        let o = threepg(&["grid", "--example", "--example-draws", "4", "--at", "2015-12,last", "--slice", slice]);
+        let o = threepg(&["grid", "--example", "--example-draws", "4", "--at", "2015-12,last", "--cells", slice]);
         assert!(o.status.success(), "{}", stderr(&o));
         let t = stdout(&o);
         joined.push_str(if i == 0 { &t } else { t.split_once('\n').unwrap().1 });
@@ -36,14 +36,14 @@ fn posterior_draws_and_bad_options() {
         "chain,draw,alphaCx,err_biom_stem,lp\n0,0,0.06,1,-1\n0,1,0.07,1,-1\n1,0,0.08,1,-1\n1,1,0.065,1,-1\n",
     )
     .unwrap();
-    let o = threepg(&["grid", "--example", "--draws", s(&draws), "--every-draw", "--slice", "0:300"]);
+    let o = threepg(&["grid", "--example", "--draws", s(&draws), "--every-draw", "--cells", "0:300"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = stdout(&o);
     assert!(t.lines().next().unwrap().ends_with(",mean,sd,draw_0.0,draw_0.1,draw_1.0,draw_1.1"), "{t}");
     let o = threepg(&["grid", "--example", "--variables", "biomstem"]);
     assert_input_error(&o, &["--variables: `biomstem` is not an output variable"]);
-    let o = threepg(&["grid", "--example", "--slice", "0:99999"]);
-    assert_input_error(&o, &["--slice `0:99999`", "cells (0 to"]);
+    let o = threepg(&["grid", "--example", "--cells", "0:99999"]);
+    assert_input_error(&o, &["--cells `0:99999`", "cells (0 to"]);
     let o = threepg(&["grid", "--example", "--at", "2040-01"]);
     assert_input_error(&o, &["output month 2040-01: the runs' output months are 2000-01 to 2027-12"]);
     let o = threepg(&["grid", "--example", "--quantiles", "5,150"]);
@@ -64,7 +64,7 @@ fn netcdf_grids_round_trip_through_the_command_line() {
     let nc = dir.path().join("demo.nc");
     let o = threepg(&["grid", "--example", "--write-grid", s(&nc)]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let args = ["grid", "--example", "--example-draws", "3", "--slice", "200:700"];
+    let args = ["grid", "--example", "--example-draws", "3", "--cells", "200:700"];
     let memory = threepg(&args);
     let mut from_file = args.to_vec();
     from_file.extend(["--grid", s(&nc)]);
@@ -80,7 +80,7 @@ fn netcdf_grids_round_trip_through_the_command_line() {
     let mut parts = Vec::new();
     for (i, slice) in ["200:450", "450:700"].iter().enumerate() {
         let p = dir.path().join(format!("p{i}.nc"));
-        let o = threepg(&["grid", "--example", "--example-draws", "3", "--slice", slice, "-o", s(&p)]);
+        let o = threepg(&["grid", "--example", "--example-draws", "3", "--cells", slice, "-o", s(&p)]);
         assert!(o.status.success(), "{}", stderr(&o));
         parts.push(p);
     }
@@ -126,7 +126,7 @@ fn the_map_colours_the_cells_from_the_lowest_to_the_highest_value() {
         );
     }
     let svg = dir.path().join("map.svg");
-    let o = threepg(&["grid", "--example", "--example-draws", "3", "--map", s(&svg), "--slice", "0:400"]);
+    let o = threepg(&["grid", "--example", "--example-draws", "3", "--map", s(&svg), "--cells", "0:400"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(fs::read_to_string(&svg).unwrap().starts_with("<svg"));
     let o = threepg(&["grid", "--example", "--map", s(&dir.path().join("map.jpg"))]);
@@ -145,7 +145,7 @@ fn merge_joins_slices_into_the_one_run_table() {
     for (i, slice) in ["0:300", "300:900", "900:"].iter().enumerate() {
         let p = dir.path().join(format!("part{i}.csv"));
         let mut a = args.to_vec();
-        a.extend(["--slice", slice, "-o", s(&p)]);
+        a.extend(["--cells", slice, "-o", s(&p)]);
         assert!(threepg(&a).status.success());
         parts.push(p);
     }

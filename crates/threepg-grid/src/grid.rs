@@ -151,7 +151,7 @@ impl Grid {
 /// Parses a slice of cells `START:END` (0-based, END excluded; either may be left out:
 /// `:1000`, `1000:`) of a grid of `n` cells.
 pub fn parse_cells(text: &str, n: usize) -> Result<Range<usize>, GridError> {
-    let bad = |why: &str| GridError::Input(format!("--slice `{text}`: {why}"));
+    let bad = |why: &str| GridError::Input(format!("--cells `{text}`: {why}"));
     let (a, b) = text.split_once(':').ok_or_else(|| bad("give START:END, e.g. 0:1000 (0-based, END excluded)"))?;
     let number = |s: &str, default: usize| -> Result<usize, GridError> {
         let s = s.trim();

@@ -80,7 +80,7 @@ impl<W: Write> GridSink for CsvSink<W> {
     }
 }
 
-/// Joins tables by cell of `threepg grid --slice` runs (`(name, text)`, in the order of their
+/// Joins tables by cell of `threepg grid --cells` runs (`(name, text)`, in the order of their
 /// slices): the same header, each row once (a cell, species, variable and date in two parts is
 /// an error naming both), the rows one part after the other.
 pub fn merge(parts: &[(String, String)]) -> Result<String, GridError> {

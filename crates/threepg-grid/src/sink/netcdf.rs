@@ -304,7 +304,7 @@ fn read_values(v: &netcdf::Variable) -> Result<Values, netcdf::Error> {
     })
 }
 
-/// Joins the outputs of `threepg grid --slice` runs (`parts`, in any order; their slices must
+/// Joins the outputs of `threepg grid --cells` runs (`parts`, in any order; their slices must
 /// follow one another without gaps or overlaps) into one file `out`: the values of every cell
 /// from the part that ran it, everything else from the first part. The result has the values
 /// of one run over the joined slices, bit for bit.
