@@ -144,6 +144,32 @@ impl Draws {
         if draws.chains.is_empty() {
             return Err(bad(2, "no draws".into()));
         }
+        let dim = draws.dim();
+        let first = draws.chains[0].len(dim);
+        if let Some((c, chain)) = draws.chains.iter().enumerate().find(|(_, c)| c.len(dim) != first) {
+            return Err(CalibrationError::Draws(format!(
+                "{file}: chain {c} has {} draws and chain 0 has {first}: every chain needs the same number of draws",
+                chain.len(dim)
+            )));
+        }
         Ok(draws)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_csv_table_of_draws_reads_back_and_chains_of_unequal_length_are_an_error() {
+        let text = "chain,draw,alphaCx,lp,diverging\n0,0,0.05,-1,0\n0,1,0.06,-2,1\n1,0,0.07,-3,0\n1,1,0.08,-4,0\n";
+        let d = Draws::from_csv(text, "d.csv").unwrap();
+        assert_eq!((d.chains.len(), d.draws(), d.dim()), (2, 2, 1));
+        assert_eq!(d.points(), vec![vec![0.05], vec![0.06], vec![0.07], vec![0.08]]);
+        assert_eq!(d.chains[0].stat("diverging"), Some(&[0.0, 1.0][..]));
+        assert_eq!(Draws::from_csv(&d.to_csv(), "d.csv").unwrap(), d);
+        let ragged = "chain,draw,alphaCx,lp\n0,0,0.05,-1\n0,1,0.06,-2\n1,0,0.07,-3\n";
+        let e = Draws::from_csv(ragged, "d.csv").unwrap_err().to_string();
+        assert!(e.contains("d.csv: chain 1 has 1 draws and chain 0 has 2"), "{e}");
     }
 }
