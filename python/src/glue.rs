@@ -381,11 +381,12 @@ fn grid<'py>(
         let mut source =
             threepg_grid::source::arrays::ArrayGrid::new(n, values, climate, &months).map_err(|e| e.to_string())?;
         let (run_options, notes) = threepg_bindings::run_options(first_call, correct)?;
-        let sets = match &draws {
-            Some(t) => {
-                ParameterTable::from_csv(threepg_bindings::csv_text(t).as_bytes()).map_err(|e| format!("draws: {e}"))?
-            }
-            None => ParameterTable::new(&[], None, vec![vec![]]).map_err(|e| e.to_string())?,
+        let draws = match &draws {
+            Some(t) => threepg_grid::DrawSet::Sets(
+                ParameterTable::from_csv(threepg_bindings::csv_text(t).as_bytes())
+                    .map_err(|e| format!("draws: {e}"))?,
+            ),
+            None => threepg_grid::DrawSet::stand_parameters(),
         };
         let request = threepg_grid::Request {
             variables: variables
@@ -396,12 +397,9 @@ fn grid<'py>(
                 .collect::<Result<_, _>>()?,
             months: at
                 .iter()
-                .map(|a| match a.as_str() {
-                    "last" => Ok(threepg_batch::Month::Last),
-                    "first" => Ok(threepg_batch::Month::Index(0)),
-                    m => threepg_core::YearMonth::parse(m)
-                        .map(threepg_batch::Month::Date)
-                        .ok_or_else(|| format!("at: `{m}` is not `last`, `first` or a month YYYY-MM")),
+                .map(|a| {
+                    threepg_batch::Month::parse(a)
+                        .ok_or_else(|| format!("at: `{a}` is not `last`, `first` or a month YYYY-MM"))
                 })
                 .collect::<Result<_, _>>()?,
             quantiles,
@@ -415,8 +413,7 @@ fn grid<'py>(
         };
         let mut sink = threepg_grid::sink::memory::MemorySink::default();
         let report =
-            threepg_grid::run(&mut source, &stand, &threepg_grid::DrawSet::Sets(sets), &request, &options, &mut sink)
-                .map_err(|e| e.to_string())?;
+            threepg_grid::run(&mut source, &stand, &draws, &request, &options, &mut sink).map_err(|e| e.to_string())?;
         Ok((sink, report.warnings, notes))
     })?;
     let (sink, warnings, notes) = sink;

@@ -211,6 +211,17 @@ pub enum Month {
     Date(YearMonth),
 }
 
+impl Month {
+    /// `last`, `first` (the initial state) or a calendar month `YYYY-MM`.
+    pub fn parse(text: &str) -> Option<Month> {
+        match text.trim() {
+            "last" => Some(Month::Last),
+            "first" => Some(Month::Index(0)),
+            m => YearMonth::parse(m).map(Month::Date),
+        }
+    }
+}
+
 /// One kept output cell of every run: variable `var` of species `species` (0-based) in `month`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cell {

@@ -11,7 +11,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 use threepg_batch::{BatchOptions, Kernel, Month};
-use threepg_core::{Var, YearMonth};
+use threepg_core::Var;
 use threepg_grid::sink::csv::CsvSink;
 use threepg_grid::sink::geotiff::GeoTiffSink;
 use threepg_grid::sink::parquet::ParquetSink;
@@ -126,12 +126,9 @@ fn parse_months(text: &str) -> Result<Vec<Month>, Failure> {
     text.split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .map(|s| match s {
-            "last" => Ok(Month::Last),
-            "first" => Ok(Month::Index(0)),
-            _ => YearMonth::parse(s)
-                .map(Month::Date)
-                .ok_or_else(|| Failure::input(format!("--at: `{s}` is not `last`, `first` or a month YYYY-MM"))),
+        .map(|s| {
+            Month::parse(s)
+                .ok_or_else(|| Failure::input(format!("--at: `{s}` is not `last`, `first` or a month YYYY-MM")))
         })
         .collect()
 }
@@ -299,9 +296,7 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         let stand = Stand::read(path).map_err(grid_error)?;
         let draws = match &args.draws {
             Some(p) => DrawSet::read(p, args.n).map_err(grid_error)?,
-            None => {
-                DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).map_err(Failure::internal)?)
-            }
+            None => DrawSet::stand_parameters(),
         };
         (stand, draws)
     };

@@ -118,9 +118,8 @@ pub fn execute(args: &PredictArgs) -> Result<(), Failure> {
     let draws = read_draws(&args.draws)?;
     // the model inputs among the draws' quantities
     let target = Target::Output { species: 0, variable: Var::biom_stem, month: 0 };
-    let keep: Vec<usize> = (0..draws.dim())
-        .filter(|&q| !(draws.names[q].starts_with("err_") || draws.names[q].starts_with("sigma:")))
-        .collect();
+    let keep: Vec<usize> =
+        (0..draws.dim()).filter(|&q| !threepg_problem::likelihood::is_sigma(&draws.names[q])).collect();
     let wrt = keep
         .iter()
         .map(|&q| {

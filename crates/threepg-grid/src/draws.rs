@@ -44,9 +44,8 @@ impl DrawSet {
     /// `n` draws of a posterior, evenly spaced over the chains one after the other (all of
     /// them where there are fewer), without its error sigmas.
     pub fn posterior(draws: &Draws, n: usize) -> DrawSet {
-        let keep: Vec<usize> = (0..draws.dim())
-            .filter(|&q| !(draws.names[q].starts_with("err_") || draws.names[q].starts_with("sigma:")))
-            .collect();
+        let keep: Vec<usize> =
+            (0..draws.dim()).filter(|&q| !threepg_problem::likelihood::is_sigma(&draws.names[q])).collect();
         let all = draws.points();
         let per_chain = draws.draws();
         let chosen = predictive::thin(all.len(), n);
@@ -55,6 +54,11 @@ impl DrawSet {
             points: chosen.iter().map(|&i| keep.iter().map(|&q| all[i][q]).collect()).collect(),
             ids: chosen.iter().map(|&i| format!("{}.{}", i / per_chain.max(1), i % per_chain.max(1))).collect(),
         }
+    }
+
+    /// One draw that changes nothing: each cell runs once, with the stand's parameters.
+    pub fn stand_parameters() -> DrawSet {
+        DrawSet::Sets(ParameterTable::new(&[], None, vec![vec![]]).expect("an empty table is valid"))
     }
 
     /// Number of draws.

@@ -84,7 +84,7 @@ pub struct CellStats {
 /// The statistics of the cells whose runs are `first + c · n_draws + d` of `reduced`.
 pub(crate) fn reduce(request: &Request, reduced: &Reduced, cell: usize, n_draws: usize) -> CellStats {
     let n_out = reduced.cells.len();
-    let n_stats = request.stat_names().len();
+    let n_stats = request.quantiles.len() + if request.moments { 2 } else { 0 };
     let mut stats = CellStats {
         n: Vec::with_capacity(n_out),
         values: Vec::with_capacity(n_out * n_stats),

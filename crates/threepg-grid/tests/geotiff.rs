@@ -90,7 +90,7 @@ fn geotiff_needs_a_regular_grid_with_an_epsg_code() {
     std::fs::write(dir.path().join("cells.csv"), "cell,x,y,altitude\nA,1,2,500\n").unwrap();
     let mut grid = threepg_grid::source::tables::TableGrid::read(Some(&dir.path().join("cells.csv")), None).unwrap();
     let stand = threepg_grid::Stand::read(dir.path()).unwrap();
-    let one = threepg_grid::DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).unwrap());
+    let one = threepg_grid::DrawSet::stand_parameters();
     let request = Request {
         variables: vec![Var::biom_stem],
         months: vec![Month::Last],

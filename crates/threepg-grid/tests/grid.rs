@@ -207,7 +207,7 @@ fn csv_tables_by_cell_run_as_stand_folders() {
     let dir = tempfile::tempdir().unwrap();
     let (stand, mut grid) = csv_grid(dir.path(), normal_row);
     assert_eq!(grid.grid().n_cells(), 3);
-    let one = DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).unwrap());
+    let one = DrawSet::stand_parameters();
     let mut sink = CsvSink::new(Vec::new());
     let req = Request { every_draw: false, ..request() };
     let report = threepg_grid::run(&mut grid, &stand, &one, &req, &options(2, 1, Kernel::Libm), &mut sink).unwrap();
@@ -280,7 +280,7 @@ fn bad_tables_by_cell_are_errors_naming_the_place() {
     let stand = Stand::read(dir.path()).unwrap();
     let short = write(dir.path(), "short.csv", &format!("{header}{}{}", row("A", 2000, 1), row("A", 2000, 2)));
     let mut grid = TableGrid::read(None, Some(&short)).unwrap();
-    let one = DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).unwrap());
+    let one = DrawSet::stand_parameters();
     let e =
         threepg_grid::run(&mut grid, &stand, &one, &request(), &GridOptions::default(), &mut CsvSink::new(Vec::new()))
             .unwrap_err()

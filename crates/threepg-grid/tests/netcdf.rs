@@ -282,7 +282,7 @@ fn bad_netcdf_grids_are_errors_naming_the_file_and_variable() {
         "latitude,altitude,soil_class,asw_i,asw_min,asw_max,from,to\n50,500,3,150,0,150,2000-01,2020-12\n",
     )
     .unwrap();
-    let one = threepg_grid::DrawSet::Sets(threepg_batch::ParameterTable::new(&[], None, vec![vec![]]).unwrap());
+    let one = threepg_grid::DrawSet::stand_parameters();
     let e =
         threepg_grid::run(&mut grid, &stand, &one, &request(), &GridOptions::default(), &mut CsvSink::new(Vec::new()))
             .unwrap_err()
