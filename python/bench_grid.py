@@ -50,6 +50,7 @@ def main():
         with Client(cluster):
             print(f"{cells} cells x {n_draws} draws = {runs} runs of 336 months, fast math")
             print("round  threepg grid (runs/s)  run_grid on 2 dask workers (runs/s)  ratio")
+            rates = []
             for r in range(rounds):
                 t0 = time.perf_counter()
                 subprocess.run(
@@ -65,6 +66,11 @@ def main():
                 ).compute()
                 dask = runs / (time.perf_counter() - t0)
                 print(f"{r + 1:5d}  {cli:21.0f}  {dask:37.0f}  {dask / cli:5.2f}")
+                rates.append((cli, dask))
+            cli_rates, dask_rates = [c for c, _ in rates], [d for _, d in rates]
+            ratios = sorted(d / c for c, d in rates)
+            print(f"median ratio {ratios[len(ratios) // 2]:.2f}; best rates {max(dask_rates):.0f} against "
+                  f"{max(cli_rates):.0f}: {max(dask_rates) / max(cli_rates):.2f}")
     assert np.isfinite(out.biom_stem.values).any()
 
 

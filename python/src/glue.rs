@@ -5,7 +5,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, ParameterTable};
+use threepg_batch::{run_parameter_sets, BatchOptions, ParameterTable};
 use threepg_bindings::{
     batch_cells, batch_rows, columns, gradient_at, long_cells, output_dates, panic_message, r3pg_array, slot_names,
     Target, Values, N_GROUPS, N_SLOTS,
@@ -160,9 +160,59 @@ fn catalogue(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// r3PG's long table as the columns of a pandas DataFrame: the month's last day as
+/// `datetime64[ns]` values, the codes of the species (into `names`, the species' distinct
+/// names: cohorts of one species share its name), of the group (into the catalogue's groups)
+/// and of the variable (into its slot names), and the value.
+struct LongRows {
+    date: Vec<i64>,
+    species: Vec<i32>,
+    names: Vec<String>,
+    group: Vec<i8>,
+    variable: Vec<i16>,
+    value: Vec<f64>,
+}
+
+impl LongRows {
+    /// The long table of the run `out` of `inputs` (`dates`: its output months as days since
+    /// 1970-01-01), in r3PG's order.
+    fn of(out: &FullOutput, dates: &[i64], inputs: &Inputs<f64>) -> Self {
+        const NS_PER_DAY: i64 = 86_400 * 1_000_000_000;
+        let n = out.n_months() * out.n_species * N_GROUPS * N_SLOTS;
+        let mut names: Vec<String> = Vec::new();
+        let code: Vec<i32> = inputs
+            .species
+            .iter()
+            .map(|s| match names.iter().position(|n| *n == s.name) {
+                Some(i) => i as i32,
+                None => {
+                    names.push(s.name.clone());
+                    names.len() as i32 - 1
+                }
+            })
+            .collect();
+        let mut r = LongRows {
+            date: Vec::with_capacity(n),
+            species: Vec::with_capacity(n),
+            names,
+            group: Vec::with_capacity(n),
+            variable: Vec::with_capacity(n),
+            value: Vec::with_capacity(n),
+        };
+        long_cells(out, |c| {
+            r.date.push(dates[c.month] * NS_PER_DAY);
+            r.species.push(code[c.species]);
+            r.group.push((c.slot % N_GROUPS) as i8);
+            r.variable.push(c.slot as i16);
+            r.value.push(c.value);
+        });
+        r
+    }
+}
+
 /// One run: r3PG's output array (`[month, species, group, slot]`, column-major, flattened;
-/// masked cohort-months NaN), or with `long` the rows of r3PG's long table (per row its month,
-/// species and slot indices and its value); its dimensions, the species, the month-end dates
+/// masked cohort-months NaN), or with `long` the columns of r3PG's long table ([`LongRows`]);
+/// its dimensions, the species, the month-end dates
 /// (days since 1970-01-01), the preparation's warnings and the corrections' notice.
 #[pyfunction]
 #[pyo3(signature = (stand, long = false, first_call = false, correct = ""))]
@@ -174,7 +224,6 @@ fn run_stand<'py>(
     correct: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, settings) = self::stand(stand)?;
-    type Long = (Vec<i32>, Vec<i32>, Vec<i32>, Vec<f64>);
     let (array, rows, dims, species, dates, warnings, notes) = detached(py, || {
         let (inputs, warnings) = prepare(&t, settings)?;
         let (options, notes) = threepg_bindings::run_options(first_call, correct)?;
@@ -182,32 +231,26 @@ fn run_stand<'py>(
         let mut out = FullOutput::with_capacity(inputs.n_months(), n_s);
         run(&inputs, &options, &mut out);
         let n_m = out.n_months();
-        let mut array = vec![0.0; n_m * n_s * N_GROUPS * N_SLOTS];
-        r3pg_array(&out, f64::NAN, &mut array);
-        let mut rows: Option<Long> = None;
-        if long {
-            let n = array.iter().filter(|x| !x.is_nan()).count();
-            let mut r: Long =
-                (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
-            long_cells(&array, n_m, n_s, |c| {
-                r.0.push(c.month as i32);
-                r.1.push(c.species as i32);
-                r.2.push(c.slot as i32);
-                r.3.push(c.value);
-            });
-            rows = Some(r);
-            array = Vec::new();
-        }
+        let dates = output_dates(&inputs);
+        let (array, rows) = if long {
+            (Vec::new(), Some(LongRows::of(&out, &dates, &inputs)))
+        } else {
+            let mut array = vec![0.0; n_m * n_s * N_GROUPS * N_SLOTS];
+            r3pg_array(&out, f64::NAN, &mut array);
+            (array, None)
+        };
         let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-        Ok((array, rows, (n_m, n_s, N_GROUPS, N_SLOTS), species, output_dates(&inputs), warnings, notes))
+        Ok((array, rows, (n_m, n_s, N_GROUPS, N_SLOTS), species, dates, warnings, notes))
     })?;
     let d = PyDict::new(py);
     match rows {
-        Some((month, species, slot, value)) => {
-            d.set_item("month", month.into_pyarray(py))?;
-            d.set_item("species_index", species.into_pyarray(py))?;
-            d.set_item("slot", slot.into_pyarray(py))?;
-            d.set_item("value", value.into_pyarray(py))?;
+        Some(r) => {
+            d.set_item("date", r.date.into_pyarray(py))?;
+            d.set_item("species_code", r.species.into_pyarray(py))?;
+            d.set_item("species_names", r.names)?;
+            d.set_item("group", r.group.into_pyarray(py))?;
+            d.set_item("variable", r.variable.into_pyarray(py))?;
+            d.set_item("value", r.value.into_pyarray(py))?;
         }
         None => d.set_item("array", array.into_pyarray(py))?,
     }
@@ -240,11 +283,7 @@ fn run_batch<'py>(
     let (t, settings) = self::stand(stand)?;
     let sets = table("parameter_sets", Some(parameter_sets))?
         .ok_or_else(|| PyValueError::new_err("parameter_sets: a table of parameter sets is needed"))?;
-    let kernel = match math {
-        "exact" => Kernel::Libm,
-        "fast" => Kernel::Vector,
-        other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
-    };
+    let kernel = threepg_bindings::kernel(math).map_err(PyValueError::new_err)?;
     type Columns = (Vec<String>, Vec<String>, Vec<String>, Vec<i64>, Vec<f64>, Vec<String>, Vec<String>);
     let (run_id, species, variable, date, value, warnings, notes): Columns = detached(py, || {
         let (inputs, warnings) = prepare(&t, settings)?;
@@ -362,11 +401,7 @@ fn grid<'py>(
         ),
         _ => None,
     };
-    let kernel = match math {
-        "exact" => Kernel::Libm,
-        "fast" => Kernel::Vector,
-        other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
-    };
+    let kernel = threepg_bindings::kernel(math).map_err(PyValueError::new_err)?;
     let owned = |list: Vec<(String, PyReadonlyArray1<'py, f64>)>| -> PyResult<Vec<(String, Vec<f64>)>> {
         list.into_iter()
             .map(|(k, v)| Ok((k, v.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec())))
@@ -442,14 +477,15 @@ fn parameter_space<'py>(
     ranges: &Bound<'py, PyAny>,
     allow_outside_defaults: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use threepg_problem::space::{OutsideDefault, ParameterSpace};
     let t = table("ranges", Some(ranges))?.ok_or_else(|| PyValueError::new_err("ranges: a table is needed"))?;
-    let outside = if allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
-    let space = ParameterSpace::from_csv_with(&threepg_bindings::csv_text(&t), "ranges", outside).map_err(|e| {
-        PyValueError::new_err(
-            e.with_outside_hint("Morris, Sobol and DGSM only sample the ranges", "allow_outside_defaults=True"),
-        )
-    })?;
+    let (space, warnings) = threepg_bindings::parameter_space(
+        &t,
+        "ranges",
+        allow_outside_defaults,
+        "Morris, Sobol and DGSM only sample the ranges",
+        "allow_outside_defaults=True",
+    )
+    .map_err(PyValueError::new_err)?;
     let f = space.factors();
     let d = PyDict::new(py);
     d.set_item("names", f.iter().map(|f| f.name.clone()).collect::<Vec<_>>())?;
@@ -458,23 +494,106 @@ fn parameter_space<'py>(
     d.set_item("default", f.iter().map(|f| f.default).collect::<Vec<_>>())?;
     let fixed: Vec<(String, f64)> = space.fixed().iter().filter_map(|x| x.value.map(|v| (x.name.clone(), v))).collect();
     d.set_item("fixed", fixed)?;
-    d.set_item("warnings", space.outside_default_warnings())?;
+    d.set_item("warnings", warnings)?;
     Ok(d)
 }
 
-/// A posterior of the stands' parameters (`stands`: a list of `(label, stand, observations)`)
-/// sampled by `method` (`nuts` or `dezs`) under the prior table `priors`, as `threepg
-/// calibrate` samples it (threepg-bindings' calibration, which R's `calibrate_3PG` uses too).
-/// Returns the draws per chain (`values[chain][draw][quantity]`, `lp`, the sampler's
-/// statistics), ArviZ's summary as threepg computes it, and the sampler's report; `None` for
-/// the draws while a DEzs run is within its burn-in.
+/// Morris, Sobol or DGSM (`method`) of the stand's `objective`s on the factors of `factors` (a
+/// table `param_name,default,min,max`), as `threepg sensitivity` runs it (threepg-bindings'
+/// sensitivity, which R's `sensitivity_3PG` uses too). Returns the columns `objective`,
+/// `factor` and the method's (SALib's names), with the warnings and notes.
+// One argument per option that `threepg.sensitivity` hands over.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+#[pyo3(signature = (stand, factors, method = "morris".to_string(), objective = vec!["loglik".to_string()], observations = None,
+    sigma = vec![], trajectories = 1000, levels = 20, jump = None, pool = None, n = None, second_order = false,
+    sampling = "sobol".to_string(), seed = 0, resamples = 1000, conf_level = 0.95, math = "exact", strict = false,
+    allow_outside_defaults = false, first_call = false, correct = ""))]
+fn sensitivity<'py>(
+    py: Python<'py>,
+    stand: &Bound<'py, PyAny>,
+    factors: &Bound<'py, PyAny>,
+    method: String,
+    objective: Vec<String>,
+    observations: Option<Bound<'py, PyAny>>,
+    sigma: Vec<(String, f64)>,
+    trajectories: usize,
+    levels: usize,
+    jump: Option<usize>,
+    pool: Option<usize>,
+    n: Option<usize>,
+    second_order: bool,
+    sampling: String,
+    seed: u64,
+    resamples: usize,
+    conf_level: f64,
+    math: &str,
+    strict: bool,
+    allow_outside_defaults: bool,
+    first_call: bool,
+    correct: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    use threepg_bindings::sensitivity::{analyse, Design, Request};
+    let (t, settings) = self::stand(stand)?;
+    let factors =
+        table("factors", Some(factors))?.ok_or_else(|| PyValueError::new_err("factors: a table is needed"))?;
+    let observations = table("observations", observations.as_ref())?;
+    let kernel = threepg_bindings::kernel(math).map_err(PyValueError::new_err)?;
+    let (outcome, mut warnings, mut notes) = detached(py, || {
+        let (inputs, mut warnings) = prepare(&t, settings)?;
+        let (run_options, notes) = threepg_bindings::run_options(first_call, correct)?;
+        let (space, w) = threepg_bindings::parameter_space(
+            &factors,
+            "factors",
+            allow_outside_defaults,
+            "the sensitivity methods sample the range",
+            "allow_outside_defaults=True",
+        )?;
+        warnings.extend(w);
+        let design = Design { method, trajectories, levels, jump, pool, n, second_order, sampling, seed };
+        let request = Request {
+            objectives: &objective,
+            observations: observations.as_ref(),
+            sigmas: &sigma,
+            design,
+            resamples,
+            conf_level,
+            strict,
+            run_options,
+            kernel,
+        };
+        Ok((analyse(&inputs, &space, &request)?, warnings, notes))
+    })?;
+    warnings.extend(outcome.warnings);
+    notes.extend(outcome.notes);
+    let columns = PyDict::new(py);
+    columns.set_item("objective", outcome.objective)?;
+    columns.set_item("factor", outcome.factor)?;
+    for (name, v) in outcome.columns {
+        columns.set_item(name, v.into_pyarray(py))?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("table", columns)?;
+    d.set_item("warnings", warnings)?;
+    d.set_item("notes", notes)?;
+    Ok(d)
+}
+
+/// The stands' parameters (`stands`: a list of `(label, stand, observations)`) calibrated under
+/// the prior table `priors` by `method`, as `threepg calibrate` calibrates them
+/// (threepg-bindings' calibration, which R's `calibrate_3PG` uses too): a point estimate
+/// (`lbfgs`, `adam`: the estimate, every start, the fit) or a posterior (`nuts`, `dezs`: the
+/// draws per chain as `values[chain][draw][quantity]`, `lp`, the sampler's statistics, ArviZ's
+/// summary as threepg computes it, the sampler's report; `None` for the draws while a DEzs run is
+/// within its burn-in).
 // One argument per option that `threepg.calibrate` hands over.
 #[allow(clippy::too_many_arguments)]
 #[pyfunction]
 #[pyo3(signature = (stands, priors, method = "nuts", calibrate = vec![], sigma = vec![], sigmas = "shared",
     ignore_outside = false, allow_outside_defaults = false, chains = None, tune = 1000, draws = 1000,
-    iterations = None, burnin = None, seed = 0, checkpoint = None, checkpoint_every = 1000, math = "exact",
-    first_call = false, correct = ""))]
+    iterations = None, burnin = None, seed = 0, checkpoint = None, checkpoint_every = 1000, estimate = "map",
+    start = "centre", starts = 1, learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = 0.0,
+    math = "exact", first_call = false, correct = ""))]
 fn calibrate<'py>(
     py: Python<'py>,
     stands: Vec<(String, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
@@ -493,12 +612,17 @@ fn calibrate<'py>(
     seed: u64,
     checkpoint: Option<std::path::PathBuf>,
     checkpoint_every: u64,
+    estimate: &str,
+    start: &str,
+    starts: usize,
+    learning_rate: f64,
+    gradient_tolerance: f64,
+    relative_tolerance: f64,
     math: &str,
     first_call: bool,
     correct: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use threepg_bindings::calibration::{self as cal, GivenStand, Sampling, Setup};
-    use threepg_problem::space::{OutsideDefault, ParameterSpace};
+    use threepg_bindings::calibration::{self as cal, GivenStand, Optimising, Sampling, Setup};
     let priors = table("priors", Some(priors))?.ok_or_else(|| PyValueError::new_err("priors: a table is needed"))?;
     let mut given = Vec::with_capacity(stands.len());
     for (label, stand, observations) in &stands {
@@ -507,24 +631,26 @@ fn calibrate<'py>(
             .ok_or_else(|| PyValueError::new_err("observations: a table of observations is needed"))?;
         given.push((label.clone(), t, settings, observations));
     }
-    let kernel = match math {
-        "exact" => Kernel::Libm,
-        "fast" => Kernel::Vector,
-        other => return Err(PyValueError::new_err(format!("math: `{other}`: expected \"exact\" or \"fast\""))),
-    };
+    let kernel = threepg_bindings::kernel(math).map_err(PyValueError::new_err)?;
+    if !["lbfgs", "adam", "nuts", "dezs"].contains(&method) {
+        return Err(PyValueError::new_err(format!("method: `{method}` is not lbfgs, adam, nuts or dezs")));
+    }
     let method = method.to_string();
-    type Out = (Option<cal::Posterior>, Vec<String>, Vec<String>, Vec<String>);
-    let (posterior, names, warnings, notes): Out = detached(py, || {
+    /// What came out: a point estimate or a posterior (none while in a DEzs burn-in).
+    enum Found {
+        Estimate(cal::PointEstimate, Vec<(f64, f64)>),
+        Posterior(Option<cal::Posterior>),
+    }
+    type Out = (Found, Vec<String>, Vec<String>, Vec<String>);
+    let (found, names, warnings, notes): Out = detached(py, || {
         let (run_options, mut notes) = threepg_bindings::run_options(first_call, correct)?;
-        let outside = if allow_outside_defaults { OutsideDefault::Allow } else { OutsideDefault::Error };
-        let space =
-            ParameterSpace::from_csv_with(&threepg_bindings::csv_text(&priors), "priors", outside).map_err(|e| {
-                e.with_outside_hint(
-                    "the calibration methods start from the centre or from prior draws",
-                    "allow_outside_defaults=True",
-                )
-            })?;
-        let mut warnings = space.outside_default_warnings();
+        let (space, mut warnings) = threepg_bindings::parameter_space(
+            &priors,
+            "priors",
+            allow_outside_defaults,
+            "the calibration methods start from the centre or from prior draws",
+            "allow_outside_defaults=True",
+        )?;
         let several = given.len() > 1;
         let mut stands = Vec::with_capacity(given.len());
         for (label, t, settings, observations) in &given {
@@ -545,30 +671,97 @@ fn calibrate<'py>(
         };
         let (problem, n) = cal::problem(stands, setup)?;
         notes.extend(n);
-        let sampling = Sampling {
-            method: method.clone(),
-            chains,
-            tune,
-            draws,
-            iterations,
-            burnin,
-            seed,
-            checkpoint: checkpoint.map(|p| (p, checkpoint_every)),
+        let found = if method == "lbfgs" || method == "adam" {
+            let optimising = Optimising {
+                method: method.clone(),
+                iterations: iterations.map(|i| i as usize),
+                gradient_tolerance,
+                relative_tolerance,
+                learning_rate,
+                estimate: estimate.to_string(),
+                start: start.to_string(),
+                starts,
+                seed,
+            };
+            let p = cal::point_estimate(&problem, &optimising)?;
+            let bounds = problem.space().factors().iter().map(|f| (f.lower, f.upper)).collect();
+            Found::Estimate(p, bounds)
+        } else {
+            let sampling = Sampling {
+                method: method.clone(),
+                chains,
+                tune,
+                draws,
+                iterations,
+                burnin,
+                seed,
+                checkpoint: checkpoint.map(|p| (p, checkpoint_every)),
+            };
+            let posterior = cal::posterior(&problem, &sampling, &mut warnings, &mut notes)?;
+            if let Some(p) = &posterior {
+                warnings.extend(cal::convergence_warning(&threepg_calibration::summary::Summary::new(&p.draws)));
+            }
+            Found::Posterior(posterior)
         };
-        let posterior = cal::posterior(&problem, &sampling, &mut warnings, &mut notes)?;
-        if let Some(p) = &posterior {
-            warnings.extend(cal::convergence_warning(&threepg_calibration::summary::Summary::new(&p.draws)));
-        }
-        Ok((posterior, problem.names(), warnings, notes))
+        Ok((found, problem.names(), warnings, notes))
     })?;
     let d = PyDict::new(py);
     d.set_item("names", names)?;
     d.set_item("warnings", warnings)?;
     d.set_item("notes", notes)?;
-    let Some(p) = posterior else {
-        d.set_item("values", py.None())?;
-        return Ok(d);
-    };
+    match found {
+        Found::Estimate(p, bounds) => estimate_to_py(py, &d, &p, &bounds)?,
+        Found::Posterior(Some(p)) => posterior_to_py(py, &d, &p)?,
+        Found::Posterior(None) => d.set_item("values", py.None())?,
+    }
+    Ok(d)
+}
+
+/// A point estimate into `d`: the estimate's columns, every start's, the fit and the report.
+fn estimate_to_py<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    p: &threepg_bindings::calibration::PointEstimate,
+    bounds: &[(f64, f64)],
+) -> PyResult<()> {
+    let e = &p.estimated;
+    let best = e.best();
+    d.set_item("method", p.method)?;
+    d.set_item("estimate", e.x.clone().into_pyarray(py))?;
+    d.set_item("start", e.starts[e.best_start].clone().into_pyarray(py))?;
+    d.set_item("lower", bounds.iter().map(|b| b.0).collect::<Vec<f64>>().into_pyarray(py))?;
+    d.set_item("upper", bounds.iter().map(|b| b.1).collect::<Vec<f64>>().into_pyarray(py))?;
+    d.set_item("loglik_gradient", e.gradient.clone().into_pyarray(py))?;
+    let starts = PyDict::new(py);
+    starts.set_item("objective", p.starts.iter().map(|r| r.objective).collect::<Vec<f64>>().into_pyarray(py))?;
+    starts.set_item("loglik", p.starts.iter().map(|r| r.loglik).collect::<Vec<f64>>().into_pyarray(py))?;
+    starts
+        .set_item("iterations", p.starts.iter().map(|r| r.iterations as i64).collect::<Vec<i64>>().into_pyarray(py))?;
+    starts.set_item(
+        "evaluations",
+        p.starts.iter().map(|r| r.evaluations as i64).collect::<Vec<i64>>().into_pyarray(py),
+    )?;
+    starts.set_item("stop", p.starts.iter().map(|r| r.stop.clone()).collect::<Vec<String>>())?;
+    starts.set_item("x", p.starts.iter().map(|r| r.x.clone()).collect::<Vec<Vec<f64>>>())?;
+    d.set_item("starts", starts)?;
+    d.set_item("best_start", e.best_start)?;
+    d.set_item("value", e.value)?;
+    d.set_item("loglik", e.loglik)?;
+    d.set_item("iterations", best.iterations)?;
+    d.set_item("stop", best.stop.to_string())?;
+    d.set_item("evaluations", e.runs.evaluations())?;
+    d.set_item("rmse", p.rmse.clone())?;
+    d.set_item("not_identified", e.not_identified.clone())?;
+    Ok(())
+}
+
+/// A posterior into `d`: the draws per chain, `lp`, the sampler's statistics, the summary and
+/// the sampler's report.
+fn posterior_to_py<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    p: &threepg_bindings::calibration::Posterior,
+) -> PyResult<()> {
     let (dim, n) = (p.draws.dim(), p.draws.draws());
     let values: Vec<f64> = p.draws.chains.iter().flat_map(|c| c.values[..n * dim].iter().copied()).collect();
     let lp: Vec<f64> = p.draws.chains.iter().flat_map(|c| c.log_density[..n].iter().copied()).collect();
@@ -594,9 +787,9 @@ fn calibrate<'py>(
     d.set_item("stats", stats)?;
     d.set_item("summary", columns)?;
     d.set_item("evaluations", p.evaluations)?;
-    d.set_item("divergences", p.divergences)?;
+    d.set_item("divergences", p.divergences.clone())?;
     d.set_item("acceptance_rate", p.acceptance_rate)?;
-    Ok(d)
+    Ok(())
 }
 
 #[pymodule]
@@ -609,6 +802,7 @@ fn _threepg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gradient, m)?)?;
     m.add_function(wrap_pyfunction!(grid, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_space, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     Ok(())
 }

@@ -33,3 +33,15 @@ def cases(shared):
 
 def case_json(case):
     return json.loads((case / "case.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """The threepg command line of THREEPG_BIN, for the cross-checks (required with
+    THREEPG_REQUIRE_SHARED=1, as .ci/run sets it; else skipped loudly)."""
+    exe = os.environ.get("THREEPG_BIN")
+    if not exe:
+        if os.environ.get("THREEPG_REQUIRE_SHARED") == "1":
+            pytest.fail("THREEPG_BIN (the threepg command line) is needed for the cross-check")
+        pytest.skip("THREEPG_BIN not set: the command line cross-check is SKIPPED")
+    return exe

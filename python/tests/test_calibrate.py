@@ -2,6 +2,8 @@
 to threepg's own summary (ArviZ's definitions, computed in Rust), draws centred on the value
 that made the observations, and the runner's errors as ValueErrors."""
 
+import subprocess
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -45,7 +47,7 @@ def test_nuts_draws_are_inference_data_that_arviz_summarises_as_threepg_does():
     # ArviZ's summary of the InferenceData equals the summary threepg computes in Rust
     ours = _threepg.calibrate(
         [("stand", threepg._stand(threepg.example()), threepg._columns(observations(), "observations"))],
-        threepg._priors(PRIORS),
+        threepg._factor_table(PRIORS, "priors"),
         chains=2,
         tune=150,
         draws=150,
@@ -64,10 +66,63 @@ def test_dezs_and_bad_input():
     )
     assert idata.posterior.sizes["chain"] == 3 and idata.posterior.sizes["draw"] > 0
     az.summary(idata)
-    with pytest.raises(ValueError, match="threepg.calibrate samples with 'nuts' or 'dezs'"):
-        threepg.calibrate(threepg.example(), observations(), PRIORS, method="adam")
     with pytest.raises(ValueError, match="calibrate: "):
         threepg.calibrate(threepg.example(), observations(), PRIORS, calibrate=["alphaCy"], tune=10, draws=10)
     late = observations().assign(date="2040-12")
     with pytest.raises(ValueError, match="ignore_outside=True leaves such observations out"):
         threepg.calibrate(threepg.example(), late, PRIORS, tune=10, draws=10)
+
+
+ESTIMATE_PRIORS = pd.DataFrame(
+    {"param_name": ["alphaCx", "pFS20"], "default": [0.05, 0.2], "min": [0.03, 0.1], "max": [0.07, 0.3]}
+)
+
+
+def test_lbfgs_finds_the_value_that_made_the_observations_as_the_command_line_does(cli, tmp_path):
+    kw = dict(method="lbfgs", estimate="mle", starts=3, seed=4, sigma={"biom_stem": 2.0, "dbh": 0.5})
+    est = threepg.calibrate(threepg.example(), observations(), ESTIMATE_PRIORS, **kw)
+    assert isinstance(est, threepg.Estimate) and est.method == "lbfgs"
+    # the observations were made with alphaCx = 0.06 and the example's own pFS20
+    truth = threepg.example()["parameters"].set_index("parameter").loc["pFS20", "Picea abies"]
+    np.testing.assert_allclose(est.x[["alphaCx", "pFS20"]], [0.06, truth], rtol=1e-6)
+    assert est.stop == est.starts.loc[est.best_start, "stop"] and len(est.starts) == 3
+    assert (est.rmse["estimate"] < 1e-6 * est.rmse["start"]).all() and (est.rmse["start"] > 0).all()
+    assert est.not_identified == [] and est.loglik == est.value  # mle: the objective is the log-likelihood
+    # the command line's estimate, to the last bit
+    observations().to_csv(tmp_path / "obs.csv", index=False)
+    ESTIMATE_PRIORS.to_csv(tmp_path / "priors.csv", index=False)
+    subprocess.run(
+        [cli, "calibrate", "--example", "--observations", str(tmp_path / "obs.csv"), "--priors",
+         str(tmp_path / "priors.csv"), "--sigma", "biom_stem=2,dbh=0.5", "--method", "lbfgs", "--estimate", "mle",
+         "--starts", "3", "--seed", "4", "--output-dir", str(tmp_path / "out")],
+        check=True,
+        capture_output=True,
+    )
+    theirs = pd.read_csv(tmp_path / "out" / "estimate.csv")
+    for c in ["estimate", "start", "min", "max", "loglik_gradient"]:
+        assert np.array_equal(est.estimate[c].to_numpy(), theirs[c].to_numpy()), c
+    starts = pd.read_csv(tmp_path / "out" / "starts.csv")
+    assert starts.drop(columns="stop").equals(est.starts.drop(columns="stop").astype(starts.dtypes.drop("stop")))
+
+
+def test_adam_climbs_towards_the_estimate_and_stops_by_its_iterations():
+    kw = dict(method="adam", iterations=60, learning_rate=0.05, sigma={"biom_stem": 2.0, "dbh": 0.5})
+    est = threepg.calibrate(threepg.example(), observations(), ESTIMATE_PRIORS, **kw)
+    assert est.method == "adam" and est.iterations == 60 and est.stop == "iterations"
+    first = est.starts.loc[0]
+    assert est.estimate.loc[0, "start"] == 0.05 and abs(est.x["alphaCx"] - 0.06) < abs(0.05 - 0.06)
+    assert est.value > threepg.calibrate(threepg.example(), observations(), ESTIMATE_PRIORS,
+                                         **{**kw, "iterations": 5}).value
+    assert first["iterations"] == 60
+
+
+def test_optimiser_options_are_checked():
+    given = (threepg.example(), observations(), ESTIMATE_PRIORS)
+    with pytest.raises(ValueError, match="estimate: `mode` is not map or mle"):
+        threepg.calibrate(*given, method="lbfgs", sigma={"dbh": 0.5}, estimate="mode")
+    with pytest.raises(ValueError, match="starts: at least 1 is needed"):
+        threepg.calibrate(*given, method="lbfgs", sigma={"dbh": 0.5}, starts=0)
+    with pytest.raises(ValueError, match="start: `middle` is not centre or defaults"):
+        threepg.calibrate(*given, method="adam", sigma={"dbh": 0.5}, start="middle")
+    with pytest.raises(ValueError, match="method: `bfgs` is not lbfgs, adam, nuts or dezs"):
+        threepg.calibrate(threepg.example(), observations(), ESTIMATE_PRIORS, method="bfgs")

@@ -94,16 +94,52 @@ def test_dask_chunks_and_a_local_cluster_give_the_numpy_result_bit_for_bit():
     lazy = tx.run_grid(site.chunk({"y": 1, "x": 2}), climate.chunk({"y": 1, "x": 2, "time": -1}), stand(), **kw)
     assert lazy.biom_stem.chunks is not None
     identical(plain, lazy.compute())
-    # a chunk whose cells all lack data comes back NaN
+    # a chunk whose cells all lack data comes back NaN, with no draws
     empty = site.copy(deep=True)
     empty["fertility"][0, :2] = np.nan
     one = tx.run_grid(empty.chunk({"y": 1, "x": 2}), climate.chunk({"y": 1, "x": 2, "time": -1}), stand(), **kw).compute()
-    assert np.isnan(one.biom_stem.values[..., 0, :2]).all()
+    assert np.isnan(one.biom_stem.values[..., 0, :2]).all() and (one.biom_stem_n.values[..., 0, :2] == 0).all()
     assert np.array_equal(one.biom_stem.values[..., 1:, :], plain.biom_stem.values[..., 1:, :], equal_nan=True)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster):
             other = tx.run_grid(site.chunk({"y": 2}), climate.chunk({"y": 2, "time": -1}), stand(), **kw).compute()
     identical(plain, other)
+
+
+def test_the_cells_with_data_go_to_the_workers_in_equal_chunks():
+    distributed = pytest.importorskip("distributed")
+    # 16 rows of 2 cells; data in rows 0-1 and 8-15: the grid's own 2 chunks hold 4 and 16
+    a = xr.DataArray(np.zeros((16, 2)), dims=("y", "x"))
+    cells = np.array([0, 1, 2, 3, *range(16, 32)])
+    rows = [a.chunk({"y": 8})]
+    assert tx._balanced([a], ["y", "x"], cells, (16, 2)) is None  # numpy-backed: one call
+    # 300 cells with data in 150 rows chunked by the row
+    b = [xr.DataArray(np.zeros((150, 2)), dims=("y", "x")).chunk({"y": 1})]
+    cluster = dict(threads_per_worker=1, processes=False, dashboard_address=None)
+    with distributed.LocalCluster(n_workers=2, **cluster) as c, distributed.Client(c):
+        # two chunks per thread, each with its share of the 20 cells to within a row's 2
+        assert tx._balanced(rows, ["y", "x"], cells, (16, 2)) == (9, 2, 3, 2)  # 6, 4, 6, 4 cells
+        # never more chunks than cells with data: one in each
+        assert tx._balanced(rows, ["y", "x"], np.array([0, 31]), (16, 2)) == (1, 15)
+    with distributed.LocalCluster(n_workers=3, **cluster) as c, distributed.Client(c):
+        # not 150 chunks of 2 cells: chunks of 64 cells or more (5), rounded to the 3 threads x 2
+        assert tx._balanced(b, ["y", "x"], np.arange(300), (150, 2)) == (25,) * 6
+        # the grid's 2 chunks split into 2 per thread: 6, 4, 6, 6, 4, 6 of the 32 cells
+        assert tx._balanced(rows, ["y", "x"], np.arange(32), (16, 2)) == (3, 2, 3, 3, 2, 3)
+
+
+def test_a_cell_with_site_values_but_no_climate_is_a_cell_without_data():
+    site, climate = grid()
+    full = tx.run_grid(site, climate, stand(), draws=DRAWS)
+    holes = climate.copy(deep=True)
+    for name in holes.data_vars:
+        holes[name][:, 0, 0] = np.nan  # the first cell: site values, no climate
+    for s, c in [(site, holes), (site.chunk({"y": 1}), holes.chunk({"y": 1, "time": -1}))]:
+        ds = tx.run_grid(s, c, stand(), draws=DRAWS).compute()
+        assert np.isnan(ds.biom_stem.values[..., 0, 0]).all() and (ds.biom_stem_n.values[..., 0, 0] == 0).all()
+        rest = np.ones(ds.biom_stem.shape[-2:], dtype=bool)
+        rest[0, 0] = False
+        assert np.array_equal(ds.biom_stem.values[..., rest], full.biom_stem.values[..., rest], equal_nan=True)
 
 
 def test_cells_as_a_list_and_the_stands_climate():

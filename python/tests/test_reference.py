@@ -1,7 +1,6 @@
 """threepg.run on every reference case equals r3PG's output bit for bit (array, long table and
 xarray forms), and the command line's output."""
 
-import os
 import pathlib
 import subprocess
 import tempfile
@@ -90,12 +89,8 @@ def test_inputs_read_by_pandas_are_within_1e12(shared):
     assert np.allclose(a[both], b[both], rtol=1e-12, atol=0)
 
 
-def test_the_command_line_gives_the_same_long_table(shared):
-    exe = os.environ.get("THREEPG_BIN")
-    if not exe:
-        if os.environ.get("THREEPG_REQUIRE_SHARED") == "1":
-            pytest.fail("THREEPG_BIN (the threepg command line) is needed for the cross-check")
-        pytest.skip("THREEPG_BIN not set: the command line cross-check is SKIPPED")
+def test_the_command_line_gives_the_same_long_table(shared, cli):
+    exe = cli
     case = shared / "reference" / "vba_mixture_mix"
     spec = case_json(case)
     settings = ",".join(f"{k}={v}" for k, v in spec["settings"].items())

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import os
 import warnings as _warnings
+from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -30,6 +31,7 @@ import pandas as pd
 from . import _threepg
 
 __all__ = [
+    "Estimate",
     "ThreepgNotice",
     "calibrate",
     "catalogue",
@@ -41,6 +43,7 @@ __all__ = [
     "run_batch",
     "salib_evaluator",
     "salib_problem",
+    "sensitivity",
 ]
 
 _TABLES = ("site", "species", "climate", "thinning", "parameters", "size_dist")
@@ -61,17 +64,28 @@ def _columns(table: Any, name: str) -> dict[str, Any] | None:
         df = table if isinstance(table, pd.DataFrame) else pd.DataFrame(table)
     except (TypeError, ValueError) as e:
         raise ValueError(f"{name}: expected a table (a DataFrame or a dict of columns): {e}") from None
+    if df.columns.has_duplicates:
+        col = df.columns[df.columns.duplicated()][0]
+        raise ValueError(f'{name}, column "{col}": the column appears twice')
+    dtypes = list(df.dtypes)
+    if dtypes and all(isinstance(d, np.dtype) and d.kind in "fiub" for d in dtypes):
+        # all numbers (a climate table): one transposed copy, whose rows are the columns
+        block = np.ascontiguousarray(df.to_numpy(dtype=np.float64).T)
+        return {str(c): block[i] for i, c in enumerate(df.columns)}
     out: dict[str, Any] = {}
-    for col in df.columns:
-        s = df[col]
-        if isinstance(s, pd.DataFrame):
-            raise ValueError(f'{name}, column "{col}": the column appears twice')
-        if pd.api.types.is_bool_dtype(s) or (
-            pd.api.types.is_numeric_dtype(s) and not isinstance(s.dtype, pd.CategoricalDtype)
+    for col, s in df.items():
+        dtype = s.dtype
+        if isinstance(dtype, np.dtype) and dtype.kind in "fiub":
+            # numpy columns have no missing marker but NaN: no NA check, no copy for float64
+            out[str(col)] = np.ascontiguousarray(s.to_numpy(), dtype=np.float64)
+        elif pd.api.types.is_bool_dtype(dtype) or (
+            pd.api.types.is_numeric_dtype(dtype) and not isinstance(dtype, pd.CategoricalDtype)
         ):
             out[str(col)] = np.ascontiguousarray(s.to_numpy(dtype=np.float64, na_value=np.nan))
-        elif pd.api.types.is_datetime64_any_dtype(s):
+        elif pd.api.types.is_datetime64_any_dtype(dtype):
             out[str(col)] = ["" if pd.isna(v) else v.strftime("%Y-%m") for v in s]
+        elif isinstance(dtype, pd.StringDtype):
+            out[str(col)] = s.to_numpy(dtype=object, na_value="").tolist()
         else:
             out[str(col)] = ["" if _missing(v) else str(v) for v in s]
     return out
@@ -129,7 +143,10 @@ def catalogue() -> pd.DataFrame:
 def _catalogue() -> dict[str, Any]:
     global _CATALOGUE
     if _CATALOGUE is None:
-        _CATALOGUE = _threepg.catalogue()
+        cat = _threepg.catalogue()
+        # the long table's group and variable columns are categoricals of these
+        cat["dtypes"] = (pd.CategoricalDtype(list(cat["groups"])), pd.CategoricalDtype(list(cat["slots"])))
+        _CATALOGUE = cat
     return _CATALOGUE
 
 
@@ -224,19 +241,16 @@ def _correct(correct: str | Sequence[str] | None) -> str:
 
 
 def _long(r: Mapping[str, Any], cat: Mapping[str, Any]) -> pd.DataFrame:
-    """r3PG's long table from its rows as the glue lists them (month, species and slot indices,
-    value): the text columns as categoricals of the rows' codes."""
-    groups, slots = list(cat["groups"]), list(cat["slots"])
-    # cohorts of one species share its name: one category per name
-    names = list(dict.fromkeys(r["species"]))
-    code = np.array([names.index(s) for s in r["species"]], dtype=np.int32)
-    slot = r["slot"]
+    """r3PG's long table from the columns the glue makes (dates as datetime64[ns] values, the
+    text columns as codes): the text columns as categoricals of those codes, without copies."""
+    group, variable = cat["dtypes"]
+    species = pd.CategoricalDtype(list(r["species_names"]))
     return pd.DataFrame(
         {
-            "date": _dates(r["dates"])[r["month"]],
-            "species": pd.Categorical.from_codes(code[r["species_index"]], categories=names),
-            "group": pd.Categorical.from_codes(slot % len(groups), categories=groups),
-            "variable": pd.Categorical.from_codes(slot, categories=slots),
+            "date": r["date"].view("datetime64[ns]"),
+            "species": pd.Categorical.from_codes(r["species_code"], dtype=species, validate=False),
+            "group": pd.Categorical.from_codes(r["group"], dtype=group, validate=False),
+            "variable": pd.Categorical.from_codes(r["variable"], dtype=variable, validate=False),
             "value": r["value"],
         },
         copy=False,
@@ -435,13 +449,177 @@ def salib_evaluator(
     return evaluate
 
 
-def _priors(priors: Any) -> dict[str, Any]:
-    """One prior table from a DataFrame, a path, or a list of them (joined in order)."""
-    tables = priors if isinstance(priors, (list, tuple)) else [priors]
+def _factor_table(table: Any, name: str) -> dict[str, Any]:
+    """One range or prior table from a DataFrame, a path, or a list of them (joined in order)."""
+    tables = table if isinstance(table, (list, tuple)) else [table]
     frames = [read_table(t) if isinstance(t, (str, os.PathLike)) else pd.DataFrame(t) for t in tables]
-    cols = _columns(pd.concat(frames, ignore_index=True), "priors")
+    cols = _columns(pd.concat(frames, ignore_index=True), name)
     assert cols is not None
     return cols
+
+
+def _count(v: Any) -> int | None:
+    return None if v is None else int(v)
+
+
+def sensitivity(
+    stand: Any,
+    factors: Any,
+    *,
+    method: str = "morris",
+    objective: str | Sequence[str] = "loglik",
+    observations: Any = None,
+    sigma: Mapping[str, float] | None = None,
+    trajectories: int = 1000,
+    levels: int = 20,
+    jump: int | None = None,
+    pool: int | None = None,
+    n: int | None = None,
+    second_order: bool = False,
+    sampling: str = "sobol",
+    seed: int = 0,
+    resamples: int = 1000,
+    conf_level: float = 0.95,
+    math: str = "exact",
+    strict: bool = False,
+    allow_outside_defaults: bool = False,
+    first_call: bool = False,
+    correct: str | Sequence[str] | None = None,
+) -> pd.DataFrame:
+    """Global sensitivity analysis of a stand: Morris, Sobol or DGSM, as ``threepg sensitivity``
+    and R's ``sensitivity_3PG`` compute it (the Rust crates threepg-sensitivity and
+    threepg-stand-sensitivity; same seed, same numbers).
+
+    ``factors`` is a table ``param_name, default, min, max`` (a DataFrame, a path, or a list of
+    them joined in order; as r3PG's vignette's ``param_solling.csv``): rows with a range are the
+    factors (parameters, ``size_dist`` coefficients, ``initial:biom_stem``, ``site:asw_i``,
+    ``err_VARIABLE`` standard deviations), rows without one set a fixed value.
+
+    ``objective``: one or more of ``"loglik"`` (the Gaussian log-likelihood of
+    ``observations``, with the ``err_`` rows and ``sigma`` as standard deviations),
+    ``"loglik:each"``, ``"loglik:VARIABLE"``, ``"NAME[:SPECIES]@WHEN"`` (``WHEN``: ``last``,
+    ``first``, ``YYYY-MM``), ``"mean:NAME@A..B"`` or ``"sum:NAME@A..B/STEP"``.
+
+    ``method``:
+
+    - ``"morris"``: elementary effects on ``trajectories`` trajectories of a grid of ``levels``
+      levels (``jump`` in grid steps, default ``levels / 2``; ``pool``: keep the most dispersed
+      trajectories of a pool this large); columns ``mu, mu_star, sigma, mu_star_conf``;
+    - ``"sobol"``: first-order and total indices (Saltelli 2010, Jansen 1999) on ``n`` base
+      points of a scrambled Sobol sequence (default 1024), ``second_order`` for its design's
+      extra rows; columns ``S1, S1_conf, ST, ST_conf``;
+    - ``"dgsm"``: derivative-based measures from exact reverse-mode gradients at ``n`` points
+      (default 1000; ``sampling`` ``"sobol"`` or ``"uniform"``); columns ``nu, nu_scaled,
+      ST_upper`` (the upper bound of the total index).
+
+    Confidence intervals come from a bootstrap (``resamples``, ``conf_level``). Points where an
+    objective is not finite are dropped and said (a ``ThreepgNotice``), or are an error with
+    ``strict``. Returns a DataFrame with one row per objective and factor.
+
+    >>> ex = threepg.example()
+    >>> f = pd.DataFrame({"param_name": ["alphaCx", "pFS20"], "default": [0.05, 0.15],
+    ...                   "min": [0.03, 0.1], "max": [0.07, 0.3]})
+    >>> threepg.sensitivity(ex, f, objective="biom_stem@last", trajectories=10, levels=6)  # doctest: +SKIP
+    """
+    objectives = [objective] if isinstance(objective, str) else list(objective)
+    r = _threepg.sensitivity(
+        _stand(stand),
+        _factor_table(factors, "factors"),
+        method=str(method),
+        objective=objectives,
+        observations=_columns(observations, "observations"),
+        sigma=[(str(k), float(v)) for k, v in (sigma or {}).items()],
+        trajectories=int(trajectories),
+        levels=int(levels),
+        jump=_count(jump),
+        pool=_count(pool),
+        n=_count(n),
+        second_order=bool(second_order),
+        sampling=str(sampling),
+        seed=int(seed),
+        resamples=int(resamples),
+        conf_level=float(conf_level),
+        math=math,
+        strict=bool(strict),
+        allow_outside_defaults=bool(allow_outside_defaults),
+        first_call=bool(first_call),
+        correct=_correct(correct),
+    )
+    _report(r)
+    return pd.DataFrame(r["table"])
+
+
+@dataclass
+class Estimate:
+    """A point estimate of :func:`calibrate` (``method="lbfgs"`` or ``"adam"``), as
+    ``threepg calibrate`` and R's ``calibrate_3PG`` report it.
+
+    ``estimate``: one row per parameter (``parameter, estimate, start, min, max,
+    loglik_gradient``: the best start's starting point and the log-likelihood's gradient at
+    the estimate); ``starts``: one row per start (``start, objective, loglik, iterations,
+    evaluations, stop``, then the point it reached); ``rmse``: the root mean square error of each
+    observed variable at the first start and at the estimate; ``not_identified``: parameters
+    whose likelihood gradient is zero at the best start and at the estimate (the observations
+    do not inform them). ``value`` is the maximised objective (log posterior for ``"map"``,
+    log-likelihood for ``"mle"``) at the estimate."""
+
+    method: str
+    estimate: pd.DataFrame
+    starts: pd.DataFrame
+    best_start: int
+    value: float
+    loglik: float
+    iterations: int
+    stop: str
+    evaluations: int
+    rmse: pd.DataFrame
+    not_identified: list[str]
+
+    @property
+    def x(self) -> pd.Series:
+        """The estimate as a Series indexed by parameter."""
+        return pd.Series(self.estimate["estimate"].to_numpy(), index=self.estimate["parameter"], name="estimate")
+
+
+def _estimate(r: Mapping[str, Any]) -> Estimate:
+    names = list(r["names"])
+    estimate = pd.DataFrame(
+        {
+            "parameter": names,
+            "estimate": r["estimate"],
+            "start": r["start"],
+            "min": r["lower"],
+            "max": r["upper"],
+            "loglik_gradient": r["loglik_gradient"],
+        }
+    )
+    s = r["starts"]
+    starts = pd.DataFrame(
+        {
+            "start": np.arange(len(s["stop"])),
+            "objective": s["objective"],
+            "loglik": s["loglik"],
+            "iterations": s["iterations"],
+            "evaluations": s["evaluations"],
+            "stop": s["stop"],
+        }
+    )
+    at = np.asarray(s["x"], dtype=np.float64).reshape(len(starts), len(names))
+    starts = pd.concat([starts, pd.DataFrame(at, columns=names)], axis=1)
+    rmse = pd.DataFrame(r["rmse"], columns=["variable", "start", "estimate", "n"])
+    return Estimate(
+        method=r["method"],
+        estimate=estimate,
+        starts=starts,
+        best_start=int(r["best_start"]),
+        value=float(r["value"]),
+        loglik=float(r["loglik"]),
+        iterations=int(r["iterations"]),
+        stop=str(r["stop"]),
+        evaluations=int(r["evaluations"]),
+        rmse=rmse,
+        not_identified=list(r["not_identified"]),
+    )
 
 
 def calibrate(
@@ -465,11 +643,19 @@ def calibrate(
     seed: int = 0,
     checkpoint: str | os.PathLike | None = None,
     checkpoint_every: int = 1000,
+    estimate: str = "map",
+    start: str = "centre",
+    starts: int = 1,
+    learning_rate: float = 1e-3,
+    gradient_tolerance: float = 1e-6,
+    relative_tolerance: float = 0.0,
     math: str = "exact",
     first_call: bool = False,
     correct: str | Sequence[str] | None = None,
 ) -> Any:
-    """Posterior draws of a stand's parameters given its observations, as ``arviz.InferenceData``.
+    """Calibration of a stand's parameters against its observations: posterior draws as
+    ``arviz.InferenceData`` (``method="nuts"`` or ``"dezs"``), or a point estimate as an
+    :class:`Estimate` (``method="lbfgs"`` or ``"adam"``).
 
     The same calibration as ``threepg calibrate --method nuts|dezs`` and R's ``calibrate_3PG``
     (the Rust crates threepg-stand-calibration and threepg-calibration): the Gaussian
@@ -488,19 +674,26 @@ def calibrate(
     ``az.plot_trace`` and the rest work; ``None`` while a DEzs run is within its burn-in (its
     checkpoint written). Divergences and an R-hat above 1.01 come as warnings.
 
+    The optimisers (argmin's L-BFGS, or Adam) maximise the log posterior (``estimate="map"``)
+    or the log-likelihood (``"mle"``) with exact reverse-mode gradients, in unbounded
+    coordinates, from the centre of the prior box (``start="centre"``) or the defaults
+    (``"defaults"``), and from ``starts - 1`` more starts drawn from the prior (``seed``); they
+    stop after ``iterations`` (500 for L-BFGS, 10,000 for Adam), when the gradient's norm is
+    below ``gradient_tolerance`` or the objective's relative change below
+    ``relative_tolerance``; Adam steps by ``learning_rate``.
+
+    >>> est = threepg.calibrate(stand, obs, priors, method="lbfgs", starts=4)   # doctest: +SKIP
+    >>> est.estimate                                                          # doctest: +SKIP
     >>> idata = threepg.calibrate(stand, obs, priors, tune=300, draws=300)   # doctest: +SKIP
     >>> import arviz as az; az.summary(idata)                                 # doctest: +SKIP
     """
-    import arviz as az
 
-    if method not in ("nuts", "dezs"):
-        raise ValueError(f"method: {method!r}: threepg.calibrate samples with 'nuts' or 'dezs'")
     given = [(label, _stand(stand), _columns(observations, "observations"))]
     for name, (s, obs) in (stands or {}).items():
         given.append((str(name), _stand(s), _columns(obs, "observations")))
     r = _threepg.calibrate(
         given,
-        _priors(priors),
+        _factor_table(priors, "priors"),
         method=method,
         calibrate=list(calibrate or []),
         sigma=[(str(k), float(v)) for k, v in (sigma or {}).items()],
@@ -515,11 +708,19 @@ def calibrate(
         seed=int(seed),
         checkpoint=None if checkpoint is None else os.fspath(checkpoint),
         checkpoint_every=int(checkpoint_every),
+        estimate=str(estimate),
+        start=str(start),
+        starts=int(starts),
+        learning_rate=float(learning_rate),
+        gradient_tolerance=float(gradient_tolerance),
+        relative_tolerance=float(relative_tolerance),
         math=math,
         first_call=bool(first_call),
         correct=_correct(correct),
     )
     _report(r)
+    if method in ("lbfgs", "adam"):
+        return _estimate(r)
     if r["values"] is None:
         return None
     c, n, names = r["chains"], r["draws"], list(r["quantities"])
@@ -535,4 +736,6 @@ def calibrate(
         "seed": int(seed),
         "evaluations": int(r["evaluations"]),
     }
+    import arviz as az
+
     return az.from_dict(posterior=posterior, sample_stats=stats, attrs=attrs)

@@ -6,7 +6,9 @@ runner, ``threepg-grid``; nothing of the model is in Python).
 The grid is numpy-backed or dask-backed. With dask the cells are run chunk by chunk through
 ``xarray.apply_ufunc(..., dask="parallelized")``, so the same call runs on the threads of one
 machine, on a ``dask.distributed.LocalCluster``, or on a cluster of many machines (a Slurm
-cluster through dask-jobqueue). Chunk along the cells only; keep ``time`` in one chunk.
+cluster through dask-jobqueue). Chunk along the cells only; keep ``time`` in one chunk. The
+chunks run are rows of the grid with equal numbers of cells with data (:func:`_balanced`),
+whatever the grid's own chunks.
 
 >>> import threepg, threepg.xarray as tx
 >>> ds = tx.run_grid(site, climate, stand, draws=draws)     # doctest: +SKIP
@@ -16,6 +18,7 @@ cluster through dask-jobqueue). Chunk along the cells only; keep ``time`` in one
 from __future__ import annotations
 
 import functools
+import os
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -160,12 +163,23 @@ def run_grid(
         correct=_correct(correct),
     )
     arrays = [site[k] for k in value_names] + [climate[k].transpose(*grid_dims, "time") for k in climate_names]
-    # the labels (and the layout) from one cell with data, run at once
-    probe = _probe(arrays, value_names, climate_names, grid_dims, options)
+    grid_shape = tuple(arrays[0].sizes[d] for d in grid_dims)
+    # the cells with site values (few values to read), else with climate; the runner skips
+    # the cells of those whose climate is missing
+    cells = _with_data(arrays[: len(value_names)] or arrays, grid_dims)
+    probe = _probe(arrays, grid_dims, np.unravel_index(cells[0], grid_shape), value_names, climate_names, options)
+    if probe is None:
+        cells = _with_data(arrays, grid_dims)
+        probe = _probe(arrays, grid_dims, np.unravel_index(cells[0], grid_shape), value_names, climate_names, options)
+        assert probe is not None
     n_q, n_stats = len(options["quantiles"]), len(probe["stats"])
     n_draws = len(probe["draw_ids"]) if every_draw else 0
     width = n_stats + 1 + n_draws
     n_out = len(probe["variables"]) * len(probe["months"]) * len(probe["species"])
+    rows = _balanced(arrays, grid_dims, cells, grid_shape)
+    if rows is not None:
+        # chunks of whole rows holding equal numbers of cells with data
+        arrays = [a.chunk({grid_dims[0]: rows, **{d: -1 for d in a.dims if d != grid_dims[0]}}) for a in arrays]
     block = functools.partial(
         _block, names=value_names + climate_names, n_values=len(value_names), size=(n_out, width), options=options
     )
@@ -178,23 +192,23 @@ def run_grid(
         output_dtypes=[np.float64],
         dask_gufunc_kwargs={"output_sizes": {"output": n_out, "column": width}},
     )
+    data = result.data
     times = pd.to_datetime(np.asarray(probe["months"]), unit="D")
     coords = {"time": times, "species": list(probe["species"])}
     out = xr.Dataset(coords=coords)
     nt, ns = len(probe["months"]), len(probe["species"])
     for v, name in enumerate(probe["variables"]):
-        part = result.isel(output=slice(v * nt * ns, (v + 1) * nt * ns))
         # (*grid, output, column) with output = (time, species)
-        data = part.data.reshape(part.shape[:-2] + (nt, ns, width))
-        full = xr.DataArray(data, dims=(*grid_dims, "time", "species", "column"))
-        full = full.assign_coords({d: result[d] for d in grid_dims if d in result.coords})
+        part = data[..., v * nt * ns : (v + 1) * nt * ns, :]
+        full = xr.DataArray(part.reshape(grid_shape + (nt, ns, width)), dims=(*grid_dims, "time", "species", "column"))
         if n_q:
             q = full.isel(column=slice(0, n_q)).rename(column="quantile")
             out[name] = q.assign_coords(quantile=options["quantiles"]).transpose("time", "species", "quantile", *grid_dims)
         if moments:
             out[f"{name}_mean"] = full.isel(column=n_q).transpose("time", "species", *grid_dims)
             out[f"{name}_sd"] = full.isel(column=n_q + 1).transpose("time", "species", *grid_dims)
-        out[f"{name}_n"] = full.isel(column=n_stats).transpose("time", "species", *grid_dims)
+        # a cell without data has no draw with a finite value
+        out[f"{name}_n"] = full.isel(column=n_stats).fillna(0.0).transpose("time", "species", *grid_dims)
         if n_draws:
             d = full.isel(column=slice(n_stats + 1, width)).rename(column="draw")
             out[f"{name}_draws"] = d.assign_coords(draw=list(probe["draw_ids"])).transpose(
@@ -208,26 +222,92 @@ def run_grid(
     return out
 
 
-def _probe(
-    arrays: list[xr.DataArray],
-    value_names: list[str],
-    climate_names: list[str],
-    grid_dims: list[str],
-    options: Mapping[str, Any],
-) -> dict[str, Any]:
-    """Runs the first cell with data (every value finite) at the first draw, for the labels."""
-    stacked = [(a.stack(_cell=grid_dims) if grid_dims else a.expand_dims(_cell=1)).transpose("_cell", ...) for a in arrays]
+def _computed(arrays: list[xr.DataArray]) -> list[np.ndarray]:
+    """The values of ``arrays``, computed together when dask-backed (one pass over the graph,
+    one round trip to a cluster)."""
+    if all(a.chunks is None for a in arrays):
+        return [np.asarray(a.values) for a in arrays]
+    import dask
+
+    return [np.asarray(v) for v in dask.compute(*[a.data for a in arrays])]
+
+
+def _with_data(arrays: list[xr.DataArray], grid_dims: list[str]) -> np.ndarray:
+    """The cells where every one of ``arrays`` has data (row-major indices into the grid): a
+    finite site value, a finite climate in the first month (a cell with some months missing is
+    the runner's error, not a cell without data). Only these grid-sized slices are read
+    (computed, when dask-backed)."""
     finite = None
-    for a in stacked:
-        ok = np.isfinite(a.values)
-        ok = ok if ok.ndim == 1 else ok.all(axis=-1)
-        finite = ok if finite is None else finite & ok
+    for a in arrays:
+        ok = np.isfinite(a.isel(time=0) if "time" in a.dims else a)
+        finite = ok if finite is None else finite & ok  # broadcast by the dimensions' names
+    assert finite is not None
+    finite = finite.transpose(*grid_dims) if grid_dims else finite
+    (finite,) = _computed([finite])
+    finite = finite.reshape(-1)
     cells = np.flatnonzero(finite)
     if cells.size == 0:
         raise ValueError("no cell of the grid has data (every cell has a missing value)")
-    k = int(cells[0])
-    values = [(n, np.array([float(a.values[k])])) for n, a in zip(value_names, stacked)]
-    climate = [(n, _aligned(np.array(a.values[k]))) for n, a in zip(climate_names, stacked[len(value_names):])]
+    return cells
+
+
+MIN_CELLS = 64
+"""The fewest cells with data that :func:`run_grid` puts in a chunk of a dask-backed grid when
+it can (one chunk per two threads at least)."""
+
+
+def _balanced(
+    arrays: list[xr.DataArray], grid_dims: list[str], cells: np.ndarray, grid_shape: tuple[int, ...]
+) -> tuple[int, ...] | None:
+    """Chunks of whole rows (the grid's first dimension) for dask-backed inputs (``None`` for
+    numpy-backed ones), each with about as many of the cells with data (``cells``, row-major
+    indices): as many chunks as the grid has, or fewer of :data:`MIN_CELLS` cells with data, and
+    at least two per thread of the ``dask.distributed`` client if there is one (of this machine
+    without), rounded up to a multiple of its threads; so that every worker gets an equal
+    share of the runs whatever the share of cells without data in each of the grid's own
+    chunks."""
+    blocks = [a.chunksizes for a in arrays if a.chunks is not None]
+    if not blocks or not grid_dims:
+        return None
+    n = max(int(np.prod([len(c[d]) for d in grid_dims if d in c])) for c in blocks)
+    try:
+        from distributed import get_client
+
+        threads = sum(get_client().nthreads().values())
+    except (ImportError, ValueError):
+        threads = os.cpu_count() or 1  # dask's threads on this machine
+    n_rows = grid_shape[0]
+    # no more chunks than the grid's (its memory per chunk) or than needed for chunks of
+    # MIN_CELLS cells with data (each chunk costs a task, its reads and a stand's preparation);
+    # at least two per thread, so that a worker done early takes (steals) another's
+    n = max(min(n, -(-len(cells) // MIN_CELLS)), 2 * threads)
+    n = min(len(cells), n_rows, -(-n // threads) * threads)
+    per_row = np.bincount(cells // int(np.prod(grid_shape[1:])), minlength=n_rows)
+    # each chunk ends at the row where the running count comes nearest to its share
+    total = np.cumsum(per_row)
+    share = len(cells) * np.arange(1, n) / n
+    after = np.clip(np.searchsorted(total, share, side="left"), 0, n_rows - 1)
+    before = np.clip(after - 1, 0, n_rows - 1)
+    ends = np.where(np.abs(total[before] - share) < np.abs(total[after] - share), before, after) + 1
+    bounds = np.unique(np.concatenate([[0], np.clip(ends, 1, n_rows - 1), [n_rows]]))
+    return tuple(int(b - a) for a, b in zip(bounds[:-1], bounds[1:]))
+
+
+def _probe(
+    arrays: list[xr.DataArray],
+    grid_dims: list[str],
+    cell: tuple[int, ...],
+    value_names: list[str],
+    climate_names: list[str],
+    options: Mapping[str, Any],
+) -> dict[str, Any] | None:
+    """Runs the cell at ``cell`` (its indices along ``grid_dims``) at the first draw, for the
+    labels; ``None`` if the cell has no climate in the first month."""
+    at = _computed([a.isel(dict(zip(grid_dims, (int(i) for i in cell))), missing_dims="ignore") for a in arrays])
+    values = [(n, np.array([float(v)])) for n, v in zip(value_names, at)]
+    climate = [(n, _aligned(np.asarray(v, dtype=np.float64))) for n, v in zip(climate_names, at[len(value_names):])]
+    if any(np.isnan(c[0]) for _, c in climate):
+        return None
     probe_options = dict(options)
     draws = probe_options["draws"]
     if draws is not None:

@@ -203,3 +203,130 @@ pub fn convergence_warning(summary: &threepg_calibration::summary::Summary) -> O
     let worst = summary.rows.iter().map(|r| r.r_hat).fold(f64::NAN, f64::max);
     (worst.is_nan() || worst > 1.01).then(|| "R-hat above 1.01: the chains have not converged (run longer)".into())
 }
+
+/// How to find a point estimate, as the packages name their arguments.
+pub struct Optimising {
+    /// `lbfgs` or `adam`.
+    pub method: String,
+    /// Iterations at most per start (`None`: 500 for L-BFGS, 10,000 for Adam).
+    pub iterations: Option<usize>,
+    /// Stop when the gradient's norm (unbounded coordinates) is below this.
+    pub gradient_tolerance: f64,
+    /// Stop when the objective's relative change is below this (0: never).
+    pub relative_tolerance: f64,
+    /// Adam: the learning rate (unbounded coordinates).
+    pub learning_rate: f64,
+    /// `map` (the log posterior) or `mle` (the log-likelihood).
+    pub estimate: String,
+    /// The first start: `centre` of the prior box or the `defaults`.
+    pub start: String,
+    /// Starts in all (at least 1): the first, and the others drawn from the prior.
+    pub starts: usize,
+    /// The seed of the drawn starts.
+    pub seed: u64,
+}
+
+/// One start's optimisation: its final objective, log-likelihood, iterations, evaluations,
+/// why it stopped and the point reached (natural coordinates; NaN where the start failed,
+/// `stop` then its error).
+pub struct StartResult {
+    /// The maximised objective at the point reached.
+    pub objective: f64,
+    /// The log-likelihood there.
+    pub loglik: f64,
+    /// Iterations.
+    pub iterations: usize,
+    /// Evaluations of value and gradient.
+    pub evaluations: usize,
+    /// Why it stopped (or the error).
+    pub stop: String,
+    /// The point reached.
+    pub x: Vec<f64>,
+}
+
+/// A point estimate and what the packages report of it.
+pub struct PointEstimate {
+    /// `lbfgs` or `adam`.
+    pub method: &'static str,
+    /// The estimate with every start's optimisation.
+    pub estimated: threepg_stand_calibration::Estimated,
+    /// Every start's result.
+    pub starts: Vec<StartResult>,
+    /// The root mean square error of each observed variable at the first start and at the
+    /// estimate: `(variable, at the start, at the estimate, observations)`.
+    pub rmse: Vec<(String, f64, f64, usize)>,
+}
+
+/// The point estimate of `problem` under `o` (threepg-stand-calibration's `estimate`, as
+/// `threepg calibrate --method lbfgs|adam` finds it).
+pub fn point_estimate(problem: &CalibrationProblem, o: &Optimising) -> Result<PointEstimate, String> {
+    use threepg_calibration::{adam, lbfgs, optimise};
+    use threepg_stand_calibration::{EstimateOptions, FirstStart, Kind};
+    let stopping = |default: usize| optimise::Stopping {
+        max_iterations: o.iterations.unwrap_or(default),
+        max_evaluations: 0,
+        gradient_norm: o.gradient_tolerance,
+        relative_change: o.relative_tolerance,
+    };
+    let (method, name) = match o.method.as_str() {
+        "adam" => (
+            optimise::Method::Adam(adam::AdamOptions {
+                learning_rate: o.learning_rate,
+                stopping: stopping(10_000),
+                ..Default::default()
+            }),
+            "adam",
+        ),
+        "lbfgs" => {
+            (optimise::Method::Lbfgs(lbfgs::LbfgsOptions { stopping: stopping(500), ..Default::default() }), "lbfgs")
+        }
+        m => return Err(format!("method: `{m}` is not lbfgs or adam")),
+    };
+    let kind = match o.estimate.as_str() {
+        "map" => Kind::Map,
+        "mle" => Kind::Mle,
+        k => return Err(format!("estimate: `{k}` is not map or mle")),
+    };
+    let first = match o.start.as_str() {
+        "centre" => FirstStart::Centre,
+        "defaults" => FirstStart::Defaults,
+        k => return Err(format!("start: `{k}` is not centre or defaults")),
+    };
+    if o.starts == 0 {
+        return Err("starts: at least 1 is needed".into());
+    }
+    let opts = EstimateOptions { kind, method, first, starts: o.starts, seed: o.seed, bulk: Default::default() };
+    let estimated = threepg_stand_calibration::estimate(problem, &opts).map_err(message)?;
+    let dim = problem.space().dim();
+    let starts = estimated
+        .per_start(problem)
+        .map(|r| match r {
+            Ok((o, x, loglik)) => StartResult {
+                objective: o.value,
+                loglik,
+                iterations: o.iterations,
+                evaluations: o.evaluations,
+                stop: o.stop.to_string(),
+                x,
+            },
+            Err(stop) => StartResult {
+                objective: f64::NAN,
+                loglik: f64::NAN,
+                iterations: 0,
+                evaluations: 0,
+                stop,
+                x: vec![f64::NAN; dim],
+            },
+        })
+        .collect();
+    let rmse = rmse(problem, &estimated.starts[0], &estimated.x)?;
+    Ok(PointEstimate { method: name, estimated, starts, rmse })
+}
+
+/// The root mean square error of each observed variable at `start` and at `x` (natural
+/// coordinates): `(variable, at start, at x, observations)`.
+pub fn rmse(problem: &CalibrationProblem, start: &[f64], x: &[f64]) -> Result<Vec<(String, f64, f64, usize)>, String> {
+    let at_start = problem.rmse(start).map_err(message)?;
+    let at_x = problem.rmse(x).map_err(message)?;
+    Ok(at_start.into_iter().zip(at_x).map(|((v, a, n), (_, b, _))| (v, a, b, n)).collect())
+}

@@ -18,15 +18,48 @@
 //!   frame;
 //! - [`gradient_at`]: the value and gradient of an output or of the log-likelihood, the inputs
 //!   set to given values first;
-//! - [`calibration`]: a calibration problem from the stands and options, its posterior sampled,
-//!   the messages worded with the packages' arguments.
+//! - [`kernel`] and [`parameter_space`]: the `math` option, and a range or prior table as the
+//!   problem layer's parameter space;
+//! - [`sensitivity`]: Morris, Sobol or DGSM of a stand from the packages' options;
+//! - [`calibration`]: a calibration problem from the stands and options, its point estimate or
+//!   its posterior, the messages worded with the packages' arguments.
 
 pub mod calibration;
+pub mod sensitivity;
 
-use threepg_batch::{Cell, Month, ParameterTable, Reduced};
+use threepg_batch::{Cell, Kernel, Month, ParameterTable, Reduced};
 use threepg_core::catalogue::OUTPUTS;
 use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Var};
 use threepg_io::{Num, Table};
+use threepg_problem::space::{OutsideDefault, ParameterSpace};
+
+/// The elementary-function kernel of the `math` option: `exact` (the C library, every run
+/// bit for bit as r3PG) or `fast` (vector kernels, within 1e-12).
+pub fn kernel(math: &str) -> Result<Kernel, String> {
+    match math {
+        "exact" => Ok(Kernel::Libm),
+        "fast" => Ok(Kernel::Vector),
+        m => Err(format!("math: `{m}` is not exact or fast")),
+    }
+}
+
+/// The range or prior table `t` (the argument `source`: `param_name,default,min,max[,mean,sd]`)
+/// as a parameter space, with the problem layer's checks. A default outside its range is an
+/// error unless `allow_outside` (then a warning, returned); `methods` says why the methods never
+/// use such a default and `option` how the package allows it (`allow_outside_defaults = TRUE`).
+pub fn parameter_space(
+    t: &Table,
+    source: &str,
+    allow_outside: bool,
+    methods: &str,
+    option: &str,
+) -> Result<(ParameterSpace, Vec<String>), String> {
+    let outside = if allow_outside { OutsideDefault::Allow } else { OutsideDefault::Error };
+    let space = ParameterSpace::from_csv_with(&csv_text(t), source, outside)
+        .map_err(|e| e.with_outside_hint(methods, option))?;
+    let warnings = space.outside_default_warnings();
+    Ok((space, warnings))
+}
 
 /// r3PG's output array: 10 groups of 15 slots.
 pub const N_GROUPS: usize = 10;
@@ -44,6 +77,17 @@ pub fn run_options(first_call: bool, correct: &str) -> Result<(RunOptions, Vec<S
     Ok((RunOptions { first_call, corrections }, corrections.notice().into_iter().collect()))
 }
 
+/// The output variable of each slot of r3PG's array (`group + 10 * slot`, 0-based), `None` for
+/// the slots r3PG leaves unused.
+fn slot_vars() -> [Option<Var>; N_GROUPS * N_SLOTS] {
+    let mut slot_var: [Option<Var>; N_GROUPS * N_SLOTS] = [None; N_GROUPS * N_SLOTS];
+    for var in Var::ALL {
+        let info = var.info();
+        slot_var[info.group_id as usize - 1 + N_GROUPS * (info.variable_id as usize - 1)] = Some(*var);
+    }
+    slot_var
+}
+
 /// r3PG's output array of one run, `[month, species, group, slot]` column-major, written into
 /// `array` (`n_months * n_species * 150` cells): masked cohort-months `missing` in every slot
 /// (r3PG blanks them; R's `NA_real_`, NaN in Python), unused slots 0. The months go in blocks
@@ -53,11 +97,7 @@ pub fn run_options(first_call: bool, correct: &str) -> Result<(RunOptions, Vec<S
 /// # Panics
 /// If `array` does not have that many cells.
 pub fn r3pg_array(out: &FullOutput, missing: f64, array: &mut [f64]) {
-    let mut slot_var: [Option<Var>; N_GROUPS * N_SLOTS] = [None; N_GROUPS * N_SLOTS];
-    for var in Var::ALL {
-        let info = var.info();
-        slot_var[info.group_id as usize - 1 + N_GROUPS * (info.variable_id as usize - 1)] = Some(*var);
-    }
+    let slot_var = slot_vars();
     let (n_m, n_s) = (out.n_months(), out.n_species);
     assert_eq!(array.len(), n_m * n_s * N_GROUPS * N_SLOTS, "the output array's size");
     const BLOCK: usize = 8;
@@ -93,22 +133,26 @@ pub struct LongCell {
     pub value: f64,
 }
 
-/// The rows of r3PG's long table of the output `array` ([`r3pg_array`], `n_months` ×
-/// `n_species`): every cell that is not NA or NaN, months fastest, then species, groups and
-/// slots, given to `row` in that order.
-pub fn long_cells(array: &[f64], n_months: usize, n_species: usize, mut row: impl FnMut(LongCell)) {
-    assert_eq!(array.len(), n_months * n_species * N_GROUPS * N_SLOTS, "the output array's size");
+/// The rows of r3PG's long table of the run's output `out`: every cell of its array
+/// ([`r3pg_array`]) that is not NA (a masked cohort-month) or NaN (an output left undefined),
+/// months fastest, then species, groups and slots, given to `row` in that order; the number of
+/// rows is at most `n_months * n_species * 150`. Read from the run's rows directly, without
+/// the array.
+pub fn long_cells(out: &FullOutput, mut row: impl FnMut(LongCell)) {
+    let (n_months, n_species) = (out.n_months(), out.n_species);
+    let rows: Vec<Option<&[f64]>> =
+        (0..n_species).flat_map(|s| (0..n_months).map(move |m| (m, s))).map(|(m, s)| out.row(m, s)).collect();
     let mut at = 0;
-    for slot in 0..N_GROUPS * N_SLOTS {
-        for species in 0..n_species {
-            for month in 0..n_months {
-                let value = array[at];
+    for (slot, var) in slot_vars().iter().enumerate() {
+        for (i, r) in rows.iter().enumerate() {
+            if let Some(r) = r {
+                let value = var.map_or(0.0, |v| r[v as usize]);
                 if !value.is_nan() {
-                    row(LongCell { at, month, species, slot, value });
+                    row(LongCell { at: at + i, month: i % n_months, species: i / n_months, slot, value });
                 }
-                at += 1;
             }
         }
+        at += rows.len();
     }
 }
 
@@ -457,20 +501,40 @@ mod tests {
     }
 
     #[test]
-    fn long_cells_are_the_defined_cells_in_array_order() {
-        let (n_m, n_s) = (3, 2);
+    fn long_cells_are_the_defined_cells_of_the_array_in_its_order() {
+        // a mixture with a cohort planted later (masked months) and outputs left undefined (NaN)
+        let inputs = threepg_core::example::inputs();
+        let mut out = FullOutput::new();
+        threepg_core::run(&inputs, &RunOptions::default(), &mut out);
+        let mut two = FullOutput::new();
+        for m in 0..out.n_months() {
+            two.push_month(out.dates[m], 2);
+            let row = out.row(m, 0).unwrap();
+            two.push_species(false, row.iter().copied());
+            let mut other = row.to_vec();
+            other[Var::biom_stem as usize] = f64::NAN;
+            two.push_species(m < 5, other);
+        }
+        let (n_m, n_s) = (two.n_months(), 2);
         let mut a = vec![0.0; n_m * n_s * N_GROUPS * N_SLOTS];
-        a[1] = f64::NAN; // month 1, species 0, slot 0
-        a[n_m + 2] = 7.0; // month 2, species 1, slot 0
-        a[2 * n_m * n_s + 4] = f64::NAN; // month 1, species 1, slot 1
+        r3pg_array(&two, f64::NAN, &mut a);
+        let want: Vec<LongCell> = a
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| !v.is_nan())
+            .map(|(at, &value)| {
+                let (month, species, slot) = (at % n_m, (at / n_m) % n_s, at / (n_m * n_s));
+                LongCell { at, month, species, slot, value }
+            })
+            .collect();
         let mut rows = Vec::new();
-        long_cells(&a, n_m, n_s, |c| rows.push(c));
-        assert_eq!(rows.len(), a.len() - 2);
-        assert_eq!(rows[0], LongCell { at: 0, month: 0, species: 0, slot: 0, value: 0.0 });
-        assert_eq!(rows[1].at, 2);
-        assert_eq!(rows[4], LongCell { at: 5, month: 2, species: 1, slot: 0, value: 7.0 });
-        assert!(rows.iter().all(|c| c.at != 1 && c.at != 2 * n_m * n_s + 4));
-        assert!(rows.windows(2).all(|w| w[0].at < w[1].at));
+        long_cells(&two, |c| rows.push(c));
+        assert_eq!(rows.len(), want.len());
+        assert!(rows.iter().zip(&want).all(|(a, b)| a.at == b.at
+            && (a.month, a.species, a.slot) == (b.month, b.species, b.slot)
+            && a.value.to_bits() == b.value.to_bits()));
+        assert!(rows.len() < a.len() - 5 * N_GROUPS * N_SLOTS, "the masked months and the NaN are left out");
+        assert!(rows.iter().any(|c| c.value == 0.0 && c.slot == 7 + N_GROUPS * 5), "unused slots are 0");
     }
 
     #[test]

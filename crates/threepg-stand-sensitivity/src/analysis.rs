@@ -1,7 +1,8 @@
 //! Morris, Sobol and DGSM on a stand, from design to result: sample the design, evaluate it on
 //! the batch engine (or take the reverse-mode gradients), analyse it, and collect what the user
-//! should be told (points dropped, factors without effect). The command line and the R package
-//! both call these and differ only in how they show the result.
+//! should be told (points dropped, factors without effect). The command line and the R and
+//! Python packages (through threepg-bindings) all call these and differ only in how they show
+//! the result.
 
 use crate::{flat, EvalOptions, StandProblem};
 use threepg_problem::EvalError;

@@ -1,6 +1,6 @@
 //! The R package's glue: R objects in, threepg's own types through the crates' functions, R
 //! objects out. Conversions only: every check and every computation is in the crates below
-//! (threepg-io's tables and `prepare`, threepg-batch, threepg-diff), so R gets the command
+//! (threepg-io's tables and `prepare`, threepg-batch, and threepg-bindings, which R shares with Python), so R gets the command
 //! line's behaviour and messages.
 //!
 //! The R wrappers (R/*.R) hand every data frame over as a list of columns, each already a
@@ -25,9 +25,7 @@ use threepg_bindings::{
 use threepg_core::catalogue::GROUPS;
 use threepg_core::{run, FullOutput, Inputs, RunOptions};
 use threepg_io::{Column, Table, Tables};
-use threepg_problem::{OutsideDefault, ParameterSpace};
-use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions};
-use threepg_stand_sensitivity::{AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
+use threepg_problem::ParameterSpace;
 
 /// R's NA_real_ (a NaN with payload 1954).
 fn na_real() -> f64 {
@@ -144,13 +142,13 @@ fn r_vector(rtype: Rtype, len: usize) -> Robj {
     Robj::alloc_vector(extendr_api::rtype_to_sxp(rtype), len)
 }
 
-/// r3PG's long table of one run: every cell of the output array (`array`, as [`r3pg_array`]
+/// r3PG's long table of the run `out`: every cell of its output array (as [`r3pg_array`]
 /// writes it) that is not NA or NaN, months fastest, then species, groups and slots, with the
 /// cells' array positions (1-based) as row names; `date` (Date), `species`, `group`,
 /// `variable` (text), `value`.
-fn long_table(array: &[f64], days: &[f64], species: &[String]) -> Result<Robj> {
-    let (n_m, n_s) = (days.len(), species.len());
-    let n = array.iter().filter(|x| !x.is_nan()).count();
+fn long_table(out: &FullOutput, days: &[f64], species: &[String]) -> Result<Robj> {
+    let mut n = 0;
+    long_cells(out, |_| n += 1);
     // the columns are R vectors filled in place (no copy of 80,000-row columns)
     let ints = || r_vector(Rtype::Integers, n);
     let (mut row, mut sp, mut group, mut variable) = (ints(), ints(), ints(), ints());
@@ -163,7 +161,7 @@ fn long_table(array: &[f64], days: &[f64], species: &[String]) -> Result<Robj> {
         let reals = "a double vector just made";
         let (date_, value_) = (date.as_real_slice_mut().expect(reals), value.as_real_slice_mut().expect(reals));
         let mut i = 0;
-        long_cells(array, n_m, n_s, |c| {
+        long_cells(out, |c| {
             row_[i] = c.at as i32 + 1;
             date_[i] = days[c.month];
             sp_[i] = c.species as i32 + 1;
@@ -198,10 +196,8 @@ fn threepg_run(tables: List, first_call: bool, correct: &str, df_out: bool) -> R
         run(&inputs, &options, &mut out);
         let cells = out.n_months() * n_s * N_GROUPS * N_SLOTS;
         let result = if df_out {
-            let mut array = vec![0.0; cells];
-            r3pg_array(&out, na_real(), &mut array);
             let species: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-            long_table(&array, &dates(&inputs), &species)?
+            long_table(&out, &dates(&inputs), &species)?
         } else {
             let mut a = r_vector(Rtype::Doubles, cells);
             r3pg_array(&out, na_real(), a.as_real_slice_mut().expect("a double vector just made"));
@@ -400,15 +396,9 @@ fn options_run(options: &List) -> Result<(RunOptions, Vec<String>)> {
 /// outside its range accepted with the options' `allow_outside_defaults` (and then a warning);
 /// `methods` says why the methods never use such a default. With the warnings.
 fn space_option(source: &str, df: &Robj, options: &List, methods: &str) -> Result<(ParameterSpace, Vec<String>)> {
-    let outside = if option(options, "allow_outside_defaults").as_bool().unwrap_or(false) {
-        OutsideDefault::Allow
-    } else {
-        OutsideDefault::Error
-    };
-    let space = ParameterSpace::from_csv_with(&csv_text(source, df)?, source, outside)
-        .map_err(|e| fail(e.with_outside_hint(methods, "allow_outside_defaults = TRUE")))?;
-    let warnings = space.outside_default_warnings();
-    Ok((space, warnings))
+    let allow = option(options, "allow_outside_defaults").as_bool().unwrap_or(false);
+    threepg_bindings::parameter_space(&table(source, df)?, source, allow, methods, "allow_outside_defaults = TRUE")
+        .map_err(fail)
 }
 
 /// The standard deviations of the options' `sigma_names` and `sigma_values`.
@@ -419,118 +409,55 @@ fn sigma_pairs(options: &List) -> Vec<(String, f64)> {
 
 /// The kernel of the options' `math`.
 fn kernel_option(options: &List) -> Result<Kernel> {
-    match text_option(options, "math", "exact")?.as_str() {
-        "exact" => Ok(Kernel::Libm),
-        "fast" => Ok(Kernel::Vector),
-        m => Err(fail(format!("math: `{m}` is not exact or fast"))),
-    }
-}
-
-/// The note on observed variables left out of a likelihood for want of a sigma, if any.
-fn unused_note(unused: &[&str]) -> Option<String> {
-    (!unused.is_empty())
-        .then(|| format!("observed variables without a sigma are left out of the likelihood: {}", unused.join(", ")))
-}
-
-/// A result of threepg-stand-sensitivity as columns: `objective`, `factor`, then the method's.
-fn result_columns<R: ResultTable>(stand: &StandProblem, result: &R) -> Result<Robj> {
-    let factors = stand.problem().factors();
-    let (mut objective, mut factor) = (Vec::new(), Vec::new());
-    let mut values: Vec<Vec<f64>> = vec![Vec::new(); R::COLUMNS.len()];
-    for (o, name) in stand.objective_names().iter().enumerate() {
-        for (j, f) in factors.iter().enumerate() {
-            objective.push(name.clone());
-            factor.push(f.name.clone());
-            for (c, v) in result.row(o, j).into_iter().enumerate() {
-                values[c].push(v);
-            }
-        }
-    }
-    let mut names = vec!["objective".to_string(), "factor".to_string()];
-    names.extend(R::COLUMNS.iter().map(|c| c.to_string()));
-    let mut columns = vec![Robj::from(objective), Robj::from(factor)];
-    columns.extend(values.into_iter().map(Robj::from));
-    Ok(List::from_names_and_values(names, columns)?.into())
+    threepg_bindings::kernel(&text_option(options, "math", "exact")?).map_err(fail)
 }
 
 /// Global sensitivity analysis of the stand: `method` (`morris`, `sobol`, `dgsm`) of the
 /// objectives on the factors of `factors` (a table `param_name,default,min,max`), through
-/// threepg-stand-sensitivity as `threepg sensitivity` runs it. `options` holds the objectives,
-/// the standard deviations, the design, the bootstrap and the run options (R/sensitivity.R).
+/// threepg-bindings' sensitivity as `threepg sensitivity` runs it. `options` holds the
+/// objectives, the standard deviations, the design, the bootstrap and the run options
+/// (R/sensitivity.R).
 #[extendr]
 fn threepg_sensitivity(tables: List, factors: Robj, observations: Robj, options: List) -> Robj {
+    use threepg_bindings::sensitivity::{analyse, Design, Request};
     guarded(|| {
         let (inputs, mut warnings) = prepare(&tables)?;
-        let (run_opts, mut notes) = options_run(&options)?;
+        let (run_options, mut notes) = options_run(&options)?;
         let (space, w) = space_option("factors", &factors, &options, "the sensitivity methods sample the range")?;
         warnings.extend(w);
-        let likelihood = if observations.is_null() {
-            None
-        } else {
-            let names: Vec<String> = inputs.species.iter().map(|s| s.name.clone()).collect();
-            let points = threepg_io::observations(&table("observations", &observations)?, &names).map_err(fail)?;
-            let (ll, unused) = threepg_problem::likelihood::likelihood(points, &sigma_pairs(&options), &space)
-                .map_err(|e| fail(format!("sigma: {e}")))?;
-            notes.extend(unused_note(&unused));
-            Some(ll)
-        };
-        let named =
-            threepg_stand_sensitivity::parse_objectives(&texts(&options, "objective"), &inputs, likelihood.as_ref())
-                .map_err(|e| fail(format!("objective {e}")))?;
-        let stand = StandProblem::new(&inputs, &named, &space, run_opts, kernel_option(&options)?).map_err(fail)?;
-        let seed = count(&options, "seed", 0)? as u64;
-        let conf_level = number_option(&options, "conf_level", 0.95)?;
-        if !(conf_level > 0.0 && conf_level < 1.0) {
-            return Err(fail(format!("conf_level: {conf_level} is not between 0 and 1")));
-        }
-        let analysis = AnalysisOptions {
-            eval: EvalOptions::default(),
-            bootstrap: BootstrapOptions { num_resamples: count(&options, "resamples", 1000)?, conf_level, seed },
+        let observations = optional_table("observations", &observations)?;
+        let nonzero = |name: &str| -> Result<Option<usize>> { Ok(Some(count(&options, name, 0)?).filter(|&j| j > 0)) };
+        let request = Request {
+            objectives: &texts(&options, "objective"),
+            observations: observations.as_ref(),
+            sigmas: &sigma_pairs(&options),
+            design: Design {
+                method: text_option(&options, "method", "morris")?,
+                trajectories: count(&options, "trajectories", 1000)?,
+                levels: count(&options, "levels", 20)?,
+                jump: nonzero("jump")?,
+                pool: nonzero("pool")?,
+                n: optional_count(&options, "n")?,
+                second_order: option(&options, "second_order").as_bool().unwrap_or(false),
+                sampling: text_option(&options, "sampling", "sobol")?,
+                seed: count(&options, "seed", 0)? as u64,
+            },
+            resamples: count(&options, "resamples", 1000)?,
+            conf_level: number_option(&options, "conf_level", 0.95)?,
             strict: option(&options, "strict").as_bool().unwrap_or(false),
+            run_options,
+            kernel: kernel_option(&options)?,
         };
-        let method_error = |e: AnalysisError| match e {
-            AnalysisError::NotFinite { .. } => fail(format!("strict: {e}")),
-            e => fail(e),
-        };
-        let (columns, w, n) = match text_option(&options, "method", "morris")?.as_str() {
-            "morris" => {
-                let jump = count(&options, "jump", 0)?;
-                let pool = count(&options, "pool", 0)?;
-                let design = morris::MorrisOptions {
-                    levels: count(&options, "levels", 20)?,
-                    jump: (jump > 0).then_some(jump),
-                    trajectories: count(&options, "trajectories", 1000)?,
-                    pool: (pool > 0).then_some(pool),
-                    seed,
-                };
-                let a = threepg_stand_sensitivity::morris(&stand, &design, &analysis).map_err(method_error)?;
-                (result_columns(&stand, &a.result)?, a.warnings, a.notes)
-            }
-            "sobol" => {
-                let design = sobol::SobolOptions {
-                    n: count(&options, "n", 1024)?,
-                    second_order: option(&options, "second_order").as_bool().unwrap_or(false),
-                    scramble: true,
-                    seed,
-                };
-                let a = threepg_stand_sensitivity::sobol(&stand, &design, &analysis).map_err(method_error)?;
-                (result_columns(&stand, &a.result)?, a.warnings, a.notes)
-            }
-            "dgsm" => {
-                let sampling = match text_option(&options, "sampling", "sobol")?.as_str() {
-                    "sobol" => dgsm::DgsmSampling::Sobol,
-                    "uniform" => dgsm::DgsmSampling::Uniform,
-                    s => return Err(fail(format!("sampling: `{s}` is not sobol or uniform"))),
-                };
-                let design = dgsm::DgsmOptions { n: count(&options, "n", 1000)?, sampling, seed };
-                let a = threepg_stand_sensitivity::dgsm(&stand, &design, &analysis).map_err(method_error)?;
-                (result_columns(&stand, &a.result)?, a.warnings, a.notes)
-            }
-            m => return Err(fail(format!("method: `{m}` is not morris, sobol or dgsm"))),
-        };
-        warnings.extend(w);
-        notes.extend(n);
-        Ok(list!(table = columns, warnings = warnings, notes = notes))
+        let outcome = analyse(&inputs, &space, &request).map_err(fail)?;
+        warnings.extend(outcome.warnings);
+        notes.extend(outcome.notes);
+        let mut names = vec!["objective".to_string(), "factor".to_string()];
+        let mut values = vec![Robj::from(outcome.objective), Robj::from(outcome.factor)];
+        for (name, v) in outcome.columns {
+            names.push(name);
+            values.push(v.into());
+        }
+        Ok(list!(table = columns(names, values)?, warnings = warnings, notes = notes))
     })
 }
 
@@ -540,20 +467,15 @@ fn columns(names: Vec<String>, values: Vec<Robj>) -> Result<Robj> {
 }
 
 /// The root mean square errors at two points as columns `variable, start, estimate, n`.
-fn rmse_columns(at_start: &[(String, f64, usize)], at_x: &[(String, f64, usize)]) -> Result<Robj> {
-    let variable: Vec<String> = at_start.iter().map(|r| r.0.clone()).collect();
-    let start: Vec<f64> = at_start.iter().map(|r| r.1).collect();
-    let estimate: Vec<f64> = at_x.iter().map(|r| r.1).collect();
-    let n: Vec<i32> = at_start.iter().map(|r| r.2 as i32).collect();
+fn rmse_columns(rmse: &[(String, f64, f64, usize)]) -> Result<Robj> {
+    let variable: Vec<String> = rmse.iter().map(|r| r.0.clone()).collect();
+    let start: Vec<f64> = rmse.iter().map(|r| r.1).collect();
+    let estimate: Vec<f64> = rmse.iter().map(|r| r.2).collect();
+    let n: Vec<i32> = rmse.iter().map(|r| r.3 as i32).collect();
     columns(
         ["variable", "start", "estimate", "n"].map(String::from).to_vec(),
         vec![variable.into(), start.into(), estimate.into(), n.into()],
     )
-}
-
-/// A calibration error as R reports it: with the argument it concerns.
-fn calibration_failure(e: threepg_stand_calibration::Error) -> Error {
-    fail(threepg_bindings::calibration::message(e))
 }
 
 /// Calibration of the stands' parameters against their observations, as `threepg calibrate`
@@ -564,8 +486,8 @@ fn calibration_failure(e: threepg_stand_calibration::Error) -> Error {
 /// (samplers), with the RMSE of the fit and the parameters the observations do not identify.
 #[extendr]
 fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
-    use threepg_calibration::{adam, lbfgs, optimise, summary::Summary};
-    use threepg_stand_calibration::{sample, EstimateOptions, FirstStart, Kind};
+    use threepg_calibration::summary::Summary;
+    use threepg_stand_calibration::sample;
     guarded(|| {
         let (run_opts, mut notes) = options_run(&options)?;
         let (space, mut warnings) = space_option(
@@ -603,48 +525,23 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
         let seed = count(&options, "seed", 0)? as u64;
         let iterations = optional_count(&options, "iterations")?;
         let chains = optional_count(&options, "chains")?;
-        let rmse = |start: &[f64], x: &[f64]| -> Result<Robj> {
-            let (a, b) =
-                (problem.rmse(start).map_err(calibration_failure)?, problem.rmse(x).map_err(calibration_failure)?);
-            rmse_columns(&a, &b)
-        };
         let names = problem.names();
         let method = text_option(&options, "method", "lbfgs")?;
         let result: Robj = match method.as_str() {
             "adam" | "lbfgs" => {
-                let stopping = |default: u64| -> Result<optimise::Stopping> {
-                    Ok(optimise::Stopping {
-                        max_iterations: iterations.unwrap_or(default as usize),
-                        max_evaluations: 0,
-                        gradient_norm: number_option(&options, "gradient_tolerance", 1e-6)?,
-                        relative_change: number_option(&options, "relative_tolerance", 0.0)?,
-                    })
+                let optimising = threepg_bindings::calibration::Optimising {
+                    method: method.clone(),
+                    iterations,
+                    gradient_tolerance: number_option(&options, "gradient_tolerance", 1e-6)?,
+                    relative_tolerance: number_option(&options, "relative_tolerance", 0.0)?,
+                    learning_rate: number_option(&options, "learning_rate", 1e-3)?,
+                    estimate: text_option(&options, "estimate", "map")?,
+                    start: text_option(&options, "start", "centre")?,
+                    starts: count(&options, "starts", 1)?,
+                    seed,
                 };
-                let method = if method == "adam" {
-                    optimise::Method::Adam(adam::AdamOptions {
-                        learning_rate: number_option(&options, "learning_rate", 1e-3)?,
-                        stopping: stopping(10_000)?,
-                        ..Default::default()
-                    })
-                } else {
-                    optimise::Method::Lbfgs(lbfgs::LbfgsOptions { stopping: stopping(500)?, ..Default::default() })
-                };
-                let kind = match text_option(&options, "estimate", "map")?.as_str() {
-                    "map" => Kind::Map,
-                    "mle" => Kind::Mle,
-                    k => return Err(fail(format!("estimate: `{k}` is not map or mle"))),
-                };
-                let first = match text_option(&options, "start", "centre")?.as_str() {
-                    "centre" => FirstStart::Centre,
-                    "defaults" => FirstStart::Defaults,
-                    k => return Err(fail(format!("start: `{k}` is not centre or defaults"))),
-                };
-                let starts = count(&options, "starts", 1)?;
-                if starts == 0 {
-                    return Err(fail("starts: at least 1 is needed"));
-                }
-                let opts = EstimateOptions { kind, method, first, starts, seed, bulk: Default::default() };
-                let e = threepg_stand_calibration::estimate(&problem, &opts).map_err(calibration_failure)?;
+                let p = threepg_bindings::calibration::point_estimate(&problem, &optimising).map_err(fail)?;
+                let e = &p.estimated;
                 let f = problem.space().factors();
                 let estimate = columns(
                     ["parameter", "estimate", "start", "min", "max", "loglik_gradient"].map(String::from).to_vec(),
@@ -657,38 +554,23 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                         e.gradient.clone().into(),
                     ],
                 )?;
-                let (mut objective, mut loglik, mut iters, mut evals, mut stop) =
-                    (vec![], vec![], vec![], vec![], vec![]);
-                let mut at: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-                for r in e.per_start(&problem) {
-                    let (o, x, ll) = match r {
-                        Ok((o, x, ll)) => {
-                            ((o.value, o.iterations as i32, o.evaluations as i32, o.stop.to_string()), x, ll)
-                        }
-                        Err(m) => ((f64::NAN, 0, 0, m), vec![f64::NAN; names.len()], f64::NAN),
-                    };
-                    objective.push(o.0);
-                    iters.push(o.1);
-                    evals.push(o.2);
-                    stop.push(o.3);
-                    loglik.push(ll);
-                    at.iter_mut().zip(x).for_each(|(c, v)| c.push(v));
-                }
                 let mut start_names =
                     ["start", "objective", "loglik", "iterations", "evaluations", "stop"].map(String::from).to_vec();
                 start_names.extend(names.iter().cloned());
                 let mut start_cols: Vec<Robj> = vec![
-                    (1..=objective.len() as i32).collect::<Vec<i32>>().into(),
-                    objective.into(),
-                    loglik.into(),
-                    iters.into(),
-                    evals.into(),
-                    stop.into(),
+                    (1..=p.starts.len() as i32).collect::<Vec<i32>>().into(),
+                    p.starts.iter().map(|r| r.objective).collect::<Vec<f64>>().into(),
+                    p.starts.iter().map(|r| r.loglik).collect::<Vec<f64>>().into(),
+                    p.starts.iter().map(|r| r.iterations as i32).collect::<Vec<i32>>().into(),
+                    p.starts.iter().map(|r| r.evaluations as i32).collect::<Vec<i32>>().into(),
+                    p.starts.iter().map(|r| r.stop.clone()).collect::<Vec<String>>().into(),
                 ];
-                start_cols.extend(at.into_iter().map(Robj::from));
+                start_cols.extend(
+                    (0..names.len()).map(|j| Robj::from(p.starts.iter().map(|r| r.x[j]).collect::<Vec<f64>>())),
+                );
                 let best = e.best();
                 list!(
-                    method = method_name(&opts.method),
+                    method = p.method,
                     estimate = estimate,
                     starts = columns(start_names, start_cols)?,
                     best_start = e.best_start as i32 + 1,
@@ -697,7 +579,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     iterations = best.iterations as i32,
                     stop = best.stop.to_string(),
                     evaluations = e.runs.evaluations() as f64,
-                    rmse = rmse(&e.starts[0], &e.x)?,
+                    rmse = rmse_columns(&p.rmse)?,
                     not_identified = e.not_identified.clone()
                 )
                 .into()
@@ -745,7 +627,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                         .unwrap_or_else(|| r!(NULL)),
                     acceptance_rate = acceptance.map(Robj::from).unwrap_or_else(|| r!(NULL)),
                     best = best.clone(),
-                    rmse = rmse(&centre, &best)?,
+                    rmse = rmse_columns(&threepg_bindings::calibration::rmse(&problem, &centre, &best).map_err(fail)?)?,
                     not_identified = problem.not_identified(&[&centre, &best])
                 )
                 .into()
@@ -754,14 +636,6 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
         };
         Ok(list!(result = result, warnings = warnings, notes = notes))
     })
-}
-
-/// The optimiser's name.
-fn method_name(m: &threepg_calibration::optimise::Method) -> &'static str {
-    match m {
-        threepg_calibration::optimise::Method::Adam(_) => "adam",
-        threepg_calibration::optimise::Method::Lbfgs(_) => "lbfgs",
-    }
 }
 
 /// Draws as columns `chain, draw` (1-based, as R counts), the quantities, `lp` and the
