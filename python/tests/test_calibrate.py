@@ -122,6 +122,8 @@ def test_optimiser_options_are_checked():
         threepg.calibrate(*given, method="lbfgs", sigma={"dbh": 0.5}, estimate="mode")
     with pytest.raises(ValueError, match="starts: at least 1 is needed"):
         threepg.calibrate(*given, method="lbfgs", sigma={"dbh": 0.5}, starts=0)
+    with pytest.raises(ValueError, match="starts: a whole number >= 0 is needed, not -2"):
+        threepg.calibrate(*given, method="lbfgs", sigma={"dbh": 0.5}, starts=-2)
     with pytest.raises(ValueError, match="start: `middle` is not centre or defaults"):
         threepg.calibrate(*given, method="adam", sigma={"dbh": 0.5}, start="middle")
     with pytest.raises(ValueError, match="method: `bfgs` is not lbfgs, adam, nuts or dezs"):

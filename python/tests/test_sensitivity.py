@@ -92,6 +92,8 @@ def test_the_log_likelihood_of_observations_is_an_objective():
         (dict(conf_level=1.5), "conf_level: 1.5 is not between 0 and 1"),
         (dict(sigma={"biom_stem": 1.0}), "sigma: standard deviations need observations"),
         (dict(math="quick"), "math: `quick` is not exact or fast"),
+        (dict(trajectories=-1), "trajectories: a whole number >= 0 is needed, not -1"),
+        (dict(method="sobol", n=2.5), "n: a whole number >= 0 is needed, not 2.5"),
     ],
 )
 def test_bad_options_are_value_errors_naming_them(kw, message):

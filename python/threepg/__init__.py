@@ -310,7 +310,7 @@ def run_batch(
     variables = [variables] if isinstance(variables, str) else list(variables)
     r = _threepg.run_batch(
         _stand(stand), _parameter_sets(parameter_sets, names), variables, at,
-        math=math, threads=int(threads), first_call=bool(first_call), correct=_correct(correct),
+        math=math, threads=_count(threads, "threads"), first_call=bool(first_call), correct=_correct(correct),
     )
     _report(r)
     return pd.DataFrame(
@@ -458,8 +458,20 @@ def _factor_table(table: Any, name: str) -> dict[str, Any]:
     return cols
 
 
-def _count(v: Any) -> int | None:
-    return None if v is None else int(v)
+def _count(v: Any, name: str) -> int:
+    """A whole number >= 0 (a ValueError naming the argument otherwise, as R's package words it)."""
+    try:
+        n = int(v)
+        ok = n == v and n >= 0
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ValueError(f"{name}: a whole number >= 0 is needed, not {v!r}")
+    return n
+
+
+def _optional_count(v: Any, name: str) -> int | None:
+    return None if v is None else _count(v, name)
 
 
 def sensitivity(
@@ -529,15 +541,15 @@ def sensitivity(
         objective=objectives,
         observations=_columns(observations, "observations"),
         sigma=[(str(k), float(v)) for k, v in (sigma or {}).items()],
-        trajectories=int(trajectories),
-        levels=int(levels),
-        jump=_count(jump),
-        pool=_count(pool),
-        n=_count(n),
+        trajectories=_count(trajectories, "trajectories"),
+        levels=_count(levels, "levels"),
+        jump=_optional_count(jump, "jump"),
+        pool=_optional_count(pool, "pool"),
+        n=_optional_count(n, "n"),
         second_order=bool(second_order),
         sampling=str(sampling),
-        seed=int(seed),
-        resamples=int(resamples),
+        seed=_count(seed, "seed"),
+        resamples=_count(resamples, "resamples"),
         conf_level=float(conf_level),
         math=math,
         strict=bool(strict),
@@ -700,17 +712,17 @@ def calibrate(
         sigmas=sigmas,
         ignore_outside=bool(ignore_outside),
         allow_outside_defaults=bool(allow_outside_defaults),
-        chains=None if chains is None else int(chains),
-        tune=int(tune),
-        draws=int(draws),
-        iterations=None if iterations is None else int(iterations),
-        burnin=None if burnin is None else int(burnin),
-        seed=int(seed),
+        chains=_optional_count(chains, "chains"),
+        tune=_count(tune, "tune"),
+        draws=_count(draws, "draws"),
+        iterations=_optional_count(iterations, "iterations"),
+        burnin=_optional_count(burnin, "burnin"),
+        seed=_count(seed, "seed"),
         checkpoint=None if checkpoint is None else os.fspath(checkpoint),
-        checkpoint_every=int(checkpoint_every),
+        checkpoint_every=_count(checkpoint_every, "checkpoint_every"),
         estimate=str(estimate),
         start=str(start),
-        starts=int(starts),
+        starts=_count(starts, "starts"),
         learning_rate=float(learning_rate),
         gradient_tolerance=float(gradient_tolerance),
         relative_tolerance=float(relative_tolerance),

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from . import _correct, _parameter_sets, _report, _stand, _threepg
+from . import _correct, _count, _parameter_sets, _report, _stand, _threepg
 
 __all__ = ["run_grid"]
 
@@ -158,7 +158,7 @@ def run_grid(
         moments=moments,
         every_draw=every_draw,
         math=math,
-        threads=threads,
+        threads=_count(threads, "threads"),
         first_call=first_call,
         correct=_correct(correct),
     )

@@ -70,5 +70,5 @@ pub fn pack<P: Pack>(runs: &[Inputs<f64>], first: usize) -> Result<Inputs<P>, Ba
         // one lane: lift (exactly the f64 values)
         return Ok(r0.lift::<P>());
     }
-    Ok(Inputs::gather(runs, |get| P::gather(|i| get(&runs[i]))))
+    Ok(Inputs::gather(runs, |get| P::gather(|i| get(&runs[i])), P::cst))
 }
