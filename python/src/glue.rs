@@ -212,8 +212,8 @@ impl LongRows {
 
 /// One run: r3PG's output array (`[month, species, group, slot]`, column-major, flattened;
 /// masked cohort-months NaN), or with `long` the columns of r3PG's long table ([`LongRows`]);
-/// its dimensions, the species, the month-end dates
-/// (days since 1970-01-01), the preparation's warnings and the corrections' notice.
+/// its dimensions, the species, the month-end dates (days since 1970-01-01), the preparation's
+/// warnings and the corrections' notice.
 #[pyfunction]
 #[pyo3(signature = (stand, long = false, first_call = false, correct = ""))]
 fn run_stand<'py>(

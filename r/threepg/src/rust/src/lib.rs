@@ -1,7 +1,7 @@
 //! The R package's glue: R objects in, threepg's own types through the crates' functions, R
 //! objects out. Conversions only: every check and every computation is in the crates below
-//! (threepg-io's tables and `prepare`, threepg-batch, and threepg-bindings, which R shares with Python), so R gets the command
-//! line's behaviour and messages.
+//! (threepg-io's tables and `prepare`, threepg-batch, and threepg-bindings, which R shares with
+//! Python), so R gets the command line's behaviour and messages.
 //!
 //! The R wrappers (R/*.R) hand every data frame over as a list of columns, each already a
 //! double vector (numbers, logicals) or a character vector (text, factors, dates), with its
