@@ -265,14 +265,24 @@ impl Reduced {
     pub fn masked(&self) -> &[bool] {
         &self.masked
     }
+    /// The kept cells of a batch computed by another engine (threepg-gpu): `cells` resolved
+    /// ([`resolve_cells`]), values and masks run-major.
+    ///
+    /// # Panics
+    /// If the lengths of `values` and `masked` differ or are not a multiple of the cells'.
+    pub fn from_parts(cells: Vec<Cell>, values: Vec<f64>, masked: Vec<bool>) -> Self {
+        assert!(values.len() == masked.len() && (cells.is_empty() || values.len() % cells.len() == 0));
+        Reduced { cells, values, masked }
+    }
     /// Bytes held.
     pub fn heap_bytes(&self) -> usize {
         self.values.capacity() * 8 + self.masked.capacity()
     }
 }
 
-/// Resolves the months of `cells` for runs like `r0`.
-fn resolve(cells: &[Cell], r0: &Inputs<f64>) -> Result<Vec<Cell>, BatchError> {
+/// The cells with their months resolved to output rows ([`Month::Index`]) for runs like `r0`;
+/// an error names a species or month the runs do not have.
+pub fn resolve_cells(cells: &[Cell], r0: &Inputs<f64>) -> Result<Vec<Cell>, BatchError> {
     let n_m = r0.n_months();
     cells
         .iter()
@@ -301,10 +311,16 @@ fn resolve(cells: &[Cell], r0: &Inputs<f64>) -> Result<Vec<Cell>, BatchError> {
         .collect()
 }
 
-fn row_of(c: &Cell) -> usize {
-    match c.month {
-        Month::Index(i) => i,
-        _ => unreachable!("resolved"),
+impl Cell {
+    /// The output row of a resolved cell ([`resolve_cells`]).
+    ///
+    /// # Panics
+    /// If the cell's month is not resolved (a programming error).
+    pub fn row(&self) -> usize {
+        match self.month {
+            Month::Index(i) => i,
+            _ => panic!("Cell::row of a cell whose month is not resolved"),
+        }
     }
 }
 
@@ -399,11 +415,11 @@ fn reduced_with<P: Pack>(
         return Ok(Reduced { cells: cells.to_vec(), values: vec![], masked: vec![] });
     }
     let r0 = runs(0);
-    let cells = resolve(cells, &r0)?;
+    let cells = resolve_cells(cells, &r0)?;
     let n_cells = cells.len();
     let mut by_row: Vec<Vec<(usize, usize, Var)>> = vec![Vec::new(); r0.n_months()];
     for (k, c) in cells.iter().enumerate() {
-        by_row[row_of(c)].push((k, c.species, c.var));
+        by_row[c.row()].push((k, c.species, c.var));
     }
     while by_row.last().is_some_and(|v| v.is_empty()) {
         by_row.pop();

@@ -46,6 +46,6 @@ pub mod water;
 pub use catalogue::{OutputInfo, ParameterInfo, Parameters, SizeDist, Var, OUTPUTS, PARAMETERS, SIZE_DIST};
 pub use corrections::Corrections;
 pub use inputs::{Climate, HeightModel, Inputs, Observation, Settings, Site, Species, SubModel, Thinning, YearMonth};
-pub use model::{run, RunOptions};
+pub use model::{run, run_stepwise, Carried, RunOptions};
 pub use output::{FullOutput, MonthView, Observer};
 pub use real::{Mask, PowCache, Real};

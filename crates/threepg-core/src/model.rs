@@ -68,7 +68,42 @@ struct SpeciesConstants<R> {
 /// The inputs must have been validated (see the `threepg-io` crate); the model itself does
 /// not check them and computes what r3PG computes, NaN included.
 pub fn run<R: Real, O: Observer<R>>(inputs: &Inputs<R>, options: &RunOptions, observer: &mut O) {
-    Simulation::new(inputs, options.corrections).run(options, observer);
+    Simulation::new(inputs, options.corrections).run(options, observer, |_, _| {});
+}
+
+/// What a run carries from one month to the next: every cohort's numbers, the water balance
+/// and the flag of a pending size correction. Everything else a month step reads is fixed for
+/// the run (the inputs and what [`run`] derives from them once) or the calendar.
+pub struct Carried<'x, R: Real> {
+    cohorts: &'x mut [Cohort<R>],
+    water: &'x mut Water<R>,
+    b_cor: &'x mut R::Mask,
+}
+
+impl<R: Real> Carried<'_, R> {
+    /// Calls `number` on every carried number (cohort by cohort in [`Cohort::for_each_mut`]'s
+    /// order, then the water balance in [`Water::for_each_mut`]'s) and `mask` on the flag.
+    pub fn visit(&mut self, mut number: impl FnMut(&mut R), mask: impl FnOnce(&mut R::Mask)) {
+        for co in self.cohorts.iter_mut() {
+            co.for_each_mut(&mut number);
+        }
+        self.water.for_each_mut(&mut number);
+        mask(self.b_cor);
+    }
+}
+
+/// [`run`], with `before_month(r, carried)` called before the step of every row `r` ≥ 1 (after
+/// the observer has seen row `r − 1`) and once more after the last row, with `r` the number of
+/// rows. A code generator traces the month step as a function of
+/// the carried numbers by replacing them there with symbols (threepg-gpu); the model runs as
+/// [`run`] whatever the callback reads.
+pub fn run_stepwise<R: Real, O: Observer<R>>(
+    inputs: &Inputs<R>,
+    options: &RunOptions,
+    observer: &mut O,
+    before_month: impl FnMut(usize, Carried<'_, R>),
+) {
+    Simulation::new(inputs, options.corrections).run(options, observer, before_month);
 }
 
 struct Simulation<'a, R: Real> {
@@ -172,14 +207,23 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
-    fn run<O: Observer<R>>(&self, options: &RunOptions, observer: &mut O) {
+    fn run<O: Observer<R>>(
+        &self,
+        options: &RunOptions,
+        observer: &mut O,
+        mut before_month: impl FnMut(usize, Carried<'_, R>),
+    ) {
         let mut run = Run::initial(self);
         observer.month(&run.view(0));
         run.stand.b_cor = R::Mask::splat(options.first_call);
         for r in 1..self.inputs.n_months() {
+            let stand = &mut run.stand;
+            before_month(r, Carried { cohorts: &mut stand.cohorts, water: &mut stand.water, b_cor: &mut stand.b_cor });
             run.step(r);
             observer.month(&run.view(r));
         }
+        let (n, stand) = (self.inputs.n_months(), &mut run.stand);
+        before_month(n, Carried { cohorts: &mut stand.cohorts, water: &mut stand.water, b_cor: &mut stand.b_cor });
     }
 }
 

@@ -234,6 +234,25 @@ impl<R: Real> Bias<R> {
     pub fn select(m: R::Mask, a: &Self, b: &Self) -> Self {
         Self::zip_with(a, b, |x, y| R::select(m, x, y))
     }
+
+    /// Calls `f` on every number, in declaration order.
+    pub fn for_each_mut(&mut self, f: &mut impl FnMut(&mut R)) {
+        f(&mut self.d_scale);
+        f(&mut self.d_shape);
+        f(&mut self.d_location);
+        f(&mut self.ws_scale);
+        f(&mut self.ws_shape);
+        f(&mut self.ws_location);
+        f(&mut self.cv_dbh);
+        f(&mut self.cv_ws);
+        f(&mut self.ws_rel);
+        f(&mut self.pfs_rel);
+        f(&mut self.height_rel_bias);
+        f(&mut self.basal_area_rel);
+        f(&mut self.lcl_rel);
+        f(&mut self.crown_rel);
+        f(&mut self.height_rel);
+    }
 }
 
 impl<R: Real> Cohort<R> {
@@ -307,6 +326,75 @@ impl<R: Real> Cohort<R> {
             bias: Bias::zero(),
         }
     }
+
+    /// Calls `f` on every number of the cohort (its bias corrections last), in declaration
+    /// order: what a month hands to the next, for code generators that trace one month step.
+    pub fn for_each_mut(&mut self, f: &mut impl FnMut(&mut R)) {
+        f(&mut self.stems_n);
+        f(&mut self.basal_area);
+        f(&mut self.basal_area_prop);
+        f(&mut self.dbh);
+        f(&mut self.height);
+        f(&mut self.crown_length);
+        f(&mut self.crown_width);
+        f(&mut self.volume);
+        f(&mut self.volume_mai);
+        f(&mut self.volume_change);
+        f(&mut self.volume_cum);
+        f(&mut self.volume_old);
+        f(&mut self.layer_id);
+        f(&mut self.lai);
+        f(&mut self.lai_above);
+        f(&mut self.lai_sa_ratio);
+        f(&mut self.canopy_vol_frac);
+        f(&mut self.canopy_cover);
+        f(&mut self.lambda_v);
+        f(&mut self.lambda_h);
+        f(&mut self.aero_resist);
+        f(&mut self.vpd_sp);
+        f(&mut self.biom_stem);
+        f(&mut self.biom_root);
+        f(&mut self.biom_foliage);
+        f(&mut self.biom_tree);
+        f(&mut self.biom_loss_foliage);
+        f(&mut self.biom_loss_root);
+        f(&mut self.biom_incr_foliage);
+        f(&mut self.biom_incr_root);
+        f(&mut self.biom_incr_stem);
+        f(&mut self.biom_foliage_debt);
+        f(&mut self.f_vpd);
+        f(&mut self.f_sw);
+        f(&mut self.f_nutr);
+        f(&mut self.f_phys);
+        f(&mut self.gpp);
+        f(&mut self.npp_f);
+        f(&mut self.apar);
+        f(&mut self.fi);
+        f(&mut self.alpha_c);
+        f(&mut self.epsilon_gpp);
+        f(&mut self.epsilon_npp);
+        f(&mut self.epsilon_biom_stem);
+        f(&mut self.npp_fract_stem);
+        f(&mut self.npp_fract_foliage);
+        f(&mut self.npp_fract_root);
+        f(&mut self.pfs);
+        f(&mut self.conduct_canopy);
+        f(&mut self.prcp_interc);
+        f(&mut self.prcp_interc_fract);
+        f(&mut self.wue);
+        f(&mut self.wue_transp);
+        f(&mut self.transp_veg);
+        f(&mut self.biom_tree_max);
+        f(&mut self.mort_thinn);
+        f(&mut self.mort_stress);
+        f(&mut self.thin_next);
+        f(&mut self.gc_mol);
+        f(&mut self.gw_mol);
+        f(&mut self.d13c_new_ps);
+        f(&mut self.d13c_tissue);
+        f(&mut self.inter_ci);
+        self.bias.for_each_mut(f);
+    }
 }
 
 /// Stand-level water balance values of the current month.
@@ -328,6 +416,20 @@ pub struct Water<R> {
     pub f_transp_scale: R,
     /// Pooled runoff (always 0 in r3PG 0.1.7).
     pub water_runoff_polled: R,
+}
+
+impl<R> Water<R> {
+    /// Calls `f` on every number, in declaration order.
+    pub fn for_each_mut(&mut self, f: &mut impl FnMut(&mut R)) {
+        f(&mut self.asw);
+        f(&mut self.conduct_soil);
+        f(&mut self.evapotra_soil);
+        f(&mut self.prcp_runoff);
+        f(&mut self.irrig_supl);
+        f(&mut self.evapo_transp);
+        f(&mut self.f_transp_scale);
+        f(&mut self.water_runoff_polled);
+    }
 }
 
 /// Age-dependent and climate-dependent values of one species in one month; they do not depend
@@ -360,4 +462,37 @@ pub struct MonthTables<R> {
     pub f_calpha: R,
     /// CO2 modifier of canopy conductance (dimensionless).
     pub f_cg: R,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every number of a struct made only of `f64`s, visited once: the visit's distinct
+    /// addresses fill the struct.
+    fn visits_every_number<T>(value: &mut T, visit: impl FnOnce(&mut T, &mut dyn FnMut(&mut f64))) {
+        let mut seen = std::collections::BTreeSet::new();
+        visit(value, &mut |x| {
+            seen.insert(x as *mut f64 as usize);
+        });
+        assert_eq!(seen.len() * 8, std::mem::size_of::<T>(), "{}", std::any::type_name::<T>());
+    }
+
+    #[test]
+    fn for_each_mut_visits_every_carried_number() {
+        visits_every_number(&mut Cohort::<f64>::zero(), |c, f| c.for_each_mut(&mut |x| f(x)));
+        visits_every_number(&mut Bias::<f64>::zero(), |c, f| c.for_each_mut(&mut |x| f(x)));
+        let z = 0.0;
+        let mut w = Water {
+            asw: z,
+            conduct_soil: z,
+            evapotra_soil: z,
+            prcp_runoff: z,
+            irrig_supl: z,
+            evapo_transp: z,
+            f_transp_scale: z,
+            water_runoff_polled: z,
+        };
+        visits_every_number(&mut w, |c, f| c.for_each_mut(&mut |x| f(x)));
+    }
 }

@@ -1,0 +1,125 @@
+//! The generated source compiled for the CPU by the system C compiler (`$CC`, else `cc`) and
+//! loaded as a shared library: the check of the generated code on machines without a GPU, and
+//! a CPU engine of its own. Flags: `-O1 -ffp-contract=off -fno-builtin` (no fused
+//! multiply-adds, no compile-time evaluation of library calls), so that every operation is the
+//! one the `f64` model performs, with the same C library.
+
+use crate::{Buffers, GpuError};
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+type Entry = unsafe extern "C" fn(
+    first: i64,
+    end: i64,
+    n: i64,
+    inputs: *const f64,
+    clim: *const f64,
+    cser: *const i32,
+    cls: *const i32,
+    lit: *const f64,
+    idx: *const i32,
+    ctab: *const i32,
+    out: *mut f64,
+    outm: *mut f64,
+    acos_v: extern "C" fn(f64) -> f64,
+    atan_v: extern "C" fn(f64) -> f64,
+);
+
+extern "C" fn acos_vector(x: f64) -> f64 {
+    threepg_core::Real::acos_vector_libm(x)
+}
+
+extern "C" fn atan_vector(x: f64) -> f64 {
+    threepg_core::Real::atan_vector_libm(x)
+}
+
+/// A generated program compiled for this CPU.
+pub struct HostKernel {
+    entry: Entry,
+    _lib: libloading::Library,
+}
+
+impl std::fmt::Debug for HostKernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("HostKernel")
+    }
+}
+
+static BUILDS: AtomicUsize = AtomicUsize::new(0);
+
+impl HostKernel {
+    /// Compiles `source` (from [`crate::codegen::source`]) and loads it.
+    pub fn compile(source: &str) -> Result<HostKernel, GpuError> {
+        let dir = std::env::temp_dir().join(format!(
+            "threepg-gpu-{}-{}",
+            std::process::id(),
+            BUILDS.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir_all(&dir).map_err(|e| GpuError::Compile(format!("{}: {e}", dir.display())))?;
+        let result = Self::build_in(&dir, source);
+        let _ = std::fs::remove_dir_all(&dir);
+        result
+    }
+
+    fn build_in(dir: &std::path::Path, source: &str) -> Result<HostKernel, GpuError> {
+        let (src, lib): (PathBuf, PathBuf) = (dir.join("threepg_kernel.c"), dir.join("libthreepg_kernel.so"));
+        std::fs::write(&src, source).map_err(|e| GpuError::Compile(format!("{}: {e}", src.display())))?;
+        let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+        let output = Command::new(&cc)
+            .args(["-O1", "-fPIC", "-shared", "-ffp-contract=off", "-fno-builtin", "-fno-fast-math", "-w", "-o"])
+            .arg(&lib)
+            .arg(&src)
+            .arg("-lm")
+            .output()
+            .map_err(|e| GpuError::Compile(format!("cannot run the C compiler `{cc}` (set CC): {e}")))?;
+        if !output.status.success() {
+            let log = String::from_utf8_lossy(&output.stderr);
+            let tail: Vec<&str> = log.lines().take(20).collect();
+            return Err(GpuError::Compile(format!("`{cc}` failed on the generated kernel:\n{}", tail.join("\n"))));
+        }
+        // SAFETY: the library is the one just compiled from generated code: no initialisers
+        let lib = unsafe { libloading::Library::new(&lib) }
+            .map_err(|e| GpuError::Compile(format!("cannot load the compiled kernel: {e}")))?;
+        // SAFETY: `threepg_runs` has the signature of `Entry` (codegen's host entry)
+        let entry: Entry = *unsafe { lib.get::<Entry>(b"threepg_runs\0") }
+            .map_err(|e| GpuError::Compile(format!("the compiled kernel has no entry: {e}")))?;
+        Ok(HostKernel { entry, _lib: lib })
+    }
+
+    /// Runs every run of `b` on the threads of rayon's current pool, in tasks of `task` runs.
+    pub(crate) fn run(&self, b: &Buffers, out: &mut [f64], outm: &mut [f64], task: usize) {
+        struct Out(*mut f64, *mut f64);
+        // SAFETY: every task writes the elements of its own runs only (`c·n + i`, `i` in the task)
+        unsafe impl Sync for Out {}
+        let o = Out(out.as_mut_ptr(), outm.as_mut_ptr());
+        let n = b.n as i64;
+        let tasks = b.n.div_ceil(task.max(1));
+        (0..tasks).into_par_iter().for_each(|t| {
+            let first = (t * task) as i64;
+            let end = ((t + 1) * task).min(b.n) as i64;
+            let o = &o;
+            // SAFETY: the buffers have the sizes the program was generated for (`Buffers::new`);
+            // runs first..end write only their own output elements
+            unsafe {
+                (self.entry)(
+                    first,
+                    end,
+                    n,
+                    b.inputs.as_ptr(),
+                    b.climate.as_ptr(),
+                    b.series.as_ptr(),
+                    b.month_class.as_ptr(),
+                    b.lit.as_ptr(),
+                    b.idx.as_ptr(),
+                    b.cells.as_ptr(),
+                    o.0,
+                    o.1,
+                    acos_vector,
+                    atan_vector,
+                )
+            }
+        });
+    }
+}

@@ -1,0 +1,198 @@
+//! The generated kernel compiled as C for the CPU, against the `f64` model: every output of
+//! every species in every month of the built-in stands and of every r3PG reference case, bit for
+//! bit (both call the same C library), and batches of runs that differ in parameters, site and
+//! climate against the batch engine, bit for bit.
+
+use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
+use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Settings, SubModel, Var};
+use threepg_gpu::{codegen, program, Device, Kernel};
+use threepg_testkit::{fixtures, shared};
+
+/// The stands: built-in ones (no reference data needed), then every r3PG reference case.
+fn stands() -> Vec<(String, Inputs<f64>)> {
+    let mix = Settings {
+        light_model: SubModel::Mix,
+        transp_model: SubModel::Mix,
+        phys_model: SubModel::Mix,
+        ..Settings::default()
+    };
+    let mut stands = vec![
+        ("example".to_string(), fixtures::example()),
+        ("example_late_cohort".to_string(), fixtures::with_late_cohort(5)),
+        ("two_cohorts_mix".to_string(), fixtures::two_cohorts(mix)),
+        ("example_thinned".to_string(), fixtures::thinned_to(fixtures::example(), 900.0)),
+    ];
+    match shared::dir() {
+        Some(dir) => {
+            let cases = shared::cases(&dir);
+            assert!(cases.len() >= 22, "{} reference cases", cases.len());
+            stands.extend(
+                cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().into(), shared::resolved_inputs(c))),
+            );
+        }
+        None => eprintln!("\n*** SKIPPED the reference cases: no shared data (THREEPG_SHARED) ***\n"),
+    }
+    stands
+}
+
+/// Every output of every species in every month.
+fn all_cells(inputs: &Inputs<f64>) -> Vec<Cell> {
+    let mut cells = Vec::new();
+    for m in 0..inputs.n_months() {
+        for s in 0..inputs.species.len() {
+            cells.extend(Var::ALL.iter().map(|&var| Cell { species: s, var, month: Month::Index(m) }));
+        }
+    }
+    cells
+}
+
+fn same(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (Some(x), Some(y)) => x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+        (None, None) => true,
+        _ => false,
+    }
+}
+
+/// Every output of `inputs` from the generated kernel against `threepg_core::run::<f64>`.
+fn check_stand(name: &str, inputs: &Inputs<f64>, options: &RunOptions) {
+    let cells = all_cells(inputs);
+    let kernel = Kernel::new(inputs, &cells, options, Device::Host).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let out = kernel.run(1, &|_| inputs.clone()).unwrap();
+    let mut full = FullOutput::default();
+    threepg_core::run(inputs, options, &mut full);
+    let mut differ = Vec::new();
+    for (k, c) in cells.iter().enumerate() {
+        let (a, b) = (out.reduced.get(0, k), full.get(c.row(), c.species, c.var));
+        if !same(a, b) {
+            differ.push(format!("row {} species {} {:?}: kernel {a:?}, model {b:?}", c.row(), c.species, c.var));
+        }
+    }
+    let p = kernel.program();
+    eprintln!(
+        "{name}: {} months, {} month bodies of {:?} operations, prelude {}, compiled in {:.1} s: {} of {} values differ",
+        p.n_months,
+        p.classes.len(),
+        p.classes.iter().map(|c| c.nodes.len()).collect::<Vec<_>>(),
+        p.prelude.len(),
+        kernel.compile_s,
+        differ.len(),
+        cells.len()
+    );
+    assert!(
+        differ.is_empty(),
+        "{name}: {} values differ, first: {}",
+        differ.len(),
+        differ[..differ.len().min(5)].join("; ")
+    );
+}
+
+#[test]
+fn every_output_of_every_stand_is_the_f64_models_bit_for_bit() {
+    for (name, inputs) in stands() {
+        check_stand(&name, &inputs, &RunOptions::default());
+    }
+}
+
+#[test]
+fn corrections_and_the_first_call_are_traced_too() {
+    let mut stands = stands();
+    stands.truncate(if stands.len() > 4 { 8 } else { 4 });
+    for (name, inputs) in stands {
+        check_stand(
+            &format!("{name} (all corrections)"),
+            &inputs,
+            &RunOptions { corrections: Corrections::ALL, first_call: false },
+        );
+        check_stand(
+            &format!("{name} (first call)"),
+            &inputs,
+            &RunOptions { first_call: true, ..RunOptions::default() },
+        );
+    }
+}
+
+/// splitmix64: a reproducible number in [0, 1).
+fn unit(seed: u64) -> f64 {
+    let mut z = seed.wrapping_add(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Runs that differ in parameters, fertility, site values and (every third) climate.
+fn varied(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
+    let mut x = base.clone();
+    for (s, sp) in x.species.iter_mut().enumerate() {
+        for (k, name) in ["alphaCx", "pFS20", "gammaF1", "wSx1000", "Topt", "MaxCond"].iter().enumerate() {
+            *sp.parameters.get_mut(name).unwrap() *= 0.95 + 0.1 * unit((run * 131 + s * 17 + k) as u64);
+        }
+        sp.fertility = (sp.fertility * (0.9 + 0.2 * unit(run as u64 * 7 + 3))).min(1.0);
+        for t in sp.thinning.iter_mut() {
+            t.stems_n *= 0.9 + 0.2 * unit(run as u64 * 13 + 1);
+        }
+    }
+    x.site.asw_max *= 0.9 + 0.2 * unit(run as u64 * 11 + 5);
+    x.site.latitude += 4.0 * unit(run as u64 * 19 + 2) - 2.0;
+    x.site.altitude += 300.0 * unit(run as u64 * 23 + 2);
+    if run % 3 == 2 {
+        let f = 0.9 + 0.2 * unit(run as u64 * 29 + 7);
+        x.climate.prcp.iter_mut().for_each(|p| *p *= f);
+        x.climate.tmp_max.iter_mut().for_each(|t| *t += f - 1.0);
+    }
+    x
+}
+
+#[test]
+fn a_batch_of_different_runs_is_the_batch_engines_bit_for_bit() {
+    let mut stands = stands();
+    stands.retain(|(n, _)| !n.starts_with("example_late"));
+    for (name, base) in stands.iter().take(10) {
+        let n = base.n_months();
+        let months = [Month::Index(0), Month::Index(1), Month::Index(n / 2), Month::Last];
+        let mut cells = Vec::new();
+        for (i, &var) in
+            [Var::biom_stem, Var::dbh, Var::lai, Var::asw, Var::volume, Var::gpp, Var::stems_n].iter().enumerate()
+        {
+            for s in 0..base.species.len() {
+                cells.push(Cell { species: s, var, month: months[i % months.len()] });
+                cells.push(Cell { species: s, var, month: Month::Last });
+            }
+        }
+        let runs = |i: usize| varied(base, i);
+        let n_runs = 37;
+        let kernel = Kernel::new(&runs(0), &cells, &RunOptions::default(), Device::Host).unwrap();
+        let gpu = kernel.run(n_runs, &runs).unwrap().reduced;
+        let cpu = run_reduced(n_runs, &runs, &cells, &BatchOptions::default()).unwrap();
+        assert_eq!(gpu.cells, cpu.cells);
+        for i in 0..n_runs {
+            for (k, cell) in cells.iter().enumerate() {
+                let (g, c) = (gpu.get(i, k), cpu.get(i, k));
+                assert!(same(g, c), "{name} run {i} cell {cell:?}: {g:?} vs {c:?}");
+            }
+        }
+        // the runs really differ, and so do their results (cell 1: the last month's stem mass)
+        let distinct: std::collections::BTreeSet<u64> =
+            (0..n_runs).filter_map(|i| gpu.get(i, 1)).map(f64::to_bits).collect();
+        assert!(distinct.len() >= 10, "{name}: {} distinct results", distinct.len());
+    }
+}
+
+#[test]
+fn code_generation_is_deterministic_and_runs_that_do_not_fit_are_refused() {
+    let base = fixtures::example();
+    let cells: Vec<(usize, usize, Var)> = vec![(base.n_months() - 1, 0, Var::biom_stem), (5, 0, Var::lai)];
+    let a = codegen::source(&program::trace(&base, &cells, &RunOptions::default()).unwrap());
+    let b = codegen::source(&program::trace(&base, &cells, &RunOptions::default()).unwrap());
+    assert_eq!(a, b);
+    assert!(a.contains("threepg_runs") && a.contains("tp_month_0"));
+    let request = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+    let kernel = Kernel::new(&base, &request, &RunOptions::default(), Device::Host).unwrap();
+    let other = fixtures::two_cohorts(Settings::default());
+    let err = kernel.run(3, &|i| if i == 2 { other.clone() } else { base.clone() }).unwrap_err();
+    assert!(err.to_string().contains("run 2 cannot be batched"), "{err}");
+    let err =
+        Kernel::new(&base, &[Cell { species: 3, ..request[0] }], &RunOptions::default(), Device::Host).unwrap_err();
+    assert!(err.to_string().contains("species 3"), "{err}");
+}
