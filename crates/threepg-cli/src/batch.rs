@@ -19,6 +19,17 @@ pub enum Math {
     /// Vector kernels: faster, within 1e-12 of exact.
     Fast,
 }
+
+/// Where a batch of parameter sets is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Device {
+    /// The batch engine: SIMD lanes on every core.
+    Cpu,
+    /// The first NVIDIA GPU: the generated kernel (threepg-gpu).
+    Cuda,
+    /// The generated kernel compiled for this CPU by the C compiler.
+    CpuKernel,
+}
 use crate::select::output_row;
 use threepg_core::{Inputs, RunOptions, Var};
 
@@ -91,7 +102,7 @@ pub fn run_sets(
     vars: &[Var],
     at: &str,
     run_options: RunOptions,
-    math: Math,
+    (math, device): (Math, Device),
     outs: &Outputs,
     table_out: Option<Output>,
     format: Format,
@@ -112,7 +123,26 @@ pub fn run_sets(
         Math::Fast => Kernel::Vector,
     };
     let opts = BatchOptions { kernel, run_options, progress: Some(&report), ..BatchOptions::default() };
-    let reduced = run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?;
+    let reduced = match device {
+        Device::Cpu => run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?,
+        Device::Cuda | Device::CpuKernel => {
+            let device = if device == Device::Cuda { threepg_gpu::Device::Cuda } else { threepg_gpu::Device::Host };
+            progress.message("tracing the model and compiling the kernel".into());
+            let failure = |e: threepg_gpu::GpuError| match e {
+                threepg_gpu::GpuError::Batch(e) => Failure::input(e),
+                e => Failure::internal(format!(
+                    "--device {}: {e}",
+                    if device == threepg_gpu::Device::Cuda { "cuda" } else { "cpu-kernel" }
+                )),
+            };
+            let gpu = threepg_gpu::Kernel::new(base, &cells, &run_options, device).map_err(failure)?;
+            progress.message(format!("running on {}", gpu.device()));
+            let runs = |i: usize| table.apply(base, i);
+            let out = gpu.run(table.n_runs(), &runs).map_err(failure)?;
+            progress.update(table.n_runs());
+            out.reduced
+        }
+    };
     progress.finish();
     // each kept value as (run, species, variable, date, value)
     let (reduced, table) = (&reduced, &table);

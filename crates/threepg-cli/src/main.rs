@@ -19,7 +19,7 @@ mod select;
 mod sensitivity;
 mod sensitivity_plot;
 
-use batch::Math;
+use batch::{Device, Math};
 use clap::{Args, Parser, Subcommand};
 use files::{is_stdout, write_stdout, Outputs};
 use output::Format;
@@ -96,6 +96,13 @@ enum Command {
         /// SIMD instructions (about 2x faster, results within 1e-12 of exact).
         #[arg(long, value_enum, default_value = "exact", requires = "parameter_sets")]
         math: Math,
+        /// With --parameter-sets: where the runs are computed. `cpu`: the batch engine (SIMD
+        /// lanes on every core); `cuda`: the first NVIDIA GPU, the model traced and compiled
+        /// into a kernel at run time (needs the CUDA driver and NVRTC 12; within 1e-9 of
+        /// exact); `cpu-kernel`: that same generated kernel compiled for this CPU by the C
+        /// compiler (bit for bit exact; the GPU path checked without a GPU).
+        #[arg(long, value_enum, default_value = "cpu", requires = "parameter_sets")]
+        device: Device,
         #[command(flatten)]
         plot_args: PlotArgs,
     },
@@ -436,7 +443,18 @@ fn write_gradient(
 
 fn execute(command: &Command) -> Result<(), Failure> {
     match command {
-        Command::Run { input, selection, output, format, plot: _, plot_args, parameter_sets: Some(sets), at, math } => {
+        Command::Run {
+            input,
+            selection,
+            output,
+            format,
+            plot: _,
+            plot_args,
+            parameter_sets: Some(sets),
+            at,
+            math,
+            device,
+        } => {
             let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
                 .map_err(Failure::input)?;
             if selection.variables.is_none() && selection.groups.is_none() {
@@ -459,10 +477,24 @@ fn execute(command: &Command) -> Result<(), Failure> {
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
             let inputs = load(input)?;
-            batch::run_sets(&inputs, sets, &sel.variables, at, options, *math, &outs, table, format)?;
+            if *device != Device::Cpu && *math == Math::Fast {
+                return Err(Failure::input("--math fast is the CPU batch engine's; the generated kernel (--device cuda or cpu-kernel) computes with its device's library"));
+            }
+            batch::run_sets(&inputs, sets, &sel.variables, at, options, (*math, *device), &outs, table, format)?;
             outs.commit()
         }
-        Command::Run { input, selection, output, format, plot, plot_args, parameter_sets: None, at: _, math: _ } => {
+        Command::Run {
+            input,
+            selection,
+            output,
+            format,
+            plot,
+            plot_args,
+            parameter_sets: None,
+            at: _,
+            math: _,
+            device: _,
+        } => {
             let sel = Selection::parse(
                 selection.variables.as_deref(),
                 selection.groups.as_deref(),

@@ -328,3 +328,54 @@ fn parameter_sets_give_one_row_per_run_species_and_variable() {
         &["alphaCxx"],
     );
 }
+
+#[test]
+fn parameter_sets_on_the_generated_kernel_are_the_batch_engines_and_a_missing_gpu_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sets = tmp.path().join("sets.csv");
+    let mut text = String::from("run,alphaCx,pFS20\n");
+    for i in 0..9 {
+        text += &format!("set{i},{},{}\n", 0.05 + 0.002 * i as f64, 0.5 + 0.02 * i as f64);
+    }
+    std::fs::write(&sets, text).unwrap();
+    let (cpu, kernel) = (tmp.path().join("cpu.csv"), tmp.path().join("kernel.csv"));
+    let args = |out: &Path, device: &str| -> Vec<String> {
+        [
+            "run",
+            "--example",
+            "--parameter-sets",
+            s(&sets),
+            "--variables",
+            "biom_stem,lai,stems_n",
+            "--at",
+            "last,2005-03",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .chain(["--device".into(), device.into(), "-o".into(), s(out).into()])
+        .collect()
+    };
+    for (out, device) in [(&cpu, "cpu"), (&kernel, "cpu-kernel")] {
+        let a = args(out, device);
+        let r = threepg(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(r.status.success(), "{device}: {}", String::from_utf8_lossy(&r.stderr));
+    }
+    let body = std::fs::read_to_string(&cpu).unwrap();
+    assert_eq!(body.lines().count(), 1 + 9 * 3 * 2);
+    assert_eq!(std::fs::read_to_string(&kernel).unwrap(), body, "the generated kernel's table is the batch engine's");
+    // --math fast is the batch engine's
+    let fast = tmp.path().join("fast.csv");
+    let mut a = args(&fast, "cpu-kernel");
+    a.extend(["--math".into(), "fast".into()]);
+    fails(&a.iter().map(String::as_str).collect::<Vec<_>>(), &fast, &["--math fast", "--device"]);
+    // without a GPU, --device cuda says so (exit code 1) and writes nothing
+    if threepg_gpu::cuda::libraries().is_err() {
+        let gpu = tmp.path().join("gpu.csv");
+        let a = args(&gpu, "cuda");
+        let r = threepg(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{err}");
+        assert!(err.contains("--device cuda: no CUDA GPU: no "), "{err}");
+        assert!(!gpu.exists());
+    }
+}

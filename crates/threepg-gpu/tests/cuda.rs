@@ -3,6 +3,7 @@
 //! (`THREEPG_REQUIRE_CUDA=1` makes that a failure, as scripts/gpu-check.sh sets it); the clear
 //! error of `Device::Cuda` without a driver is checked here too.
 
+use std::io::Write;
 use threepg_batch::{Cell, Month};
 use threepg_core::{FullOutput, Inputs, RunOptions, Var};
 use threepg_gpu::{cuda, Device, GpuError, Kernel};
@@ -18,7 +19,9 @@ fn gpu_kernel(inputs: &Inputs<f64>, cells: &[Cell]) -> Option<Kernel> {
     match Kernel::new(inputs, cells, &RunOptions::default(), Device::Cuda) {
         Ok(k) => Some(k),
         Err(e @ GpuError::NoDevice(_)) if !required() => {
-            eprintln!("\n*** SKIPPED the CUDA tests: {e} (THREEPG_REQUIRE_CUDA=1 makes this a failure) ***\n");
+            // straight to the standard error handle, which the test harness does not capture
+            let line = format!("*** SKIPPED the CUDA tests: {e} (THREEPG_REQUIRE_CUDA=1 makes this a failure) ***\n");
+            let _ = std::io::stderr().write_all(line.as_bytes());
             None
         }
         Err(e) => panic!("{e}"),
