@@ -20,6 +20,15 @@ pub enum Math {
     Fast,
 }
 
+/// The numbers of the generated kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Precision {
+    /// IEEE double precision.
+    Double,
+    /// IEEE single precision (float32).
+    Single,
+}
+
 /// Where a batch of parameter sets is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Device {
@@ -102,7 +111,7 @@ pub fn run_sets(
     vars: &[Var],
     at: &str,
     run_options: RunOptions,
-    (math, device): (Math, Device),
+    (math, device, precision): (Math, Device, Precision),
     outs: &Outputs,
     table_out: Option<Output>,
     format: Format,
@@ -127,6 +136,10 @@ pub fn run_sets(
         Device::Cpu => run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?,
         Device::Cuda | Device::CpuKernel => {
             let device = if device == Device::Cuda { threepg_gpu::Device::Cuda } else { threepg_gpu::Device::Host };
+            let precision = match precision {
+                Precision::Double => threepg_gpu::Precision::Double,
+                Precision::Single => threepg_gpu::Precision::Single,
+            };
             progress.message("tracing the model and compiling the kernel".into());
             let failure = |e: threepg_gpu::GpuError| match e {
                 threepg_gpu::GpuError::Batch(e) => Failure::input(e),
@@ -135,7 +148,7 @@ pub fn run_sets(
                     if device == threepg_gpu::Device::Cuda { "cuda" } else { "cpu-kernel" }
                 )),
             };
-            let gpu = threepg_gpu::Kernel::new(base, &cells, &run_options, device).map_err(failure)?;
+            let gpu = threepg_gpu::Kernel::new(base, &cells, &run_options, device, precision).map_err(failure)?;
             progress.message(format!("running on {}", gpu.device()));
             let runs = |i: usize| table.apply(base, i);
             let out = gpu.run(table.n_runs(), &runs).map_err(failure)?;

@@ -19,7 +19,7 @@ mod select;
 mod sensitivity;
 mod sensitivity_plot;
 
-use batch::{Device, Math};
+use batch::{Device, Math, Precision};
 use clap::{Args, Parser, Subcommand};
 use files::{is_stdout, write_stdout, Outputs};
 use output::Format;
@@ -103,6 +103,11 @@ enum Command {
         /// compiler (bit for bit exact; the GPU path checked without a GPU).
         #[arg(long, value_enum, default_value = "cpu", requires = "parameter_sets")]
         device: Device,
+        /// With --device cuda or cpu-kernel: the generated kernel's numbers, `double` (the
+        /// default) or `single` (float32: faster on GPUs, its error against double in
+        /// docs/gpu.md).
+        #[arg(long, value_enum, default_value = "double", requires = "parameter_sets")]
+        precision: Precision,
         #[command(flatten)]
         plot_args: PlotArgs,
     },
@@ -454,6 +459,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
             at,
             math,
             device,
+            precision,
         } => {
             let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
                 .map_err(Failure::input)?;
@@ -480,7 +486,20 @@ fn execute(command: &Command) -> Result<(), Failure> {
             if *device != Device::Cpu && *math == Math::Fast {
                 return Err(Failure::input("--math fast is the CPU batch engine's; the generated kernel (--device cuda or cpu-kernel) computes with its device's library"));
             }
-            batch::run_sets(&inputs, sets, &sel.variables, at, options, (*math, *device), &outs, table, format)?;
+            if *device == Device::Cpu && *precision == Precision::Single {
+                return Err(Failure::input("--precision single is the generated kernel's (--device cuda or cpu-kernel); the CPU batch engine computes in double"));
+            }
+            batch::run_sets(
+                &inputs,
+                sets,
+                &sel.variables,
+                at,
+                options,
+                (*math, *device, *precision),
+                &outs,
+                table,
+                format,
+            )?;
             outs.commit()
         }
         Command::Run {
@@ -494,6 +513,7 @@ fn execute(command: &Command) -> Result<(), Failure> {
             at: _,
             math: _,
             device: _,
+            precision: _,
         } => {
             let sel = Selection::parse(
                 selection.variables.as_deref(),

@@ -34,34 +34,58 @@ typedef long long tp_long;
 #define TP_LIBM_ARGS , tp_acos_v, tp_atan_v
 TP_FN double tp_bits(unsigned long long b) { double d; memcpy(&d, &b, sizeof d); return d; }
 #endif
+/* the number type: double, or float with TP_SINGLE (its functions expf, logf, ...) */
+#ifdef TP_SINGLE
+typedef float tp_real;
+#define TP_F(name) name##f
+#define TP_ACOS_V(x) acosf(x)
+#define TP_ATAN_V(x) atanf(x)
+#else
+typedef double tp_real;
+#define TP_F(name) name
+#define TP_ACOS_V(x) tp_acos_v(x)
+#define TP_ATAN_V(x) tp_atan_v(x)
+#endif
 /* the model's pow: exponents 1 and 0 are exact (as threepg_core's f64) */
-TP_FN double tp_pow(double x, double e) { return e == 1.0 ? x : (e == 0.0 ? 1.0 : pow(x, e)); }
+TP_FN tp_real tp_pow(tp_real x, tp_real e) { return e == 1 ? x : (e == 0 ? (tp_real)1 : TP_F(pow)(x, e)); }
 "#;
 
-/// A constant as a C expression with exactly its bits.
+/// The number type of the generated code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// IEEE double precision, as the model (the default).
+    #[default]
+    Double,
+    /// IEEE single precision: inputs, state and arithmetic in `float` (the device's `expf`,
+    /// `logf`, `powf`, ...); outputs widened to double. Its error against double is measured
+    /// in docs/gpu.md, never hidden.
+    Single,
+}
+
+/// A constant as a C expression with exactly its bits (rounded to the number type).
 fn literal(x: f64) -> String {
     if x.is_finite() {
-        format!("({x:e})")
+        format!("((tp_real){x:e})")
     } else {
-        format!("tp_bits(0x{:016x}ULL)", x.to_bits())
+        format!("((tp_real)tp_bits(0x{:016x}ULL))", x.to_bits())
     }
 }
 
 fn un(u: Un) -> &'static str {
     match u {
         Un::Neg => "-",
-        Un::Exp => "exp",
-        Un::Ln => "log",
-        Un::Sqrt => "sqrt",
-        Un::Sin => "sin",
-        Un::Cos => "cos",
-        Un::Acos => "acos",
-        Un::Atan => "atan",
-        Un::AcosVector => "tp_acos_v",
-        Un::AtanVector => "tp_atan_v",
-        Un::Abs => "fabs",
-        Un::Trunc => "trunc",
-        Un::Round => "round",
+        Un::Exp => "TP_F(exp)",
+        Un::Ln => "TP_F(log)",
+        Un::Sqrt => "TP_F(sqrt)",
+        Un::Sin => "TP_F(sin)",
+        Un::Cos => "TP_F(cos)",
+        Un::Acos => "TP_F(acos)",
+        Un::Atan => "TP_F(atan)",
+        Un::AcosVector => "TP_ACOS_V",
+        Un::AtanVector => "TP_ATAN_V",
+        Un::Abs => "TP_F(fabs)",
+        Un::Trunc => "TP_F(trunc)",
+        Un::Round => "TP_F(round)",
     }
 }
 
@@ -91,15 +115,15 @@ fn statement(out: &mut String, prefix: char, i: usize, node: &Node, leaf: &dyn F
     let v = |a: u32| format!("{prefix}{a}");
     let (ty, expr) = match node {
         Node::Leaf(l @ Leaf::MaskState(_)) => ("int", leaf(l)),
-        Node::Leaf(l) => ("double", leaf(l)),
-        Node::Un(Un::Neg, a) => ("double", format!("-{}", v(*a))),
-        Node::Un(u, a) => ("double", format!("{}({})", un(*u), v(*a))),
-        Node::Bin(o, a, b) => ("double", bin(*o, &v(*a), &v(*b))),
+        Node::Leaf(l) => ("tp_real", leaf(l)),
+        Node::Un(Un::Neg, a) => ("tp_real", format!("-{}", v(*a))),
+        Node::Un(u, a) => ("tp_real", format!("{}({})", un(*u), v(*a))),
+        Node::Bin(o, a, b) => ("tp_real", bin(*o, &v(*a), &v(*b))),
         Node::Cmp(o, a, b) => ("int", format!("{} {} {}", v(*a), cmp(*o), v(*b))),
         Node::And(a, b) => ("int", format!("{} & {}", v(*a), v(*b))),
         Node::Or(a, b) => ("int", format!("{} | {}", v(*a), v(*b))),
         Node::Not(a) => ("int", format!("!{}", v(*a))),
-        Node::Select(m, a, b) => ("double", format!("{} ? {} : {}", v(*m), v(*a), v(*b))),
+        Node::Select(m, a, b) => ("tp_real", format!("{} ? {} : {}", v(*m), v(*a), v(*b))),
     };
     let _ = writeln!(out, "  const {ty} {prefix}{i} = {expr};");
 }
@@ -107,42 +131,42 @@ fn statement(out: &mut String, prefix: char, i: usize, node: &Node, leaf: &dyn F
 fn root(prefix: char, r: &Root) -> String {
     match r {
         Root::Num(i) => format!("{prefix}{i}"),
-        Root::Mask(i) => format!("({prefix}{i} ? 1.0 : 0.0)"),
-        Root::Const(b) => (if *b { "1.0" } else { "0.0" }).to_string(),
+        Root::Mask(i) => format!("(tp_real)({prefix}{i} ? 1 : 0)"),
+        Root::Const(b) => (if *b { "(tp_real)1" } else { "(tp_real)0" }).to_string(),
     }
 }
 
 /// The input read of run input `k`.
 fn run_input(k: &str) -> String {
-    format!("in[(tp_long)({k}) * n + i]")
+    format!("(tp_real)in[(tp_long)({k}) * n + i]")
 }
 
 fn month_function(out: &mut String, c: usize, class: &Class, n_months: usize) {
     let _ = writeln!(
         out,
-        "TP_FN void tp_month_{c}(int r, tp_long n, tp_long i, const double* in, const double* cl, const double* pre, \
-         const double* lit, const int* idx, double* S, double* o TP_LIBM_PARAMS) {{"
+        "TP_FN void tp_month_{c}(int r, tp_long n, tp_long i, const double* in, const double* cl, const tp_real* pre, \
+         const double* lit, const int* idx, tp_real* S, tp_real* o TP_LIBM_PARAMS) {{"
     );
     let _ = writeln!(out, "  (void)r; (void)n; (void)i; (void)in; (void)cl; (void)pre; (void)lit; (void)idx;");
     for (i, n) in class.nodes.iter().enumerate() {
         match n {
             TNode::Op(node) => statement(out, 'v', i, node, &|l| match l {
                 Leaf::State(k) => format!("S[{k}]"),
-                Leaf::MaskState(k) => format!("S[{k}] != 0.0"),
+                Leaf::MaskState(k) => format!("S[{k}] != 0"),
                 _ => unreachable!("entering values of a month are columns"),
             }),
             TNode::Col(k) => {
                 let e = match class.cols[*k as usize] {
                     Col::Lit(x) => literal(x),
                     Col::Run(k) => run_input(&k.to_string()),
-                    Col::Clim { var, rel } => format!("cl[{} + r + ({rel})]", var as usize * n_months),
+                    Col::Clim { var, rel } => format!("(tp_real)cl[{} + r + ({rel})]", var as usize * n_months),
                     Col::Pre(j) => format!("pre[{j}]"),
-                    Col::LitTable(j) => format!("lit[{j}]"),
+                    Col::LitTable(j) => format!("(tp_real)lit[{j}]"),
                     Col::RunTable(j) => run_input(&format!("idx[{j}]")),
-                    Col::ClimTable(j) => format!("cl[idx[{j}]]"),
+                    Col::ClimTable(j) => format!("(tp_real)cl[idx[{j}]]"),
                     Col::PreTable(j) => format!("pre[idx[{j}]]"),
                 };
-                let _ = writeln!(out, "  const double v{i} = {e};");
+                let _ = writeln!(out, "  const tp_real v{i} = {e};");
             }
         }
     }
@@ -181,13 +205,16 @@ pub fn cell_table(p: &Program) -> Vec<i32> {
 fn store_cells(out: &mut String, nm: usize, indent: &str) {
     let _ = writeln!(out, "{indent}for (int j = ctab[r]; j < ctab[r + 1]; ++j) {{");
     let _ = writeln!(out, "{indent}  const int* e = ctab + {} + 3 * j;", nm + 1);
-    let _ = writeln!(out, "{indent}  out[(tp_long)e[0] * n + i] = o[e[1]]; outm[(tp_long)e[0] * n + i] = o[e[2]];");
+    let _ = writeln!(
+        out,
+        "{indent}  out[(tp_long)e[0] * n + i] = (double)o[e[1]]; outm[(tp_long)e[0] * n + i] = (double)o[e[2]];"
+    );
     let _ = writeln!(out, "{indent}}}");
 }
 
-/// The source of `p`: `threepg_runs` for NVRTC (`extern "C" __global__`, one thread per run)
+/// The source of `p` in `precision`: `threepg_runs` for NVRTC (`extern "C" __global__`, one thread per run)
 /// and for the host (runs `first..end`, with the vector-library `acos`/`atan` passed in).
-pub fn source(p: &Program) -> String {
+pub fn source(p: &Program, precision: Precision) -> String {
     let nm = p.n_months;
     let mut out = String::with_capacity(1 << 20);
     let _ = writeln!(
@@ -195,6 +222,9 @@ pub fn source(p: &Program) -> String {
         "/* threepg-gpu: 3-PG runs of {nm} months, {} month bodies, generated from threepg-core's model. */",
         p.classes.len()
     );
+    if precision == Precision::Single {
+        out.push_str("#define TP_SINGLE 1\n");
+    }
     out.push_str(HEADER);
     for (c, class) in p.classes.iter().enumerate() {
         month_function(&mut out, c, class, nm);
@@ -207,7 +237,7 @@ pub fn source(p: &Program) -> String {
     let _ = writeln!(out, "  const double* cl = clim + (tp_long)cser[i] * {};", N_CLIMATE * nm);
     let _ = writeln!(
         out,
-        "  double pre[{}]; double S[{}]; double o[{}];",
+        "  tp_real pre[{}]; tp_real S[{}]; tp_real o[{}];",
         p.pre.len().max(1),
         p.n_state.max(1),
         p.n_outputs.max(1)
@@ -217,7 +247,7 @@ pub fn source(p: &Program) -> String {
         statement(&mut out, 'p', i, node, &|l| match *l {
             Leaf::Lit(b) => literal(f64::from_bits(b)),
             Leaf::Run(k) => run_input(&k.to_string()),
-            Leaf::Climate { var, month } => format!("cl[{}]", var as usize * nm + month as usize),
+            Leaf::Climate { var, month } => format!("(tp_real)cl[{}]", var as usize * nm + month as usize),
             Leaf::State(_) | Leaf::MaskState(_) => unreachable!("no carried values before the first month"),
         });
     }

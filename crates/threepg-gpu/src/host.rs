@@ -79,9 +79,12 @@ impl HostKernel {
             let tail: Vec<&str> = log.lines().take(20).collect();
             return Err(GpuError::Compile(format!("`{cc}` failed on the generated kernel:\n{}", tail.join("\n"))));
         }
+        // every symbol resolved now (a missing one is an error here, not a crash in a run)
+        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
         // SAFETY: the library is the one just compiled from generated code: no initialisers
-        let lib = unsafe { libloading::Library::new(&lib) }
-            .map_err(|e| GpuError::Compile(format!("cannot load the compiled kernel: {e}")))?;
+        let lib: libloading::Library = unsafe { Library::open(Some(&lib), RTLD_NOW | RTLD_LOCAL) }
+            .map_err(|e| GpuError::Compile(format!("cannot load the compiled kernel: {e}")))?
+            .into();
         // SAFETY: `threepg_runs` has the signature of `Entry` (codegen's host entry)
         let entry: Entry = *unsafe { lib.get::<Entry>(b"threepg_runs\0") }
             .map_err(|e| GpuError::Compile(format!("the compiled kernel has no entry: {e}")))?;

@@ -17,10 +17,10 @@
 //!
 //! ```no_run
 //! use threepg_batch::{Cell, Month};
-//! use threepg_gpu::{Device, Kernel};
+//! use threepg_gpu::{Device, Kernel, Precision};
 //! let base = threepg_core::example::inputs();
 //! let cells = [Cell { species: 0, var: threepg_core::Var::biom_stem, month: Month::Last }];
-//! let kernel = Kernel::new(&base, &cells, &Default::default(), Device::Cuda)?;
+//! let kernel = Kernel::new(&base, &cells, &Default::default(), Device::Cuda, Precision::Double)?;
 //! let runs = |i: usize| {
 //!     let mut x = base.clone();
 //!     x.species[0].parameters.alphaCx *= 1.0 + 1e-4 * i as f64;
@@ -42,6 +42,8 @@ use std::fmt;
 use std::time::Instant;
 use threepg_batch::{BatchError, Cell, Reduced, Runs};
 use threepg_core::{Inputs, RunOptions};
+
+pub use codegen::Precision;
 
 /// Where the generated program runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -188,8 +190,14 @@ pub struct Output {
 
 impl Kernel {
     /// Traces the model for runs shaped like `r0` (its species, thinning events, months and
-    /// settings), keeping `cells`, and compiles the program for `device`.
-    pub fn new(r0: &Inputs<f64>, cells: &[Cell], options: &RunOptions, device: Device) -> Result<Kernel, GpuError> {
+    /// settings), keeping `cells`, and compiles the program for `device` in `precision`.
+    pub fn new(
+        r0: &Inputs<f64>,
+        cells: &[Cell],
+        options: &RunOptions,
+        device: Device,
+        precision: Precision,
+    ) -> Result<Kernel, GpuError> {
         if device == Device::Cuda {
             cuda::libraries()?;
         }
@@ -197,7 +205,7 @@ impl Kernel {
         let resolved = threepg_batch::resolve_cells(cells, r0)?;
         let rows: Vec<_> = resolved.iter().map(|c| (c.row(), c.species, c.var)).collect();
         let program = program::trace(r0, &rows, options).map_err(GpuError::Trace)?;
-        let source = codegen::source(&program);
+        let source = codegen::source(&program, precision);
         let trace_s = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let compiled = match device {
@@ -277,10 +285,11 @@ pub fn run_reduced(
     cells: &[Cell],
     options: &RunOptions,
     device: Device,
+    precision: Precision,
 ) -> Result<Reduced, GpuError> {
     if n_runs == 0 {
         return Ok(Reduced::from_parts(cells.to_vec(), vec![], vec![]));
     }
     let r0 = runs(0);
-    Ok(Kernel::new(&r0, cells, options, device)?.run(n_runs, runs)?.reduced)
+    Ok(Kernel::new(&r0, cells, options, device, precision)?.run(n_runs, runs)?.reduced)
 }

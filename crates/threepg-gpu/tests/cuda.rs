@@ -6,7 +6,7 @@
 use std::io::Write;
 use threepg_batch::{Cell, Month};
 use threepg_core::{FullOutput, Inputs, RunOptions, Var};
-use threepg_gpu::{cuda, Device, GpuError, Kernel};
+use threepg_gpu::{cuda, Device, GpuError, Kernel, Precision};
 use threepg_testkit::{fixtures, shared};
 
 /// Whether CUDA tests must run (and so fail without a GPU).
@@ -16,7 +16,7 @@ fn required() -> bool {
 
 /// `None` (after saying so loudly) when there is no usable GPU.
 fn gpu_kernel(inputs: &Inputs<f64>, cells: &[Cell]) -> Option<Kernel> {
-    match Kernel::new(inputs, cells, &RunOptions::default(), Device::Cuda) {
+    match Kernel::new(inputs, cells, &RunOptions::default(), Device::Cuda, Precision::Double) {
         Ok(k) => Some(k),
         Err(e @ GpuError::NoDevice(_)) if !required() => {
             // straight to the standard error handle, which the test harness does not capture
@@ -36,7 +36,7 @@ fn without_a_driver_the_cuda_device_is_a_clear_error() {
     };
     let base = fixtures::example();
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
-    let err = Kernel::new(&base, &cells, &RunOptions::default(), Device::Cuda).unwrap_err();
+    let err = Kernel::new(&base, &cells, &RunOptions::default(), Device::Cuda, Precision::Double).unwrap_err();
     assert_eq!(err, missing);
     assert!(matches!(err, GpuError::NoDevice(_)) && err.to_string().starts_with("no CUDA GPU: no "), "{err}");
 }

@@ -5,7 +5,7 @@
 
 use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
 use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Settings, SubModel, Var};
-use threepg_gpu::{codegen, program, Device, Kernel};
+use threepg_gpu::{codegen, program, Device, Kernel, Precision};
 use threepg_testkit::{fixtures, shared};
 
 /// The stands: built-in ones (no reference data needed), then every r3PG reference case.
@@ -57,7 +57,8 @@ fn same(a: Option<f64>, b: Option<f64>) -> bool {
 /// Every output of `inputs` from the generated kernel against `threepg_core::run::<f64>`.
 fn check_stand(name: &str, inputs: &Inputs<f64>, options: &RunOptions) {
     let cells = all_cells(inputs);
-    let kernel = Kernel::new(inputs, &cells, options, Device::Host).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let kernel =
+        Kernel::new(inputs, &cells, options, Device::Host, Precision::Double).unwrap_or_else(|e| panic!("{name}: {e}"));
     let out = kernel.run(1, &|_| inputs.clone()).unwrap();
     let mut full = FullOutput::default();
     threepg_core::run(inputs, options, &mut full);
@@ -162,7 +163,7 @@ fn a_batch_of_different_runs_is_the_batch_engines_bit_for_bit() {
         }
         let runs = |i: usize| varied(base, i);
         let n_runs = 37;
-        let kernel = Kernel::new(&runs(0), &cells, &RunOptions::default(), Device::Host).unwrap();
+        let kernel = Kernel::new(&runs(0), &cells, &RunOptions::default(), Device::Host, Precision::Double).unwrap();
         let gpu = kernel.run(n_runs, &runs).unwrap().reduced;
         let cpu = run_reduced(n_runs, &runs, &cells, &BatchOptions::default()).unwrap();
         assert_eq!(gpu.cells, cpu.cells);
@@ -183,16 +184,77 @@ fn a_batch_of_different_runs_is_the_batch_engines_bit_for_bit() {
 fn code_generation_is_deterministic_and_runs_that_do_not_fit_are_refused() {
     let base = fixtures::example();
     let cells: Vec<(usize, usize, Var)> = vec![(base.n_months() - 1, 0, Var::biom_stem), (5, 0, Var::lai)];
-    let a = codegen::source(&program::trace(&base, &cells, &RunOptions::default()).unwrap());
-    let b = codegen::source(&program::trace(&base, &cells, &RunOptions::default()).unwrap());
+    let a = codegen::source(&program::trace(&base, &cells, &RunOptions::default()).unwrap(), Precision::Double);
+    let b = codegen::source(&program::trace(&base, &cells, &RunOptions::default()).unwrap(), Precision::Double);
     assert_eq!(a, b);
     assert!(a.contains("threepg_runs") && a.contains("tp_month_0"));
     let request = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
-    let kernel = Kernel::new(&base, &request, &RunOptions::default(), Device::Host).unwrap();
+    let kernel = Kernel::new(&base, &request, &RunOptions::default(), Device::Host, Precision::Double).unwrap();
     let other = fixtures::two_cohorts(Settings::default());
     let err = kernel.run(3, &|i| if i == 2 { other.clone() } else { base.clone() }).unwrap_err();
     assert!(err.to_string().contains("run 2 cannot be batched"), "{err}");
-    let err =
-        Kernel::new(&base, &[Cell { species: 3, ..request[0] }], &RunOptions::default(), Device::Host).unwrap_err();
+    let err = Kernel::new(
+        &base,
+        &[Cell { species: 3, ..request[0] }],
+        &RunOptions::default(),
+        Device::Host,
+        Precision::Double,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("species 3"), "{err}");
+}
+
+/// The float32 kernel against the `f64` model: the largest relative error of the main outputs
+/// over every month of every stand, printed (docs/gpu.md quotes it) and bounded.
+#[test]
+fn single_precision_error_against_double_is_measured() {
+    let vars = [
+        Var::biom_stem,
+        Var::biom_foliage,
+        Var::dbh,
+        Var::height,
+        Var::lai,
+        Var::stems_n,
+        Var::volume,
+        Var::asw,
+        Var::gpp,
+    ];
+    let mut worst_all = 0.0f64;
+    for (name, inputs) in stands() {
+        let mut cells = Vec::new();
+        for m in 0..inputs.n_months() {
+            for s in 0..inputs.species.len() {
+                cells.extend(vars.iter().map(|&var| Cell { species: s, var, month: Month::Index(m) }));
+            }
+        }
+        let kernel = Kernel::new(&inputs, &cells, &RunOptions::default(), Device::Host, Precision::Single).unwrap();
+        let out = kernel.run(1, &|_| inputs.clone()).unwrap();
+        let mut full = FullOutput::default();
+        threepg_core::run(&inputs, &RunOptions::default(), &mut full);
+        let mut worst = vec![0.0f64; vars.len()];
+        let mut masks_differ = 0;
+        for (k, c) in cells.iter().enumerate() {
+            match (out.reduced.get(0, k), full.get(c.row(), c.species, c.var)) {
+                (Some(a), Some(b)) if b.is_finite() => {
+                    let scale = b.abs().max(1e-3 * full_scale(&full, c.species, c.var));
+                    let e = if a == b { 0.0 } else { (a - b).abs() / scale };
+                    let v = vars.iter().position(|&v| v == c.var).unwrap();
+                    worst[v] = worst[v].max(if e.is_nan() { f64::INFINITY } else { e });
+                }
+                (None, None) | (Some(_), Some(_)) => {}
+                _ => masks_differ += 1,
+            }
+        }
+        let line: Vec<String> = vars.iter().zip(&worst).map(|(v, w)| format!("{}={w:.1e}", v.name())).collect();
+        eprintln!("float32 {name}: {} (NA differs in {masks_differ} values)", line.join(" "));
+        worst_all = worst.iter().fold(worst_all, |a, &b| a.max(b));
+    }
+    eprintln!("float32: largest relative error {worst_all:.2e}");
+    assert!(worst_all.is_finite() && worst_all < 1e-4, "{worst_all}");
+}
+
+/// The largest magnitude of `var` over the run (relative errors of values near 0 are taken
+/// against a thousandth of it).
+fn full_scale(full: &FullOutput, s: usize, var: Var) -> f64 {
+    (0..full.n_months()).filter_map(|m| full.get(m, s, var)).filter(|x| x.is_finite()).fold(0.0, |a, x| a.max(x.abs()))
 }

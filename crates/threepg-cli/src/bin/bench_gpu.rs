@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 use threepg_batch::{run_reduced, BatchOptions, Cell, Kernel, Month, Reduced};
 use threepg_core::{Inputs, RunOptions, Var};
-use threepg_gpu::{program::TNode, Device, GpuError};
+use threepg_gpu::{program::TNode, Device, GpuError, Precision};
 
 /// splitmix64: a reproducible number in [0, 1).
 fn unit(seed: u64) -> f64 {
@@ -87,16 +87,16 @@ fn main() {
     let fast_s = t.elapsed().as_secs_f64();
     let (w, _) = agreement(&fast, &exact);
     println!("| CPU batch engine, fast | {fast_s:.3} | | | {:.0} | max rel. diff {w:.1e} |", n as f64 / fast_s);
-    let mut devices = vec![Device::Cuda];
+    let mut devices = vec![(Device::Cuda, Precision::Double), (Device::Cuda, Precision::Single)];
     if cpu_kernel {
-        devices.insert(0, Device::Host);
+        devices.insert(0, (Device::Host, Precision::Double));
     }
-    for device in devices {
+    for (device, precision) in devices {
         let t = Instant::now();
-        let kernel = match threepg_gpu::Kernel::new(&base, &cells, &RunOptions::default(), device) {
+        let kernel = match threepg_gpu::Kernel::new(&base, &cells, &RunOptions::default(), device, precision) {
             Ok(k) => k,
             Err(e @ GpuError::NoDevice(_)) => {
-                println!("| {device:?} | not measured: {e} | | | | |");
+                println!("| {device:?}, {precision:?} | not measured: {e} | | | | |");
                 continue;
             }
             Err(e) => panic!("{device:?}: {e}"),
@@ -107,7 +107,7 @@ fn main() {
         let vs =
             if differ == 0 { "bit for bit".to_string() } else { format!("max rel. diff {w:.1e} ({differ} values)") };
         println!(
-            "| {} | {total:.3} | {:.2} | {:.4} | {:.0} | {vs} |",
+            "| {}, {precision:?} | {total:.3} | {:.2} | {:.4} | {:.0} | {vs} |",
             kernel.device(),
             kernel.trace_s + kernel.compile_s,
             out.kernel_s,
