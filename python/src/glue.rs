@@ -5,7 +5,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, ParameterTable};
+use threepg_batch::{BatchOptions, ParameterTable};
 use threepg_bindings::{
     batch_cells, batch_rows, columns, gradient_at, long_cells, output_dates, panic_message, r3pg_array, slot_names,
     Target, Values, N_GROUPS, N_SLOTS,
@@ -263,12 +263,13 @@ fn run_stand<'py>(
 }
 
 /// Many runs of one stand: the parameter sets (a table as `--parameter-sets` reads it) applied
-/// to it, the variables kept at the months of `at`, on all cores (or `threads`) with the GIL
-/// released. Returns the long columns `run, species, variable, date, value`.
+/// to it, the variables kept at the months of `at`, on all cores (or `threads`) or on the
+/// `device` of threepg-gpu's engines, with the GIL released. Returns the long columns `run,
+/// species, variable, date, value`.
 // One argument per option that `threepg.run_batch` hands over.
 #[allow(clippy::too_many_arguments)]
 #[pyfunction]
-#[pyo3(signature = (stand, parameter_sets, variables, at, math = "exact", threads = 0, first_call = false, correct = ""))]
+#[pyo3(signature = (stand, parameter_sets, variables, at, math = "exact", threads = 0, first_call = false, correct = "", device = "cpu", precision = "double"))]
 fn run_batch<'py>(
     py: Python<'py>,
     stand: &Bound<'py, PyAny>,
@@ -279,6 +280,8 @@ fn run_batch<'py>(
     threads: usize,
     first_call: bool,
     correct: &str,
+    device: &str,
+    precision: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, settings) = self::stand(stand)?;
     let sets = table("parameter_sets", Some(parameter_sets))?
@@ -291,7 +294,8 @@ fn run_batch<'py>(
         let sets = ParameterTable::from_csv(threepg_bindings::csv_text(&sets).as_bytes()).map_err(|e| e.to_string())?;
         let cells = batch_cells(&inputs, &variables, &at)?;
         let opts = BatchOptions { run_options: options, kernel, threads, ..BatchOptions::default() };
-        let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(|e| e.to_string())?;
+        let engine = threepg_gpu::Engine::parse(device, precision, opts)?;
+        let reduced = engine.run_parameter_sets(&inputs, &sets, &cells).map_err(|e| e.to_string())?;
         let day = output_dates(&inputs);
         let mut c: Columns = Default::default();
         batch_rows(&reduced, &sets, |r| {

@@ -85,6 +85,29 @@ def test_run_batch_equals_a_loop_of_runs(stand):
     assert np.allclose(arr["value"].to_numpy(), exact.to_numpy(), rtol=1e-12, atol=0)
 
 
+def test_run_batch_on_the_generated_kernel_is_the_cpu_engines(stand):
+    sets = pd.DataFrame({"alphaCx": [0.04, 0.05, 0.06, 0.045], "pFS20": [0.1, 0.2, 0.15, 0.3]})
+    args = dict(variables=["biom_stem", "lai", "stems_n"], at=["2005-03", "last"])
+    cpu = threepg.run_batch(stand, sets, **args)
+    kernel = threepg.run_batch(stand, sets, device="cpu-kernel", **args)
+    pd.testing.assert_frame_equal(kernel, cpu, check_exact=True)
+    single = threepg.run_batch(stand, sets, device="cpu-kernel", precision="single", **args)
+    assert np.allclose(single["value"], cpu["value"], rtol=1e-4, atol=0) and not single["value"].equals(cpu["value"])
+    with pytest.raises(ValueError, match="device: `gpu` is not cpu, cuda or cpu-kernel"):
+        threepg.run_batch(stand, sets, device="gpu")
+    with pytest.raises(ValueError, match="math: fast is the CPU batch engine's"):
+        threepg.run_batch(stand, sets, device="cpu-kernel", math="fast")
+    with pytest.raises(ValueError, match="precision: single is the generated kernel's"):
+        threepg.run_batch(stand, sets, precision="single")
+    # without a GPU an error that says what is missing; with one, the CPU's values to 1e-9
+    try:
+        gpu = threepg.run_batch(stand, sets, device="cuda", **args)
+    except ValueError as e:
+        assert "no CUDA GPU: " in str(e)
+    else:
+        assert np.allclose(gpu["value"], cpu["value"], rtol=1e-9, atol=0)
+
+
 def test_batches_release_the_gil(stand):
     sets = pd.DataFrame({"alphaCx": np.linspace(0.03, 0.07, 2000)})
     ticks = []

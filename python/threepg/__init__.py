@@ -292,6 +292,8 @@ def run_batch(
     threads: int = 0,
     first_call: bool = False,
     correct: str | Sequence[str] | None = None,
+    device: str = "cpu",
+    precision: str = "double",
 ) -> pd.DataFrame:
     """Many runs of one stand, each with its own parameter values, on all cores (``threads``; 0 =
     all) with the GIL released.
@@ -304,6 +306,11 @@ def run_batch(
     ``"first"``, ``"YYYY-MM"``). ``math="exact"`` gives every value bit for bit as one run;
     ``"fast"`` uses threepg's vector kernels (within 1e-12).
 
+    ``device="cuda"`` runs them on the first NVIDIA GPU: the model is traced and compiled into a
+    kernel at run time (needs the CUDA driver and NVRTC 12; within 1e-9 of exact; a ``ValueError``
+    says what is missing). ``"cpu-kernel"`` compiles that kernel for this CPU (bit for bit exact).
+    ``precision="single"`` computes a kernel in float32 (docs/gpu.md gives its error).
+
     Returns the long DataFrame ``run, species, variable, date, value``.
     """
     at = [at] if isinstance(at, str) else list(at)
@@ -311,6 +318,7 @@ def run_batch(
     r = _threepg.run_batch(
         _stand(stand), _parameter_sets(parameter_sets, names), variables, at,
         math=math, threads=_count(threads, "threads"), first_call=bool(first_call), correct=_correct(correct),
+        device=str(device), precision=str(precision),
     )
     _report(r)
     return pd.DataFrame(

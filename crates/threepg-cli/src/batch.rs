@@ -9,7 +9,7 @@ use std::io::IsTerminal;
 use std::io::Write;
 use std::path::Path;
 use std::time::{Duration, Instant};
-use threepg_batch::{run_parameter_sets, BatchOptions, Cell, Kernel, Month, ParameterTable};
+use threepg_batch::{BatchOptions, Cell, Kernel, Month, ParameterTable};
 
 /// The elementary functions of a batch of parameter sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -132,30 +132,25 @@ pub fn run_sets(
         Math::Fast => Kernel::Vector,
     };
     let opts = BatchOptions { kernel, run_options, progress: Some(&report), ..BatchOptions::default() };
-    let reduced = match device {
-        Device::Cpu => run_parameter_sets(base, &table, &cells, &opts).map_err(Failure::input)?,
+    let engine = match device {
+        Device::Cpu => threepg_gpu::Engine::Cpu(opts),
         Device::Cuda | Device::CpuKernel => {
-            let device = if device == Device::Cuda { threepg_gpu::Device::Cuda } else { threepg_gpu::Device::Host };
-            let precision = match precision {
-                Precision::Double => threepg_gpu::Precision::Double,
-                Precision::Single => threepg_gpu::Precision::Single,
-            };
             progress.message("tracing the model and compiling the kernel".into());
-            let failure = |e: threepg_gpu::GpuError| match e {
-                threepg_gpu::GpuError::Batch(e) => Failure::input(e),
-                e => Failure::internal(format!(
-                    "--device {}: {e}",
-                    if device == threepg_gpu::Device::Cuda { "cuda" } else { "cpu-kernel" }
-                )),
-            };
-            let gpu = threepg_gpu::Kernel::new(base, &cells, &run_options, device, precision).map_err(failure)?;
-            progress.message(format!("running on {}", gpu.device()));
-            let runs = |i: usize| table.apply(base, i);
-            let out = gpu.run(table.n_runs(), &runs).map_err(failure)?;
-            progress.update(table.n_runs());
-            out.reduced
+            threepg_gpu::Engine::Kernel {
+                device: if device == Device::Cuda { threepg_gpu::Device::Cuda } else { threepg_gpu::Device::Host },
+                precision: match precision {
+                    Precision::Double => threepg_gpu::Precision::Double,
+                    Precision::Single => threepg_gpu::Precision::Single,
+                },
+                run_options,
+            }
         }
     };
+    let reduced = engine.run_parameter_sets(base, &table, &cells).map_err(|e| match e {
+        threepg_gpu::GpuError::Batch(e) => Failure::input(e),
+        e => Failure::internal(format!("--device {}: {e}", if device == Device::Cuda { "cuda" } else { "cpu-kernel" })),
+    })?;
+    progress.update(table.n_runs());
     progress.finish();
     // each kept value as (run, species, variable, date, value)
     let (reduced, table) = (&reduced, &table);

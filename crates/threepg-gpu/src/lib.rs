@@ -40,7 +40,7 @@ pub mod trace;
 
 use std::fmt;
 use std::time::Instant;
-use threepg_batch::{BatchError, Cell, Reduced, Runs};
+use threepg_batch::{BatchError, BatchOptions, Cell, ParameterTable, Reduced, Runs};
 use threepg_core::{Inputs, RunOptions};
 
 pub use codegen::Precision;
@@ -292,4 +292,70 @@ pub fn run_reduced(
     }
     let r0 = runs(0);
     Ok(Kernel::new(&r0, cells, options, device, precision)?.run(n_runs, runs)?.reduced)
+}
+
+/// Where a batch of runs is computed: the CPU batch engine or a generated kernel. What the
+/// faces' `device` option chooses; each face calls [`Engine::run_parameter_sets`].
+#[derive(Clone, Copy)]
+pub enum Engine<'a> {
+    /// The CPU batch engine (SIMD lanes on every core), with its options.
+    Cpu(BatchOptions<'a>),
+    /// The generated kernel on `device`, in `precision`.
+    Kernel {
+        /// The device.
+        device: Device,
+        /// The kernel's number type.
+        precision: Precision,
+        /// Options of every run.
+        run_options: RunOptions,
+    },
+}
+
+impl<'a> Engine<'a> {
+    /// The engine named by the text options of the Python and R packages: `device` `cpu`,
+    /// `cuda` or `cpu-kernel`; `precision` `double` or `single` (a kernel's); `batch` the CPU
+    /// engine's options (its `math` is the CPU's: `fast` with a kernel is an error).
+    pub fn parse(device: &str, precision: &str, batch: BatchOptions<'a>) -> Result<Engine<'a>, String> {
+        let precision = match precision {
+            "double" => Precision::Double,
+            "single" => Precision::Single,
+            p => return Err(format!("precision: `{p}` is not double or single")),
+        };
+        let device = match device {
+            "cpu" if precision == Precision::Single => {
+                return Err("precision: single is the generated kernel's (device cuda or cpu-kernel); \
+                            the CPU batch engine computes in double"
+                    .into())
+            }
+            "cpu" => return Ok(Engine::Cpu(batch)),
+            "cuda" => Device::Cuda,
+            "cpu-kernel" => Device::Host,
+            d => return Err(format!("device: `{d}` is not cpu, cuda or cpu-kernel")),
+        };
+        if batch.kernel != threepg_batch::Kernel::Libm {
+            return Err("math: fast is the CPU batch engine's (device cpu); the generated kernel computes \
+                        with its device's library"
+                .into());
+        }
+        Ok(Engine::Kernel { device, precision, run_options: batch.run_options })
+    }
+
+    /// The runs of `table` applied to `base` with `cells` kept, as
+    /// [`threepg_batch::run_parameter_sets`] computes them, on this engine.
+    pub fn run_parameter_sets(
+        &self,
+        base: &Inputs<f64>,
+        table: &ParameterTable,
+        cells: &[Cell],
+    ) -> Result<Reduced, GpuError> {
+        match self {
+            Engine::Cpu(opts) => Ok(threepg_batch::run_parameter_sets(base, table, cells, opts)?),
+            Engine::Kernel { device, precision, run_options } => {
+                table.check(base)?;
+                let kernel = Kernel::new(base, cells, run_options, *device, *precision)?;
+                let runs = |i: usize| table.apply(base, i);
+                Ok(kernel.run(table.n_runs(), &runs)?.reduced)
+            }
+        }
+    }
 }

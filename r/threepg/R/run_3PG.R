@@ -158,6 +158,12 @@ run_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, 
 #'   as the command line does for the same table.
 #' @param variables character vector of output variables (r3PG names).
 #' @param at character vector of months: \code{"last"}, \code{"first"} or \code{"YYYY-MM"}.
+#' @param device \code{"cpu"} (the batch engine), \code{"cuda"} (the first NVIDIA GPU: the
+#'   model traced and compiled into a kernel at run time; needs the CUDA driver and NVRTC 12;
+#'   within 1e-9 of \code{"cpu"}; an error says what is missing) or \code{"cpu-kernel"} (that
+#'   kernel compiled for this CPU, bit for bit \code{"cpu"}'s).
+#' @param precision \code{"double"}, or \code{"single"} for a kernel in float32 (its error against
+#'   double is in the package's docs/gpu.md).
 #' @return A data.frame \code{run} (character), \code{species}, \code{variable}, \code{date}
 #' (Date), \code{value}; masked cells are left out.
 #' @examples
@@ -168,11 +174,12 @@ run_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, 
 #' @export
 run_3PG_batch <- function(site, species, climate, thinning = NULL, parameters = NULL, size_dist = NULL,
                           settings = list(), parameter_sets, variables, at = "last", first_call = FALSE,
-                          correct = NULL) {
+                          correct = NULL, device = "cpu", precision = "double") {
   tables <- .tables(site, species, climate, thinning, parameters, size_dist, settings)
   sets <- .columns(parameter_sets, "parameter_sets")
   out <- .rust(function() .Call(wrap__threepg_batch, tables, sets, as.character(variables),
-                                as.character(at), isTRUE(first_call), .correct(correct)))
+                                as.character(at), isTRUE(first_call), .correct(correct),
+                                as.character(device), as.character(precision)))
   .warn(out$warnings)
   .note(out$notes)
   data.frame(run = out$run, species = out$species, variable = out$variable,

@@ -32,6 +32,14 @@ as the command line does for the same table.}
 \item{variables}{character vector of output variables (r3PG names).}
 
 \item{at}{character vector of months: \code{"last"}, \code{"first"} or \code{"YYYY-MM"}.}
+
+\item{device}{\code{"cpu"} (the batch engine), \code{"cuda"} (the first NVIDIA GPU: the
+model traced and compiled into a kernel at run time; needs the CUDA driver and NVRTC 12;
+within 1e-9 of \code{"cpu"}; an error says what is missing) or \code{"cpu-kernel"} (that
+kernel compiled for this CPU, bit for bit \code{"cpu"}'s).}
+
+\item{precision}{\code{"double"}, or \code{"single"} for a kernel in float32 (its error against
+double is in the package's docs/gpu.md).}
 }
 \value{
 A data.frame \code{run} (character), \code{species}, \code{variable}, \code{date}

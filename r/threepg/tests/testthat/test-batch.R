@@ -43,3 +43,25 @@ test_that("bad parameter sets are R errors naming the place", {
                              parameter_sets = data.frame(alphaCx = 0.05), variables = "biomstem"),
                "variables: unknown output variable `biomstem`")
 })
+
+test_that("run_3PG_batch on the generated kernel is the CPU engine's, and a missing GPU says so", {
+  sets <- data.frame(alphaCx = c(0.04, 0.05, 0.06), pFS20 = c(0.2, 0.25, 0.3))
+  run <- function(...) {
+    run_3PG_batch(ex$site, ex$species, ex$climate, ex$thinning, ex$parameters, settings = ex$settings,
+                  parameter_sets = sets, variables = c("biom_stem", "lai"), at = c("2005-03", "last"), ...)
+  }
+  cpu <- run()
+  expect_identical(run(device = "cpu-kernel"), cpu)
+  single <- run(device = "cpu-kernel", precision = "single")
+  expect_equal(single$value, cpu$value, tolerance = 1e-4)
+  expect_false(identical(single$value, cpu$value))
+  expect_error(run(device = "gpu"), "device: `gpu` is not cpu, cuda or cpu-kernel")
+  expect_error(run(precision = "single"), "precision: single is the generated kernel's")
+  # without a GPU an error that says what is missing; with one, the CPU's values to 1e-9
+  gpu <- tryCatch(run(device = "cuda"), error = function(e) e)
+  if (inherits(gpu, "error")) {
+    expect_match(conditionMessage(gpu), "no CUDA GPU: ")
+  } else {
+    expect_equal(gpu$value, cpu$value, tolerance = 1e-9)
+  }
+})

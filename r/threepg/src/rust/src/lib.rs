@@ -17,7 +17,7 @@ use extendr_api::{single_threaded, Error, GetSexp, SEXP};
 type Result<T> = std::result::Result<T, Error>;
 use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use threepg_batch::{run_parameter_sets, BatchOptions, Kernel, ParameterTable};
+use threepg_batch::{BatchOptions, Kernel, ParameterTable};
 use threepg_bindings::{
     batch_cells, batch_rows, gradient_at, long_cells, output_dates, panic_message, r3pg_array, slot_names, Target,
     Values, N_GROUPS, N_SLOTS,
@@ -215,7 +215,10 @@ fn csv_text(source: &str, df: &Robj) -> Result<String> {
 }
 
 /// Many runs: the parameter sets applied to the stand, the chosen variables kept at the chosen
-/// months (`last`, `first`, `YYYY-MM`), computed bit for bit as single runs.
+/// months (`last`, `first`, `YYYY-MM`), computed bit for bit as single runs (on the CPU batch
+/// engine or the `device` of threepg-gpu's engines).
+// One argument per value that run_3PG_batch hands over (R/run_3PG.R).
+#[allow(clippy::too_many_arguments)]
 #[extendr]
 fn threepg_batch(
     tables: List,
@@ -224,6 +227,8 @@ fn threepg_batch(
     at: Vec<String>,
     first_call: bool,
     correct: &str,
+    device: &str,
+    precision: &str,
 ) -> Robj {
     guarded(|| {
         let (inputs, warnings) = prepare(&tables)?;
@@ -231,7 +236,8 @@ fn threepg_batch(
         let sets = ParameterTable::from_csv(csv_text("parameter_sets", &parameter_sets)?.as_bytes()).map_err(fail)?;
         let cells = batch_cells(&inputs, &variables, &at).map_err(fail)?;
         let opts = BatchOptions { run_options: options, ..BatchOptions::default() };
-        let reduced = run_parameter_sets(&inputs, &sets, &cells, &opts).map_err(fail)?;
+        let engine = threepg_gpu::Engine::parse(device, precision, opts).map_err(fail)?;
+        let reduced = engine.run_parameter_sets(&inputs, &sets, &cells).map_err(fail)?;
         let day = dates(&inputs);
         let (mut run_id, mut species, mut variable, mut date, mut value) = (vec![], vec![], vec![], vec![], vec![]);
         batch_rows(&reduced, &sets, |r| {
