@@ -29,7 +29,7 @@ pub enum Precision {
     Single,
 }
 
-/// Where a batch of parameter sets is computed.
+/// Where a batch of runs is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Device {
     /// The batch engine: SIMD lanes on every core.
@@ -38,6 +38,47 @@ pub enum Device {
     Cuda,
     /// The generated kernel compiled for this CPU by the C compiler.
     CpuKernel,
+}
+
+/// The generated kernel that `--device` and `--precision` ask for (`None`: the CPU batch
+/// engine, which alone has `--math fast`; `--precision single` is a kernel's).
+pub fn kernel_target(
+    device: Device,
+    precision: Precision,
+    math: Math,
+) -> Result<Option<(threepg_gpu::Device, threepg_gpu::Precision)>, Failure> {
+    let precision = match precision {
+        Precision::Double => threepg_gpu::Precision::Double,
+        Precision::Single => threepg_gpu::Precision::Single,
+    };
+    let device = match device {
+        Device::Cpu if precision == threepg_gpu::Precision::Single => {
+            return Err(Failure::input(
+                "--precision single is the generated kernel's (--device cuda or cpu-kernel); the CPU batch engine computes in double",
+            ))
+        }
+        Device::Cpu => return Ok(None),
+        Device::Cuda => threepg_gpu::Device::Cuda,
+        Device::CpuKernel => threepg_gpu::Device::Host,
+    };
+    if math == Math::Fast {
+        return Err(Failure::input(
+            "--math fast is the CPU batch engine's; the generated kernel (--device cuda or cpu-kernel) computes with its device's library",
+        ));
+    }
+    Ok(Some((device, precision)))
+}
+
+/// A generated kernel's error as the command line reports it: bad runs are input errors, a
+/// missing GPU or compiler names the `--device`.
+pub fn device_failure(device: threepg_gpu::Device, e: threepg_gpu::GpuError) -> Failure {
+    match e {
+        threepg_gpu::GpuError::Batch(e) => Failure::input(e),
+        e => Failure::internal(format!(
+            "--device {}: {e}",
+            if device == threepg_gpu::Device::Cuda { "cuda" } else { "cpu-kernel" }
+        )),
+    }
 }
 use crate::select::output_row;
 use threepg_core::{Inputs, RunOptions, Var};
@@ -132,23 +173,17 @@ pub fn run_sets(
         Math::Fast => Kernel::Vector,
     };
     let opts = BatchOptions { kernel, run_options, progress: Some(&report), ..BatchOptions::default() };
-    let engine = match device {
-        Device::Cpu => threepg_gpu::Engine::Cpu(opts),
-        Device::Cuda | Device::CpuKernel => {
+    let target = kernel_target(device, precision, math)?;
+    let engine = match target {
+        None => threepg_gpu::Engine::Cpu(opts),
+        Some((device, precision)) => {
             progress.message("tracing the model and compiling the kernel".into());
-            threepg_gpu::Engine::Kernel {
-                device: if device == Device::Cuda { threepg_gpu::Device::Cuda } else { threepg_gpu::Device::Host },
-                precision: match precision {
-                    Precision::Double => threepg_gpu::Precision::Double,
-                    Precision::Single => threepg_gpu::Precision::Single,
-                },
-                run_options,
-            }
+            threepg_gpu::Engine::Kernel { device, precision, run_options }
         }
     };
-    let reduced = engine.run_parameter_sets(base, &table, &cells).map_err(|e| match e {
-        threepg_gpu::GpuError::Batch(e) => Failure::input(e),
-        e => Failure::internal(format!("--device {}: {e}", if device == Device::Cuda { "cuda" } else { "cpu-kernel" })),
+    let reduced = engine.run_parameter_sets(base, &table, &cells).map_err(|e| match target {
+        Some((device, _)) => device_failure(device, e),
+        None => Failure::input(e),
     })?;
     progress.update(table.n_runs());
     progress.finish();

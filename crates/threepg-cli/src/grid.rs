@@ -2,7 +2,7 @@
 //! every parameter draw, and per cell the quantiles, mean and sd of chosen outputs
 //! (`threepg-grid`); `--example` runs the synthetic Swiss-like demo grid.
 
-use crate::batch::{Math, Progress};
+use crate::batch::{kernel_target, Device, Math, Precision, Progress};
 use crate::files::{write_stdout, Outputs};
 use crate::grid_map::MapCollector;
 use crate::{apply_settings, Failure, InputArgs};
@@ -117,6 +117,13 @@ pub struct GridArgs {
     /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow (within 1e-12).
     #[arg(long, value_enum, default_value = "exact")]
     math: Math,
+    /// Where the runs are computed: `cpu` (the batch engine), `cuda` (the first NVIDIA GPU,
+    /// the generated kernel; docs/gpu.md) or `cpu-kernel` (that kernel compiled for this CPU).
+    #[arg(long, value_enum, default_value = "cpu")]
+    device: Device,
+    /// With --device cuda or cpu-kernel: `double` or `single` (float32).
+    #[arg(long, value_enum, default_value = "double")]
+    precision: Precision,
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -159,6 +166,9 @@ fn parse_quantiles(text: &str) -> Result<Vec<f64>, Failure> {
 fn grid_error(e: threepg_grid::GridError) -> Failure {
     match e {
         threepg_grid::GridError::Input(m) => Failure::input(m),
+        threepg_grid::GridError::Device(e @ threepg_gpu::GpuError::NoDevice(_)) => {
+            crate::batch::device_failure(threepg_gpu::Device::Cuda, e)
+        }
         other => Failure::internal(other),
     }
 }
@@ -323,7 +333,8 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         bar.update_of(p.cells_done, p.cells);
         bar.message(format!("{:.0} runs/s", p.runs_done as f64 / started.elapsed().as_secs_f64().max(1e-9)));
     };
-    let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress) };
+    let kernel = kernel_target(args.device, args.precision, args.math)?;
+    let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress), kernel };
     let netcdf = args.output.as_deref().is_some_and(|p| p.extension().is_some_and(|e| e == "nc"));
     let mut run = |sink: &mut dyn GridSink| -> Result<threepg_grid::Report, Failure> {
         let mut sinks: Vec<&mut dyn GridSink> = vec![sink];

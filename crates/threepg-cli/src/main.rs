@@ -483,12 +483,6 @@ fn execute(command: &Command) -> Result<(), Failure> {
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
             let inputs = load(input)?;
-            if *device != Device::Cpu && *math == Math::Fast {
-                return Err(Failure::input("--math fast is the CPU batch engine's; the generated kernel (--device cuda or cpu-kernel) computes with its device's library"));
-            }
-            if *device == Device::Cpu && *precision == Precision::Single {
-                return Err(Failure::input("--precision single is the generated kernel's (--device cuda or cpu-kernel); the CPU batch engine computes in double"));
-            }
             batch::run_sets(
                 &inputs,
                 sets,

@@ -115,13 +115,15 @@ pub(crate) struct Buffers {
 
 impl Buffers {
     /// The inputs of runs `runs(0..n)`, which must have the shape of `r0`: the run inputs
-    /// number by number, and one climate series per distinct climate (one for runs that share it).
+    /// number by number, and the climate series: one for the runs with `r0`'s climate, one for
+    /// each run of other climate that differs from the run before it.
     fn new(p: &program::Program, r0: &Inputs<f64>, n: usize, runs: Runs) -> Result<Buffers, GpuError> {
         let mut inputs = vec![0.0; p.n_inputs * n];
         let mut climate = Vec::with_capacity(program::N_CLIMATE * p.n_months);
         program::run_climate(r0, &mut climate);
         let mut series = vec![0; n];
         let mut one = Vec::with_capacity(p.n_inputs);
+        let mut last: Option<(threepg_core::Climate<f64>, i32)> = None;
         for (i, s) in series.iter_mut().enumerate() {
             let run = runs(i);
             if let Some(reason) = threepg_batch::pack::incompatibility(r0, &run) {
@@ -136,9 +138,17 @@ impl Buffers {
             for (k, x) in one.iter().enumerate() {
                 inputs[k * n + i] = *x;
             }
+            // runs with the first run's climate read series 0; a run with the same climate as
+            // the run before it (the draws of one grid cell) reads that run's series
             if run.climate != r0.climate {
-                *s = (climate.len() / (program::N_CLIMATE * p.n_months)) as i32;
-                program::run_climate(&run, &mut climate);
+                match &last {
+                    Some((c, k)) if *c == run.climate => *s = *k,
+                    _ => {
+                        *s = (climate.len() / (program::N_CLIMATE * p.n_months)) as i32;
+                        program::run_climate(&run, &mut climate);
+                        last = Some((run.climate.clone(), *s));
+                    }
+                }
             }
         }
         Ok(Buffers {
@@ -220,6 +230,12 @@ impl Kernel {
             trace_s,
             compile_s: t1.elapsed().as_secs_f64(),
         })
+    }
+
+    /// Whether runs like `run` can run on this kernel (the structure of the stand it was made
+    /// for: species, thinning events, months, settings, start, planting and soil class).
+    pub fn fits(&self, run: &Inputs<f64>) -> bool {
+        threepg_batch::pack::incompatibility(&self.r0, run).is_none()
     }
 
     /// The device, in words.

@@ -54,4 +54,16 @@ pub enum GridError {
     /// The batch engine refused the runs (a bug where the inputs were checked).
     #[error("{0}")]
     Batch(#[from] threepg_batch::BatchError),
+    /// The generated kernel could not be made or run (no GPU, a compiler error).
+    #[error("{0}")]
+    Device(threepg_gpu::GpuError),
+}
+
+impl From<threepg_gpu::GpuError> for GridError {
+    fn from(e: threepg_gpu::GpuError) -> Self {
+        match e {
+            threepg_gpu::GpuError::Batch(e) => GridError::Batch(e),
+            e => GridError::Device(e),
+        }
+    }
 }

@@ -25,11 +25,15 @@ pub struct GridOptions<'a> {
     pub cells: Option<Range<usize>>,
     /// Called with the progress after every batch of runs.
     pub progress: Option<&'a (dyn Fn(GridProgress) + Sync)>,
+    /// Run the cells on a generated kernel (threepg-gpu: the GPU, or the kernel compiled for
+    /// the CPU) in a precision, instead of the batch engine; one kernel per kind of cell (soil
+    /// class), made when the first such cell comes.
+    pub kernel: Option<(threepg_gpu::Device, threepg_gpu::Precision)>,
 }
 
 impl Default for GridOptions<'_> {
     fn default() -> Self {
-        GridOptions { batch: BatchOptions::default(), block: 256, cells: None, progress: None }
+        GridOptions { batch: BatchOptions::default(), block: 256, cells: None, progress: None, kernel: None }
     }
 }
 
@@ -176,6 +180,7 @@ pub fn run(
     let mut warnings = Warnings::default();
     let total = range.len();
     let mut cells_done = 0;
+    let mut kernels = Vec::new();
     let (skip_to, mut kept) = match first_block {
         Some((b, d)) => (b, Some(d)),
         None => (0, None),
@@ -205,7 +210,7 @@ pub fn run(
                 None => None,
             });
         }
-        let stats = run_block(&inputs, &resolved, request, &wanted, n_draws, options, |runs_done| {
+        let stats = run_block(&inputs, &resolved, request, &wanted, n_draws, options, &mut kernels, |runs_done| {
             if let Some(p) = options.progress {
                 p(GridProgress { cells_done, cells: total, runs_done: report.runs + runs_done });
             }
@@ -231,15 +236,18 @@ fn metadata(options: &GridOptions, n_draws: usize, range: &Range<usize>) -> Vec<
         ("threepg_version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         (
             "threepg_math".to_string(),
-            match options.batch.kernel {
-                Kernel::Libm => "exact",
-                Kernel::Vector => "fast",
+            match (options.kernel, options.batch.kernel) {
+                (Some(_), _) | (None, Kernel::Libm) => "exact",
+                (None, Kernel::Vector) => "fast",
             }
             .to_string(),
         ),
         ("threepg_draws".to_string(), n_draws.to_string()),
         ("threepg_cells".to_string(), format!("{}:{}", range.start, range.end)),
     ];
+    if let Some((device, precision)) = options.kernel {
+        out.push(("threepg_device".to_string(), format!("{device:?} kernel, {precision:?} precision").to_lowercase()));
+    }
     let corrections = options.batch.run_options.corrections;
     if !corrections.is_empty() {
         out.push(("threepg_corrections".to_string(), corrections.to_string()));
@@ -251,7 +259,10 @@ fn metadata(options: &GridOptions, n_draws: usize, range: &Range<usize>) -> Vec<
 }
 
 /// Runs the cells of one block (those with inputs) at every draw, in groups of cells that can
-/// share lanes (the same soil class), and reduces each cell.
+/// share lanes (the same soil class), and reduces each cell. With `options.kernel`, a group
+/// runs on the kernel of `kernels` made for its kind of cell (made and kept there if none fits).
+// One argument per part of a grid run that a block needs.
+#[allow(clippy::too_many_arguments)]
 fn run_block(
     inputs: &[Option<Inputs<f64>>],
     resolved: &Resolved,
@@ -259,6 +270,7 @@ fn run_block(
     wanted: &[threepg_batch::Cell],
     n_draws: usize,
     options: &GridOptions,
+    kernels: &mut Vec<threepg_gpu::Kernel>,
     progress: impl Fn(usize) + Sync,
 ) -> Result<Vec<Option<CellStats>>, GridError> {
     // groups of compatible cells, in order of their first cell
@@ -286,8 +298,24 @@ fn run_block(
             })
         };
         let report = |d: usize, _: usize| progress(done + d);
-        let batch = BatchOptions { progress: Some(&report), ..options.batch };
-        let reduced = run_reduced(group.len() * n_draws, &runs, wanted, &batch)?;
+        let n_runs = group.len() * n_draws;
+        let reduced = match options.kernel {
+            None => run_reduced(n_runs, &runs, wanted, &BatchOptions { progress: Some(&report), ..options.batch })?,
+            Some((device, precision)) => {
+                let first = cell_of(0);
+                let k = match kernels.iter().position(|k| k.fits(first)) {
+                    Some(k) => k,
+                    None => {
+                        let run_options = &options.batch.run_options;
+                        kernels.push(threepg_gpu::Kernel::new(first, wanted, run_options, device, precision)?);
+                        kernels.len() - 1
+                    }
+                };
+                let reduced = kernels[k].run(n_runs, &runs)?.reduced;
+                report(n_runs, n_runs);
+                reduced
+            }
+        };
         if let Some(e) = failure.into_inner().ok().flatten() {
             return Err(e);
         }

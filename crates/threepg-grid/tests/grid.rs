@@ -287,3 +287,25 @@ fn bad_tables_by_cell_are_errors_naming_the_place() {
             .to_string();
     assert!(e.starts_with("cell `A`: climate of cell `A`"), "{e}");
 }
+
+#[test]
+fn the_generated_kernel_gives_the_batch_engines_grid_bit_for_bit() {
+    let stand = synthetic::stand();
+    let draws = synthetic::draws(5);
+    let cells = 0..200;
+    let cpu = run_csv(
+        &mut Synthetic::swiss(12),
+        &stand,
+        &draws,
+        &GridOptions { cells: Some(cells.clone()), ..options(64, 2, Kernel::Libm) },
+    );
+    let kernel = Some((threepg_gpu::Device::Host, threepg_gpu::Precision::Double));
+    let generated = run_csv(
+        &mut Synthetic::swiss(12),
+        &stand,
+        &draws,
+        &GridOptions { cells: Some(cells), kernel, ..options(64, 2, Kernel::Libm) },
+    );
+    assert!(cpu.lines().count() > 20);
+    assert!(cpu == generated, "the grid on the generated kernel differs from the batch engine's");
+}
