@@ -1,8 +1,16 @@
-//! The generated source compiled for the CPU by the system C compiler (`$CC`, else `cc`) and
-//! loaded as a shared library: the check of the generated code on machines without a GPU, and
-//! a CPU engine of its own. Flags: `-O1 -ffp-contract=off -fno-builtin` (no fused
-//! multiply-adds, no compile-time evaluation of library calls), so that every operation is the
-//! one the `f64` model performs, with the same C library.
+//! The generated source compiled for the CPU and loaded as a shared library: the check of the
+//! generated code on machines without a GPU, and a CPU engine of its own.
+//!
+//! - [`HostKernel::compile`]: its host branch, as C, by the system C compiler (`$CC`, else
+//!   `cc`).
+//! - [`HostKernel::compile_cuda_on_cpu`]: its CUDA branch, the code NVRTC compiles, as C++ by
+//!   the system C++ compiler (`$CXX`, else `c++`), with a small header that maps CUDA's
+//!   built-ins (`blockIdx`, `threadIdx`, `__longlong_as_double`, the qualifiers) and
+//!   launches the kernel's threads one after the other.
+//!
+//! Flags: `-O1 -ffp-contract=off -fno-builtin` (no fused multiply-adds, no compile-time
+//! evaluation of library calls), so that every operation is the one the `f64` model performs,
+//! with the same C library.
 
 use crate::{Buffers, GpuError};
 use rayon::prelude::*;
@@ -49,31 +57,80 @@ impl std::fmt::Debug for HostKernel {
 
 static BUILDS: AtomicUsize = AtomicUsize::new(0);
 
+/// CUDA's built-ins on the CPU, before the source (its `__CUDACC_RTC__` branch then compiles).
+const CUDA_ON_CPU_HEADER: &str = r#"
+#include <cmath>
+#include <cstring>
+#define __CUDACC_RTC__ 1
+#define __device__
+#define __global__
+#define __forceinline__ inline
+using std::exp; using std::log; using std::pow; using std::sqrt; using std::sin; using std::cos;
+using std::acos; using std::atan; using std::fabs; using std::trunc; using std::round;
+struct tp_dim3 { unsigned x, y, z; };
+static thread_local tp_dim3 blockIdx, threadIdx;
+static const tp_dim3 blockDim = {128, 1, 1};
+static inline double __longlong_as_double(long long b) { double d; std::memcpy(&d, &b, sizeof d); return d; }
+"#;
+
+/// After the source: the kernel's threads one after the other, with the host entry's signature.
+const CUDA_ON_CPU_LAUNCH: &str = r#"
+extern "C" void threepg_runs_on_cpu(tp_long first, tp_long end, tp_long n, const double* in, const double* clim,
+    const int* cser, const int* cls, const double* lit, const int* idx, const int* ctab, double* out, double* outm,
+    double (*)(double), double (*)(double)) {
+  for (tp_long i = first; i < end; ++i) {
+    blockIdx.x = (unsigned)(i / blockDim.x);
+    threadIdx.x = (unsigned)(i % blockDim.x);
+    threepg_runs(n, in, clim, cser, cls, lit, idx, ctab, out, outm);
+  }
+}
+"#;
+
 impl HostKernel {
-    /// Compiles `source` (from [`crate::codegen::source`]) and loads it.
+    /// Compiles the host branch of `source` (from [`crate::codegen::source`]) as C and loads it.
     pub fn compile(source: &str) -> Result<HostKernel, GpuError> {
+        Self::build("c", "CC", "cc", source, "threepg_runs\0")
+    }
+
+    /// Compiles the CUDA branch of `source` as C++ with CUDA's built-ins mapped to the CPU, and
+    /// loads it: the code the GPU runs, checked without a GPU (CUDA's `acos`/`atan` are the C
+    /// library's here, where the host branch uses the vector library's as the model).
+    pub fn compile_cuda_on_cpu(source: &str) -> Result<HostKernel, GpuError> {
+        let text = format!("{CUDA_ON_CPU_HEADER}{source}{CUDA_ON_CPU_LAUNCH}");
+        Self::build("c++", "CXX", "c++", &text, "threepg_runs_on_cpu\0")
+    }
+
+    fn build(language: &str, var: &str, default: &str, source: &str, entry: &str) -> Result<HostKernel, GpuError> {
         let dir = std::env::temp_dir().join(format!(
             "threepg-gpu-{}-{}",
             std::process::id(),
             BUILDS.fetch_add(1, Ordering::Relaxed)
         ));
         std::fs::create_dir_all(&dir).map_err(|e| GpuError::Compile(format!("{}: {e}", dir.display())))?;
-        let result = Self::build_in(&dir, source);
+        let compiler = std::env::var(var).unwrap_or_else(|_| default.into());
+        let result = Self::build_in(&dir, language, &compiler, var, source, entry);
         let _ = std::fs::remove_dir_all(&dir);
         result
     }
 
-    fn build_in(dir: &std::path::Path, source: &str) -> Result<HostKernel, GpuError> {
-        let (src, lib): (PathBuf, PathBuf) = (dir.join("threepg_kernel.c"), dir.join("libthreepg_kernel.so"));
+    fn build_in(
+        dir: &std::path::Path,
+        language: &str,
+        cc: &str,
+        var: &str,
+        source: &str,
+        entry: &str,
+    ) -> Result<HostKernel, GpuError> {
+        let (src, lib): (PathBuf, PathBuf) = (dir.join("threepg_kernel.src"), dir.join("libthreepg_kernel.so"));
         std::fs::write(&src, source).map_err(|e| GpuError::Compile(format!("{}: {e}", src.display())))?;
-        let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-        let output = Command::new(&cc)
-            .args(["-O1", "-fPIC", "-shared", "-ffp-contract=off", "-fno-builtin", "-fno-fast-math", "-w", "-o"])
+        let output = Command::new(cc)
+            .args(["-x", language, "-O1", "-fPIC", "-shared", "-ffp-contract=off", "-fno-builtin", "-fno-fast-math"])
+            .args(["-w", "-o"])
             .arg(&lib)
             .arg(&src)
             .arg("-lm")
             .output()
-            .map_err(|e| GpuError::Compile(format!("cannot run the C compiler `{cc}` (set CC): {e}")))?;
+            .map_err(|e| GpuError::Compile(format!("cannot run the compiler `{cc}` (set {var}): {e}")))?;
         if !output.status.success() {
             let log = String::from_utf8_lossy(&output.stderr);
             let tail: Vec<&str> = log.lines().take(20).collect();
@@ -86,7 +143,7 @@ impl HostKernel {
             .map_err(|e| GpuError::Compile(format!("cannot load the compiled kernel: {e}")))?
             .into();
         // SAFETY: `threepg_runs` has the signature of `Entry` (codegen's host entry)
-        let entry: Entry = *unsafe { lib.get::<Entry>(b"threepg_runs\0") }
+        let entry: Entry = *unsafe { lib.get::<Entry>(entry.as_bytes()) }
             .map_err(|e| GpuError::Compile(format!("the compiled kernel has no entry: {e}")))?;
         Ok(HostKernel { entry, _lib: lib })
     }

@@ -52,6 +52,9 @@ pub enum Device {
     Cuda,
     /// This CPU: the same source compiled as C (threads of rayon's current pool).
     Host,
+    /// This CPU running the source's CUDA branch (what NVRTC compiles), as C++ with CUDA's
+    /// built-ins mapped: the GPU's code checked without a GPU.
+    CudaOnCpu,
 }
 
 impl std::str::FromStr for Device {
@@ -60,7 +63,8 @@ impl std::str::FromStr for Device {
         match s {
             "cuda" => Ok(Device::Cuda),
             "host" => Ok(Device::Host),
-            other => Err(format!("unknown device `{other}` (cuda or host)")),
+            "cuda-on-cpu" => Ok(Device::CudaOnCpu),
+            other => Err(format!("unknown device `{other}` (cuda, host or cuda-on-cpu)")),
         }
     }
 }
@@ -221,6 +225,7 @@ impl Kernel {
         let compiled = match device {
             Device::Cuda => Compiled::Cuda(cuda::CudaKernel::compile(&source)?),
             Device::Host => Compiled::Host(host::HostKernel::compile(&source)?),
+            Device::CudaOnCpu => Compiled::Host(host::HostKernel::compile_cuda_on_cpu(&source)?),
         };
         Ok(Kernel {
             r0: r0.clone(),
@@ -242,7 +247,7 @@ impl Kernel {
     pub fn device(&self) -> String {
         match &self.compiled {
             Compiled::Cuda(k) => k.device.clone(),
-            Compiled::Host(_) => "host CPU (generated C)".into(),
+            Compiled::Host(_) => "host CPU (generated code)".into(),
         }
     }
 

@@ -258,3 +258,45 @@ fn single_precision_error_against_double_is_measured() {
 fn full_scale(full: &FullOutput, s: usize, var: Var) -> f64 {
     (0..full.n_months()).filter_map(|m| full.get(m, s, var)).filter(|x| x.is_finite()).fold(0.0, |a, x| a.max(x.abs()))
 }
+
+/// The source's CUDA branch (what NVRTC compiles) as C++ on the CPU, CUDA's built-ins mapped:
+/// every output of every month within 1e-12 of the `f64` model (relative, or absolute for
+/// values below 1), on the built-in stands and reference cases of every kind of setting (its
+/// `acos` and `atan` are the C library's, the model's the vector library's: the day lengths
+/// differ in the last bit or two).
+#[test]
+fn the_cuda_branch_on_the_cpu_is_the_f64_models_to_1e12() {
+    let kinds = [
+        "solling_vignette_s1",
+        "mixture_bias_d13c",
+        "mixture_light2_transp2_phys1_height2",
+        "mixture_cohort_enters_jun",
+        "broadleaf_pjs_height2_bias",
+        "southern_eucalyptus_pjs",
+    ];
+    let mut stands = stands();
+    stands
+        .retain(|(name, _)| name.starts_with("example") || name.starts_with("two_") || kinds.contains(&name.as_str()));
+    let mut worst = 0.0f64;
+    for (name, inputs) in stands {
+        let cells = all_cells(&inputs);
+        let kernel = Kernel::new(&inputs, &cells, &RunOptions::default(), Device::CudaOnCpu, Precision::Double)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let out = kernel.run(1, &|_| inputs.clone()).unwrap();
+        let mut full = FullOutput::default();
+        threepg_core::run(&inputs, &RunOptions::default(), &mut full);
+        for (k, c) in cells.iter().enumerate() {
+            match (out.reduced.get(0, k), full.get(c.row(), c.species, c.var)) {
+                (Some(a), Some(b)) if a == b || (a.is_nan() && b.is_nan()) => {}
+                (Some(a), Some(b)) => {
+                    let e = (a - b).abs() / (a.abs().max(b.abs()) + 1e-300);
+                    assert!(e <= 1e-12 || (a - b).abs() <= 1e-12, "{name} row {} {:?}: {a} vs {b}", c.row(), c.var);
+                    worst = worst.max(e);
+                }
+                (None, None) => {}
+                (a, b) => panic!("{name} row {} {:?}: {a:?} vs {b:?}", c.row(), c.var),
+            }
+        }
+    }
+    eprintln!("the CUDA branch on the CPU: largest relative difference {worst:.2e}");
+}
