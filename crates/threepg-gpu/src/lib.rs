@@ -38,6 +38,7 @@ pub mod host;
 pub mod program;
 pub mod trace;
 
+use rayon::prelude::*;
 use std::fmt;
 use std::time::Instant;
 use threepg_batch::{BatchError, BatchOptions, Cell, ParameterTable, Reduced, Runs};
@@ -120,39 +121,69 @@ pub(crate) struct Buffers {
 impl Buffers {
     /// The inputs of runs `runs(0..n)`, which must have the shape of `r0`: the run inputs
     /// number by number, and the climate series: one for the runs with `r0`'s climate, one for
-    /// each run of other climate that differs from the run before it.
+    /// each run of other climate that differs from the run before it (the draws of one grid
+    /// cell share one). Runs are made and read on rayon's threads, in chunks.
     fn new(p: &program::Program, r0: &Inputs<f64>, n: usize, runs: Runs) -> Result<Buffers, GpuError> {
-        let mut inputs = vec![0.0; p.n_inputs * n];
-        let mut climate = Vec::with_capacity(program::N_CLIMATE * p.n_months);
-        program::run_climate(r0, &mut climate);
-        let mut series = vec![0; n];
-        let mut one = Vec::with_capacity(p.n_inputs);
-        let mut last: Option<(threepg_core::Climate<f64>, i32)> = None;
-        for (i, s) in series.iter_mut().enumerate() {
-            let run = runs(i);
-            if let Some(reason) = threepg_batch::pack::incompatibility(r0, &run) {
-                return Err(BatchError::Incompatible { run: i, reason }.into());
-            }
-            one.clear();
-            program::run_inputs(&run, &mut one);
-            if one.len() != p.n_inputs {
-                let reason = format!("{} input numbers instead of {}", one.len(), p.n_inputs);
-                return Err(BatchError::Incompatible { run: i, reason }.into());
-            }
-            for (k, x) in one.iter().enumerate() {
-                inputs[k * n + i] = *x;
-            }
-            // runs with the first run's climate read series 0; a run with the same climate as
-            // the run before it (the draws of one grid cell) reads that run's series
-            if run.climate != r0.climate {
-                match &last {
-                    Some((c, k)) if *c == run.climate => *s = *k,
-                    _ => {
-                        *s = (climate.len() / (program::N_CLIMATE * p.n_months)) as i32;
-                        program::run_climate(&run, &mut climate);
-                        last = Some((run.climate.clone(), *s));
+        /// Runs per chunk of the parallel pass.
+        const CHUNK: usize = 512;
+        /// The k-major input buffer, written by the chunks at their own runs' elements.
+        struct Columns(*mut f64);
+        // SAFETY: each chunk writes the elements `k·n + i` of its own runs `i` only
+        unsafe impl Sync for Columns {}
+        let n_in = p.n_inputs;
+        let mut inputs = vec![0.0; n_in * n];
+        let columns = Columns(inputs.as_mut_ptr());
+        let columns = &columns;
+        // per chunk: the runs whose climate is not r0's, with it where it differs from the run
+        // before (in the chunk)
+        type Climates = Vec<(usize, Option<threepg_core::Climate<f64>>)>;
+        let chunks: Vec<Result<Climates, GpuError>> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut own: Climates = Vec::new();
+                let mut one = Vec::with_capacity(n_in);
+                let mut previous_other = false;
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let run = runs(i);
+                    if let Some(reason) = threepg_batch::pack::incompatibility(r0, &run) {
+                        return Err(BatchError::Incompatible { run: i, reason }.into());
+                    }
+                    one.clear();
+                    program::run_inputs(&run, &mut one);
+                    if one.len() != n_in {
+                        let reason = format!("{} input numbers instead of {n_in}", one.len());
+                        return Err(BatchError::Incompatible { run: i, reason }.into());
+                    }
+                    for (k, x) in one.iter().enumerate() {
+                        // SAFETY: `k·n + i < n_in·n`, and run `i` belongs to this chunk only
+                        unsafe { *columns.0.add(k * n + i) = *x };
+                    }
+                    if run.climate == r0.climate {
+                        previous_other = false;
+                    } else if previous_other && own.iter().rev().find_map(|(_, c)| c.as_ref()) == Some(&run.climate) {
+                        own.push((i, None));
+                    } else {
+                        own.push((i, Some(run.climate)));
+                        previous_other = true;
                     }
                 }
+                Ok(own)
+            })
+            .collect();
+        let mut climate = Vec::with_capacity(program::N_CLIMATE * p.n_months);
+        program::run_climate(&r0.climate, &mut climate);
+        let mut series = vec![0; n];
+        let per_series = program::N_CLIMATE * p.n_months;
+        for chunk in chunks {
+            for (i, c) in chunk? {
+                series[i] = match c {
+                    Some(c) => {
+                        let k = (climate.len() / per_series) as i32;
+                        program::run_climate(&c, &mut climate);
+                        k
+                    }
+                    None => (climate.len() / per_series) as i32 - 1,
+                };
             }
         }
         Ok(Buffers {

@@ -345,10 +345,10 @@ pub fn run_inputs(run: &Inputs<f64>, out: &mut Vec<f64>) {
     *out = values.into_inner();
 }
 
-/// A run's climate, variable by variable (`Climate::VARIABLES`), month by month.
-pub fn run_climate(run: &Inputs<f64>, out: &mut Vec<f64>) {
+/// A climate, variable by variable (`Climate::VARIABLES`), month by month.
+pub fn run_climate(climate: &Climate<f64>, out: &mut Vec<f64>) {
     for name in Climate::<f64>::VARIABLES {
-        out.extend_from_slice(run.climate.number(name).expect("a climate variable"));
+        out.extend_from_slice(climate.number(name).expect("a climate variable"));
     }
 }
 

@@ -300,3 +300,33 @@ fn the_cuda_branch_on_the_cpu_is_the_f64_models_to_1e12() {
     }
     eprintln!("the CUDA branch on the CPU: largest relative difference {worst:.2e}");
 }
+
+/// More runs than a chunk of the inputs' parallel pass (512), climates in runs of seven (as
+/// the draws of a grid cell), across chunk boundaries: the batch engine's values bit for bit.
+#[test]
+fn climates_shared_by_consecutive_runs_across_chunks_are_each_runs_own() {
+    let base = fixtures::example();
+    let runs = |i: usize| {
+        let mut x = base.clone();
+        x.species[0].parameters.alphaCx *= 0.95 + 0.1 * unit(i as u64);
+        let variant = (i / 7) % 3;
+        if variant > 0 {
+            let f = 1.0 + 0.05 * (i / 21) as f64 / 60.0 * variant as f64;
+            x.climate.prcp.iter_mut().for_each(|p| *p *= f);
+        }
+        x
+    };
+    let cells = [
+        Cell { species: 0, var: Var::biom_stem, month: Month::Last },
+        Cell { species: 0, var: Var::asw, month: Month::Index(100) },
+    ];
+    let n = 1200;
+    let kernel = Kernel::new(&base, &cells, &RunOptions::default(), Device::Host, Precision::Double).unwrap();
+    let gpu = kernel.run(n, &runs).unwrap().reduced;
+    let cpu = run_reduced(n, &runs, &cells, &BatchOptions::default()).unwrap();
+    for i in 0..n {
+        for k in 0..cells.len() {
+            assert!(same(gpu.get(i, k), cpu.get(i, k)), "run {i} cell {k}: {:?} vs {:?}", gpu.get(i, k), cpu.get(i, k));
+        }
+    }
+}
