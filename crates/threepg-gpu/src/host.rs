@@ -10,7 +10,8 @@
 //!
 //! Flags: `-O1 -ffp-contract=off -fno-builtin` (no fused multiply-adds, no compile-time
 //! evaluation of library calls), so that every operation is the one the `f64` model performs,
-//! with the same C library.
+//! with the same C library; then those of `THREEPG_KERNEL_CFLAGS` (for example `-O0`, which
+//! compiles about three times faster, for checks of few runs: the results are the same bits).
 
 use crate::{Buffers, GpuError};
 use rayon::prelude::*;
@@ -125,7 +126,9 @@ impl HostKernel {
         std::fs::write(&src, source).map_err(|e| GpuError::Compile(format!("{}: {e}", src.display())))?;
         let output = Command::new(cc)
             .args(["-x", language, "-O1", "-fPIC", "-shared", "-ffp-contract=off", "-fno-builtin", "-fno-fast-math"])
-            .args(["-w", "-o"])
+            .args(["-w"])
+            .args(std::env::var("THREEPG_KERNEL_CFLAGS").unwrap_or_default().split_whitespace())
+            .arg("-o")
             .arg(&lib)
             .arg(&src)
             .arg("-lm")

@@ -247,6 +247,15 @@ impl Kernel {
             cuda::libraries()?;
         }
         let t0 = Instant::now();
+        for name in threepg_core::Climate::<f64>::VARIABLES {
+            let months = r0.climate.number(name).map_or(0, Vec::len);
+            if months != r0.n_months() {
+                return Err(GpuError::Trace(format!(
+                    "the climate has {months} months of {name}, not {}",
+                    r0.n_months()
+                )));
+            }
+        }
         let resolved = threepg_batch::resolve_cells(cells, r0)?;
         let rows: Vec<_> = resolved.iter().map(|c| (c.row(), c.species, c.var)).collect();
         let program = program::trace(r0, &rows, options).map_err(GpuError::Trace)?;

@@ -8,8 +8,11 @@ use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Settings, SubMod
 use threepg_gpu::{codegen, program, Device, Kernel, Precision};
 use threepg_testkit::{fixtures, shared};
 
-/// The stands: built-in ones (no reference data needed), then every r3PG reference case.
+/// The stands: built-in ones (no reference data needed), then every r3PG reference case. (The
+/// kernels of these checks of few runs are compiled at `-O0`, three times faster than the
+/// default `-O1`, with the same bits.)
 fn stands() -> Vec<(String, Inputs<f64>)> {
+    std::env::set_var("THREEPG_KERNEL_CFLAGS", "-O0");
     let mix = Settings {
         light_model: SubModel::Mix,
         transp_model: SubModel::Mix,
@@ -329,4 +332,13 @@ fn climates_shared_by_consecutive_runs_across_chunks_are_each_runs_own() {
             assert!(same(gpu.get(i, k), cpu.get(i, k)), "run {i} cell {k}: {:?} vs {:?}", gpu.get(i, k), cpu.get(i, k));
         }
     }
+}
+
+#[test]
+fn a_climate_column_shorter_than_the_run_is_an_error() {
+    let mut base = fixtures::example();
+    base.climate.co2.truncate(3);
+    let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
+    let err = Kernel::new(&base, &cells, &RunOptions::default(), Device::Host, Precision::Double).unwrap_err();
+    assert_eq!(err.to_string(), "tracing the model: the climate has 3 months of co2, not 360");
 }

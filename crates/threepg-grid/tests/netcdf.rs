@@ -24,8 +24,12 @@ fn request() -> Request {
 }
 
 fn run(source: &mut dyn GridSource, sink: &mut dyn GridSink, cells: Option<std::ops::Range<usize>>) {
-    let options =
-        GridOptions { batch: BatchOptions { threads: 2, ..Default::default() }, block: 50, cells, progress: None };
+    let options = GridOptions {
+        batch: BatchOptions { threads: 2, ..Default::default() },
+        block: 50,
+        cells,
+        ..Default::default()
+    };
     threepg_grid::run(source, &synthetic::stand(), &synthetic::draws(5), &request(), &options, sink).unwrap();
 }
 
