@@ -3,20 +3,12 @@
 //! batch sizes, thread counts and instruction-set variants, the parameter table, and the memory
 //! of a million reduced runs.
 
+use threepg_testkit::rng::unit;
 use threepg_testkit::{fixtures, shared};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use threepg_batch::*;
 use threepg_core::{FullOutput, Inputs, RunOptions, Var};
-
-/// splitmix64: a reproducible stream of numbers in [0, 1).
-fn unit(seed: u64) -> f64 {
-    let mut z = seed.wrapping_add(0x9E3779B97F4A7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
-}
 
 /// `base` with a few parameters of every species multiplied by random factors in [0.97, 1.03].
 fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {

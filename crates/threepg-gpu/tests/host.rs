@@ -6,6 +6,7 @@
 use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
 use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Settings, SubModel, Var};
 use threepg_gpu::{codegen, program, Device, Kernel, Precision};
+use threepg_testkit::rng::unit;
 use threepg_testkit::{fixtures, shared};
 
 /// The stands: built-in ones (no reference data needed), then every r3PG reference case. (The
@@ -114,15 +115,6 @@ fn corrections_and_the_first_call_are_traced_too() {
             &RunOptions { first_call: true, ..RunOptions::default() },
         );
     }
-}
-
-/// splitmix64: a reproducible number in [0, 1).
-fn unit(seed: u64) -> f64 {
-    let mut z = seed.wrapping_add(0x9E3779B97F4A7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// Runs that differ in parameters, fertility, site values and (every third) climate.

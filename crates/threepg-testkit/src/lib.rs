@@ -9,7 +9,8 @@
 //! - [`fixtures`]: stands built from the built-in example (`threepg_core::example`), so that a
 //!   clone without the reference data still exercises gradients, batches and objectives.
 //! - [`analytic`]: plain functions with known answers (Rosenbrock, Gaussian) for the methods.
-//! - [`rng`]: the one seeded random number generator of the tests.
+//! - [`rng`]: the one seeded random number generator of the tests, and [`rng::unit`], a number
+//!   that is a function of a seed alone.
 //! - [`python`]: the Python interpreter (`THREEPG_PYTHON`) of the comparisons with Python
 //!   packages (SALib, ArviZ), skipped visibly without it (`THREEPG_REQUIRE_PYTHON=1`: a failure).
 

@@ -16,7 +16,9 @@ run_3PG_batch(
   variables,
   at = "last",
   first_call = FALSE,
-  correct = NULL
+  correct = NULL,
+  device = "cpu",
+  precision = "double"
 )
 }
 \arguments{

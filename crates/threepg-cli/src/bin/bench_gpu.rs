@@ -16,13 +16,9 @@ use threepg_batch::{run_reduced, BatchOptions, Cell, Kernel, Month, Reduced};
 use threepg_core::{Inputs, RunOptions, Var};
 use threepg_gpu::{program::TNode, Device, GpuError, Precision};
 
-/// splitmix64: a reproducible number in [0, 1).
-fn unit(seed: u64) -> f64 {
-    let mut z = seed.wrapping_add(0x9E3779B97F4A7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
+/// Factor `k` of run `i`, spread over [0, 1) (a multiplicative hash of `i` and `k`).
+fn spread(i: usize, k: usize) -> f64 {
+    ((i as u64 * 4 + k as u64).wrapping_mul(2654435761) % 1_000_003) as f64 / 1_000_003.0
 }
 
 /// Largest relative difference from `exact` (0 where both are NA or the same NaN), and the
@@ -57,10 +53,10 @@ fn main() {
     let runs = |i: usize| {
         let mut x = base.clone();
         for sp in x.species.iter_mut() {
-            sp.parameters.alphaCx *= 0.9 + 0.2 * unit(4 * i as u64);
-            sp.parameters.pFS20 *= 0.9 + 0.2 * unit(4 * i as u64 + 1);
-            sp.parameters.gammaF1 *= 0.9 + 0.2 * unit(4 * i as u64 + 2);
-            sp.fertility = (sp.fertility * (0.9 + 0.2 * unit(4 * i as u64 + 3))).min(1.0);
+            sp.parameters.alphaCx *= 0.9 + 0.2 * spread(i, 0);
+            sp.parameters.pFS20 *= 0.9 + 0.2 * spread(i, 1);
+            sp.parameters.gammaF1 *= 0.9 + 0.2 * spread(i, 2);
+            sp.fertility = (sp.fertility * (0.9 + 0.2 * spread(i, 3))).min(1.0);
         }
         x
     };
