@@ -113,18 +113,18 @@ fn cmp(o: Cmp) -> &'static str {
 /// One operation as `const T name = expr;` (`leaf` writes the entering values).
 fn statement(out: &mut String, prefix: char, i: usize, node: &Node, leaf: &dyn Fn(&Leaf) -> String) {
     let v = |a: u32| format!("{prefix}{a}");
-    let (ty, expr) = match node {
-        Node::Leaf(l @ Leaf::MaskState(_)) => ("int", leaf(l)),
-        Node::Leaf(l) => ("tp_real", leaf(l)),
-        Node::Un(Un::Neg, a) => ("tp_real", format!("-{}", v(*a))),
-        Node::Un(u, a) => ("tp_real", format!("{}({})", un(*u), v(*a))),
-        Node::Bin(o, a, b) => ("tp_real", bin(*o, &v(*a), &v(*b))),
-        Node::Cmp(o, a, b) => ("int", format!("{} {} {}", v(*a), cmp(*o), v(*b))),
-        Node::And(a, b) => ("int", format!("{} & {}", v(*a), v(*b))),
-        Node::Or(a, b) => ("int", format!("{} | {}", v(*a), v(*b))),
-        Node::Not(a) => ("int", format!("!{}", v(*a))),
-        Node::Select(m, a, b) => ("tp_real", format!("{} ? {} : {}", v(*m), v(*a), v(*b))),
+    let expr = match node {
+        Node::Leaf(l) => leaf(l),
+        Node::Un(Un::Neg, a) => format!("-{}", v(*a)),
+        Node::Un(u, a) => format!("{}({})", un(*u), v(*a)),
+        Node::Bin(o, a, b) => bin(*o, &v(*a), &v(*b)),
+        Node::Cmp(o, a, b) => format!("{} {} {}", v(*a), cmp(*o), v(*b)),
+        Node::And(a, b) => format!("{} & {}", v(*a), v(*b)),
+        Node::Or(a, b) => format!("{} | {}", v(*a), v(*b)),
+        Node::Not(a) => format!("!{}", v(*a)),
+        Node::Select(m, a, b) => format!("{} ? {} : {}", v(*m), v(*a), v(*b)),
     };
+    let ty = if node.is_mask() { "int" } else { "tp_real" };
     let _ = writeln!(out, "  const {ty} {prefix}{i} = {expr};");
 }
 

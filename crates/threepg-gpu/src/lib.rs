@@ -58,18 +58,6 @@ pub enum Device {
     CudaOnCpu,
 }
 
-impl std::str::FromStr for Device {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "cuda" => Ok(Device::Cuda),
-            "host" => Ok(Device::Host),
-            "cuda-on-cpu" => Ok(Device::CudaOnCpu),
-            other => Err(format!("unknown device `{other}` (cuda, host or cuda-on-cpu)")),
-        }
-    }
-}
-
 /// What went wrong.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GpuError {
@@ -337,22 +325,6 @@ impl Kernel {
             transfer_s: (total - kernel_s).max(prepared),
         })
     }
-}
-
-/// [`threepg_batch::run_reduced`] on `device`: traces, compiles and runs in one call.
-pub fn run_reduced(
-    n_runs: usize,
-    runs: Runs,
-    cells: &[Cell],
-    options: &RunOptions,
-    device: Device,
-    precision: Precision,
-) -> Result<Reduced, GpuError> {
-    if n_runs == 0 {
-        return Ok(Reduced::from_parts(cells.to_vec(), vec![], vec![]));
-    }
-    let r0 = runs(0);
-    Ok(Kernel::new(&r0, cells, options, device, precision)?.run(n_runs, runs)?.reduced)
 }
 
 /// Where a batch of runs is computed: the CPU batch engine or a generated kernel. What the
