@@ -303,8 +303,9 @@ def run_batch(
     ``run`` (the run's id; rows with the same id make one run) and ``species`` (the species the
     row's plain columns set); empty cells keep the stand's value, as the command line's
     ``--parameter-sets``. ``variables`` are kept at the months of ``at`` (``"last"``,
-    ``"first"``, ``"YYYY-MM"``). ``math="exact"`` gives every value bit for bit as one run;
-    ``"fast"`` uses threepg's vector kernels (within 1e-12).
+    ``"first"``, ``"YYYY-MM"``). ``math="exact"`` gives every value bit for bit as one run
+    (on threepg's vector kernels where they give the C library's bits, docs in README);
+    ``"fast"`` uses the vector kernels in any case (within 1e-12 elsewhere).
 
     ``device="cuda"`` runs them on the first NVIDIA GPU: the model is traced and compiled into a
     kernel at run time (needs the CUDA driver and NVRTC 12; within 1e-9 of exact; a ``ValueError``

@@ -13,9 +13,10 @@
 //! * [`Libm`] (the default type parameter): the scalar C library per lane, the same kernel as
 //!   the `f64` path, so a lane of a batch computes bit for bit what a scalar `f64` run computes.
 //! * [`Vector`]: the branch-free vector kernels of [`crate::kernels`] for `exp`, `ln`, `powf`
-//!   (≤ 1 ulp from glibc; `sin`, `cos`, `acos`, `atan` stay per-lane C library calls). A lane's
-//!   result does not depend on `N` or on the lane (use `Lanes<1, Vector>` for a one-run path
-//!   with the same results), but differs from the `f64` path in the last bits.
+//!   (glibc's algorithms and bits; `sin`, `cos`, `acos`, `atan` stay per-lane C library calls).
+//!   A lane's result does not depend on `N` or on the lane (use `Lanes<1, Vector>` for a
+//!   one-run path with the same results); it is the `f64` path's where
+//!   [`crate::kernels::agrees_with_libm`].
 
 #![allow(clippy::needless_range_loop)] // indexed lane loops are what LLVM vectorises best
 
@@ -50,8 +51,8 @@ pub trait MathKernel: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Libm;
 
-/// The branch-free vector kernels of [`crate::kernels`] (≤ 1 ulp from glibc, one kernel for every
-/// lane, width and CPU).
+/// The branch-free vector kernels of [`crate::kernels`] (glibc's bits, one kernel for every lane,
+/// width and AVX2 / AVX-512 CPU).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Vector;
 

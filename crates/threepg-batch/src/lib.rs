@@ -13,20 +13,21 @@
 //! lane width or the thread count (arithmetic is IEEE-exact and every lane of every width uses
 //! one kernel for the elementary functions). The kernel is chosen by [`BatchOptions::kernel`]:
 //!
-//! * [`Kernel::Libm`] (default): the C library per lane, bit for bit the scalar `f64` path
-//!   (`threepg_core::run::<f64>`, r3PG-exact).
-//! * [`Kernel::Vector`]: the vectorised (FMA, same bits on every CPU) `exp`/`ln`/`pow` of
-//!   [`kernels`] (≤ 2 ulp from glibc, ≤ 1 ulp over the model's ranges), and the whole month
-//!   step compiled for AVX-512 or AVX2 + FMA, picked at run time ([`kernels::with_isa`]; the
-//!   same bits as the portable build, [`BatchOptions::isa`] compares them). Results agree with
-//!   the scalar `f64` path to 1e-12 (relative, +1e-12 absolute) on every output of the 22
-//!   reference cases, not bit for bit; the `Scalar` width then runs `Lanes<1, Vector>`. About
-//!   2.3× faster than `Libm` at 16 lanes on AVX-512 (see BENCHMARKS.md); `Libm` stays the
-//!   default because it is r3PG's arithmetic exactly.
+//! * [`Kernel::Libm`] (default): the C library's `exp`/`ln`/`pow`, bit for bit the scalar `f64`
+//!   path (`threepg_core::run::<f64>`, r3PG-exact). With [`LaneWidth::Auto`] the runs go on
+//!   16 lanes of the vector kernels where those compute this machine's C library's bits
+//!   ([`kernels::agrees_with_libm`]: glibc ≥ 2.28 on x86-64 with AVX2 + FMA), with the whole
+//!   month step compiled for AVX-512 or AVX2 + FMA, picked at run time
+//!   ([`kernels::with_isa`]); else on 8 lanes, each calling the C library.
+//! * [`Kernel::Vector`]: the vector kernels of [`kernels`] (glibc's algorithms, written for
+//!   lanes) and the month step compiled for the CPU in any case, 16 lanes by default. On the
+//!   machines above that is the same bits as `Libm`; with another C library the results agree
+//!   with the scalar `f64` path to within 1e-12, not bit for bit. The `Scalar` width runs
+//!   `Lanes<1, Vector>`.
 //!
-//! [`BatchOptions::lanes`] is [`LaneWidth::Auto`] by default: 8 lanes with `Libm`, 16 with
-//! `Vector` (whose kernels then work on two independent vectors per call).
-//!
+//! [`implementation`] says which kernel and width a batch runs on. A width given explicitly
+//! keeps its kernel: `Libm` with `X8` or `X16` always calls the C library lane by lane.
+
 //! ```
 //! use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
 //! use threepg_core::Var;
@@ -59,9 +60,10 @@ use threepg_core::{run, FullOutput, Inputs, MonthView, Observer, RunOptions, Var
 /// How many runs advance together in one pass of the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LaneWidth {
-    /// The width that is fastest for the kernel on x86-64 (measured in BENCHMARKS.md): 8 lanes
-    /// with [`Kernel::Libm`], whose per-lane C library calls gain nothing from more, and 16 with
-    /// [`Kernel::Vector`], whose kernels then work on two independent vectors at a time.
+    /// The width and implementation that are fastest for the kernel ([`implementation`],
+    /// measured in BENCHMARKS.md): 16 lanes of the vector kernels, whose calls then work on two
+    /// independent vectors at a time, and 8 lanes where [`Kernel::Libm`] must call the C
+    /// library per lane, whose calls gain nothing from more.
     #[default]
     Auto,
     /// One run per pass: the plain `f64` path (the baseline).
@@ -75,11 +77,7 @@ pub enum LaneWidth {
 impl LaneWidth {
     /// [`LaneWidth::Auto`] made concrete for `kernel`; other widths as they are.
     pub fn resolve(self, kernel: Kernel) -> LaneWidth {
-        match (self, kernel) {
-            (LaneWidth::Auto, Kernel::Libm) => LaneWidth::X8,
-            (LaneWidth::Auto, Kernel::Vector) => LaneWidth::X16,
-            (w, _) => w,
-        }
+        implementation(kernel, self).1
     }
 
     /// Runs per pass with `kernel`.
@@ -96,13 +94,14 @@ impl LaneWidth {
 /// lane width, batch size and thread count).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// The C library per lane ([`Libm`]): bit for bit the scalar `f64` path (r3PG-exact runs).
+    /// The C library's bits: bit for bit the scalar `f64` path (r3PG-exact runs); computed by
+    /// the vector kernels where they agree with the C library ([`implementation`]), else by the
+    /// C library per lane ([`Libm`]).
     #[default]
     Libm,
-    /// The branch-free vector kernels of [`kernels`] ([`Vector`]): every output within 1e-12
-    /// of the scalar glibc path, not bitwise; the same bits for every lane, width, batch size
-    /// and thread count, and on every x86-64 CPU (the AVX2 variant picked at run time computes
-    /// the same bits as the portable one).
+    /// The vector kernels of [`kernels`] ([`Vector`]) in any case: glibc's algorithms, the C
+    /// library's bits where [`kernels::agrees_with_libm`], else within 1e-12 of the scalar path;
+    /// the same bits for every lane, width, batch size, thread count and AVX2 / AVX-512 CPU.
     Vector,
 }
 
@@ -455,10 +454,24 @@ fn reduced_with<P: Pack>(
     Ok(Reduced { cells, values, masked })
 }
 
+/// The kernel and width that compute `kernel`'s results fastest at `lanes`: [`LaneWidth::Auto`]
+/// with [`Kernel::Libm`] runs 16 lanes of the vector kernels where they compute this
+/// machine's C library's bits ([`kernels::agrees_with_libm`]), else 8 lanes of the C library;
+/// with [`Kernel::Vector`] 16 lanes. A width given explicitly keeps its kernel (so benchmarks
+/// and checks can compare the two).
+pub fn implementation(kernel: Kernel, lanes: LaneWidth) -> (Kernel, LaneWidth) {
+    match (kernel, lanes) {
+        (Kernel::Libm, LaneWidth::Auto) if kernels::agrees_with_libm() => (Kernel::Vector, LaneWidth::X16),
+        (Kernel::Libm, LaneWidth::Auto) => (Kernel::Libm, LaneWidth::X8),
+        (Kernel::Vector, LaneWidth::Auto) => (Kernel::Vector, LaneWidth::X16),
+        other => other,
+    }
+}
+
 /// Calls `$f::<P>($args)` with the number type `P` of `$opts`' kernel and lane width.
 macro_rules! with_pack {
     ($opts:expr, $f:ident, $($args:expr),*) => {
-        match ($opts.kernel, $opts.lanes.resolve($opts.kernel)) {
+        match implementation($opts.kernel, $opts.lanes) {
             (Kernel::Libm, LaneWidth::Scalar) => $f::<f64>($($args),*),
             (Kernel::Libm, LaneWidth::Auto | LaneWidth::X8) => $f::<Lanes<8, Libm>>($($args),*),
             (Kernel::Libm, LaneWidth::X16) => $f::<Lanes<16, Libm>>($($args),*),

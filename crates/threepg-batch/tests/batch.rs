@@ -75,8 +75,9 @@ fn rel_diff(a: Option<f64>, b: Option<f64>) -> f64 {
     }
 }
 
-/// Every output of `got` equals `want` bitwise ([`Kernel::Libm`]) or within 1e-12
-/// ([`Kernel::Vector`]); returns the largest relative difference.
+/// Every output of `got` equals `want` bitwise ([`Kernel::Libm`], and [`Kernel::Vector`] where
+/// its kernels agree with the C library) or within 1e-12 ([`Kernel::Vector`] elsewhere); returns
+/// the largest relative difference.
 fn assert_matches_scalar(name: &str, kernel: Kernel, got: &FullOutput, want: &FullOutput) -> (f64, String) {
     assert_eq!(got.n_months(), want.n_months(), "{name}");
     let mut bad = 0;
@@ -90,8 +91,8 @@ fn assert_matches_scalar(name: &str, kernel: Kernel, got: &FullOutput, want: &Fu
                     worst = (d, format!("{} of species {s} in row {m}: {g:?} vs {w:?}", v.name()));
                 }
                 let ok = match kernel {
-                    Kernel::Libm => same(g, w),
-                    Kernel::Vector => close(g, w),
+                    Kernel::Vector if !kernels::agrees_with_libm() => close(g, w),
+                    _ => same(g, w),
                 };
                 if !ok {
                     if bad < 5 {
@@ -106,8 +107,10 @@ fn assert_matches_scalar(name: &str, kernel: Kernel, got: &FullOutput, want: &Fu
     worst
 }
 
-/// Libm: bitwise the scalar run; Vector: within 1e-12 of it on every output. With r3PG's
-/// first call, and with every correction of r3PG's behaviours (`Corrections::ALL`).
+/// Libm (per lane at 8 and 16 lanes, on the vector kernels at the automatic width where they
+/// agree with the C library): bitwise the scalar run; Vector: bitwise too where its kernels agree
+/// with the C library (else within 1e-12) on every output. With r3PG's first call, and with every
+/// correction of r3PG's behaviours (`Corrections::ALL`).
 #[test]
 fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
     let mut worst = Vec::new();
@@ -123,7 +126,7 @@ fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
             let runs = |i: usize| if at.contains(&i) { base.clone() } else { perturbed(&base, i) };
             for kernel in [Kernel::Libm, Kernel::Vector] {
                 let mut first: Option<FullOutput> = None;
-                for lanes in [LaneWidth::Scalar, LaneWidth::X8, LaneWidth::X16] {
+                for lanes in [LaneWidth::Scalar, LaneWidth::X8, LaneWidth::X16, LaneWidth::Auto] {
                     let opts = BatchOptions { lanes, kernel, threads: 1, run_options: ro, ..Default::default() };
                     let out = run_full(11, &runs, &opts).unwrap();
                     for &i in &at {
@@ -207,14 +210,15 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
                     );
                 }
             }
-            // and each equals the scalar core run (Libm bitwise, Vector to 1e-12)
+            // and each equals the scalar core run (bitwise; Vector to 1e-12 with another C library)
             for r in [0, 13, 36] {
                 let mut full = FullOutput::new();
                 threepg_core::run(&runs(r), &RunOptions::default(), &mut full);
                 for (k, c) in reference.cells.iter().enumerate() {
                     let Month::Index(m) = c.month else { panic!() };
                     let (g, w) = (reference.get(r, k), full.get(m, c.species, c.var));
-                    let ok = if kernel == Kernel::Libm { same(g, w) } else { close(g, w) };
+                    let exact = kernel == Kernel::Libm || kernels::agrees_with_libm();
+                    let ok = if exact { same(g, w) } else { close(g, w) };
                     assert!(ok, "{case} {kernel:?} run {r} cell {k}: {g:?} vs {w:?}");
                 }
             }
@@ -223,13 +227,16 @@ fn results_do_not_depend_on_lanes_threads_or_batch_size() {
 }
 
 /// The vector kernels and the model's hot blocks compiled for AVX2 or AVX-512 (picked at run
-/// time) compute the bits of the portable build, on every reference case. The variant is an
+/// time) compute the same bits, and those of the portable build (the C library's kernels), on
+/// every reference case. The variant is an
 /// option of each batch: requests with different variants run side by side on the same threads.
 #[test]
 fn results_do_not_depend_on_the_instruction_set() {
+    // the portable variant's kernels are the C library's: the same bits where the vector
+    // kernels agree with it
     let variants: Vec<kernels::Isa> = [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512]
         .into_iter()
-        .filter(|&v| v <= kernels::detected())
+        .filter(|&v| v <= kernels::detected() && (v != kernels::Isa::Portable || kernels::agrees_with_libm()))
         .collect();
     eprintln!("instruction-set variants compared on this CPU: {variants:?}");
     let base = fixtures::example();

@@ -14,9 +14,11 @@ use threepg_batch::{BatchOptions, Cell, Kernel, Month, ParameterTable};
 /// The elementary functions of a batch of parameter sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Math {
-    /// The C library per run: every run bit for bit as r3PG.
+    /// Every run bit for bit as r3PG: the C library's exp/log/pow, computed by the vector
+    /// kernels where they give its bits (glibc on x86-64 with AVX2 + FMA), else per run.
     Exact,
-    /// Vector kernels: faster, within 1e-12 of exact.
+    /// The vector kernels in any case: the same bits as exact where they agree with the C
+    /// library, else within 1e-12 of exact.
     Fast,
 }
 

@@ -162,7 +162,8 @@ pub struct CalibrateArgs {
     #[arg(long, short, default_value = "calibration")]
     output_dir: PathBuf,
     /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow for DEzs's batches
-    /// (within 1e-12; gradients are always exact).
+    /// in any case (the same bits where they agree with the C library, else within 1e-12;
+    /// gradients are always exact).
     #[arg(long, value_enum, default_value = "exact")]
     math: Math,
 }

@@ -114,7 +114,8 @@ pub struct GridArgs {
     /// With --example and no --draws: the number of illustrative draws.
     #[arg(long, default_value_t = 20)]
     example_draws: usize,
-    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow (within 1e-12).
+    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow in any case (the
+    /// same bits where they agree with the C library, else within 1e-12).
     #[arg(long, value_enum, default_value = "exact")]
     math: Math,
     /// Where the runs are computed: `cpu` (the batch engine), `cuda` (the first NVIDIA GPU,

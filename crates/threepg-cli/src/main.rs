@@ -92,8 +92,9 @@ enum Command {
         #[arg(long, value_name = "last|YYYY-MM,...", default_value = "last", requires = "parameter_sets")]
         at: String,
         /// With --parameter-sets: `exact` computes every run bit for bit as r3PG (the C
-        /// library's exp/log/pow per run); `fast` uses vector exp/log/pow and the CPU's widest
-        /// SIMD instructions (about 2x faster, results within 1e-12 of exact).
+        /// library's exp/log/pow, on the CPU's widest SIMD lanes where threepg's vector
+        /// exp/log/pow give its bits: glibc on x86-64 with AVX2 + FMA); `fast` uses the vector
+        /// exp/log/pow in any case (the same bits there, within 1e-12 of exact elsewhere).
         #[arg(long, value_enum, default_value = "exact", requires = "parameter_sets")]
         math: Math,
         /// With --parameter-sets: where the runs are computed. `cpu`: the batch engine (SIMD

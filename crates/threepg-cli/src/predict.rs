@@ -45,7 +45,8 @@ pub struct PredictArgs {
     /// A figure of the bands (.png or .svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
-    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow (within 1e-12).
+    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow in any case (the
+    /// same bits where they agree with the C library, else within 1e-12).
     #[arg(long, value_enum, default_value = "exact")]
     math: Math,
 }

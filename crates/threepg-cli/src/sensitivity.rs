@@ -195,8 +195,9 @@ pub struct StandArgs {
     /// Standard deviations of observed variables, VARIABLE=SD,... (besides err_ rows).
     #[arg(long, value_name = "VAR=SD,...")]
     sigma: Option<String>,
-    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow on the widest SIMD
-    /// lanes (within 1e-12; gradients are always exact).
+    /// `exact`: every run bit for bit as r3PG; `fast`: vector exp/log/pow in any case (the
+    /// same bits where they agree with the C library, else within 1e-12; gradients are always
+    /// exact).
     #[arg(long, value_enum, default_value = "exact")]
     math: Math,
     /// Fail (exit 2) when any point of the design gives a non-finite objective, instead of

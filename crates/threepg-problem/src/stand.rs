@@ -8,12 +8,13 @@
 //! the other cells as in the r3PG vignette (`threepg_diff::NanCells::Propagate`).
 //!
 //! Values are the `f64` model's, bit for bit; gradients come from one taped run and one reverse
-//! sweep (`threepg-diff`); bulk evaluations run eight points at a time on the batch engine's
-//! lanes with the C library's elementary functions, which compute bit for bit what one `f64`
-//! run computes, so a point's value does not depend on the bulk, its place in it or the
-//! thread count. With [`Kernel::Vector`] ([`StandObjective::with_kernel`]) they run sixteen
-//! at a time with the batch engine's vector `exp`/`ln`/`pow` instead: within 1e-12 of the
-//! `f64` values, and again the same bits whatever the bulk and the thread count.
+//! sweep (`threepg-diff`); bulk evaluations run on the batch engine's lanes with elementary
+//! functions that compute bit for bit what one `f64` run computes: sixteen points at a time
+//! with the batch engine's vector `exp`/`ln`/`pow` where they compute this machine's C
+//! library's bits (`threepg_batch::kernels::agrees_with_libm`), else eight at a time with the
+//! C library itself. So a point's value does not depend on the bulk, its place in it or the
+//! thread count. With [`Kernel::Vector`] ([`StandObjective::with_kernel`]) the vector kernels
+//! run in any case (on another C library within 1e-12 of the `f64` values).
 //!
 //! An objective can carry several targets ([`StandObjective::new_many`]): its value is the
 //! first's, and [`StandObjective::values_all`] computes all of them from the same runs (an
@@ -26,7 +27,7 @@ use crate::objective::{check_dim, Bulk, Objective};
 use crate::space::ParameterSpace;
 use rayon::prelude::*;
 use std::sync::OnceLock;
-use threepg_batch::{pack::pack, BatchError, Kernel, Lanes, Libm, Pack, Vector};
+use threepg_batch::{pack::pack, BatchError, Kernel, LaneWidth, Lanes, Libm, Pack, Vector};
 use threepg_core::{Inputs, RunOptions, Site, Species, PARAMETERS, SIZE_DIST};
 use threepg_diff::{Mode, NanCells, Objective as Target, Wrt};
 
@@ -193,7 +194,8 @@ impl StandObjective {
     }
 
     /// The same objective with bulk evaluations on `kernel`'s lanes ([`Kernel::Libm`] by
-    /// default: bit for bit the `f64` values; [`Kernel::Vector`]: within 1e-12, faster).
+    /// default: bit for bit the `f64` values, on the vector kernels where they agree with the
+    /// C library; [`Kernel::Vector`]: the vector kernels in any case).
     /// Single values and gradients are always the `f64` model's.
     pub fn with_kernel(mut self, kernel: Kernel) -> Self {
         self.kernel = kernel;
@@ -385,7 +387,7 @@ impl StandObjective {
         let skipped: Vec<bool> = points.iter().map(|x| self.skipped(x, n)).collect();
         let run: Vec<Vec<f64>> = points.iter().zip(&skipped).filter(|(_, &s)| !s).map(|(x, _)| x.clone()).collect();
         let mut values = bulk
-            .install(|| match self.kernel {
+            .install(|| match threepg_batch::implementation(self.kernel, LaneWidth::Auto).0 {
                 Kernel::Libm => self.on_lanes(&self.packed.exact, &run, n),
                 Kernel::Vector => self.on_lanes(&self.packed.fast, &run, n),
             })
