@@ -589,15 +589,20 @@ fn run_dezs(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<Option
     let bar = bar(run.iterations, "generations");
     bar.set_position(sampler.state().iteration());
     let (names, space) = (problem.names(), problem.space());
-    let (every, mut r_hat) = (Throttle::default(), f64::NAN);
+    // The running R-hat ranks every draw so far: computed only for a visible bar, and at most
+    // once a second or, as the draws grow, once per 20 times its own cost (≤ 5 % of the run).
+    let (mut next, mut r_hat) = (std::time::Instant::now(), f64::NAN);
     let sampled = sampler
         .run(|p| {
             bar.set_position(p.iteration);
-            if every.due() {
+            let start = std::time::Instant::now();
+            if !bar.is_hidden() && start >= next {
                 r_hat = p
                     .state
                     .draws(names.clone(), |z| space.from_unbounded(z))
                     .map_or(f64::NAN, |d| Summary::max_r_hat(&d));
+                let took = start.elapsed();
+                next = std::time::Instant::now() + (20 * took).max(std::time::Duration::from_secs(1));
             }
             bar.set_message(format!("acceptance {:.3}, R-hat {}", p.acceptance_rate, shown(r_hat)));
         })
