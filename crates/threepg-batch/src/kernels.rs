@@ -121,14 +121,19 @@ fn ln_main(x: f64) -> bool {
     (x.to_bits() >> 48).wrapping_sub(0x0010) < 0x7ff0 - 0x0010
 }
 
-/// `ln x` on glibc's main path (other arguments give unspecified values).
+/// `x` is in glibc's interval near 1 for `log`, `[1 − 2^-4, 1 + 0x1.09p-4)`.
 #[inline(always)]
-fn ln_core(x: f64) -> f64 {
+fn ln_is_near_1(x: f64) -> bool {
     const LO: u64 = 0x3fee000000000000; // 1 − 2^-4
     const HI: u64 = 0x3ff1090000000000; // 1 + 0x1.09p-4
-    let ix = x.to_bits();
+    x.to_bits().wrapping_sub(LO) < HI - LO
+}
+
+/// `ln x` for `x` near 1 ([`ln_is_near_1`]): with `r = x − 1`, `r + B0 r² + r³ (B1 + … +
+/// B10 r⁹)`, `B0 r²` from `r` split exactly.
+#[inline(always)]
+fn ln_near_1(x: f64) -> f64 {
     let c = |i| at(&LOG_CONST, i);
-    // near 1: r = x − 1, ln x = r + B0 r² + r³ (B1 + … + B10 r⁹), B0 r² from r split exactly
     let r = x - 1.0;
     let r2 = r * r;
     let r3 = r * r2;
@@ -143,8 +148,15 @@ fn ln_core(x: f64) -> f64 {
     let hi = fma(rhi2, c(7), r);
     let lo = fma(rhi2, c(7), r - hi);
     let lo = fma(c(7) * rlo, r + rhi, lo);
-    let near = hi + fma(p, r3, lo);
-    // elsewhere: x = 2^k z, z ∈ [OFF, 2·OFF) in subinterval i, ln x = k ln2 + ln c + ln(1 + r)
+    hi + fma(p, r3, lo)
+}
+
+/// `ln x` for positive normal `x` away from 1: `x = 2^k z`, `z ∈ [OFF, 2·OFF)` in subinterval
+/// `i`, `ln x = k ln2 + ln c + ln(1 + r)`.
+#[inline(always)]
+fn ln_far(x: f64) -> f64 {
+    let c = |i| at(&LOG_CONST, i);
+    let ix = x.to_bits();
     let tmp = ix.wrapping_sub(0x3fe6000000000000);
     let i = ((tmp >> 45) % 128) as usize;
     let k = (tmp as i64) >> 52;
@@ -156,11 +168,16 @@ fn ln_core(x: f64) -> f64 {
     let lo = fma(kd, c(1), w - hi + r);
     let r2 = r * r;
     let q = fma(fma(r, c(6), c(5)), r2, fma(r, c(4), c(3)));
-    let far = fma(r * r2, q, fma(r2, c(2), lo)) + hi;
-    if ix.wrapping_sub(LO) < HI - LO {
-        near
+    fma(r * r2, q, fma(r2, c(2), lo)) + hi
+}
+
+/// `ln x` on glibc's main path (other arguments give unspecified values).
+#[inline(always)]
+fn ln_core(x: f64) -> f64 {
+    if ln_is_near_1(x) {
+        ln_near_1(x)
     } else {
-        far
+        ln_far(x)
     }
 }
 
@@ -259,9 +276,16 @@ fn exp_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
 fn ln_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
     let mut r = [0.0; N];
     let mut main = [true; N];
+    let mut near = false;
     for i in 0..N {
-        r[i] = ln_core(x[i]);
+        r[i] = ln_far(x[i]);
         main[i] = ln_main(x[i]);
+        near |= ln_is_near_1(x[i]);
+    }
+    if near {
+        for i in 0..N {
+            r[i] = ln_core(x[i]);
+        }
     }
     if !main.iter().all(|&m| m) {
         for i in 0..N {

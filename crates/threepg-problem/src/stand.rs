@@ -26,7 +26,7 @@ use crate::error::{finite, EvalError, Origin, SpaceError};
 use crate::objective::{check_dim, Bulk, Objective};
 use crate::space::ParameterSpace;
 use rayon::prelude::*;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 use threepg_batch::{pack::pack, BatchError, Kernel, LaneWidth, Lanes, Libm, Pack, Vector};
 use threepg_core::{Inputs, RunOptions, Site, Species, PARAMETERS, SIZE_DIST};
 use threepg_diff::{Mode, NanCells, Objective as Target, Wrt};
@@ -51,11 +51,61 @@ pub struct StandObjective {
     packed: Packed,
 }
 
-/// [`StandObjective::inputs`] on every lane of [`ExactLane`] and [`FastLane`], or why not.
+/// [`StandObjective::inputs`] on every lane of [`ExactLane`] and [`FastLane`], or why not, and
+/// the copies of them that earlier bulk evaluations have finished with.
 #[derive(Debug, Clone, Default)]
 struct Packed {
     exact: OnceLock<Result<Inputs<ExactLane>, BatchError>>,
     fast: OnceLock<Result<Inputs<FastLane>, BatchError>>,
+    exact_spares: Spares<ExactLane>,
+    fast_spares: Spares<FastLane>,
+}
+
+/// Packed copies of the stand for bulk evaluations to reuse. A copy holds the climate on every
+/// lane (hundreds of KB for a long stand): copying, allocating and freeing one per task took
+/// about 5 % of a DEzs generation. Reuse is safe because every task writes all of its points'
+/// coordinates into its copy before running it, and a run only reads its inputs.
+struct Spares<P>(Mutex<Vec<Inputs<P>>>);
+
+impl<P> Default for Spares<P> {
+    fn default() -> Self {
+        Spares(Mutex::new(Vec::new()))
+    }
+}
+
+/// A clone of the objective starts with no spares of its own.
+impl<P> Clone for Spares<P> {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl<P> std::fmt::Debug for Spares<P> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Spares")
+    }
+}
+
+impl<P: Pack> Spares<P> {
+    /// A spare copy, or a new one of `template`; it comes back to `self` when dropped.
+    fn take<'a>(&'a self, template: &Inputs<P>) -> Borrowed<'a, P> {
+        let spare = self.0.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        Borrowed { copy: Some(spare.unwrap_or_else(|| template.clone())), home: self }
+    }
+}
+
+/// A packed copy taken from [`Spares`] for one task.
+struct Borrowed<'a, P> {
+    copy: Option<Inputs<P>>,
+    home: &'a Spares<P>,
+}
+
+impl<P> Drop for Borrowed<'_, P> {
+    fn drop(&mut self) {
+        if let Some(copy) = self.copy.take() {
+            self.home.0.lock().unwrap_or_else(|e| e.into_inner()).push(copy);
+        }
+    }
 }
 
 /// The `Wrt` that `name` denotes for these inputs and this target: a `Wrt` specification
@@ -357,6 +407,7 @@ impl StandObjective {
     fn on_lanes<P: Pack>(
         &self,
         template: &OnceLock<Result<Inputs<P>, BatchError>>,
+        spares: &Spares<P>,
         points: &[Vec<f64>],
         n: usize,
     ) -> Vec<Result<Vec<Result<f64, EvalError>>, EvalError>> {
@@ -369,7 +420,13 @@ impl StandObjective {
         };
         points
             .par_chunks(P::N)
-            .map_init(|| template.clone(), |packed, c| self.lane_values::<P>(packed, c, n))
+            .map_init(
+                || spares.take(template),
+                |packed, c| {
+                    let copy = packed.copy.as_mut().expect("a borrowed copy until it is dropped");
+                    self.lane_values::<P>(copy, c, n)
+                },
+            )
             .flatten_iter()
             .collect()
     }
@@ -388,8 +445,8 @@ impl StandObjective {
         let run: Vec<Vec<f64>> = points.iter().zip(&skipped).filter(|(_, &s)| !s).map(|(x, _)| x.clone()).collect();
         let mut values = bulk
             .install(|| match threepg_batch::implementation(self.kernel, LaneWidth::Auto).0 {
-                Kernel::Libm => self.on_lanes(&self.packed.exact, &run, n),
-                Kernel::Vector => self.on_lanes(&self.packed.fast, &run, n),
+                Kernel::Libm => self.on_lanes(&self.packed.exact, &self.packed.exact_spares, &run, n),
+                Kernel::Vector => self.on_lanes(&self.packed.fast, &self.packed.fast_spares, &run, n),
             })
             .into_iter();
         let never = || vec![Err(EvalError::NonFinite { value: f64::NEG_INFINITY }); n];

@@ -137,14 +137,17 @@ fn morris_is_independent_of_thread_count_chunk_size_and_kernel_lanes() {
 }
 
 #[test]
-fn fast_math_stays_within_1e12_of_exact() {
+fn fast_math_is_exact_where_the_kernels_agree_with_the_c_library() {
     let (_, exact) = problem(Kernel::Libm);
     let (_, fast) = problem(Kernel::Vector);
     let x = morris_design(&exact, 4);
     let (a, b) =
         (exact.evaluate(&x, &EvalOptions::default()).unwrap(), fast.evaluate(&x, &EvalOptions::default()).unwrap());
+    // bit for bit where the vector kernels compute the C library's bits, else within 1e-12
+    let exact_bits = threepg_batch::kernels::agrees_with_libm();
     for (u, v) in a.values.as_slice().iter().zip(b.values.as_slice()) {
-        assert!((u - v).abs() <= 1e-12 * u.abs().max(1.0), "{u} vs {v}");
+        let ok = if exact_bits { u.to_bits() == v.to_bits() } else { (u - v).abs() <= 1e-12 * u.abs().max(1.0) };
+        assert!(ok, "{u} vs {v}");
     }
 }
 
