@@ -15,7 +15,9 @@
 //!
 //! The main paths, and the arguments they take (all others, rare in the model, are computed
 //! by the C library lane by lane after the vector pass, so special values, overflow,
-//! underflow and subnormal results are glibc's too):
+//! underflow and subnormal results are glibc's too; only `pow`'s `x^±0 = 1`, `1^y = 1` and
+//! `+0^y = +0` for `y > 0`, which the model meets often, are glibc's exact answers selected in
+//! the vector pass):
 //!
 //! * `exp`: `x = (128·m + j)·ln2/128 + r` (`k` by one FMA with the 1.5·2^52 shift, the
 //!   two-part `ln 2/128`), `e^x = 2^m · 2^(j/128) · (1 + tail_j + r + C2 r² + … + C5 r⁵)`, the
@@ -245,10 +247,7 @@ pub fn ln_1(x: f64) -> f64 {
 /// `x^y` on one lane: glibc's bits.
 #[inline(always)]
 pub fn pow_1(x: f64, y: f64) -> f64 {
-    match pow_core(x, y) {
-        (v, true) => v,
-        _ => libm_pow(x, y),
-    }
+    pow_n(&[x], &[y])[0]
 }
 
 // The lane loops: the main path on every lane (vectorised, no branches), then the C library
@@ -302,7 +301,20 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     let mut r = [0.0; N];
     let mut main = [true; N];
     for i in 0..N {
-        (r[i], main[i]) = pow_core(x[i], y[i]);
+        let (v, on_path) = pow_core(x[i], y[i]);
+        // glibc's exact answers off its main path that the model meets often (a fertility
+        // of 1, a zero stock): x^±0 = 1 and 1^y = 1 for every x and y, NaN included; +0^y = +0
+        // for y > 0
+        let one = (y[i] == 0.0) | (x[i] == 1.0);
+        let zero = (x[i].to_bits() == 0) & (y[i] > 0.0);
+        r[i] = if one {
+            1.0
+        } else if zero {
+            0.0
+        } else {
+            v
+        };
+        main[i] = on_path | one | zero;
     }
     if !main.iter().all(|&m| m) {
         for i in 0..N {
