@@ -256,14 +256,14 @@ pub fn pow_1(x: f64, y: f64) -> f64 {
 #[inline(always)]
 fn exp_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
     let mut r = [0.0; N];
-    let mut main = [true; N];
+    let mut all = true;
     for i in 0..N {
         r[i] = exp_core(x[i]);
-        main[i] = exp_main(x[i]);
+        all &= exp_main(x[i]);
     }
-    if !main.iter().all(|&m| m) {
+    if !all {
         for i in 0..N {
-            if !main[i] {
+            if !exp_main(x[i]) {
                 r[i] = x[i].exp();
             }
         }
@@ -274,11 +274,10 @@ fn exp_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
 #[inline(always)]
 fn ln_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
     let mut r = [0.0; N];
-    let mut main = [true; N];
-    let mut near = false;
+    let (mut all, mut near) = (true, false);
     for i in 0..N {
         r[i] = ln_far(x[i]);
-        main[i] = ln_main(x[i]);
+        all &= ln_main(x[i]);
         near |= ln_is_near_1(x[i]);
     }
     if near {
@@ -286,9 +285,9 @@ fn ln_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
             r[i] = ln_core(x[i]);
         }
     }
-    if !main.iter().all(|&m| m) {
+    if !all {
         for i in 0..N {
-            if !main[i] {
+            if !ln_main(x[i]) {
                 r[i] = x[i].ln();
             }
         }
@@ -300,6 +299,7 @@ fn ln_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
 fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     let mut r = [0.0; N];
     let mut main = [true; N];
+    let mut all = true;
     for i in 0..N {
         let (v, on_path) = pow_core(x[i], y[i]);
         // glibc's exact answers off its main path that the model meets often (a fertility
@@ -315,8 +315,9 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
             v
         };
         main[i] = on_path | one | zero;
+        all &= main[i];
     }
-    if !main.iter().all(|&m| m) {
+    if !all {
         for i in 0..N {
             if !main[i] {
                 r[i] = libm_pow(x[i], y[i]);
