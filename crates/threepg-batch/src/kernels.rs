@@ -282,7 +282,9 @@ fn ln_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
     }
     if near {
         for i in 0..N {
-            r[i] = ln_core(x[i]);
+            if ln_is_near_1(x[i]) {
+                r[i] = ln_near_1(x[i]);
+            }
         }
     }
     if !all {
@@ -347,8 +349,8 @@ fn pow_libm<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
 
 /// Whether the vector kernels compute this machine's C library's bits: the CPU has AVX2 and
 /// FMA (or the kernels run as the C library anyway), the C library is glibc ≥ 2.28, and a check
-/// of 2^16 arguments of each kernel in the model's ranges, and of the special values, finds
-/// no difference. Computed once per process (≈ 10 ms).
+/// of 2^16 arguments of each kernel in the model's ranges finds no difference. Computed once
+/// per process, at the first batch that asks.
 pub fn agrees_with_libm() -> bool {
     static AGREES: OnceLock<bool> = OnceLock::new();
     *AGREES.get_or_init(|| glibc_algorithms() && self_check())
@@ -371,18 +373,21 @@ fn glibc_algorithms() -> bool {
     false
 }
 
+/// A uniform number in `[0, 1)` from the splitmix64 stream `seed` (the arguments of the checks).
+fn unit(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_add(0x9E3779B97F4A7C15);
+    let mut z = *seed;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
 /// Compares the kernels of the CPU's widest variant (the others compute the same bits) with
 /// the C library on 2^16 arguments each.
 fn self_check() -> bool {
     let isa = detected();
     let mut s = 0x7c3a_91d5_u64;
-    let mut unit = move || {
-        s = s.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut unit = move || unit(&mut s);
     const N: usize = 16;
     for round in 0..(1 << 16) / N {
         let x: [f64; N] = std::array::from_fn(|_| 10f64.powf(-4.0 + 8.0 * unit()));
@@ -569,14 +574,7 @@ kernels! {
 mod tests {
     use super::*;
 
-    fn rng(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = *seed;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use super::unit as rng;
 
     /// The same bits, or both NaN.
     fn same(a: f64, b: f64) -> bool {

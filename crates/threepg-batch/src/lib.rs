@@ -27,7 +27,7 @@
 //!
 //! [`implementation`] says which kernel and width a batch runs on. A width given explicitly
 //! keeps its kernel: `Libm` with `X8` or `X16` always calls the C library lane by lane.
-
+//!
 //! ```
 //! use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
 //! use threepg_core::Var;

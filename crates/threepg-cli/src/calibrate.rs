@@ -254,19 +254,31 @@ fn read_observations(path: &Path, inputs: &Inputs<f64>, ignore_outside: bool) ->
     Ok(kept.observations)
 }
 
-/// True at most once a second (to recompute a running R-hat for a progress bar).
-#[derive(Default)]
-struct Throttle(Mutex<Option<std::time::Instant>>);
+/// When to recompute a running R-hat for a progress bar. It ranks every draw so far, so it
+/// runs only for a visible bar, and at most once a second or, as the draws grow, once per 20
+/// times its own last cost (≤ 5 % of the run).
+struct Throttle {
+    visible: bool,
+    next: Mutex<Option<std::time::Instant>>,
+}
 
 impl Throttle {
-    fn due(&self) -> bool {
-        let mut last = lock(&self.0);
-        let now = std::time::Instant::now();
-        let due = !matches!(*last, Some(t) if now.duration_since(t).as_secs_f64() < 1.0);
-        if due {
-            *last = Some(now);
+    fn new(bar: &ProgressBar) -> Self {
+        Throttle { visible: !bar.is_hidden(), next: Mutex::new(None) }
+    }
+
+    /// Runs `f` if it is due, and times it.
+    fn run(&self, f: impl FnOnce()) {
+        if !self.visible {
+            return;
         }
-        due
+        let mut next = lock(&self.next);
+        let start = std::time::Instant::now();
+        if matches!(*next, Some(t) if start < t) {
+            return;
+        }
+        f();
+        *next = Some(std::time::Instant::now() + (20 * start.elapsed()).max(std::time::Duration::from_secs(1)));
     }
 }
 
@@ -548,7 +560,7 @@ fn run_nuts(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<(Sampl
     let divergences = Mutex::new(vec![0usize; options.chains]);
     // the draws so far in the model's coordinates, for the running R-hat
     let so_far = Mutex::new(Draws { names: problem.names(), chains: vec![Chain::default(); options.chains] });
-    let (every, r_hat) = (Throttle::default(), Mutex::new(f64::NAN));
+    let (every, r_hat) = (Throttle::new(&bar), Mutex::new(f64::NAN));
     let progress = |p: NutsProgress| {
         bar.inc(1);
         let mut draws = lock(&so_far);
@@ -556,8 +568,8 @@ fn run_nuts(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<(Sampl
             draws.chains[p.chain].values.extend(space.from_unbounded(z));
         }
         let mut r = lock(&r_hat);
-        if p.draw.is_some() && every.due() {
-            *r = Summary::max_r_hat(&draws);
+        if p.draw.is_some() {
+            every.run(|| *r = Summary::max_r_hat(&draws));
         }
         let mut d = lock(&divergences);
         d[p.chain] = p.divergences;
@@ -589,21 +601,16 @@ fn run_dezs(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<Option
     let bar = bar(run.iterations, "generations");
     bar.set_position(sampler.state().iteration());
     let (names, space) = (problem.names(), problem.space());
-    // The running R-hat ranks every draw so far: computed only for a visible bar, and at most
-    // once a second or, as the draws grow, once per 20 times its own cost (≤ 5 % of the run).
-    let (mut next, mut r_hat) = (std::time::Instant::now(), f64::NAN);
+    let (every, mut r_hat) = (Throttle::new(&bar), f64::NAN);
     let sampled = sampler
         .run(|p| {
             bar.set_position(p.iteration);
-            let start = std::time::Instant::now();
-            if !bar.is_hidden() && start >= next {
+            every.run(|| {
                 r_hat = p
                     .state
                     .draws(names.clone(), |z| space.from_unbounded(z))
                     .map_or(f64::NAN, |d| Summary::max_r_hat(&d));
-                let took = start.elapsed();
-                next = std::time::Instant::now() + (20 * took).max(std::time::Duration::from_secs(1));
-            }
+            });
             bar.set_message(format!("acceptance {:.3}, R-hat {}", p.acceptance_rate, shown(r_hat)));
         })
         .map_err(failure)?;

@@ -100,6 +100,19 @@ struct Borrowed<'a, P> {
     home: &'a Spares<P>,
 }
 
+impl<P> std::ops::Deref for Borrowed<'_, P> {
+    type Target = Inputs<P>;
+    fn deref(&self) -> &Inputs<P> {
+        self.copy.as_ref().expect("a borrowed copy until it is dropped")
+    }
+}
+
+impl<P> std::ops::DerefMut for Borrowed<'_, P> {
+    fn deref_mut(&mut self) -> &mut Inputs<P> {
+        self.copy.as_mut().expect("a borrowed copy until it is dropped")
+    }
+}
+
 impl<P> Drop for Borrowed<'_, P> {
     fn drop(&mut self) {
         if let Some(copy) = self.copy.take() {
@@ -420,13 +433,7 @@ impl StandObjective {
         };
         points
             .par_chunks(P::N)
-            .map_init(
-                || spares.take(template),
-                |packed, c| {
-                    let copy = packed.copy.as_mut().expect("a borrowed copy until it is dropped");
-                    self.lane_values::<P>(copy, c, n)
-                },
-            )
+            .map_init(|| spares.take(template), |packed, c| self.lane_values::<P>(packed, c, n))
             .flatten_iter()
             .collect()
     }
