@@ -11,6 +11,9 @@
 //! `--kernel-only`: time `pow`/`exp`/`ln` alone (ns per lane, throughput over independent
 //! arguments and latency along a dependency chain) for glibc per lane and every vector variant the
 //! CPU has, then exit.
+//! `--sites shared,per-run`: `per-run` gives every run its own site and climate (latitude,
+//! soil water and every month's temperatures and rain shifted by a per-run amount), as `threepg
+//! run --sites` zipped to parameter sets runs them; rows of both, side by side.
 //! `--kernels`: the elementary-function kernels to compare ([`Kernel::Libm`]: C library per lane,
 //! bitwise the core loop; [`Kernel::Vector`]: the vector kernels, checked to 1e-12 relative).
 //! Reduced outputs: biom_stem in the last month of every run (alphaCx of each run scaled by a
@@ -171,6 +174,22 @@ fn main() {
         x.species[0].parameters.alphaCx *= 0.95 + 0.1 * ((i as f64 * 0.618034) % 1.0);
         x
     };
+    // the same runs, each at its own site: site values and climate shifted per run
+    let at_site = |i: usize| -> Inputs<f64> {
+        let mut x = runs(i);
+        let u = (i as f64 * 0.414214) % 1.0;
+        x.site.latitude += 2.0 * u - 1.0;
+        x.site.asw_max *= 0.9 + 0.2 * u;
+        let c = &mut x.climate;
+        for t in c.tmp_min.iter_mut().chain(c.tmp_max.iter_mut()).chain(c.tmp_ave.iter_mut()) {
+            *t += 2.0 * u - 1.0;
+        }
+        for p in &mut c.prcp {
+            *p *= 0.8 + 0.4 * u;
+        }
+        x
+    };
+    let sites: Vec<&str> = arg(&args, "--sites").map(|s| s.leak().split(',').collect()).unwrap_or(vec!["shared"]);
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
     println!("widest vector variant on this CPU: {:?}", kernels::detected());
     println!(
@@ -202,29 +221,44 @@ fn main() {
     }
     row("core-loop f64 (reduced)", 1, n0, t.elapsed().as_secs_f64());
 
+    let site_check: Vec<f64> = (0..n0)
+        .map(|i| {
+            let mut o = Last(0.0);
+            threepg_core::run(&at_site(i), &RunOptions::default(), &mut o);
+            o.0
+        })
+        .collect();
     for &n in &runs_list {
         for &threads in &threads_list {
             for &lanes in &lanes_list {
                 for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
-                    let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, isa, ..Default::default() };
-                    let (mut out, mut secs) = (None, f64::INFINITY);
-                    for _ in 0..repeat {
-                        let t = Instant::now();
-                        out = Some(run_reduced(n, &runs, &cells, &opts).unwrap());
-                        secs = secs.min(t.elapsed().as_secs_f64());
-                    }
-                    let out = out.unwrap();
-                    row(&format!("batch {lanes:?} {}(reduced)", label(kernel, isa)), threads, n, secs);
-                    for (r, &want) in check.iter().enumerate().take(n) {
-                        let got = out.get(r, 0).unwrap();
-                        match kernel {
-                            Kernel::Libm => {
-                                assert_eq!(got.to_bits(), want.to_bits(), "batch differs from the core loop")
+                    for &site in &sites {
+                        let (these, check): (&(dyn Fn(usize) -> Inputs<f64> + Sync), _) = match site {
+                            "shared" => (&runs, &check),
+                            "per-run" => (&at_site, &site_check),
+                            s => panic!("sites: shared or per-run, not {s}"),
+                        };
+                        let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, isa, ..Default::default() };
+                        let (mut out, mut secs) = (None, f64::INFINITY);
+                        for _ in 0..repeat {
+                            let t = Instant::now();
+                            out = Some(run_reduced(n, these, &cells, &opts).unwrap());
+                            secs = secs.min(t.elapsed().as_secs_f64());
+                        }
+                        let out = out.unwrap();
+                        let sites = if site == "shared" { String::new() } else { format!("{site} sites ") };
+                        row(&format!("batch {lanes:?} {}{sites}(reduced)", label(kernel, isa)), threads, n, secs);
+                        for (r, &want) in check.iter().enumerate().take(n) {
+                            let got = out.get(r, 0).unwrap();
+                            match kernel {
+                                Kernel::Libm => {
+                                    assert_eq!(got.to_bits(), want.to_bits(), "batch differs from the core loop")
+                                }
+                                Kernel::Vector => assert!(
+                                    (got - want).abs() <= 1e-12 * got.abs().max(want.abs()) + 1e-12,
+                                    "run {r}: {got} vs {want}"
+                                ),
                             }
-                            Kernel::Vector => assert!(
-                                (got - want).abs() <= 1e-12 * got.abs().max(want.abs()) + 1e-12,
-                                "run {r}: {got} vs {want}"
-                            ),
                         }
                     }
                 }

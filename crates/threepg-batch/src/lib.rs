@@ -383,8 +383,9 @@ fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs
 /// every lane type, not again for every caller's closure.
 pub type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
 
-/// Runs `f` on the threads of `opts` (checking its instruction-set variant first).
-fn in_pool<T: Send>(opts: &BatchOptions, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
+/// Runs `f` on the threads of `opts` (checking its instruction-set variant first): rayon's
+/// parallel iterators in `f` use `opts.threads` threads (0: rayon's global pool).
+pub fn in_pool<T: Send>(opts: &BatchOptions, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
     if let Some(v) = opts.isa {
         kernels::check(v)?;
     }

@@ -56,6 +56,20 @@ pub fn incompatibility(a: &Inputs<f64>, b: &Inputs<f64>) -> Option<String> {
     None
 }
 
+/// The runs `0..n` (`run(i)`) in groups that can share lanes ([`incompatibility`]): each group
+/// in increasing order, the groups in order of their first run.
+pub fn compatible_groups<'a>(n: usize, run: impl Fn(usize) -> &'a Inputs<f64>) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for i in 0..n {
+        let r = run(i);
+        match groups.iter_mut().find(|g| incompatibility(run(g[0]), r).is_none()) {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    groups
+}
+
 /// The inputs of `runs.len() == P::N` runs as one lane-wise input (lane `i` = `runs[i]`).
 /// `first` is the index of `runs[0]` in the batch (for error messages).
 pub fn pack<P: Pack>(runs: &[Inputs<f64>], first: usize) -> Result<Inputs<P>, BatchError> {

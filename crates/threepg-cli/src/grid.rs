@@ -130,7 +130,7 @@ pub struct GridArgs {
     threads: usize,
 }
 
-fn parse_months(text: &str) -> Result<Vec<Month>, Failure> {
+pub(crate) fn parse_months(text: &str) -> Result<Vec<Month>, Failure> {
     text.split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -164,7 +164,7 @@ fn parse_quantiles(text: &str) -> Result<Vec<f64>, Failure> {
         .collect()
 }
 
-fn grid_error(e: threepg_grid::GridError) -> Failure {
+pub(crate) fn grid_error(e: threepg_grid::GridError) -> Failure {
     match e {
         threepg_grid::GridError::Input(m) => Failure::input(m),
         threepg_grid::GridError::Device(e @ threepg_gpu::GpuError::NoDevice(_)) => {
@@ -335,7 +335,14 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         bar.message(format!("{:.0} runs/s", p.runs_done as f64 / started.elapsed().as_secs_f64().max(1e-9)));
     };
     let kernel = kernel_target(args.device, args.precision, args.math)?;
-    let options = GridOptions { batch, block: args.block, cells: slice, progress: Some(&progress), kernel };
+    let options = GridOptions {
+        batch,
+        block: args.block,
+        cells: slice,
+        progress: Some(&progress),
+        kernel,
+        ..GridOptions::default()
+    };
     let netcdf = args.output.as_deref().is_some_and(|p| p.extension().is_some_and(|e| e == "nc"));
     let mut run = |sink: &mut dyn GridSink| -> Result<threepg_grid::Report, Failure> {
         let mut sinks: Vec<&mut dyn GridSink> = vec![sink];

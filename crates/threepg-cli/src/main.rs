@@ -18,6 +18,7 @@ mod predict;
 mod select;
 mod sensitivity;
 mod sensitivity_plot;
+mod sites;
 
 use batch::{Device, Math, Precision};
 use clap::{Args, Parser, Subcommand};
@@ -67,8 +68,11 @@ enum Command {
   threepg run --example --output example.csv --plot example.png
   threepg run my_stand/ --settings light_model=2,transp_model=2,phys_model=2 --output out.csv
   threepg run stand.xlsx --variables biom_stem,dbh --every year --format wide
+  threepg run my_stand/ --parameter-sets sets.csv --variables biom_stem -o runs.csv
+  threepg run my_stand/ --sites sites.csv --parameter-sets sets.csv --variables biom_stem,dbh -o runs.csv
+  threepg run my_stand/ --sites sites.csv --climate climate_by_site.csv --variables biom_stem -o runs.csv
 
-{INPUT_HELP}"))]
+{INPUT_HELP}"), group(clap::ArgGroup::new("many").multiple(true)))]
     Run {
         #[command(flatten)]
         input: InputArgs,
@@ -81,33 +85,52 @@ enum Command {
         #[arg(long, value_enum)]
         format: Option<Format>,
         /// Also draw the chosen variables (or a default set) to this .png or .svg file.
-        #[arg(long, value_name = "FILE", conflicts_with = "parameter_sets")]
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["parameter_sets", "sites"])]
         plot: Option<PathBuf>,
         /// Run once per parameter set: a CSV with a `run` id column, optionally `species`, and
         /// one column per parameter (r3PG names; `name:SPECIES` for one species). Writes
         /// `run,species,variable,date,value` for the chosen variables at the --at months.
-        #[arg(long, value_name = "SETS.csv")]
+        #[arg(long, value_name = "SETS.csv", group = "many")]
         parameter_sets: Option<PathBuf>,
-        /// With --parameter-sets: the months to keep, `last`, `first` or YYYY-MM, comma-separated.
-        #[arg(long, value_name = "last|YYYY-MM,...", default_value = "last", requires = "parameter_sets")]
+        /// Run at many sites: a CSV (or .parquet) table with a `site` id column, optionally
+        /// `climate` (the site's climate file, laid out as a stand's climate.csv, relative to
+        /// this table's folder), and any of latitude, altitude, soil_class, asw_i, asw_min,
+        /// asw_max, fertility, stems_n, biom_stem, biom_root, biom_foliage (each overrides the
+        /// stand's). With --parameter-sets, see --pairing. Writes
+        /// `site,[run,]species,variable,date,value`.
+        #[arg(long, value_name = "SITES.csv", group = "many")]
+        sites: Option<PathBuf>,
+        /// With --sites: the sites' monthly climate as one long table `site,year,month,tmp_min,
+        /// tmp_max,prcp,srad,frost_days` (optionally tmp_ave, vpd_day, co2, d13catm); without it
+        /// (and without a `climate` column) every site takes the stand's climate.csv.
+        #[arg(long, value_name = "CLIMATE.csv", requires = "sites")]
+        climate: Option<PathBuf>,
+        /// With --sites and --parameter-sets: `cross` runs every site at every parameter set
+        /// (sites × sets runs, site by site); `zip` runs site i at parameter set i (as many sets
+        /// as sites).
+        #[arg(long, value_enum, default_value = "cross", requires = "sites")]
+        pairing: sites::Pairs,
+        /// With --parameter-sets or --sites: the months to keep, `last`, `first` or YYYY-MM,
+        /// comma-separated.
+        #[arg(long, value_name = "last|YYYY-MM,...", default_value = "last", requires = "many")]
         at: String,
-        /// With --parameter-sets: `exact` computes every run bit for bit as r3PG (the C
+        /// With --parameter-sets or --sites: `exact` computes every run bit for bit as r3PG (the C
         /// library's exp/log/pow, on the CPU's widest SIMD lanes where threepg's vector
         /// exp/log/pow give its bits: glibc on x86-64 with AVX2 + FMA); `fast` uses the vector
         /// exp/log/pow in any case (the same bits there, within 1e-12 of exact elsewhere).
-        #[arg(long, value_enum, default_value = "exact", requires = "parameter_sets")]
+        #[arg(long, value_enum, default_value = "exact", requires = "many")]
         math: Math,
-        /// With --parameter-sets: where the runs are computed. `cpu`: the batch engine (SIMD
+        /// With --parameter-sets or --sites: where the runs are computed. `cpu`: the batch engine (SIMD
         /// lanes on every core); `cuda`: the first NVIDIA GPU, the model traced and compiled
         /// into a kernel at run time (needs the CUDA driver and NVRTC 12; within 1e-9 of
         /// exact); `cpu-kernel`: that same generated kernel compiled for this CPU by the C
         /// compiler (bit for bit exact; the GPU path checked without a GPU).
-        #[arg(long, value_enum, default_value = "cpu", requires = "parameter_sets")]
+        #[arg(long, value_enum, default_value = "cpu", requires = "many")]
         device: Device,
         /// With --device cuda or cpu-kernel: the generated kernel's numbers, `double` (the
         /// default) or `single` (float32: faster on GPUs, its error against double in
         /// docs/gpu.md).
-        #[arg(long, value_enum, default_value = "double", requires = "parameter_sets")]
+        #[arg(long, value_enum, default_value = "double", requires = "many")]
         precision: Precision,
         #[command(flatten)]
         plot_args: PlotArgs,
@@ -456,60 +479,57 @@ fn execute(command: &Command) -> Result<(), Failure> {
             format,
             plot: _,
             plot_args,
-            parameter_sets: Some(sets),
+            parameter_sets,
+            sites,
+            climate,
+            pairing,
             at,
             math,
             device,
             precision,
-        } => {
+        } if parameter_sets.is_some() || sites.is_some() => {
+            let option = if sites.is_some() { "--sites" } else { "--parameter-sets" };
             let sel = Selection::parse(selection.variables.as_deref(), selection.groups.as_deref(), None, None)
                 .map_err(Failure::input)?;
             if selection.variables.is_none() && selection.groups.is_none() {
-                return Err(Failure::input(
-                    "--parameter-sets: choose the outputs to keep with --variables or --groups",
-                ));
+                return Err(Failure::input(format!(
+                    "{option}: choose the outputs to keep with --variables or --groups"
+                )));
             }
             if selection.every.is_some() || selection.months.is_some() {
-                return Err(Failure::input("--parameter-sets keeps the months of --at (last, first or YYYY-MM,...); --every and --months apply to single runs"));
+                return Err(Failure::input(format!("{option} keeps the months of --at (last, first or YYYY-MM,...); --every and --months apply to single runs")));
             }
             if plot_args.observations.is_some() {
-                return Err(Failure::input("--observations is for plots and gradients, not for --parameter-sets"));
+                return Err(Failure::input(format!("--observations is for plots and gradients, not for {option}")));
             }
             let path = file_output(output);
             let format = Format::for_path(*format, path).map_err(Failure::input)?;
             if format == Format::Wide {
-                return Err(Failure::input("--parameter-sets writes the long table run,species,variable,date,value (CSV or Parquet); --format wide applies to single runs"));
+                return Err(Failure::input(format!("{option} writes a long table ending in species,variable,date,value (CSV or Parquet); --format wide applies to single runs")));
             }
             let options = input.run_options()?;
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
-            let inputs = load(input)?;
-            batch::run_sets(
-                &inputs,
-                sets,
-                &sel.variables,
-                at,
-                options,
-                (*math, *device, *precision),
-                &outs,
-                table,
-                format,
-            )?;
+            let engine = (*math, *device, *precision);
+            match (sites, parameter_sets) {
+                (Some(sites), sets) => {
+                    let what = sites::SiteInputs {
+                        sites,
+                        climate: climate.as_deref(),
+                        sets: sets.as_deref(),
+                        pairing: *pairing,
+                    };
+                    sites::run_sites(input, &what, &sel.variables, at, options, engine, &outs, table, format)?
+                }
+                (None, Some(sets)) => {
+                    let inputs = load(input)?;
+                    batch::run_sets(&inputs, sets, &sel.variables, at, options, engine, &outs, table, format)?
+                }
+                (None, None) => unreachable!("the guard asks for one"),
+            }
             outs.commit()
         }
-        Command::Run {
-            input,
-            selection,
-            output,
-            format,
-            plot,
-            plot_args,
-            parameter_sets: None,
-            at: _,
-            math: _,
-            device: _,
-            precision: _,
-        } => {
+        Command::Run { input, selection, output, format, plot, plot_args, .. } => {
             let sel = Selection::parse(
                 selection.variables.as_deref(),
                 selection.groups.as_deref(),

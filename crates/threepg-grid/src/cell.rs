@@ -33,6 +33,10 @@ pub struct CellData {
     pub species: Vec<f64>,
     /// Monthly climate, one series per variable, from [`Grid::months`]' first month.
     pub climate: Vec<Vec<f64>>,
+    /// A climate table of the cell's own, laid out as a stand's `climate.csv` (a table of
+    /// sites' `climate` column), prepared as `threepg run` prepares that file; used where the
+    /// grid has no per-cell series ([`Grid::months`] is `None`).
+    pub climate_table: Option<Table>,
 }
 
 /// The stand that every cell starts from: r3PG's tables (the climate table may be empty when
@@ -84,10 +88,68 @@ impl Stand {
         Ok(Stand { tables, settings, prepare: PrepareOptions::default() })
     }
 
+    /// The built-in example stand (threepg-core's `example`, as `threepg run --example` runs
+    /// it) as tables.
+    pub fn example() -> Stand {
+        let example = threepg_io::example_tables();
+        let table = |name: &str| -> Option<Table> {
+            example
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(n, text)| Table::from_csv(*n, text).expect("the example's tables read"))
+        };
+        let required = |name: &str| table(name).expect("the example has the table");
+        let tables = Tables {
+            site: required("site.csv"),
+            species: required("species.csv"),
+            climate: required("climate.csv"),
+            thinning: table("thinning.csv"),
+            parameters: table("parameters.csv"),
+            size_dist: table("size_dist.csv"),
+        };
+        let settings = threepg_io::read_settings(&required("settings.csv")).expect("the example's settings read");
+        Stand { tables, settings, prepare: PrepareOptions::default() }
+    }
+
     /// The stand's tables with cell `k`'s values written in, prepared; `Err` names the cell.
-    /// The warnings of the preparation come back with the inputs.
+    /// The warnings of the preparation come back with the inputs. (For many cells,
+    /// [`Stand::prepared`] prepares the stand's climate once.)
     pub fn cell(&self, grid: &Grid, k: usize, data: &CellData) -> Result<(Inputs<f64>, Vec<String>), GridError> {
-        let mut tables = self.tables.clone();
+        self.prepared().cell(grid, k, data)
+    }
+
+    /// The stand ready for many cells: its climate table prepared once (when the first cell
+    /// that takes it comes), for the cells that take it.
+    pub fn prepared(&self) -> PreparedStand<'_> {
+        PreparedStand { stand: self, climate: std::sync::OnceLock::new() }
+    }
+}
+
+/// A [`Stand`] whose climate table is prepared once, for preparing many cells.
+#[derive(Debug, Clone)]
+pub struct PreparedStand<'a> {
+    stand: &'a Stand,
+    /// The stand's climate, prepared (or why it cannot be), once a cell takes it.
+    climate: std::sync::OnceLock<Result<threepg_io::SharedClimate, String>>,
+}
+
+impl PreparedStand<'_> {
+    /// The stand's tables with cell `k`'s values written in, prepared as `threepg run` prepares
+    /// a folder (bit for bit: the stand's climate is the same table under the same settings for
+    /// every cell that takes it); `Err` names the cell. The warnings of the preparation come
+    /// back with the inputs.
+    pub fn cell(&self, grid: &Grid, k: usize, data: &CellData) -> Result<(Inputs<f64>, Vec<String>), GridError> {
+        let stand = self.stand;
+        let own = |t: &Table| Table { source: t.source.clone(), headers: t.headers.clone(), rows: Vec::new() };
+        let mut tables = Tables {
+            site: stand.tables.site.clone(),
+            species: stand.tables.species.clone(),
+            // filled below where the cell has a climate of its own
+            climate: own(&stand.tables.climate),
+            thinning: stand.tables.thinning.clone(),
+            parameters: stand.tables.parameters.clone(),
+            size_dist: stand.tables.size_dist.clone(),
+        };
         for (name, &v) in grid.site.iter().zip(&data.site) {
             set(&mut tables.site, name, 0, v);
         }
@@ -96,17 +158,29 @@ impl Stand {
                 set(&mut tables.species, name, row, v);
             }
         }
-        if let Some((first, n)) = grid.months {
+        let in_cell = |e: threepg_io::InputError| GridError::Input(format!("{}: {e}", grid.describe(k)));
+        let prepared = if let Some((first, n)) = grid.months {
             tables.climate = climate_table(grid, k, first, n, data)?;
-        } else if tables.climate.headers.is_empty() {
+            threepg_io::prepare_with(&tables, stand.settings, stand.prepare).map_err(in_cell)?
+        } else if let Some(t) = &data.climate_table {
+            let climate = threepg_io::prepare_shared_climate(&tables.site, t, stand.settings).map_err(in_cell)?;
+            threepg_io::prepare_with_climate(&tables, &climate, stand.settings, stand.prepare).map_err(in_cell)?
+        } else if !stand.tables.climate.headers.is_empty() {
+            // cells cannot change the months (`from`, `to`) or the settings: the stand's climate
+            // prepared once is the one each cell's tables would give
+            let climate = self.climate.get_or_init(|| {
+                threepg_io::prepare_shared_climate(&tables.site, &stand.tables.climate, stand.settings)
+                    .map_err(|e| e.to_string())
+            });
+            let climate = climate.as_ref().map_err(|e| GridError::Input(format!("{}: {e}", grid.describe(k))))?;
+            threepg_io::prepare_with_climate(&tables, climate, stand.settings, stand.prepare).map_err(in_cell)?
+        } else {
             return Err(GridError::Input(format!(
                 "the grid gives no climate, and the stand has no climate table ({}): give the climate per cell, \
                  or one climate.csv for every cell",
-                tables.climate.source
+                stand.tables.climate.source
             )));
-        }
-        let prepared = threepg_io::prepare_with(&tables, self.settings, self.prepare)
-            .map_err(|e| GridError::Input(format!("{}: {e}", grid.describe(k))))?;
+        };
         Ok((prepared.inputs, prepared.warnings))
     }
 }

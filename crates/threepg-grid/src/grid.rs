@@ -68,6 +68,8 @@ pub enum Layout {
         ids: Vec<String>,
         /// Per-cell x and y, if the input has them.
         xy: Option<(Coord, Coord)>,
+        /// What the input calls its entries, in messages: `cell`, or `site` (a table of sites).
+        noun: &'static str,
     },
 }
 
@@ -118,7 +120,15 @@ impl Grid {
                     threepg_io::Num(x.values[col])
                 )
             }
-            Layout::List { ids, .. } => format!("cell `{}`", ids[k]),
+            Layout::List { ids, noun, .. } => format!("{noun} `{}`", ids[k]),
+        }
+    }
+
+    /// What messages call the cells: `cell`, or `site` for a table of sites.
+    pub fn noun(&self) -> &'static str {
+        match &self.layout {
+            Layout::List { noun, .. } => noun,
+            Layout::Regular { .. } => "cell",
         }
     }
 

@@ -34,10 +34,10 @@ pub mod source;
 mod stats;
 pub mod synthetic;
 
-pub use cell::{CellData, Stand, CLIMATE_OPTIONAL, CLIMATE_REQUIRED, SITE_VALUES, SPECIES_VALUES};
+pub use cell::{CellData, PreparedStand, Stand, CLIMATE_OPTIONAL, CLIMATE_REQUIRED, SITE_VALUES, SPECIES_VALUES};
 pub use draws::DrawSet;
 pub use grid::{parse_cells, Attr, Coord, Crs, Grid, Layout};
-pub use runner::{run, GridOptions, GridProgress, Report};
+pub use runner::{run, GridOptions, GridProgress, Pairing, Report};
 pub use sink::{GridSink, OutputLayout};
 pub use source::GridSource;
 pub use stats::{CellStats, Request};

@@ -7,9 +7,10 @@ use crate::sink::{GridSink, OutputLayout};
 use crate::source::GridSource;
 use crate::stats::{reduce, CellStats, Request};
 use crate::{CellData, GridError};
+use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::Mutex;
-use threepg_batch::{pack::incompatibility, run_reduced, BatchOptions, Kernel, Month};
+use threepg_batch::{pack::compatible_groups, run_reduced, BatchOptions, Kernel, Month};
 use threepg_core::{Inputs, YearMonth};
 
 /// How to run a grid.
@@ -29,12 +30,32 @@ pub struct GridOptions<'a> {
     /// the CPU) in a precision, instead of the batch engine; one kernel per kind of cell (soil
     /// class), made when the first such cell comes.
     pub kernel: Option<(threepg_gpu::Device, threepg_gpu::Precision)>,
+    /// Which draws each cell runs: all of them, or its own.
+    pub pairing: Pairing,
 }
 
 impl Default for GridOptions<'_> {
     fn default() -> Self {
-        GridOptions { batch: BatchOptions::default(), block: 256, cells: None, progress: None, kernel: None }
+        GridOptions {
+            batch: BatchOptions::default(),
+            block: 256,
+            cells: None,
+            progress: None,
+            kernel: None,
+            pairing: Pairing::Cross,
+        }
     }
+}
+
+/// Which draws a cell runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pairing {
+    /// Every cell at every draw (`cells × draws` runs).
+    #[default]
+    Cross,
+    /// Cell `k` at draw `k` alone (as many draws as the grid has cells; one run per cell). Its
+    /// one draw is kept as the draw `paired`.
+    Zip,
 }
 
 /// Progress of a grid run.
@@ -61,35 +82,40 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// Warnings of the cells' preparation: the first few in full (each names its cell), then how
-/// many more.
+/// Warnings of the cells' preparation: the first few distinct texts in full (a text that every
+/// cell gives, about the stand's own tables, once with its count of cells), then how many more.
 #[derive(Default)]
 struct Warnings {
-    shown: Vec<String>,
+    shown: Vec<(String, usize)>,
     more: usize,
     cells: usize,
 }
 
-/// Warnings given in full.
+/// Distinct warnings given in full.
 const SHOWN_WARNINGS: usize = 5;
 
 impl Warnings {
     fn add(&mut self, texts: Vec<String>) {
         self.cells += usize::from(!texts.is_empty());
         for t in texts {
-            if self.shown.len() < SHOWN_WARNINGS {
-                self.shown.push(t);
+            if let Some((_, n)) = self.shown.iter_mut().find(|(s, _)| *s == t) {
+                *n += 1;
+            } else if self.shown.len() < SHOWN_WARNINGS {
+                self.shown.push((t, 1));
             } else {
                 self.more += 1;
             }
         }
     }
 
-    fn lines(mut self) -> Vec<String> {
+    /// The lines to show, counting in `noun`s (`cell`, `site`).
+    fn lines(self, noun: &str) -> Vec<String> {
+        let mut out: Vec<String> =
+            self.shown.into_iter().map(|(t, n)| if n > 1 { format!("{t} ({n} {noun}s)") } else { t }).collect();
         if self.more > 0 {
-            self.shown.push(format!("... and {} more warnings ({} cells gave warnings)", self.more, self.cells));
+            out.push(format!("... and {} more warnings ({} {noun}s gave warnings)", self.more, self.cells));
         }
-        self.shown
+        out
     }
 }
 
@@ -138,11 +164,19 @@ pub fn run(
         return Err(GridError::Input("--draws: no draws".into()));
     }
     let n_cells = source.grid().n_cells();
+    if options.pairing == Pairing::Zip && draws.len() != n_cells {
+        return Err(GridError::Input(format!(
+            "paired one to one, {n_cells} {}s need as many draws, not {}",
+            source.grid().noun(),
+            draws.len()
+        )));
+    }
     let range = options.cells.clone().unwrap_or(0..n_cells);
     if range.end > n_cells || range.start >= range.end {
         return Err(GridError::Input(format!("cells {}:{} of a grid of {n_cells} cells", range.start, range.end)));
     }
     let block = options.block.max(1);
+    let stand = stand.prepared();
     let blocks: Vec<Range<usize>> =
         (range.start..range.end).step_by(block).map(|s| s..(s + block).min(range.end)).collect();
 
@@ -166,12 +200,23 @@ pub fn run(
     let resolved = draws.resolve(&base)?;
     let months = output_months(request, &base)?;
     let wanted = request.cells(&base);
-    let n_draws = draws.len();
+    // the draws run per cell, and the draw of a cell's d-th run
+    let n_draws = match options.pairing {
+        Pairing::Cross => draws.len(),
+        Pairing::Zip => 1,
+    };
+    let draw_of = |cell: usize, d: usize| match options.pairing {
+        Pairing::Cross => d,
+        Pairing::Zip => cell,
+    };
     let mut layout = OutputLayout::new(source.grid(), range.clone(), request, months);
     layout.species = base.species.iter().map(|s| s.name.clone()).collect();
     layout.n_draws = n_draws;
     if request.every_draw {
-        layout.draws = (0..n_draws).map(|k| draws.id(k)).collect();
+        layout.draws = match options.pairing {
+            Pairing::Cross => (0..n_draws).map(|k| draws.id(k)).collect(),
+            Pairing::Zip => vec!["paired".into()],
+        };
     }
     layout.metadata = metadata(options, n_draws, &range);
     sink.begin(&layout)?;
@@ -198,23 +243,31 @@ pub fn run(
             _ => source.read(cells.clone())?,
         };
         let grid = source.grid();
+        // the cells' stands, prepared on the threads; the warnings and the first error in cell order
+        let prepared: Vec<Option<Result<Prepared, GridError>>> =
+            threepg_batch::in_pool(&options.batch, || {
+                data.par_iter()
+                    .enumerate()
+                    .map(|(i, d)| d.as_ref().map(|d| stand.cell(grid, cells.start + i, d)))
+                    .collect()
+            })?;
         let mut inputs: Vec<Option<Inputs<f64>>> = Vec::with_capacity(data.len());
-        for (i, d) in data.iter().enumerate() {
-            inputs.push(match d {
-                Some(d) => {
-                    let k = cells.start + i;
-                    let (cell, w) = stand.cell(grid, k, d)?;
+        for p in prepared {
+            inputs.push(match p.transpose()? {
+                Some((cell, w)) => {
                     warnings.add(w);
                     Some(cell)
                 }
                 None => None,
             });
         }
-        let stats = run_block(&inputs, &resolved, request, &wanted, n_draws, options, &mut kernels, |runs_done| {
-            if let Some(p) = options.progress {
-                p(GridProgress { cells_done, cells: total, runs_done: report.runs + runs_done });
-            }
-        })?;
+        let draw = |c: usize, d: usize| draw_of(cells.start + c, d);
+        let stats =
+            run_block(&inputs, (&resolved, &draw), request, &wanted, n_draws, options, &mut kernels, |runs_done| {
+                if let Some(p) = options.progress {
+                    p(GridProgress { cells_done, cells: total, runs_done: report.runs + runs_done });
+                }
+            })?;
         let with_data = inputs.iter().filter(|i| i.is_some()).count();
         report.cells += with_data;
         report.skipped += inputs.len() - with_data;
@@ -226,9 +279,12 @@ pub fn run(
         }
     }
     sink.finish()?;
-    report.warnings = warnings.lines();
+    report.warnings = warnings.lines(source.grid().noun());
     Ok(report)
 }
+
+/// A cell's inputs and the warnings of their preparation.
+type Prepared = (Inputs<f64>, Vec<String>);
 
 /// The run's description for the outputs' metadata.
 fn metadata(options: &GridOptions, n_draws: usize, range: &Range<usize>) -> Vec<(String, String)> {
@@ -258,14 +314,15 @@ fn metadata(options: &GridOptions, n_draws: usize, range: &Range<usize>) -> Vec<
     out
 }
 
-/// Runs the cells of one block (those with inputs) at every draw, in groups of cells that can
-/// share lanes (the same soil class), and reduces each cell. With `options.kernel`, a group
+/// Runs the cells of one block (those with inputs) at their `n_draws` draws (`draw(c, d)`: the
+/// draw of the block's cell `c`'s `d`-th run), in groups of cells that can share lanes (the
+/// same soil class), and reduces each cell. With `options.kernel`, a group
 /// runs on the kernel of `kernels` made for its kind of cell (made and kept there if none fits).
 // One argument per part of a grid run that a block needs.
 #[allow(clippy::too_many_arguments)]
 fn run_block(
     inputs: &[Option<Inputs<f64>>],
-    resolved: &Resolved,
+    (resolved, draw): (&Resolved, &(dyn Fn(usize, usize) -> usize + Sync)),
     request: &Request,
     wanted: &[threepg_batch::Cell],
     n_draws: usize,
@@ -273,16 +330,12 @@ fn run_block(
     kernels: &mut Vec<threepg_gpu::Kernel>,
     progress: impl Fn(usize) + Sync,
 ) -> Result<Vec<Option<CellStats>>, GridError> {
-    // groups of compatible cells, in order of their first cell
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    for (i, cell) in inputs.iter().enumerate() {
-        let Some(cell) = cell else { continue };
-        let fits = |g: &Vec<usize>| inputs[g[0]].as_ref().is_some_and(|r| incompatibility(r, cell).is_none());
-        match groups.iter_mut().find(|g| fits(g)) {
-            Some(g) => g.push(i),
-            None => groups.push(vec![i]),
-        }
-    }
+    let with_data: Vec<usize> = (0..inputs.len()).filter(|&i| inputs[i].is_some()).collect();
+    let groups: Vec<Vec<usize>> =
+        compatible_groups(with_data.len(), |i| inputs[with_data[i]].as_ref().expect("a cell with inputs"))
+            .into_iter()
+            .map(|g| g.into_iter().map(|i| with_data[i]).collect())
+            .collect();
     let mut out: Vec<Option<CellStats>> = vec![None; inputs.len()];
     let mut done = 0;
     for group in groups {
@@ -290,7 +343,7 @@ fn run_block(
         let cell_of = |i: usize| inputs[group[i / n_draws]].as_ref().expect("grouped cells have inputs");
         let runs = |i: usize| {
             let cell = cell_of(i);
-            resolved.apply(cell, i % n_draws).unwrap_or_else(|e| {
+            resolved.apply(cell, draw(group[i / n_draws], i % n_draws)).unwrap_or_else(|e| {
                 if let Ok(mut f) = failure.lock() {
                     f.get_or_insert(e);
                 }

@@ -245,7 +245,12 @@ impl Synthetic {
             climate[3].push(CLIMATE_NORMAL[4][m]);
             climate[4].push(threepg_core::constants::DAYS_IN_MONTH[m] / (1.0 + (tmin / 2.0).exp()));
         }
-        CellData { site: vec![latitude, alt, soil, asw_max, 0.0, asw_max], species: vec![fertility], climate }
+        CellData {
+            site: vec![latitude, alt, soil, asw_max, 0.0, asw_max],
+            species: vec![fertility],
+            climate,
+            climate_table: None,
+        }
     }
 }
 
@@ -261,13 +266,6 @@ impl GridSource for Synthetic {
 
 /// The stand of the synthetic grid (see the module documentation).
 pub fn stand() -> Stand {
-    let example: Vec<(&str, String)> = threepg_io::example_tables();
-    let table = |name: &str| -> Option<Table> {
-        example
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(n, text)| Table::from_csv(*n, text).expect("the example's tables read"))
-    };
     let name = threepg_core::example::species().name;
     let site = Table::from_csv(
         "site.csv (synthetic grid)",
@@ -281,12 +279,13 @@ pub fn stand() -> Stand {
         ),
     )
     .expect("valid table");
+    let example = Stand::example();
     let tables = Tables {
         site,
         species,
         climate: Table { source: "climate (per cell)".into(), headers: vec![], rows: vec![] },
         thinning: None,
-        parameters: table("parameters.csv"),
+        parameters: example.tables.parameters,
         size_dist: None,
     };
     Stand { tables, settings: threepg_core::Settings::default(), prepare: Default::default() }

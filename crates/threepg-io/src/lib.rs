@@ -68,10 +68,59 @@ pub fn prepare(tables: &Tables, settings: Settings) -> Result<Prepared, InputErr
 
 /// [`prepare`] with [`PrepareOptions`].
 pub fn prepare_with(tables: &Tables, settings: Settings, options: PrepareOptions) -> Result<Prepared, InputError> {
+    prepare_parts(tables, settings, options, None)
+}
+
+/// A climate table prepared once for the months `from ..= to` under some settings, to prepare
+/// many stands that share it ([`prepare_with_climate`]): a grid's cells or a table of sites
+/// that differ only in site and species values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SharedClimate {
+    from: threepg_core::YearMonth,
+    to: threepg_core::YearMonth,
+    settings: Settings,
+    climate: threepg_core::Climate<f64>,
+    warnings: Vec<String>,
+}
+
+/// Prepares the climate table `climate` for the months of the site table `site` under
+/// `settings`, as [`prepare_with`] prepares it.
+pub fn prepare_shared_climate(site: &Table, climate: &Table, settings: Settings) -> Result<SharedClimate, InputError> {
+    let mut ignored = Vec::new();
+    let (site, to) = site::prepare_site(site, &mut ignored)?;
+    let mut warnings = Vec::new();
+    let climate = climate::prepare_climate(climate, site.from, to, &settings, &mut warnings)?;
+    Ok(SharedClimate { from: site.from, to, settings, climate, warnings })
+}
+
+/// [`prepare_with`] with the climate taken from `climate` (`tables.climate` is not read) where it
+/// was prepared for the same months and settings, bit for bit what `prepare_with` gives with
+/// that climate table; else `tables.climate` is prepared.
+pub fn prepare_with_climate(
+    tables: &Tables,
+    climate: &SharedClimate,
+    settings: Settings,
+    options: PrepareOptions,
+) -> Result<Prepared, InputError> {
+    prepare_parts(tables, settings, options, Some(climate))
+}
+
+fn prepare_parts(
+    tables: &Tables,
+    settings: Settings,
+    options: PrepareOptions,
+    shared: Option<&SharedClimate>,
+) -> Result<Prepared, InputError> {
     let mut warnings = Vec::new();
     let (site, to) = site::prepare_site(&tables.site, &mut warnings)?;
     let mut species = species::prepare_species(&tables.species, to, &mut warnings)?;
-    let climate = climate::prepare_climate(&tables.climate, site.from, to, &settings, &mut warnings)?;
+    let climate = match shared {
+        Some(c) if (c.from, c.to, c.settings) == (site.from, to, settings) => {
+            warnings.extend(c.warnings.iter().cloned());
+            c.climate.clone()
+        }
+        _ => climate::prepare_climate(&tables.climate, site.from, to, &settings, &mut warnings)?,
+    };
     let names: Vec<String> = species.iter().map(|s| s.name.clone()).collect();
 
     if let Some(table) = &tables.thinning {

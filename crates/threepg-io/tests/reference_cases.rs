@@ -5,7 +5,7 @@ use threepg_testkit::shared;
 
 use std::path::{Path, PathBuf};
 use threepg_core::{Inputs, Settings, PARAMETERS, SIZE_DIST};
-use threepg_io::{prepare, read_csv, read_dir, Cell, Table};
+use threepg_io::{prepare, prepare_shared_climate, prepare_with_climate, read_csv, read_dir, Cell, Table};
 
 /// A number cell of a resolved table (empty = NA = NaN).
 fn number(cell: &Cell) -> f64 {
@@ -167,6 +167,14 @@ fn every_reference_case_prepares_to_its_resolved_inputs() {
                 failed.push(name);
             }
             Ok(p) => {
+                // the climate prepared once and shared gives the same inputs and warnings, with
+                // the stand's own climate table left out
+                let mut tables = read_dir(&case.join("inputs")).unwrap();
+                let shared = prepare_shared_climate(&tables.site, &tables.climate, settings).unwrap();
+                tables.climate.rows.clear();
+                let again = prepare_with_climate(&tables, &shared, settings, Default::default()).unwrap();
+                assert_eq!(format!("{:?}", again.inputs), format!("{:?}", p.inputs), "{name}");
+                assert_eq!(again.warnings, p.warnings, "{name}");
                 let diffs = compare(case, &p.inputs);
                 let c = &p.inputs.climate;
                 eprintln!(

@@ -78,7 +78,7 @@ impl GridSink for NetcdfSink {
                 put_coord(&mut f, y, &[y.name.as_str()])?;
                 put_coord(&mut f, x, &[x.name.as_str()])?;
             }
-            Layout::List { ids, xy } => {
+            Layout::List { ids, xy, .. } => {
                 f.add_dimension("cell", ids.len()).map_err(err)?;
                 let mut v = f.add_string_variable("cell", &["cell"]).map_err(err)?;
                 v.put_attribute("long_name", "cell id").map_err(err)?;

@@ -36,7 +36,7 @@ impl ArrayGrid {
         months: &[YearMonth],
     ) -> Result<ArrayGrid, GridError> {
         let mut grid = Grid {
-            layout: Layout::List { ids: (0..n).map(|k| k.to_string()).collect(), xy: None },
+            layout: Layout::List { ids: (0..n).map(|k| k.to_string()).collect(), xy: None, noun: "cell" },
             crs: None,
             site: Vec::new(),
             species: Vec::new(),
@@ -115,6 +115,7 @@ impl GridSource for ArrayGrid {
                     site: self.site.iter().map(|v| v[k]).collect(),
                     species: self.species.iter().map(|v| v[k]).collect(),
                     climate: self.climate.iter().map(|v| v[k * nt..(k + 1) * nt].to_vec()).collect(),
+                    climate_table: None,
                 };
                 checked(&self.grid, k, data)
             })

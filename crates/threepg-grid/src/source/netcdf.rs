@@ -338,7 +338,7 @@ impl NetcdfGrid {
                     Ok(None)
                 }
             };
-            Layout::List { ids, xy: pair("x", "y")?.or(pair("lon", "lat")?) }
+            Layout::List { ids, xy: pair("x", "y")?.or(pair("lon", "lat")?), noun: "cell" }
         };
         let crs = attr_text(&var(&first), "grid_mapping").and_then(|name| {
             let v = files.iter().find_map(|(_, f)| f.variable(&name))?;
@@ -430,6 +430,7 @@ impl GridSource for NetcdfGrid {
                     .iter()
                     .map(|(v, o, step)| (0..self.nt).map(|t| v[t * step + o + i]).collect())
                     .collect(),
+                climate_table: None,
             };
             let files = || self.files.iter().map(|(p, _)| p.display().to_string()).collect::<Vec<_>>().join(", ");
             out.push(checked(&self.grid, k, data).map_err(|e| GridError::Input(format!("{}: {e}", files())))?);

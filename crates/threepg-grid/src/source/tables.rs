@@ -1,17 +1,20 @@
-//! Grids as tables by cell (CSV, or Parquet for a `.parquet` file): a cell table (`cell`, optionally `x`, `y` and `mask`, and site
-//! and species values) and a long climate table (`cell, year, month` and the climate
-//! variables). Either may be left out: without the cell table the cells are those of the
-//! climate table, in order of first appearance; without the climate table every cell takes the
-//! stand's climate. Both are read whole (for grids of moderate size; NetCDF is read block by
-//! block).
+//! Grids as tables by cell (CSV, or Parquet for a `.parquet` file): a cell table (the id column
+//! `cell`, or `site` for a table of sites; optionally `x`, `y` and `mask`, site and species
+//! values, and `climate`: a climate file of the cell's own) and a long climate table (`cell,
+//! year, month` and the climate variables; `site` for `cell` as in the cell table). Either may
+//! be left out: without the cell table the cells are those of the climate table, in order of
+//! first appearance; without either climate every cell takes the stand's climate. Both tables
+//! are read whole (for grids of moderate size; NetCDF is read block by block); the climate
+//! files of a `climate` column are read block by block.
 
 use super::{checked, GridSource};
 use crate::cell::{CLIMATE_OPTIONAL, CLIMATE_REQUIRED, SITE_VALUES, SPECIES_VALUES};
 use crate::grid::{Coord, Grid, Layout};
 use crate::{CellData, GridError};
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::ops::Range;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use threepg_core::YearMonth;
 use threepg_io::{Cell, Table};
 
@@ -21,6 +24,32 @@ pub struct TableGrid {
     grid: Grid,
     /// Per cell: values, or `None` when masked or without climate rows.
     cells: Vec<Option<CellData>>,
+    /// Per cell: its climate file (the cell table's `climate` column), read when the cell is.
+    climate_files: Vec<Option<PathBuf>>,
+}
+
+/// What messages call a table of `key`s: `the cell table` or `the table of sites`.
+fn table_of(key: &str) -> &'static str {
+    if key == "site" {
+        "table of sites"
+    } else {
+        "cell table"
+    }
+}
+
+/// The id column of a table by cell: `cell`, or `site` for a table of sites.
+fn id_column(t: &Table, what: &str) -> Result<(usize, &'static str), GridError> {
+    match (t.column_index("cell"), t.column_index("site")) {
+        (Some(c), None) => Ok((c, "cell")),
+        (None, Some(c)) => Ok((c, "site")),
+        (Some(_), Some(_)) => {
+            Err(GridError::Input(format!("{}: give the id column `cell` or `site`, not both", t.source)))
+        }
+        (None, None) => Err(GridError::Input(format!(
+            "{}: the {what} needs an id column, `cell` (a grid's cells) or `site` (a table of sites)",
+            t.source
+        ))),
+    }
 }
 
 fn input(e: threepg_io::InputError) -> GridError {
@@ -95,7 +124,7 @@ fn number(table: &Table, row: usize, col: usize) -> Result<f64, GridError> {
 fn id(table: &Table, row: usize, col: usize) -> Result<String, GridError> {
     let text = table.rows[row].texts[col].trim().to_string();
     if text.is_empty() {
-        return Err(GridError::Input(format!("{}: the cell id is empty", at(table, row, col))));
+        return Err(GridError::Input(format!("{}: the id is empty", at(table, row, col))));
     }
     Ok(text)
 }
@@ -119,21 +148,23 @@ impl TableGrid {
         let mut species_values: Vec<Vec<f64>> = Vec::new();
         let mut masked: Vec<bool> = Vec::new();
         let mut xy: Option<(Vec<f64>, Vec<f64>)> = None;
+        let mut climate_files: Vec<Option<PathBuf>> = Vec::new();
+        let mut noun = "cell";
         if let Some(t) = cells {
             let col = |name: &str| t.column_index(name);
-            let id_col = col("cell").ok_or_else(|| {
-                GridError::Input(format!("{}: the cell table needs a column `cell` (the cell's id)", t.source))
-            })?;
+            let (id_col, key) = id_column(t, "cell table")?;
+            noun = key;
             for (c, h) in t.headers.iter().enumerate() {
-                let known = ["cell", "x", "y", "mask"].contains(&h.as_str())
+                let known = [key, "x", "y", "mask", "climate"].contains(&h.as_str())
                     || SITE_VALUES.contains(&h.as_str())
                     || SPECIES_VALUES.contains(&h.as_str());
                 if !known {
                     return Err(GridError::Input(format!(
-                        "{}, column {}: `{h}` is not a column of a cell table (cell, x, y, mask, the site values {} \
-                         or the species values {})",
+                        "{}, column {}: `{h}` is not a column of a {} ({key}, x, y, mask, climate, the site values \
+                         {} or the species values {})",
                         t.source,
                         c + 1,
+                        table_of(key),
                         SITE_VALUES.join(", "),
                         SPECIES_VALUES.join(", ")
                     )));
@@ -158,9 +189,24 @@ impl TableGrid {
                 let name = id(t, r, id_col)?;
                 if let Some(&first) = index.get(&name) {
                     return Err(GridError::Input(format!(
-                        "{}: cell `{name}` is given twice (rows {} and {})",
+                        "{}: {key} `{name}` is given twice (rows {} and {})",
                         t.source, t.rows[first].number, t.rows[r].number
                     )));
+                }
+                if let Some(c) = col("climate") {
+                    let file = t.rows[r].texts[c].trim();
+                    let path = (!file.is_empty()).then(|| {
+                        let folder = Path::new(&t.source).parent().unwrap_or(Path::new(""));
+                        folder.join(file)
+                    });
+                    if let Some(p) = path.as_ref().filter(|p| !p.is_file()) {
+                        return Err(GridError::Input(format!(
+                            "{}: the climate file {} is not there (a file, relative to the table's folder)",
+                            at(t, r, c),
+                            p.display()
+                        )));
+                    }
+                    climate_files.push(path);
                 }
                 index.insert(name.clone(), order.len());
                 order.push(name);
@@ -182,6 +228,13 @@ impl TableGrid {
                 xy = Some((xs, ys));
             }
         }
+        if climate.is_some() && climate_files.iter().any(Option::is_some) {
+            return Err(GridError::Input(format!(
+                "{}: the column `climate` names climate files, and a climate table by {noun} is given too: give \
+                 the climate one way",
+                cells.map(|t| t.source.as_str()).unwrap_or_default()
+            )));
+        }
         let (climate_names, months, series) = match climate {
             Some(t) => {
                 let (names, months, series) = read_climate(t, cells.is_some(), &mut order, &mut index)?;
@@ -195,7 +248,11 @@ impl TableGrid {
             masked = vec![false; order.len()];
         }
         let grid = Grid {
-            layout: Layout::List { ids: order.clone(), xy: xy.map(|(x, y)| (Coord::new("x", x), Coord::new("y", y))) },
+            layout: Layout::List {
+                ids: order.clone(),
+                xy: xy.map(|(x, y)| (Coord::new("x", x), Coord::new("y", y))),
+                noun,
+            },
             crs: None,
             site: site_names,
             species: species_names,
@@ -220,10 +277,23 @@ impl TableGrid {
                 site: std::mem::take(&mut site_values[k]),
                 species: std::mem::take(&mut species_values[k]),
                 climate,
+                climate_table: None,
             };
             out.push(if masked[k] { None } else { checked(&grid, k, data)? });
         }
-        Ok(TableGrid { grid, cells: out })
+        climate_files.resize(out.len(), None);
+        Ok(TableGrid { grid, cells: out, climate_files })
+    }
+
+    /// Whether cells have climate files of their own (the cell table's `climate` column; about
+    /// 0.4 MB each in memory while their block is run, for 47 years of months).
+    pub fn has_climate_files(&self) -> bool {
+        self.climate_files.iter().any(Option::is_some)
+    }
+
+    /// The cells without data (masked, NaN values, or no rows in the climate table).
+    pub fn without_data(&self) -> impl Iterator<Item = usize> + '_ {
+        self.cells.iter().enumerate().filter(|(_, c)| c.is_none()).map(|(k, _)| k)
     }
 }
 
@@ -245,12 +315,13 @@ fn read_climate(
         col(name)
             .ok_or_else(|| GridError::Input(format!("{}: the climate table by cell needs a column `{name}`", t.source)))
     };
-    let (id_col, year_col, month_col) = (need("cell")?, need("year")?, need("month")?);
+    let (id_col, key) = id_column(t, "climate table by cell")?;
+    let (year_col, month_col) = (need("year")?, need("month")?);
     for name in CLIMATE_REQUIRED {
         need(name)?;
     }
     for (c, h) in t.headers.iter().enumerate() {
-        if !["cell", "year", "month"].contains(&h.as_str())
+        if ![key, "year", "month"].contains(&h.as_str())
             && !CLIMATE_REQUIRED.contains(&h.as_str())
             && !CLIMATE_OPTIONAL.contains(&h.as_str())
         {
@@ -273,7 +344,11 @@ fn read_climate(
         let k = match index.get(&name) {
             Some(&k) => k,
             None if fixed => {
-                return Err(GridError::Input(format!("{}: cell `{name}` is not in the cell table", at(t, r, id_col))))
+                return Err(GridError::Input(format!(
+                    "{}: {key} `{name}` is not in the {}",
+                    at(t, r, id_col),
+                    table_of(key)
+                )))
             }
             None => {
                 index.insert(name.clone(), order.len());
@@ -296,7 +371,7 @@ fn read_climate(
                 let expected = first.plus(series[0].len() as i64);
                 if ym != expected {
                     return Err(GridError::Input(format!(
-                        "{}: cell `{}` has {ym} after {}: each cell's months must follow one another without gaps",
+                        "{}: {key} `{}` has {ym} after {}: each {key}'s months must follow one another without gaps",
                         at(t, r, year_col),
                         order[k],
                         expected.plus(-1)
@@ -319,8 +394,8 @@ fn read_climate(
                     None => axis = Some((first, n, k)),
                     Some((f0, n0, k0)) if (f0, n0) != (first, n) => {
                         return Err(GridError::Input(format!(
-                            "{}: cell `{}` has climate from {first} for {n} months, but cell `{}` from {f0} for {n0} \
-                             months (row {}): every cell needs the same months",
+                            "{}: {key} `{}` has climate from {first} for {n} months, but {key} `{}` from {f0} for {n0} \
+                             months (row {}): every {key} needs the same months",
                             t.source, order[k], order[k0], t.rows[row].number
                         )))
                     }
@@ -340,6 +415,23 @@ impl GridSource for TableGrid {
     }
 
     fn read(&mut self, cells: Range<usize>) -> Result<Vec<Option<CellData>>, GridError> {
-        Ok(self.cells[cells].to_vec())
+        let mut out = self.cells[cells.clone()].to_vec();
+        // the block's climate files, read in parallel; the first error in cell order
+        let read: Vec<Result<(), GridError>> = out
+            .par_iter_mut()
+            .zip(&self.climate_files[cells.clone()])
+            .enumerate()
+            .map(|(i, (data, file))| {
+                if let (Some(data), Some(file)) = (data, file) {
+                    let table = read_table(file).map_err(|e| {
+                        GridError::Input(format!("the climate file of {}: {e}", self.grid.describe(cells.start + i)))
+                    })?;
+                    data.climate_table = Some(table);
+                }
+                Ok(())
+            })
+            .collect();
+        read.into_iter().collect::<Result<(), _>>()?;
+        Ok(out)
     }
 }
