@@ -383,9 +383,34 @@ fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs
 /// every lane type, not again for every caller's closure.
 pub type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
 
+/// Lets glibc's `malloc` keep up to 64 MiB of freed memory at the top of each heap, once per
+/// process. A pass of 16 runs allocates and frees about 1.3 MB on its thread (the runs'
+/// inputs and their packed copy). glibc gives freed memory at the top of a heap back to the
+/// system once more than its trim threshold (128 KiB) is free there, unless an earlier large
+/// free has raised that threshold, so a batch could fault every page of every pass in again:
+/// 20,000 Solling runs of 20 sites made 180,000–360,000 page faults and ran 20–35 % slower
+/// than with the threshold raised (1,450 faults). Elsewhere (another C library) this does
+/// nothing.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            extern "C" {
+                fn mallopt(param: std::ffi::c_int, value: std::ffi::c_int) -> std::ffi::c_int;
+            }
+            /// glibc's `M_TRIM_THRESHOLD` (malloc.h).
+            const M_TRIM_THRESHOLD: std::ffi::c_int = -1;
+            // SAFETY: mallopt only sets a tuning parameter of the allocator
+            unsafe { mallopt(M_TRIM_THRESHOLD, 64 << 20) };
+        });
+    }
+}
+
 /// Runs `f` on the threads of `opts` (checking its instruction-set variant first): rayon's
 /// parallel iterators in `f` use `opts.threads` threads (0: rayon's global pool).
 pub fn in_pool<T: Send>(opts: &BatchOptions, f: impl FnOnce() -> T + Send) -> Result<T, BatchError> {
+    keep_freed_memory();
     if let Some(v) = opts.isa {
         kernels::check(v)?;
     }

@@ -138,17 +138,20 @@ pub fn run_sites(
         None => DrawSet::stand_parameters(),
     };
     let n_sites = source.grid().n_cells();
-    let pairing = match what.pairing {
-        Pairs::Cross => Pairing::Cross,
-        Pairs::Zip if draws.len() != n_sites => {
+    let pairing = match (what.pairing, what.sets) {
+        (Pairs::Cross, _) => Pairing::Cross,
+        (Pairs::Zip, None) => {
+            return Err(Failure::input("--pairing zip pairs each site with a parameter set: give --parameter-sets"))
+        }
+        (Pairs::Zip, Some(sets)) if draws.len() != n_sites => {
             return Err(Failure::input(format!(
                 "--pairing zip runs site i at parameter set i: {} has {n_sites} sites, {} {} parameter sets",
                 what.sites.display(),
-                what.sets.map(|p| p.display().to_string()).unwrap_or("the stand".into()),
+                sets.display(),
                 draws.len()
             )))
         }
-        Pairs::Zip => Pairing::Zip,
+        (Pairs::Zip, Some(_)) => Pairing::Zip,
     };
     let request = Request {
         variables: variables.to_vec(),

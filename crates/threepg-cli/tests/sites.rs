@@ -213,6 +213,23 @@ fn each_sites_runs_are_the_runs_of_its_own_stand_folder() {
         .output()
         .unwrap();
     assert_eq!(String::from_utf8(one_thread.stdout).unwrap(), crossed);
+    // the generated kernel (compiled for this CPU: the GPU's path) gives the same table, one
+    // kernel per soil class
+    let kernel = ok(&[
+        "run",
+        s(&stand),
+        "--sites",
+        s(&sites),
+        "--parameter-sets",
+        s(&sets),
+        "--variables",
+        VARS,
+        "--at",
+        AT,
+        "--device",
+        "cpu-kernel",
+    ]);
+    assert_eq!(kernel, crossed);
     let pq = tmp.path().join("runs.parquet");
     ok(&[
         "run",
@@ -329,6 +346,7 @@ fn bad_tables_of_sites_are_input_errors_naming_the_place() {
         &run("site,latitude\na,50\nb,51\n", &["--parameter-sets", s(&sets), "--pairing", "zip"]),
         &["--pairing zip", "2 sites", "3 parameter sets"],
     );
+    assert_input_error(&run("site,latitude\na,50\n", &["--pairing", "zip"]), &["--pairing zip", "--parameter-sets"]);
     std::fs::write(&sets, "run,alphaCxx\na,0.05\n").unwrap();
     assert_input_error(&run("site,latitude\na,50\n", &["--parameter-sets", s(&sets)]), &["sets.csv", "alphaCxx"]);
     // the climate table by site: a site without rows, a site not in the table of sites
