@@ -84,5 +84,10 @@ pub fn pack<P: Pack>(runs: &[Inputs<f64>], first: usize) -> Result<Inputs<P>, Ba
         // one lane: lift (exactly the f64 values)
         return Ok(r0.lift::<P>());
     }
-    Ok(Inputs::gather(runs, |get| P::gather(|i| get(&runs[i])), P::cst))
+    Ok(Inputs::gather(
+        runs,
+        |get| P::gather(|i| get(&runs[i])),
+        |columns| (0..columns[0].len()).map(|m| P::gather(|i| columns[i][m])).collect(),
+        P::cst,
+    ))
 }

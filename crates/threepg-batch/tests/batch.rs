@@ -21,6 +21,19 @@ fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
         sp.fertility = (sp.fertility * (0.9 + 0.2 * unit(run as u64 * 7 + 3))).min(1.0);
     }
     x.site.asw_max *= 0.95 + 0.1 * unit(run as u64 * 11 + 5);
+    // every third run at a site of its own: another latitude and climate (the lanes of a pass
+    // then mix shared and own climate series)
+    if run % 3 == 1 {
+        let u = unit(run as u64 * 13 + 1);
+        x.site.latitude += 2.0 * u - 1.0;
+        let c = &mut x.climate;
+        for t in c.tmp_min.iter_mut().chain(c.tmp_max.iter_mut()).chain(c.tmp_ave.iter_mut()) {
+            *t += 1.5 * u - 0.5;
+        }
+        for p in &mut c.prcp {
+            *p *= 0.85 + 0.3 * u;
+        }
+    }
     x
 }
 

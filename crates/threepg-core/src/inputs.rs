@@ -439,7 +439,12 @@ impl<R: Real> Inputs<R> {
 impl Inputs<f64> {
     /// The same inputs in another number type.
     pub fn lift<R: Real>(&self) -> Inputs<R> {
-        Inputs::gather(std::slice::from_ref(self), |value| R::cst(value(self)), R::cst)
+        Inputs::gather(
+            std::slice::from_ref(self),
+            |value| R::cst(value(self)),
+            |columns| columns[0].iter().map(|&x| R::cst(x)).collect(),
+            R::cst,
+        )
     }
 
     /// Inputs of another number type built number by number from `runs` (at least one), with
@@ -449,25 +454,30 @@ impl Inputs<f64> {
     /// [`Site::NUMBERS`], [`Species::INITIAL`], [`Thinning::FIELDS`], [`Climate::VARIABLES`] and
     /// the parameter catalogues, so a field added to a declaration is carried here too;
     /// [`Inputs::lift`] (one run) and threepg-batch's `pack` (one run per SIMD lane) are built on
-    /// it. A climate series that every run has bit for bit (the parameter sets of one stand) is
-    /// `shared(x)` month by month instead, which must equal `value` of a number that every run
-    /// has as `x` (a broadcast instead of a gather per lane).
+    /// it. A climate series is `series(columns)`, from the runs' columns of it (one slice per
+    /// run, all of one length), which must give month by month what `value` gives for the
+    /// runs' numbers of that month (a transposition in one loop instead of a gather through
+    /// `value` per number); a series that every run has bit for bit (the parameter sets of one
+    /// stand) is `shared(x)` month by month instead, which must equal `value` of a number that
+    /// every run has as `x` (a broadcast instead of a gather per lane).
     ///
     /// # Panics
     /// If `runs` is empty (a programming error).
     pub fn gather<R>(
         runs: &[Inputs<f64>],
         value: impl Fn(&dyn Fn(&Inputs<f64>) -> f64) -> R,
+        series: impl Fn(&[&[f64]]) -> Vec<R>,
         shared: impl Fn(f64) -> R,
     ) -> Inputs<R> {
         let r0 = &runs[0];
-        let series = |f: &dyn Fn(&Climate<f64>) -> &Vec<f64>| -> Vec<R> {
+        let climate = |f: &dyn Fn(&Climate<f64>) -> &Vec<f64>| -> Vec<R> {
             let s0 = f(&r0.climate);
             let same = |s: &Vec<f64>| s.len() == s0.len() && s.iter().zip(s0).all(|(a, b)| a.to_bits() == b.to_bits());
             if runs[1..].iter().all(|r| same(f(&r.climate))) {
                 s0.iter().map(|&x| shared(x)).collect()
             } else {
-                (0..s0.len()).map(|m| value(&|r| f(&r.climate)[m])).collect()
+                let columns: Vec<&[f64]> = runs.iter().map(|r| &f(&r.climate)[..s0.len()]).collect();
+                series(&columns)
             }
         };
         let species = (0..r0.species.len())
@@ -505,7 +515,7 @@ impl Inputs<f64> {
             species,
             climate: Climate::from_numbers(|name| {
                 let get = Climate::accessor(name).expect("a climate series");
-                series(&|c| get(c))
+                climate(&|c| get(c))
             }),
             settings: r0.settings,
         }
@@ -578,8 +588,8 @@ mod tests {
         let expected_b = named(&b);
         assert!(expected_b.len() > 20 && expected_b.iter().zip(&named(&a)).all(|(x, y)| x.1 != y.1));
         let runs = [a.clone(), b];
-        let first = Inputs::gather(&runs, |get| get(&runs[0]), |x| x);
-        let second = Inputs::gather(&runs, |get| get(&runs[1]), |x| x);
+        let first = Inputs::gather(&runs, |get| get(&runs[0]), |c| c[0].to_vec(), |x| x);
+        let second = Inputs::gather(&runs, |get| get(&runs[1]), |c| c[1].to_vec(), |x| x);
         assert_eq!(named(&first), named(&a));
         assert_eq!(named(&second), expected_b);
         assert_eq!(first, a.lift::<f64>());
@@ -590,7 +600,7 @@ mod tests {
         c.climate.prcp[3] = -c.climate.prcp[3] * 0.0;
         a.climate.prcp[3] *= 0.0;
         let two = [a.clone(), c];
-        let marked = Inputs::gather(&two, |get| get(&two[0]), |x| -x - 1.0);
+        let marked = Inputs::gather(&two, |get| get(&two[0]), |c| c[0].to_vec(), |x| -x - 1.0);
         assert!(marked.climate.tmp_min.iter().zip(&a.climate.tmp_min).all(|(m, x)| *m == -x - 1.0));
         assert_eq!(marked.climate.prcp, a.climate.prcp);
         assert_eq!(marked.site, a.site);

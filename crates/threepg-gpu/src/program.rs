@@ -341,7 +341,12 @@ fn structure_key(nodes: &[TNode], payload: &[Payload], state: &[Root], outputs: 
 /// The numbers of a run's inputs in the order [`trace`] numbers them (`Leaf::Run(k)`).
 pub fn run_inputs(run: &Inputs<f64>, out: &mut Vec<f64>) {
     let values = RefCell::new(std::mem::take(out));
-    Inputs::gather(std::slice::from_ref(run), |get| values.borrow_mut().push(get(run)), |_| ());
+    Inputs::gather(
+        std::slice::from_ref(run),
+        |get| values.borrow_mut().push(get(run)),
+        |columns| vec![(); columns[0].len()],
+        |_| (),
+    );
     *out = values.into_inner();
 }
 
@@ -378,6 +383,8 @@ pub fn trace(r0: &Inputs<f64>, cells: &[(usize, usize, Var)], options: &RunOptio
                 counter.set(counter.get() + 1);
                 Trace::leaf(Leaf::Run(counter.get() - 1))
             },
+            // one run: every climate series is "shared", and replaced below
+            |columns| vec![Trace(u32::MAX); columns[0].len()],
             |_| Trace(u32::MAX),
         );
         inputs.climate = Climate::from_numbers(|name| {

@@ -244,13 +244,9 @@ pub fn run(
         };
         let grid = source.grid();
         // the cells' stands, prepared on the threads; the warnings and the first error in cell order
-        let prepared: Vec<Option<Result<Prepared, GridError>>> =
-            threepg_batch::in_pool(&options.batch, || {
-                data.par_iter()
-                    .enumerate()
-                    .map(|(i, d)| d.as_ref().map(|d| stand.cell(grid, cells.start + i, d)))
-                    .collect()
-            })?;
+        let prepared: Vec<Option<Result<Prepared, GridError>>> = threepg_batch::in_pool(&options.batch, || {
+            data.par_iter().enumerate().map(|(i, d)| d.as_ref().map(|d| stand.cell(grid, cells.start + i, d))).collect()
+        })?;
         let mut inputs: Vec<Option<Inputs<f64>>> = Vec::with_capacity(data.len());
         for p in prepared {
             inputs.push(match p.transpose()? {
