@@ -173,10 +173,10 @@ pub fn run_sites(
         ..BatchOptions::default()
     };
     let kernel = kernel_target(device, precision, math)?;
-    // blocks of about 8192 runs (at most 1024 sites, or 128 with climate files of their own:
+    // blocks of about 32768 runs (at most 1024 sites, or 128 with climate files of their own:
     // a block's inputs and climate tables are in memory together)
     let most = if source.has_climate_files() { 128 } else { 1024 };
-    let block = (8192 / per_site).clamp(1, most);
+    let block = (32768 / per_site).clamp(1, most);
     let options = GridOptions { batch, block, cells: None, progress: Some(&progress), kernel, pairing };
     let ids: Vec<String> = (0..draws.len()).map(|k| draws.id(k)).collect();
     let runs = RunIds { ids: what.sets.map(|_| ids), zipped: pairing == Pairing::Zip };
