@@ -309,3 +309,39 @@ fn the_generated_kernel_gives_the_batch_engines_grid_bit_for_bit() {
     assert!(cpu.lines().count() > 20);
     assert!(cpu == generated, "the grid on the generated kernel differs from the batch engine's");
 }
+
+#[test]
+fn zipped_cells_run_their_own_draw_as_in_the_crossed_run() {
+    // cells A and B with their own climate, C masked; three draws for three cells
+    let dir = tempfile::tempdir().unwrap();
+    let draws = synthetic::draws(3);
+    let memory = |pairing| {
+        let (stand, mut grid) = csv_grid(dir.path(), normal_row);
+        let mut sink = threepg_grid::sink::memory::MemorySink::default();
+        let opts = GridOptions { pairing, ..options(2, 2, Kernel::Libm) };
+        threepg_grid::run(&mut grid, &stand, &draws, &request(), &opts, &mut sink).unwrap();
+        sink
+    };
+    let (cross, zip) = (memory(threepg_grid::Pairing::Cross), memory(threepg_grid::Pairing::Zip));
+    let layout = zip.layout.as_ref().unwrap();
+    assert_eq!(layout.draws, ["paired"]);
+    let outputs = layout.n_outputs();
+    for k in 0..2 {
+        for o in 0..outputs {
+            let (z, c) = (zip.draws[k * outputs + o], cross.draws[(k * outputs + o) * 3 + k]);
+            assert!(!z.is_nan() && z.to_bits() == c.to_bits(), "cell {k} output {o}: {z} vs {c}");
+        }
+    }
+    // the two cells' draws differ, and so do their values
+    assert_ne!(zip.draws[0], zip.draws[outputs]);
+    // the masked cell stays empty, the statistics are those of the one draw
+    assert!(zip.draws[2 * outputs..].iter().all(|v| v.is_nan()));
+    assert_eq!(zip.n.iter().max(), Some(&1));
+    // as many draws as cells, or an error
+    let (stand, mut grid) = csv_grid(dir.path(), normal_row);
+    let opts = GridOptions { pairing: threepg_grid::Pairing::Zip, ..options(2, 2, Kernel::Libm) };
+    let e =
+        threepg_grid::run(&mut grid, &stand, &synthetic::draws(4), &request(), &opts, &mut CsvSink::new(Vec::new()))
+            .unwrap_err();
+    assert!(e.to_string().contains("3 cells need as many draws, not 4"), "{e}");
+}
