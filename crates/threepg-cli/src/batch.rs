@@ -145,20 +145,37 @@ impl Progress {
     }
 }
 
+/// What a batch of runs keeps, how it computes, and where its long table goes: the part that
+/// `--parameter-sets` and `--sites` share.
+pub struct BatchJob<'a> {
+    /// The variables kept (of every species).
+    pub variables: &'a [Var],
+    /// `--at`: the months kept.
+    pub at: &'a str,
+    /// Options of every run.
+    pub run_options: RunOptions,
+    /// `--math`, `--device`, `--precision`.
+    pub engine: (Math, Device, Precision),
+    /// The outputs of the command.
+    pub outs: &'a Outputs,
+    /// The table's output (`None`: standard output).
+    pub table: Option<Output>,
+    /// CSV or Parquet.
+    pub format: Format,
+}
+
 /// Runs every parameter set of `sets` on `base` and writes `run,species,variable,date,value`
-/// into output `table` of `outs` (CSV or Parquet, as `format` says) or to standard output.
-#[allow(clippy::too_many_arguments)]
-pub fn run_sets(
-    base: &Inputs<f64>,
-    sets: &Path,
-    vars: &[Var],
-    at: &str,
-    run_options: RunOptions,
-    (math, device, precision): (Math, Device, Precision),
-    outs: &Outputs,
-    table_out: Option<Output>,
-    format: Format,
-) -> Result<(), Failure> {
+/// as `job` says.
+pub fn run_sets(base: &Inputs<f64>, sets: &Path, job: &BatchJob) -> Result<(), Failure> {
+    let BatchJob {
+        variables: vars,
+        at,
+        run_options,
+        engine: (math, device, precision),
+        outs,
+        table: table_out,
+        format,
+    } = *job;
     let table = ParameterTable::from_csv_path(sets).map_err(Failure::input)?;
     table.check(base).map_err(|e| Failure::input(format!("{}: {e}", sets.display())))?;
     let months = parse_months(at, base)?;

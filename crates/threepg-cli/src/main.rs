@@ -510,7 +510,15 @@ fn execute(command: &Command) -> Result<(), Failure> {
             let options = input.run_options()?;
             let mut outs = Outputs::new();
             let table = path.map(|p| outs.add(p)).transpose()?;
-            let engine = (*math, *device, *precision);
+            let job = batch::BatchJob {
+                variables: &sel.variables,
+                at,
+                run_options: options,
+                engine: (*math, *device, *precision),
+                outs: &outs,
+                table,
+                format,
+            };
             match (sites, parameter_sets) {
                 (Some(sites), sets) => {
                     let what = sites::SiteInputs {
@@ -519,12 +527,9 @@ fn execute(command: &Command) -> Result<(), Failure> {
                         sets: sets.as_deref(),
                         pairing: *pairing,
                     };
-                    sites::run_sites(input, &what, &sel.variables, at, options, engine, &outs, table, format)?
+                    sites::run_sites(input, &what, &job)?
                 }
-                (None, Some(sets)) => {
-                    let inputs = load(input)?;
-                    batch::run_sets(&inputs, sets, &sel.variables, at, options, engine, &outs, table, format)?
-                }
+                (None, Some(sets)) => batch::run_sets(&load(input)?, sets, &job)?,
                 (None, None) => unreachable!("the guard asks for one"),
             }
             outs.commit()

@@ -6,15 +6,14 @@
 //! per site as `threepg grid`), and the runs go through the grid runner, so that a site's run
 //! is bit for bit `threepg run` of a stand folder with that site's values written in.
 
-use crate::batch::{device_failure, kernel_target, Device, Math, Precision, Progress};
-use crate::files::{write_stdout, Output, Outputs};
+use crate::batch::{device_failure, kernel_target, BatchJob, Math, Progress};
+use crate::files::write_stdout;
 use crate::grid::{grid_error, parse_months};
 use crate::output::{csv_field, month_end, number, Format, ParquetTable};
 use crate::{apply_settings, Failure, InputArgs};
 use std::io::Write;
 use std::path::Path;
 use threepg_batch::{BatchOptions, Kernel, ParameterTable};
-use threepg_core::{RunOptions, Var};
 use threepg_grid::source::tables::{read_table, TableGrid};
 use threepg_grid::{
     CellStats, DrawSet, GridError, GridOptions, GridSink, GridSource, Layout, OutputLayout, Pairing, Request, Stand,
@@ -87,19 +86,10 @@ fn read_sites(path: &Path) -> Result<threepg_io::Table, Failure> {
 
 /// Runs the stand of `input` at every site of `what.sites` and writes `site,run,species,
 /// variable,date,value` (`run` only with parameter sets) into output `table_out` of `outs` (CSV
-/// or Parquet, as `format` says) or to standard output.
-#[allow(clippy::too_many_arguments)]
-pub fn run_sites(
-    input: &InputArgs,
-    what: &SiteInputs,
-    variables: &[Var],
-    at: &str,
-    run_options: RunOptions,
-    (math, device, precision): (Math, Device, Precision),
-    outs: &Outputs,
-    table_out: Option<Output>,
-    format: Format,
-) -> Result<(), Failure> {
+/// as `job` says.
+pub fn run_sites(input: &InputArgs, what: &SiteInputs, job: &BatchJob) -> Result<(), Failure> {
+    let BatchJob { variables, at, run_options, engine: (math, device, precision), outs, table: table_out, format } =
+        *job;
     let sites = read_sites(what.sites)?;
     let climate = what.climate.map(read_table).transpose().map_err(grid_error)?;
     if let Some(t) = &climate {

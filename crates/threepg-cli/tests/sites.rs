@@ -106,51 +106,38 @@ fn each_sites_runs_are_the_runs_of_its_own_stand_folder() {
     let stand = example(tmp.path());
     warmer(&stand, &tmp.path().join("warm.csv"));
     // three sites: the second with its own climate file, the third on another soil class (a
-    // separate group of lanes)
+    // separate group of lanes): (site, latitude, asw_max, soil_class, fertility, stems_n, climate)
+    let table = [
+        ("north", "55.1", "180", "3", "0.45", "1500", ""),
+        ("warm", "48.2", "160", "3", "0.6", "1200", "warm.csv"),
+        ("sand", "51.76", "120", "1", "0.3", "1800", ""),
+    ];
     let sites = tmp.path().join("sites.csv");
-    std::fs::write(
-        &sites,
-        "site,latitude,asw_max,fertility,stems_n,climate,soil_class\n\
-         north,55.1,180,0.45,1500,,3\n\
-         warm,48.2,160,0.6,1200,warm.csv,3\n\
-         sand,51.76,120,0.3,1800,,1\n",
-    )
-    .unwrap();
+    let mut text = String::from("site,latitude,asw_max,soil_class,fertility,stems_n,climate\n");
+    for (site, lat, asw, soil, fert, stems, climate) in table {
+        text += &format!("{site},{lat},{asw},{soil},{fert},{stems},{climate}\n");
+    }
+    std::fs::write(&sites, text).unwrap();
     let sets = tmp.path().join("sets.csv");
     std::fs::write(&sets, "run,alphaCx,pFS20\na,0.05,0.8\nb,0.06,0.9\nc,0.055,0.75\n").unwrap();
-    let warm = tmp.path().join("warm.csv");
-    let folders = [
-        (
-            "north",
-            site_folder(
-                &stand,
-                &tmp.path().join("north"),
-                &[("latitude", "55.1"), ("asw_max", "180"), ("soil_class", "3")],
-                &[("fertility", "0.45"), ("stems_n", "1500")],
-                None,
-            ),
-        ),
-        (
-            "warm",
-            site_folder(
-                &stand,
-                &tmp.path().join("warm"),
-                &[("latitude", "48.2"), ("asw_max", "160"), ("soil_class", "3")],
-                &[("fertility", "0.6"), ("stems_n", "1200")],
-                Some(&warm),
-            ),
-        ),
-        (
-            "sand",
-            site_folder(
-                &stand,
-                &tmp.path().join("sand"),
-                &[("latitude", "51.76"), ("asw_max", "120"), ("soil_class", "1")],
-                &[("fertility", "0.3"), ("stems_n", "1800")],
-                None,
-            ),
-        ),
-    ];
+    // each site's own stand folder
+    let folders: Vec<(&str, PathBuf)> = table
+        .iter()
+        .map(|&(site, lat, asw, soil, fert, stems, climate)| {
+            let site_values = [("latitude", lat), ("asw_max", asw), ("soil_class", soil)];
+            let own = (!climate.is_empty()).then(|| tmp.path().join(climate));
+            (
+                site,
+                site_folder(
+                    &stand,
+                    &tmp.path().join(site),
+                    &site_values,
+                    &[("fertility", fert), ("stems_n", stems)],
+                    own.as_deref(),
+                ),
+            )
+        })
+        .collect();
     let crossed =
         ok(&["run", s(&stand), "--sites", s(&sites), "--parameter-sets", s(&sets), "--variables", VARS, "--at", AT]);
     assert!(crossed.starts_with("site,run,species,variable,date,value\n"), "{crossed}");
@@ -206,45 +193,27 @@ fn each_sites_runs_are_the_runs_of_its_own_stand_folder() {
     };
     assert_ne!(last("warm"), last("north"));
     assert_ne!(last("sand"), last("north"));
-    // the same bytes on one thread and in Parquet's values
-    let one_thread = Command::new(common::BIN)
-        .args(["run", s(&stand), "--sites", s(&sites), "--parameter-sets", s(&sets), "--variables", VARS, "--at", AT])
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap();
+    // the crossed run with more options
+    let crossed_with = |more: &[&str]| -> Vec<String> {
+        let mut args: Vec<String> = ["run", s(&stand), "--sites", s(&sites), "--parameter-sets", s(&sets)]
+            .iter()
+            .chain(&["--variables", VARS, "--at", AT])
+            .map(|a| a.to_string())
+            .collect();
+        args.extend(more.iter().map(|a| a.to_string()));
+        args
+    };
+    // the same bytes on one thread
+    let one_thread = Command::new(common::BIN).args(crossed_with(&[])).env("RAYON_NUM_THREADS", "1").output().unwrap();
     assert_eq!(String::from_utf8(one_thread.stdout).unwrap(), crossed);
     // the generated kernel (compiled for this CPU: the GPU's path) gives the same table, one
     // kernel per soil class
-    let kernel = ok(&[
-        "run",
-        s(&stand),
-        "--sites",
-        s(&sites),
-        "--parameter-sets",
-        s(&sets),
-        "--variables",
-        VARS,
-        "--at",
-        AT,
-        "--device",
-        "cpu-kernel",
-    ]);
-    assert_eq!(kernel, crossed);
+    let args = crossed_with(&["--device", "cpu-kernel"]);
+    assert_eq!(ok(&args.iter().map(String::as_str).collect::<Vec<_>>()), crossed);
+    // and Parquet the same values
     let pq = tmp.path().join("runs.parquet");
-    ok(&[
-        "run",
-        s(&stand),
-        "--sites",
-        s(&sites),
-        "--parameter-sets",
-        s(&sets),
-        "--variables",
-        VARS,
-        "--at",
-        AT,
-        "-o",
-        s(&pq),
-    ]);
+    let args = crossed_with(&["-o", s(&pq)]);
+    ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
     use parquet::file::reader::{FileReader, SerializedFileReader};
     let reader = SerializedFileReader::new(std::fs::File::open(&pq).unwrap()).unwrap();
     let mut n = 0;
