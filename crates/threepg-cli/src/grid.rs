@@ -48,14 +48,17 @@ enum GridSub {
 pub struct GridArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Per-cell site and species values: a CSV (or .parquet) table with a `cell` column (the id), optionally
-    /// `x`, `y` and `mask` (0: skip the cell), and any of latitude, altitude, soil_class,
-    /// asw_i, asw_min, asw_max, fertility, stems_n, biom_stem, biom_root, biom_foliage.
+    /// Per-cell site and species values: a CSV (or .parquet) table with a `cell` column (the
+    /// id; or `site`), optionally `x`, `y` and `mask` (0: skip the cell), `climate` (the cell's
+    /// own climate file, laid out as a stand's climate.csv, relative to this table's folder),
+    /// and any of latitude, altitude, soil_class, asw_i, asw_min, asw_max, fertility, stems_n,
+    /// biom_stem, biom_root, biom_foliage.
     #[arg(long, value_name = "FILE")]
     sites: Option<PathBuf>,
-    /// Per-cell monthly climate: a CSV (or .parquet) table `cell,year,month,tmp_min,tmp_max,prcp,srad,
-    /// frost_days` (optionally tmp_ave, vpd_day, co2, d13catm). Without it every cell takes
-    /// the stand's climate.csv.
+    /// Per-cell monthly climate: a CSV (or .parquet) table with the columns cell, year, month,
+    /// tmp_min, tmp_max, prcp, srad, frost_days (optionally tmp_ave, vpd_day, co2, d13catm).
+    /// Without it (and without a `climate` column in --sites) every cell takes the stand's
+    /// climate.csv.
     #[arg(long, value_name = "FILE")]
     climate: Option<PathBuf>,
     /// The grid as CF NetCDF (repeatable: the variables of several files are joined): climate

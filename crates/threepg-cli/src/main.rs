@@ -100,9 +100,10 @@ enum Command {
         /// `site,[run,]species,variable,date,value`.
         #[arg(long, value_name = "SITES.csv", group = "many")]
         sites: Option<PathBuf>,
-        /// With --sites: the sites' monthly climate as one long table `site,year,month,tmp_min,
-        /// tmp_max,prcp,srad,frost_days` (optionally tmp_ave, vpd_day, co2, d13catm); without it
-        /// (and without a `climate` column) every site takes the stand's climate.csv.
+        /// With --sites: the sites' monthly climate as one long table with the columns site,
+        /// year, month, tmp_min, tmp_max, prcp, srad, frost_days (optionally tmp_ave, vpd_day,
+        /// co2, d13catm); without it (and without a `climate` column) every site takes the
+        /// stand's climate.csv.
         #[arg(long, value_name = "CLIMATE.csv", requires = "sites")]
         climate: Option<PathBuf>,
         /// With --sites and --parameter-sets: `cross` runs every site at every parameter set
