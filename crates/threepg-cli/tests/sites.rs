@@ -340,6 +340,12 @@ fn bad_tables_of_sites_are_input_errors_naming_the_place() {
     assert_eq!(threepg(&["run", s(&stand), "--pairing", "zip"]).status.code(), Some(2));
     std::fs::write(&sites, "site,latitude\na,50\n").unwrap();
     assert_input_error(&threepg(&["run", s(&stand), "--sites", s(&sites)]), &["--sites", "--variables"]);
+    // a warning of one site's preparation names the site
+    std::fs::write(&sites, "site,asw_max\na,200\nb,100\n").unwrap();
+    let r = threepg(&["run", s(&stand), "--sites", s(&sites), "--variables", "biom_stem"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let e = stderr(&r);
+    assert!(e.contains("warning: site `b`: ") && e.contains("asw_i") && !e.contains("site `a`"), "{e}");
     // nothing is written where a run fails
     let out = tmp.path().join("out.csv");
     std::fs::write(&sites, "site,latitude\na,50\nb,95\n").unwrap();

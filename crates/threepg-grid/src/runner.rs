@@ -82,11 +82,13 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// Warnings of the cells' preparation: the first few distinct texts in full (a text that every
-/// cell gives, about the stand's own tables, once with its count of cells), then how many more.
+/// Warnings of the cells' preparation: the first few distinct texts in full, each naming the
+/// cell that gave it, or with the count of cells where several gave it (a text about the
+/// stand's own tables comes from every cell), then how many more.
 #[derive(Default)]
 struct Warnings {
-    shown: Vec<(String, usize)>,
+    /// The distinct texts: the first cell that gave each (as messages name it), and how many.
+    shown: Vec<(String, String, usize)>,
     more: usize,
     cells: usize,
 }
@@ -95,13 +97,14 @@ struct Warnings {
 const SHOWN_WARNINGS: usize = 5;
 
 impl Warnings {
-    fn add(&mut self, texts: Vec<String>) {
+    /// The warnings `texts` of the cell that messages name `cell`.
+    fn add(&mut self, cell: impl Fn() -> String, texts: Vec<String>) {
         self.cells += usize::from(!texts.is_empty());
         for t in texts {
-            if let Some((_, n)) = self.shown.iter_mut().find(|(s, _)| *s == t) {
+            if let Some((_, _, n)) = self.shown.iter_mut().find(|(s, _, _)| *s == t) {
                 *n += 1;
             } else if self.shown.len() < SHOWN_WARNINGS {
-                self.shown.push((t, 1));
+                self.shown.push((t, cell(), 1));
             } else {
                 self.more += 1;
             }
@@ -110,8 +113,11 @@ impl Warnings {
 
     /// The lines to show, counting in `noun`s (`cell`, `site`).
     fn lines(self, noun: &str) -> Vec<String> {
-        let mut out: Vec<String> =
-            self.shown.into_iter().map(|(t, n)| if n > 1 { format!("{t} ({n} {noun}s)") } else { t }).collect();
+        let mut out: Vec<String> = self
+            .shown
+            .into_iter()
+            .map(|(t, cell, n)| if n > 1 { format!("{t} ({n} {noun}s)") } else { format!("{cell}: {t}") })
+            .collect();
         if self.more > 0 {
             out.push(format!("... and {} more warnings ({} {noun}s gave warnings)", self.more, self.cells));
         }
@@ -248,10 +254,10 @@ pub fn run(
             data.par_iter().enumerate().map(|(i, d)| d.as_ref().map(|d| stand.cell(grid, cells.start + i, d))).collect()
         })?;
         let mut inputs: Vec<Option<Inputs<f64>>> = Vec::with_capacity(data.len());
-        for p in prepared {
+        for (i, p) in prepared.into_iter().enumerate() {
             inputs.push(match p.transpose()? {
                 Some((cell, w)) => {
-                    warnings.add(w);
+                    warnings.add(|| grid.describe(cells.start + i), w);
                     Some(cell)
                 }
                 None => None,
