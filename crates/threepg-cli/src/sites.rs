@@ -85,8 +85,7 @@ fn read_sites(path: &Path) -> Result<threepg_io::Table, Failure> {
 }
 
 /// Runs the stand of `input` at every site of `what.sites` and writes `site,run,species,
-/// variable,date,value` (`run` only with parameter sets) into output `table_out` of `outs` (CSV
-/// as `job` says.
+/// variable,date,value` (`run` only with parameter sets) as `job` says.
 pub fn run_sites(input: &InputArgs, what: &SiteInputs, job: &BatchJob) -> Result<(), Failure> {
     let BatchJob { variables, at, run_options, engine: (math, device, precision), outs, table: table_out, format } =
         *job;

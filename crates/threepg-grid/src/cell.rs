@@ -140,12 +140,13 @@ impl PreparedStand<'_> {
     /// back with the inputs.
     pub fn cell(&self, grid: &Grid, k: usize, data: &CellData) -> Result<(Inputs<f64>, Vec<String>), GridError> {
         let stand = self.stand;
-        let own = |t: &Table| Table { source: t.source.clone(), headers: t.headers.clone(), rows: Vec::new() };
+        let climate = &stand.tables.climate;
         let mut tables = Tables {
             site: stand.tables.site.clone(),
             species: stand.tables.species.clone(),
-            // filled below where the cell has a climate of its own
-            climate: own(&stand.tables.climate),
+            // not cloned row by row: each branch below gives the climate (the cell's own table,
+            // or the stand's prepared once)
+            climate: Table { source: climate.source.clone(), headers: climate.headers.clone(), rows: Vec::new() },
             thinning: stand.tables.thinning.clone(),
             parameters: stand.tables.parameters.clone(),
             size_dist: stand.tables.size_dist.clone(),
