@@ -97,8 +97,11 @@ def test_run_batch_on_the_generated_kernel_is_the_cpu_engines(stand):
         threepg.run_batch(stand, sets, device="gpu")
     with pytest.raises(ValueError, match="math: fast is the CPU batch engine's"):
         threepg.run_batch(stand, sets, device="cpu-kernel", math="fast")
-    with pytest.raises(ValueError, match="precision: single is the generated kernel's"):
-        threepg.run_batch(stand, sets, precision="single")
+    # float32 lanes on the CPU engine: within 1e-4 of double, not double's values
+    lanes = threepg.run_batch(stand, sets, precision="single", **args)
+    assert np.allclose(lanes["value"], cpu["value"], rtol=1e-4, atol=0) and not lanes["value"].equals(cpu["value"])
+    with pytest.raises(ValueError, match="precision: `half` is not double or single"):
+        threepg.run_batch(stand, sets, precision="half")
     # without a GPU an error that says what is missing; with one, the CPU's values to 1e-9
     try:
         gpu = threepg.run_batch(stand, sets, device="cuda", **args)

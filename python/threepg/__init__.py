@@ -310,7 +310,8 @@ def run_batch(
     ``device="cuda"`` runs them on the first NVIDIA GPU: the model is traced and compiled into a
     kernel at run time (needs the CUDA driver and NVRTC 12; within 1e-9 of exact; a ``ValueError``
     says what is missing). ``"cpu-kernel"`` compiles that kernel for this CPU (bit for bit exact).
-    ``precision="single"`` computes a kernel in float32 (docs/gpu.md gives its error).
+    ``precision="single"`` computes in float32: on the CPU engine twice the runs per vector,
+    on a kernel ``float`` (docs/single-precision.md and docs/gpu.md give its error).
 
     Returns the long DataFrame ``run, species, variable, date, value``.
     """

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run -p threepg-batch --release --example bench_batch -- [--runs 1000,100000] [--threads 1,2]
-//!     [--lanes scalar,x8,x16] [--kernels libm,vector] [--isa portable,avx2,avx512]
+//!     [--lanes scalar,x8,x16] [--kernels libm,vector,single] [--isa portable,avx2,avx512]
 //!     [--full 16] [--case solling_vignette_s1]
 //! ```
 //! `--isa`: the instruction-set variants the `Vector` rows are run with (the kernels and the
@@ -15,7 +15,8 @@
 //! soil water and every month's temperatures and rain shifted by a per-run amount), as `threepg
 //! run --sites` zipped to parameter sets runs them; rows of both, side by side.
 //! `--kernels`: the elementary-function kernels to compare ([`Kernel::Libm`]: C library per lane,
-//! bitwise the core loop; [`Kernel::Vector`]: the vector kernels, checked to 1e-12 relative).
+//! bitwise the core loop; [`Kernel::Vector`]: the vector kernels, checked to 1e-12 relative;
+//! `single`: [`Precision::Single`], float32 lanes, checked to 1e-4 relative).
 //! Reduced outputs: biom_stem in the last month of every run (alphaCx of each run scaled by a
 //! factor in [0.95, 1.05]). `core-loop` is the plain `threepg_core::run` on `f64` in a loop on
 //! one thread (no batch machinery); `batch` rows go through `run_reduced`.
@@ -108,19 +109,39 @@ fn kernel_only() {
     all::<16>();
 }
 
-/// The (kernel, variant) rows of `kernel`: one per variant for [`Kernel::Vector`], whose
-/// kernels and hot blocks they compile; one for [`Kernel::Libm`], which uses none.
-fn variants(kernel: Kernel, isas: &[kernels::Isa]) -> Vec<(Kernel, Option<kernels::Isa>)> {
-    match kernel {
-        Kernel::Libm => vec![(kernel, None)],
-        Kernel::Vector => isas.iter().map(|&v| (kernel, Some(v))).collect(),
+/// A row's numbers: the kernel of double-precision runs, or single precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Numbers {
+    Double(Kernel),
+    Single,
+}
+
+impl Numbers {
+    fn options(self) -> (Kernel, Precision) {
+        match self {
+            Numbers::Double(k) => (k, Precision::Double),
+            Numbers::Single => (Kernel::Vector, Precision::Single),
+        }
     }
 }
 
-fn label(kernel: Kernel, isa: Option<kernels::Isa>) -> String {
+/// The (numbers, variant) rows of `numbers`: one per variant for [`Kernel::Vector`] and single
+/// precision, whose kernels and hot blocks they compile; one for [`Kernel::Libm`], which uses none.
+fn variants(numbers: Numbers, isas: &[kernels::Isa]) -> Vec<(Numbers, Option<kernels::Isa>)> {
+    match numbers {
+        Numbers::Double(Kernel::Libm) => vec![(numbers, None)],
+        _ => isas.iter().map(|&v| (numbers, Some(v))).collect(),
+    }
+}
+
+fn label(numbers: Numbers, isa: Option<kernels::Isa>) -> String {
+    let name = match numbers {
+        Numbers::Double(k) => format!("{k:?}"),
+        Numbers::Single => "Single".into(),
+    };
     match isa {
-        Some(v) => format!("{kernel:?} {v:?} "),
-        None => format!("{kernel:?} "),
+        Some(v) => format!("{name} {v:?} "),
+        None => format!("{name} "),
     }
 }
 
@@ -142,13 +163,14 @@ fn main() {
             _ => panic!("lanes: scalar, x8 or x16"),
         })
         .collect();
-    let kernels: Vec<Kernel> = arg(&args, "--kernels")
+    let kernels: Vec<Numbers> = arg(&args, "--kernels")
         .unwrap_or("libm,vector".into())
         .split(',')
         .map(|k| match k {
-            "libm" => Kernel::Libm,
-            "vector" => Kernel::Vector,
-            _ => panic!("kernels: libm or vector"),
+            "libm" => Numbers::Double(Kernel::Libm),
+            "vector" => Numbers::Double(Kernel::Vector),
+            "single" => Numbers::Single,
+            _ => panic!("kernels: libm, vector or single"),
         })
         .collect();
     let isas: Vec<kernels::Isa> = match arg(&args, "--isa") {
@@ -231,14 +253,23 @@ fn main() {
     for &n in &runs_list {
         for &threads in &threads_list {
             for &lanes in &lanes_list {
-                for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
+                for (numbers, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
                     for &site in &sites {
                         let (these, check): (&(dyn Fn(usize) -> Inputs<f64> + Sync), _) = match site {
                             "shared" => (&runs, &check),
                             "per-run" => (&at_site, &site_check),
                             s => panic!("sites: shared or per-run, not {s}"),
                         };
-                        let opts = BatchOptions { lanes, kernel, threads, task_runs: 64, isa, ..Default::default() };
+                        let (kernel, precision) = numbers.options();
+                        let opts = BatchOptions {
+                            lanes,
+                            kernel,
+                            precision,
+                            threads,
+                            task_runs: 64,
+                            isa,
+                            ..Default::default()
+                        };
                         let (mut out, mut secs) = (None, f64::INFINITY);
                         for _ in 0..repeat {
                             let t = Instant::now();
@@ -247,18 +278,19 @@ fn main() {
                         }
                         let out = out.unwrap();
                         let sites = if site == "shared" { String::new() } else { format!("{site} sites ") };
-                        row(&format!("batch {lanes:?} {}{sites}(reduced)", label(kernel, isa)), threads, n, secs);
+                        row(&format!("batch {lanes:?} {}{sites}(reduced)", label(numbers, isa)), threads, n, secs);
                         for (r, &want) in check.iter().enumerate().take(n) {
                             let got = out.get(r, 0).unwrap();
-                            match kernel {
-                                Kernel::Libm => {
-                                    assert_eq!(got.to_bits(), want.to_bits(), "batch differs from the core loop")
-                                }
-                                Kernel::Vector => assert!(
-                                    (got - want).abs() <= 1e-12 * got.abs().max(want.abs()) + 1e-12,
-                                    "run {r}: {got} vs {want}"
-                                ),
-                            }
+                            let tolerance = match numbers {
+                                Numbers::Double(Kernel::Libm) => 0.0,
+                                Numbers::Double(Kernel::Vector) => 1e-12,
+                                Numbers::Single => 1e-4,
+                            };
+                            assert!(
+                                got.to_bits() == want.to_bits()
+                                    || (got - want).abs() <= tolerance * got.abs().max(want.abs()) + tolerance,
+                                "run {r}: {got} vs {want}"
+                            );
                         }
                     }
                 }
@@ -276,13 +308,14 @@ fn main() {
     row("core-loop f64 (full)", 1, n_full, t.elapsed().as_secs_f64());
     for &threads in &threads_list {
         for &lanes in &lanes_list {
-            for (kernel, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
-                let opts = BatchOptions { lanes, kernel, threads, task_runs: 8, isa, ..Default::default() };
+            for (numbers, isa) in kernels.iter().flat_map(|&k| variants(k, &isas)) {
+                let (kernel, precision) = numbers.options();
+                let opts = BatchOptions { lanes, kernel, precision, threads, task_runs: 8, isa, ..Default::default() };
                 let t = Instant::now();
                 let out = run_full(n_full, &runs, &opts).unwrap();
                 std::hint::black_box(&out);
                 row(
-                    &format!("batch {lanes:?} {}(full)", label(kernel, isa)),
+                    &format!("batch {lanes:?} {}(full)", label(numbers, isa)),
                     threads,
                     n_full,
                     t.elapsed().as_secs_f64(),

@@ -1,4 +1,5 @@
-//! [`Lanes<N>`]: `N` runs in lockstep, one per lane of a vector of `f64`.
+//! [`Lanes<N>`]: `N` runs in lockstep, one per lane of a vector of `f64` (or of `f32` with the
+//! [`Single`] kernel).
 //!
 //! Arithmetic, comparisons, selection, `sqrt`, `abs` are written as plain loops over the lanes,
 //! which LLVM turns into SIMD instructions of whatever width the code is compiled for: SSE2 on
@@ -17,22 +18,130 @@
 //!   A lane's result does not depend on `N` or on the lane (use `Lanes<1, Vector>` for a
 //!   one-run path with the same results); it is the `f64` path's where
 //!   [`crate::kernels::agrees_with_libm`].
+//! * [`Single`]: the runs in IEEE single precision (float32): inputs, state and arithmetic in
+//!   `f32`, twice the lanes per vector register; `exp`, `ln`, `powf` are the vector kernels on
+//!   the values widened to `f64`, rounded to `f32` (so within half an ulp of float32's correctly
+//!   rounded result, but for the rare double rounding). Its error against the `f64` model is
+//!   measured on every reference case (docs/batch.md).
 
 #![allow(clippy::needless_range_loop)] // indexed lane loops are what LLVM vectorises best
 
+use std::fmt::Debug;
 use std::marker::PhantomData;
 use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub, SubAssign};
 use threepg_core::real::Block;
 use threepg_core::{Mask, Real};
 
+/// The number in a lane: `f64`, or `f32` for [`Single`].
+pub trait Float:
+    Copy
+    + Debug
+    + PartialEq
+    + PartialOrd
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Its bits, the lane type of the masks of its comparisons.
+    type Bits: Bits;
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// `x` rounded to this type (to nearest).
+    fn from_f64(x: f64) -> Self;
+    /// The value as `f64` (exact).
+    fn to_f64(self) -> f64;
+    /// The IEEE bits.
+    fn to_bits(self) -> Self::Bits;
+    /// The number with the IEEE bits `b`.
+    fn from_bits(b: Self::Bits) -> Self;
+    /// Square root (IEEE, correctly rounded).
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Truncation toward zero.
+    fn trunc(self) -> Self;
+    /// Rounding half away from zero.
+    fn round(self) -> Self;
+    /// Whether it is a NaN.
+    fn is_nan(self) -> bool;
+}
+
+/// The bits of a [`Float`]: the lane of a [`LaneMask`] (all set: true, all clear: false).
+pub trait Bits:
+    Copy + Debug + Eq + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> + Send + Sync + 'static
+{
+    /// All bits clear (false).
+    const ZERO: Self;
+}
+
+macro_rules! float {
+    ($f:ident, $b:ident) => {
+        impl Bits for $b {
+            const ZERO: Self = 0;
+        }
+        impl Float for $f {
+            type Bits = $b;
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            #[inline(always)]
+            fn from_f64(x: f64) -> Self {
+                x as $f
+            }
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn to_bits(self) -> $b {
+                $f::to_bits(self)
+            }
+            #[inline(always)]
+            fn from_bits(b: $b) -> Self {
+                $f::from_bits(b)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                $f::sqrt(self)
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                $f::abs(self)
+            }
+            #[inline(always)]
+            fn trunc(self) -> Self {
+                $f::trunc(self)
+            }
+            #[inline(always)]
+            fn round(self) -> Self {
+                $f::round(self)
+            }
+            #[inline(always)]
+            fn is_nan(self) -> bool {
+                $f::is_nan(self)
+            }
+        }
+    };
+}
+float!(f64, u64);
+float!(f32, u32);
+
 /// The elementary functions of [`Lanes`]: which implementation computes `exp`, `ln`, `powf`, ...
-pub trait MathKernel: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static {
+pub trait MathKernel: Copy + Debug + PartialEq + Send + Sync + 'static {
+    /// The number of a lane.
+    type F: Float;
     /// Lane-wise `exp`.
-    fn exp<const N: usize>(x: &[f64; N]) -> [f64; N];
+    fn exp<const N: usize>(x: &[Self::F; N]) -> [Self::F; N];
     /// Lane-wise natural logarithm.
-    fn ln<const N: usize>(x: &[f64; N]) -> [f64; N];
+    fn ln<const N: usize>(x: &[Self::F; N]) -> [Self::F; N];
     /// Lane-wise `x ** y` (C `pow`).
-    fn powf<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N];
+    fn powf<const N: usize>(x: &[Self::F; N], y: &[Self::F; N]) -> [Self::F; N];
     /// Runs a hot block of the model ([`Real::vectorized`]): as it is for [`Libm`], whose
     /// per-lane C library calls gain nothing from wider instructions; compiled for AVX-512 or
     /// AVX2 + FMA where the CPU has them for [`Vector`] ([`crate::kernels::with_isa`]).
@@ -40,10 +149,11 @@ pub trait MathKernel: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static
     fn vectorized<B: Block>(block: B) -> B::Output {
         block.run()
     }
-    /// `sin`, `cos`, `acos`, `atan`: the C library per lane in both kernels.
+    /// `sin`, `cos`, `acos`, `atan`: the C library's `f64` function per lane in every kernel
+    /// ([`Single`]: on the value widened to `f64`, the result rounded to `f32`).
     #[inline]
-    fn map<const N: usize>(x: &[f64; N], f: fn(f64) -> f64) -> [f64; N] {
-        x.map(f)
+    fn map<const N: usize>(x: &[Self::F; N], f: fn(f64) -> f64) -> [Self::F; N] {
+        x.map(|v| Self::F::from_f64(f(v.to_f64())))
     }
 }
 
@@ -56,7 +166,14 @@ pub struct Libm;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Vector;
 
+/// Single precision (float32) lanes: arithmetic in `f32`; `exp`, `ln`, `powf` by the vector
+/// kernels of [`crate::kernels`] on the values widened to `f64`, rounded to `f32` (one kernel for
+/// every lane, width and CPU, so the results do not depend on them either).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Single;
+
 impl MathKernel for Libm {
+    type F = f64;
     #[inline]
     fn exp<const N: usize>(x: &[f64; N]) -> [f64; N] {
         x.map(f64::exp)
@@ -72,6 +189,7 @@ impl MathKernel for Libm {
 }
 
 impl MathKernel for Vector {
+    type F = f64;
     #[inline(always)]
     fn vectorized<B: Block>(block: B) -> B::Output {
         crate::kernels::with_isa(block)
@@ -90,29 +208,62 @@ impl MathKernel for Vector {
     }
 }
 
-/// `N` values of `f64`, one per run; elementary functions from the kernel `K`.
+/// `f32` lanes widened to `f64` for a vector kernel, its results rounded back.
+#[inline(always)]
+fn widened<const N: usize>(x: &[f32; N]) -> [f64; N] {
+    x.map(f64::from)
+}
+
+impl MathKernel for Single {
+    type F = f32;
+    #[inline(always)]
+    fn vectorized<B: Block>(block: B) -> B::Output {
+        crate::kernels::with_isa(block)
+    }
+    #[inline]
+    fn exp<const N: usize>(x: &[f32; N]) -> [f32; N] {
+        crate::kernels::exp(&widened(x)).map(|v| v as f32)
+    }
+    #[inline]
+    fn ln<const N: usize>(x: &[f32; N]) -> [f32; N] {
+        crate::kernels::ln(&widened(x)).map(|v| v as f32)
+    }
+    #[inline]
+    fn powf<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
+        crate::kernels::pow(&widened(x), &widened(y)).map(|v| v as f32)
+    }
+}
+
+/// `N` values of the kernel's number (`f64`, or `f32` for [`Single`]), one per run; elementary
+/// functions from the kernel `K`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
-pub struct Lanes<const N: usize, K = Libm>(pub [f64; N], pub PhantomData<K>);
+pub struct Lanes<const N: usize, K: MathKernel = Libm>(pub [K::F; N], pub PhantomData<K>);
 
-/// `N` truth values: all bits set (true) or clear (false) per lane, as SIMD compares produce.
+/// `N` truth values: all bits set (true) or clear (false) per lane, as SIMD compares produce;
+/// `B` is the bits of the lanes' number (`u64`, or `u32` for `f32`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(C, align(32))]
-pub struct LaneMask<const N: usize>(pub [u64; N]);
+pub struct LaneMask<const N: usize, B = u64>(pub [B; N]);
 
-impl<const N: usize, K> Lanes<N, K> {
+/// The element type of `Lanes<N, K>`.
+type F<K> = <K as MathKernel>::F;
+/// The mask lane of `Lanes<N, K>`.
+type B<K> = <F<K> as Float>::Bits;
+
+impl<const N: usize, K: MathKernel> Lanes<N, K> {
     /// Lanes holding the values `x`.
     #[inline(always)]
-    pub fn new(x: [f64; N]) -> Self {
+    pub fn new(x: [K::F; N]) -> Self {
         Lanes(x, PhantomData)
     }
-    /// Lanes holding `f(i)` in lane `i`.
+    /// Lanes holding `f(i)` in lane `i` (rounded to the kernel's number).
     #[inline(always)]
-    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        Lanes::new(std::array::from_fn(f))
+    pub fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        Lanes::new(std::array::from_fn(|i| K::F::from_f64(f(i))))
     }
     #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+    fn map(self, f: impl Fn(F<K>) -> F<K>) -> Self {
         let mut r = self.0;
         for x in r.iter_mut() {
             *x = f(*x);
@@ -120,7 +271,7 @@ impl<const N: usize, K> Lanes<N, K> {
         Lanes::new(r)
     }
     #[inline(always)]
-    fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+    fn zip(self, o: Self, f: impl Fn(F<K>, F<K>) -> F<K>) -> Self {
         let mut r = self.0;
         for i in 0..N {
             r[i] = f(self.0[i], o.0[i]);
@@ -128,46 +279,46 @@ impl<const N: usize, K> Lanes<N, K> {
         Lanes::new(r)
     }
     #[inline(always)]
-    fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask<N> {
-        let mut m = [0u64; N];
+    fn cmp(self, o: Self, f: impl Fn(F<K>, F<K>) -> bool) -> LaneMask<N, B<K>> {
+        let mut m = [<B<K> as Bits>::ZERO; N];
         for i in 0..N {
-            m[i] = if f(self.0[i], o.0[i]) { !0 } else { 0 };
+            m[i] = if f(self.0[i], o.0[i]) { !<B<K> as Bits>::ZERO } else { <B<K> as Bits>::ZERO };
         }
         LaneMask(m)
     }
 }
 
-impl<const N: usize> LaneMask<N> {
+impl<const N: usize, B: Bits> LaneMask<N, B> {
     /// The truth value of lane `i`.
     #[inline(always)]
     pub fn lane(self, i: usize) -> bool {
-        self.0[i] != 0
+        self.0[i] != B::ZERO
     }
 }
 
-impl<const N: usize> BitAnd for LaneMask<N> {
+impl<const N: usize, B: Bits> BitAnd for LaneMask<N, B> {
     type Output = Self;
     #[inline(always)]
     fn bitand(self, o: Self) -> Self {
         let mut m = self.0;
         for i in 0..N {
-            m[i] &= o.0[i];
+            m[i] = m[i] & o.0[i];
         }
         LaneMask(m)
     }
 }
-impl<const N: usize> BitOr for LaneMask<N> {
+impl<const N: usize, B: Bits> BitOr for LaneMask<N, B> {
     type Output = Self;
     #[inline(always)]
     fn bitor(self, o: Self) -> Self {
         let mut m = self.0;
         for i in 0..N {
-            m[i] |= o.0[i];
+            m[i] = m[i] | o.0[i];
         }
         LaneMask(m)
     }
 }
-impl<const N: usize> Not for LaneMask<N> {
+impl<const N: usize, B: Bits> Not for LaneMask<N, B> {
     type Output = Self;
     #[inline(always)]
     fn not(self) -> Self {
@@ -179,18 +330,18 @@ impl<const N: usize> Not for LaneMask<N> {
     }
 }
 
-impl<const N: usize> Mask for LaneMask<N> {
+impl<const N: usize, B: Bits> Mask for LaneMask<N, B> {
     #[inline(always)]
     fn splat(b: bool) -> Self {
-        LaneMask([if b { !0 } else { 0 }; N])
+        LaneMask([if b { !B::ZERO } else { B::ZERO }; N])
     }
     #[inline(always)]
     fn any(self) -> bool {
-        self.0.iter().fold(0, |a, &x| a | x) != 0
+        self.0.iter().fold(B::ZERO, |a, &x| a | x) != B::ZERO
     }
     #[inline(always)]
     fn all(self) -> bool {
-        self.0.iter().fold(!0, |a, &x| a & x) != 0
+        self.0.iter().fold(!B::ZERO, |a, &x| a & x) != B::ZERO
     }
 }
 
@@ -236,15 +387,15 @@ impl<const N: usize, K: MathKernel> Neg for Lanes<N, K> {
 }
 
 impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
-    type Mask = LaneMask<N>;
+    type Mask = LaneMask<N, B<K>>;
 
     #[inline(always)]
     fn cst(x: f64) -> Self {
-        Lanes::new([x; N])
+        Lanes::new([K::F::from_f64(x); N])
     }
     #[inline(always)]
     fn first(self) -> f64 {
-        self.0[0]
+        self.0[0].to_f64()
     }
     #[inline(always)]
     fn exp(self) -> Self {
@@ -260,14 +411,14 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     /// `x^1 = x`, `1^NaN = 1` and `x^NaN = x + NaN` (a NaN) otherwise.
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
-        if e.0.iter().all(|&y| y == 0.0) {
+        if e.0.iter().all(|&y| y == K::F::ZERO) {
             return Self::cst(1.0);
         }
-        if e.0.iter().all(|&y| y == 1.0) {
+        if e.0.iter().all(|&y| y == K::F::ONE) {
             return self;
         }
         if e.0.iter().all(|y| y.is_nan()) {
-            return self.zip(e, |x, y| if x == 1.0 { 1.0 } else { x + y });
+            return self.zip(e, |x, y| if x == K::F::ONE { K::F::ONE } else { x + y });
         }
         Lanes::new(K::powf(&self.0, &e.0))
     }
@@ -278,7 +429,7 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        self.map(f64::sqrt)
+        self.map(Float::sqrt)
     }
     #[inline]
     fn sin(self) -> Self {
@@ -299,46 +450,46 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     // the f64 path's libmvec functions per lane, in both kernels
     #[inline]
     fn acos_vector_libm(self) -> Self {
-        Lanes::new(self.0.map(<f64 as Real>::acos_vector_libm))
+        Lanes::new(K::map(&self.0, <f64 as Real>::acos_vector_libm))
     }
     #[inline]
     fn atan_vector_libm(self) -> Self {
-        Lanes::new(self.0.map(<f64 as Real>::atan_vector_libm))
+        Lanes::new(K::map(&self.0, <f64 as Real>::atan_vector_libm))
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        self.map(f64::abs)
+        self.map(Float::abs)
     }
     #[inline(always)]
     fn trunc(self) -> Self {
-        self.map(f64::trunc)
+        self.map(Float::trunc)
     }
     #[inline(always)]
     fn round(self) -> Self {
-        self.map(f64::round)
+        self.map(Float::round)
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> LaneMask<N> {
+    fn lt(self, o: Self) -> Self::Mask {
         self.cmp(o, |a, b| a < b)
     }
     #[inline(always)]
-    fn le(self, o: Self) -> LaneMask<N> {
+    fn le(self, o: Self) -> Self::Mask {
         self.cmp(o, |a, b| a <= b)
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> LaneMask<N> {
+    fn gt(self, o: Self) -> Self::Mask {
         self.cmp(o, |a, b| a > b)
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> LaneMask<N> {
+    fn ge(self, o: Self) -> Self::Mask {
         self.cmp(o, |a, b| a >= b)
     }
     #[inline(always)]
-    fn eq(self, o: Self) -> LaneMask<N> {
+    fn eq(self, o: Self) -> Self::Mask {
         self.cmp(o, |a, b| a == b)
     }
     #[inline(always)]
-    fn ne(self, o: Self) -> LaneMask<N> {
+    fn ne(self, o: Self) -> Self::Mask {
         self.cmp(o, |a, b| a != b)
     }
     #[inline(always)]
@@ -346,16 +497,17 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
         self.0.iter().zip(&o.0).all(|(a, b)| a.to_bits() == b.to_bits())
     }
     #[inline(always)]
-    fn select(m: LaneMask<N>, a: Self, b: Self) -> Self {
-        let mut r = [0.0; N];
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self {
+        let mut r = [K::F::ZERO; N];
         for i in 0..N {
-            r[i] = f64::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i]));
+            r[i] = K::F::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i]));
         }
         Lanes::new(r)
     }
 }
 
-/// A number type that holds a fixed number of runs side by side: `f64` (one) or [`Lanes<N>`].
+/// A number type that holds a fixed number of runs side by side: `f64` (one) or [`Lanes<N>`]
+/// (inputs go in and results come out as `f64`, whatever the lanes compute in).
 pub trait Pack: Real + Send + Sync {
     /// Runs per value.
     const N: usize;
@@ -391,10 +543,10 @@ impl<const N: usize, K: MathKernel> Pack for Lanes<N, K> {
     }
     #[inline(always)]
     fn lane(self, i: usize) -> f64 {
-        self.0[i]
+        self.0[i].to_f64()
     }
     #[inline(always)]
-    fn mask_lane(m: LaneMask<N>, i: usize) -> bool {
+    fn mask_lane(m: Self::Mask, i: usize) -> bool {
         m.lane(i)
     }
 }

@@ -49,7 +49,7 @@ pub mod lanes;
 pub mod pack;
 pub mod table;
 
-pub use lanes::{LaneMask, Lanes, Libm, MathKernel, Pack, Vector};
+pub use lanes::{Float, LaneMask, Lanes, Libm, MathKernel, Pack, Single, Vector};
 pub use table::ParameterTable;
 
 use rayon::prelude::*;
@@ -105,6 +105,20 @@ pub enum Kernel {
     Vector,
 }
 
+/// The numbers the runs of a batch compute in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// IEEE double precision, as the model and r3PG (the default).
+    #[default]
+    Double,
+    /// IEEE single precision (float32): inputs, state and arithmetic in `f32`, twice the runs
+    /// per vector register ([`Single`]); results widened to `f64`. The [`Kernel`] does not
+    /// apply: `exp`, `ln`, `pow` are the vector kernels' rounded to `f32`. Deterministic as
+    /// double is (the same bits for every lane, width, batch size, thread count and CPU); its
+    /// error against double is measured on every reference case in docs/batch.md.
+    Single,
+}
+
 /// Progress of a batch: called from the worker threads after each task with
 /// `(runs finished, total runs)`; it must be cheap (or throttle itself).
 pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
@@ -116,6 +130,8 @@ pub struct BatchOptions<'a> {
     pub lanes: LaneWidth,
     /// The elementary-function kernel ([`Kernel::Libm`] by default).
     pub kernel: Kernel,
+    /// The numbers of the runs ([`Precision::Double`] by default).
+    pub precision: Precision,
     /// Worker threads; 0 = rayon's global pool (all cores, or `RAYON_NUM_THREADS`).
     pub threads: usize,
     /// Runs per task handed to a thread (rounded up to a multiple of the lane count).
@@ -135,6 +151,7 @@ impl Default for BatchOptions<'_> {
         Self {
             lanes: LaneWidth::Auto,
             kernel: Kernel::Libm,
+            precision: Precision::Double,
             threads: 0,
             task_runs: 64,
             run_options: RunOptions::default(),
@@ -149,6 +166,7 @@ impl fmt::Debug for BatchOptions<'_> {
         f.debug_struct("BatchOptions")
             .field("lanes", &self.lanes)
             .field("kernel", &self.kernel)
+            .field("precision", &self.precision)
             .field("threads", &self.threads)
             .field("task_runs", &self.task_runs)
             .field("run_options", &self.run_options)
@@ -494,9 +512,20 @@ pub fn implementation(kernel: Kernel, lanes: LaneWidth) -> (Kernel, LaneWidth) {
     }
 }
 
-/// Calls `$f::<P>($args)` with the number type `P` of `$opts`' kernel and lane width.
+/// Calls `$f::<P>($args)` with the number type `P` of `$opts`' precision, kernel and lane width
+/// (single precision: 16 lanes of `f32` unless a width is given).
 macro_rules! with_pack {
     ($opts:expr, $f:ident, $($args:expr),*) => {
+        match $opts.precision {
+            Precision::Single => match $opts.lanes {
+                LaneWidth::Scalar => $f::<Lanes<1, Single>>($($args),*),
+                LaneWidth::X8 => $f::<Lanes<8, Single>>($($args),*),
+                LaneWidth::Auto | LaneWidth::X16 => $f::<Lanes<16, Single>>($($args),*),
+            },
+            Precision::Double => with_pack!(double $opts, $f, $($args),*),
+        }
+    };
+    (double $opts:expr, $f:ident, $($args:expr),*) => {
         match implementation($opts.kernel, $opts.lanes) {
             (Kernel::Libm, LaneWidth::Scalar) => $f::<f64>($($args),*),
             (Kernel::Libm, LaneWidth::Auto | LaneWidth::X8) => $f::<Lanes<8, Libm>>($($args),*),

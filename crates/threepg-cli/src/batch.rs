@@ -22,13 +22,32 @@ pub enum Math {
     Fast,
 }
 
-/// The numbers of the generated kernel.
+impl Math {
+    /// The batch engine's elementary-function kernel for this choice.
+    pub fn kernel(self) -> Kernel {
+        match self {
+            Math::Exact => Kernel::Libm,
+            Math::Fast => Kernel::Vector,
+        }
+    }
+}
+
+/// The numbers of the runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Precision {
     /// IEEE double precision.
     Double,
     /// IEEE single precision (float32).
     Single,
+}
+
+impl From<Precision> for threepg_batch::Precision {
+    fn from(p: Precision) -> Self {
+        match p {
+            Precision::Double => threepg_batch::Precision::Double,
+            Precision::Single => threepg_batch::Precision::Single,
+        }
+    }
 }
 
 /// Where a batch of runs is computed.
@@ -43,22 +62,13 @@ pub enum Device {
 }
 
 /// The generated kernel that `--device` and `--precision` ask for (`None`: the CPU batch
-/// engine, which alone has `--math fast`; `--precision single` is a kernel's).
+/// engine, which alone has `--math fast`).
 pub fn kernel_target(
     device: Device,
     precision: Precision,
     math: Math,
 ) -> Result<Option<(threepg_gpu::Device, threepg_gpu::Precision)>, Failure> {
-    let precision = match precision {
-        Precision::Double => threepg_gpu::Precision::Double,
-        Precision::Single => threepg_gpu::Precision::Single,
-    };
     let device = match device {
-        Device::Cpu if precision == threepg_gpu::Precision::Single => {
-            return Err(Failure::input(
-                "--precision single is the generated kernel's (--device cuda or cpu-kernel); the CPU batch engine computes in double",
-            ))
-        }
         Device::Cpu => return Ok(None),
         Device::Cuda => threepg_gpu::Device::Cuda,
         Device::CpuKernel => threepg_gpu::Device::Host,
@@ -68,7 +78,7 @@ pub fn kernel_target(
             "--math fast is the CPU batch engine's; the generated kernel (--device cuda or cpu-kernel) computes with its device's library",
         ));
     }
-    Ok(Some((device, precision)))
+    Ok(Some((device, precision.into())))
 }
 
 /// A generated kernel's error as the command line reports it: bad runs are input errors, a
@@ -187,11 +197,13 @@ pub fn run_sets(base: &Inputs<f64>, sets: &Path, job: &BatchJob) -> Result<(), F
         .collect();
     let progress = Progress::new(table.n_runs());
     let report = |done: usize, _total: usize| progress.update(done);
-    let kernel = match math {
-        Math::Exact => Kernel::Libm,
-        Math::Fast => Kernel::Vector,
+    let opts = BatchOptions {
+        kernel: math.kernel(),
+        precision: precision.into(),
+        run_options,
+        progress: Some(&report),
+        ..BatchOptions::default()
     };
-    let opts = BatchOptions { kernel, run_options, progress: Some(&report), ..BatchOptions::default() };
     let target = kernel_target(device, precision, math)?;
     let engine = match target {
         None => threepg_gpu::Engine::Cpu(opts),

@@ -14,7 +14,6 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use threepg_batch::Kernel;
 use threepg_calibration::adam::AdamOptions;
 use threepg_calibration::arviz::{write_zarr, Observed};
 use threepg_calibration::lbfgs::LbfgsOptions;
@@ -209,10 +208,7 @@ fn load(args: &CalibrateArgs) -> Result<CalibrationProblem, Failure> {
         SigmaSharing::Shared => Sharing::Shared,
         SigmaSharing::PerStand => Sharing::PerStand,
     };
-    let kernel = match args.math {
-        Math::Exact => Kernel::Libm,
-        Math::Fast => Kernel::Vector,
-    };
+    let kernel = args.math.kernel();
     let problem = CalibrationProblem::new(stands, space, &sigmas, sharing, options, kernel).map_err(failure)?;
     crate::gradient::note_unused(problem.unused());
     Ok(problem)

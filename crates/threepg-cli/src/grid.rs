@@ -10,7 +10,7 @@ use clap::Args;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
-use threepg_batch::{BatchOptions, Kernel, Month};
+use threepg_batch::{BatchOptions, Month};
 use threepg_core::Var;
 use threepg_grid::sink::csv::CsvSink;
 use threepg_grid::sink::geotiff::GeoTiffSink;
@@ -125,7 +125,8 @@ pub struct GridArgs {
     /// the generated kernel; docs/gpu.md) or `cpu-kernel` (that kernel compiled for this CPU).
     #[arg(long, value_enum, default_value = "cpu")]
     device: Device,
-    /// With --device cuda or cpu-kernel: `double` or `single` (float32).
+    /// `double` or `single` (float32: on the CPU twice the runs per SIMD vector, --math does not
+    /// apply; docs/single-precision.md).
     #[arg(long, value_enum, default_value = "double")]
     precision: Precision,
     /// Worker threads (0: all cores).
@@ -323,10 +324,8 @@ fn run_grid(args: &GridArgs) -> Result<(), Failure> {
         .transpose()
         .map_err(grid_error)?;
     let batch = BatchOptions {
-        kernel: match args.math {
-            Math::Exact => Kernel::Libm,
-            Math::Fast => Kernel::Vector,
-        },
+        kernel: args.math.kernel(),
+        precision: args.precision.into(),
         threads: args.threads,
         run_options,
         ..BatchOptions::default()

@@ -128,9 +128,10 @@ enum Command {
         /// compiler (bit for bit exact; the GPU path checked without a GPU).
         #[arg(long, value_enum, default_value = "cpu", requires = "many")]
         device: Device,
-        /// With --device cuda or cpu-kernel: the generated kernel's numbers, `double` (the
-        /// default) or `single` (float32: faster on GPUs, its error against double in
-        /// docs/gpu.md).
+        /// With --parameter-sets or --sites: the runs' numbers, `double` (the default) or
+        /// `single` (float32: on the CPU twice the runs per SIMD vector, within about 3e-5 of
+        /// double on r3PG's reference cases, --math does not apply; faster on GPUs; its error in
+        /// docs/single-precision.md and docs/gpu.md).
         #[arg(long, value_enum, default_value = "double", requires = "many")]
         precision: Precision,
         #[command(flatten)]

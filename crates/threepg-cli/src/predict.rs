@@ -10,7 +10,7 @@ use crate::{Failure, InputArgs};
 use clap::Args;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use threepg_batch::{BatchOptions, Kernel};
+use threepg_batch::BatchOptions;
 use threepg_calibration::predictive::{self, Band};
 use threepg_calibration::{arviz, Draws};
 use threepg_core::{Inputs, Var};
@@ -132,14 +132,7 @@ pub fn execute(args: &PredictArgs) -> Result<(), Failure> {
     let all = draws.points();
     let points: Vec<Vec<f64>> =
         predictive::thin(all.len(), args.n).into_iter().map(|i| keep.iter().map(|&q| all[i][q]).collect()).collect();
-    let options = BatchOptions {
-        kernel: match args.math {
-            Math::Exact => Kernel::Libm,
-            Math::Fast => Kernel::Vector,
-        },
-        run_options,
-        ..BatchOptions::default()
-    };
+    let options = BatchOptions { kernel: args.math.kernel(), run_options, ..BatchOptions::default() };
     let probabilities: Vec<f64> = percent.iter().map(|p| p / 100.0).collect();
     let bands = predictive::bands(&stand, &points, &outputs, &probabilities, &options).map_err(Failure::input)?;
     let names: Vec<String> = percent.iter().map(|p| format!("q{}", number(*p))).collect();

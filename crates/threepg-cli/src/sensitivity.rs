@@ -12,7 +12,6 @@ use crate::{Failure, InputArgs};
 use clap::{Args, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use threepg_batch::Kernel;
 use threepg_problem::{Bulk, OutsideDefault, ParameterSpace};
 use threepg_sensitivity::{dgsm, morris, sobol, BootstrapOptions, Factor, Matrix, Problem};
 use threepg_stand_sensitivity::{Analysis, AnalysisError, AnalysisOptions, EvalOptions, ResultTable, StandProblem};
@@ -535,10 +534,7 @@ impl Stand {
         };
         let named = threepg_stand_sensitivity::parse_objectives(&args.objective, &inputs, likelihood.as_ref())
             .map_err(|e| Failure::input(format!("--objective {e}")))?;
-        let kernel = match args.math {
-            Math::Exact => Kernel::Libm,
-            Math::Fast => Kernel::Vector,
-        };
+        let kernel = args.math.kernel();
         let problem = StandProblem::new(&inputs, &named, &space, options, kernel).map_err(Failure::input)?;
         Ok(Stand { problem, strict: args.strict })
     }

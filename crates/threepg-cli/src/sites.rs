@@ -6,14 +6,14 @@
 //! per site as `threepg grid`), and the runs go through the grid runner, so that a site's run
 //! is bit for bit `threepg run` of a stand folder with that site's values written in.
 
-use crate::batch::{device_failure, kernel_target, BatchJob, Math, Progress};
+use crate::batch::{device_failure, kernel_target, BatchJob, Progress};
 use crate::files::write_stdout;
 use crate::grid::{grid_error, parse_months};
 use crate::output::{csv_field, month_end, number, Format, ParquetTable};
 use crate::{apply_settings, Failure, InputArgs};
 use std::io::Write;
 use std::path::Path;
-use threepg_batch::{BatchOptions, Kernel, ParameterTable};
+use threepg_batch::{BatchOptions, ParameterTable};
 use threepg_grid::source::tables::{read_table, TableGrid};
 use threepg_grid::{
     CellStats, DrawSet, GridError, GridOptions, GridSink, GridSource, Layout, OutputLayout, Pairing, Request, Stand,
@@ -153,14 +153,8 @@ pub fn run_sites(input: &InputArgs, what: &SiteInputs, job: &BatchJob) -> Result
     let n_runs = n_sites * per_site;
     let bar = Progress::new(n_runs);
     let progress = |p: threepg_grid::GridProgress| bar.update(p.runs_done);
-    let batch = BatchOptions {
-        kernel: match math {
-            Math::Exact => Kernel::Libm,
-            Math::Fast => Kernel::Vector,
-        },
-        run_options,
-        ..BatchOptions::default()
-    };
+    let batch =
+        BatchOptions { kernel: math.kernel(), precision: precision.into(), run_options, ..BatchOptions::default() };
     let kernel = kernel_target(device, precision, math)?;
     // blocks of about 32768 runs (at most 1024 sites, or 128 with climate files of their own:
     // a block's inputs and climate tables are in memory together)

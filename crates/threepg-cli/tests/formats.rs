@@ -363,6 +363,27 @@ fn parameter_sets_on_the_generated_kernel_are_the_batch_engines_and_a_missing_gp
     let body = std::fs::read_to_string(&cpu).unwrap();
     assert_eq!(body.lines().count(), 1 + 9 * 3 * 2);
     assert_eq!(std::fs::read_to_string(&kernel).unwrap(), body, "the generated kernel's table is the batch engine's");
+    // --precision single: float32 lanes on the CPU engine, a float kernel on cpu-kernel; the
+    // same rows, every value within 1e-4 of double's and not all of them double's
+    for device in ["cpu", "cpu-kernel"] {
+        let single = tmp.path().join(format!("single-{device}.csv"));
+        let mut a = args(&single, device);
+        a.extend(["--precision".into(), "single".into()]);
+        let r = threepg(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(r.status.success(), "{device}: {}", String::from_utf8_lossy(&r.stderr));
+        let text = std::fs::read_to_string(&single).unwrap();
+        assert_eq!(text.lines().count(), body.lines().count(), "{device}");
+        let mut differ = 0;
+        for (a, b) in text.lines().zip(body.lines()).skip(1) {
+            let (ka, va) = a.rsplit_once(',').unwrap();
+            let (kb, vb) = b.rsplit_once(',').unwrap();
+            assert_eq!(ka, kb, "{device}");
+            let (x, y): (f64, f64) = (va.parse().unwrap(), vb.parse().unwrap());
+            assert!((x - y).abs() <= 1e-4 * y.abs(), "{device}: {a} against double's {b}");
+            differ += usize::from(x != y);
+        }
+        assert!(differ > 0, "{device}: --precision single gave double's values");
+    }
     // --math fast is the batch engine's
     let fast = tmp.path().join("fast.csv");
     let mut a = args(&fast, "cpu-kernel");

@@ -50,17 +50,10 @@ typedef double tp_real;
 TP_FN tp_real tp_pow(tp_real x, tp_real e) { return e == 1 ? x : (e == 0 ? (tp_real)1 : TP_F(pow)(x, e)); }
 "#;
 
-/// The number type of the generated code.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Precision {
-    /// IEEE double precision, as the model (the default).
-    #[default]
-    Double,
-    /// IEEE single precision: inputs, state and arithmetic in `float` (the device's `expf`,
-    /// `logf`, `powf`, ...); outputs widened to double. Its error against double is measured
-    /// in docs/gpu.md, never hidden.
-    Single,
-}
+/// The number type of the generated code: [`Precision::Single`] is inputs, state and
+/// arithmetic in `float` with the device's `expf`, `logf`, `powf`, ..., outputs widened to
+/// double; its error against double is measured in docs/gpu.md, never hidden.
+pub use threepg_batch::Precision;
 
 /// A constant as a C expression with exactly its bits (rounded to the number type).
 fn literal(x: f64) -> String {

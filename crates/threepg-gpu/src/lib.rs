@@ -346,8 +346,9 @@ pub enum Engine<'a> {
 
 impl<'a> Engine<'a> {
     /// The engine named by the text options of the Python and R packages: `device` `cpu`,
-    /// `cuda` or `cpu-kernel`; `precision` `double` or `single` (a kernel's); `batch` the CPU
-    /// engine's options (its `math` is the CPU's: `fast` with a kernel is an error).
+    /// `cuda` or `cpu-kernel`; `precision` `double` or `single` (float32 lanes on the CPU, a
+    /// `float` kernel on a device); `batch` the CPU engine's options (its `math` is the CPU's:
+    /// `fast` with a kernel is an error).
     pub fn parse(device: &str, precision: &str, batch: BatchOptions<'a>) -> Result<Engine<'a>, String> {
         let precision = match precision {
             "double" => Precision::Double,
@@ -355,12 +356,7 @@ impl<'a> Engine<'a> {
             p => return Err(format!("precision: `{p}` is not double or single")),
         };
         let device = match device {
-            "cpu" if precision == Precision::Single => {
-                return Err("precision: single is the generated kernel's (device cuda or cpu-kernel); \
-                            the CPU batch engine computes in double"
-                    .into())
-            }
-            "cpu" => return Ok(Engine::Cpu(batch)),
+            "cpu" => return Ok(Engine::Cpu(BatchOptions { precision, ..batch })),
             "cuda" => Device::Cuda,
             "cpu-kernel" => Device::Host,
             d => return Err(format!("device: `{d}` is not cpu, cuda or cpu-kernel")),

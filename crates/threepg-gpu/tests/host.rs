@@ -7,7 +7,7 @@ use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
 use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Settings, SubModel, Var};
 use threepg_gpu::{codegen, program, Device, Kernel, Precision};
 use threepg_testkit::rng::unit;
-use threepg_testkit::{fixtures, shared};
+use threepg_testkit::{fixtures, precision, shared};
 
 /// The stands: built-in ones (no reference data needed), then every r3PG reference case. (The
 /// kernels of these checks of few runs are compiled at `-O0`, three times faster than the
@@ -203,17 +203,7 @@ fn code_generation_is_deterministic_and_runs_that_do_not_fit_are_refused() {
 /// over every month of every stand, printed (docs/gpu.md quotes it) and bounded.
 #[test]
 fn single_precision_error_against_double_is_measured() {
-    let vars = [
-        Var::biom_stem,
-        Var::biom_foliage,
-        Var::dbh,
-        Var::height,
-        Var::lai,
-        Var::stems_n,
-        Var::volume,
-        Var::asw,
-        Var::gpp,
-    ];
+    let vars = precision::MAIN_VARS;
     let mut worst_all = 0.0f64;
     for (name, inputs) in stands() {
         let mut cells = Vec::new();
@@ -226,32 +216,17 @@ fn single_precision_error_against_double_is_measured() {
         let out = kernel.run(1, &|_| inputs.clone()).unwrap();
         let mut full = FullOutput::default();
         threepg_core::run(&inputs, &RunOptions::default(), &mut full);
-        let mut worst = vec![0.0f64; vars.len()];
-        let mut masks_differ = 0;
-        for (k, c) in cells.iter().enumerate() {
-            match (out.reduced.get(0, k), full.get(c.row(), c.species, c.var)) {
-                (Some(a), Some(b)) if b.is_finite() => {
-                    let scale = b.abs().max(1e-3 * full_scale(&full, c.species, c.var));
-                    let e = if a == b { 0.0 } else { (a - b).abs() / scale };
-                    let v = vars.iter().position(|&v| v == c.var).unwrap();
-                    worst[v] = worst[v].max(if e.is_nan() { f64::INFINITY } else { e });
-                }
-                (None, None) | (Some(_), Some(_)) => {}
-                _ => masks_differ += 1,
-            }
-        }
-        let line: Vec<String> = vars.iter().zip(&worst).map(|(v, w)| format!("{}={w:.1e}", v.name())).collect();
-        eprintln!("float32 {name}: {} (NA differs in {masks_differ} values)", line.join(" "));
-        worst_all = worst.iter().fold(worst_all, |a, &b| a.max(b));
+        let n_species = inputs.species.len();
+        let at = |m: usize, s: usize, var: Var| {
+            let v = vars.iter().position(|&x| x == var).unwrap();
+            out.reduced.get(0, (m * n_species + s) * vars.len() + v)
+        };
+        let e = precision::error(at, &full);
+        eprintln!("float32 {name}: {} (NA differs in {} values)", e.line(), e.masks_differ);
+        worst_all = worst_all.max(e.largest());
     }
     eprintln!("float32: largest relative error {worst_all:.2e}");
     assert!(worst_all.is_finite() && worst_all < 1e-4, "{worst_all}");
-}
-
-/// The largest magnitude of `var` over the run (relative errors of values near 0 are taken
-/// against a thousandth of it).
-fn full_scale(full: &FullOutput, s: usize, var: Var) -> f64 {
-    (0..full.n_months()).filter_map(|m| full.get(m, s, var)).filter(|x| x.is_finite()).fold(0.0, |a, x| a.max(x.abs()))
 }
 
 /// The source's CUDA branch (what NVRTC compiles) as C++ on the CPU, CUDA's built-ins mapped:

@@ -11,6 +11,7 @@
 //! - [`analytic`]: plain functions with known answers (Rosenbrock, Gaussian) for the methods.
 //! - [`rng`]: the one seeded random number generator of the tests, and [`rng::unit`], a number
 //!   that is a function of a seed alone.
+//! - [`precision`]: the error of a float32 run against the `f64` model, as the docs print it.
 //! - [`python`]: the Python interpreter (`THREEPG_PYTHON`) of the comparisons with Python
 //!   packages (SALib, ArviZ), skipped visibly without it (`THREEPG_REQUIRE_PYTHON=1`: a failure).
 
@@ -18,6 +19,7 @@
 
 pub mod analytic;
 pub mod fixtures;
+pub mod precision;
 pub mod python;
 pub mod rng;
 pub mod shared;

@@ -162,8 +162,9 @@ run_3PG <- function(site, species, climate, thinning = NULL, parameters = NULL, 
 #'   model traced and compiled into a kernel at run time; needs the CUDA driver and NVRTC 12;
 #'   within 1e-9 of \code{"cpu"}; an error says what is missing) or \code{"cpu-kernel"} (that
 #'   kernel compiled for this CPU, bit for bit \code{"cpu"}'s).
-#' @param precision \code{"double"}, or \code{"single"} for a kernel in float32 (its error against
-#'   double is in the package's docs/gpu.md).
+#' @param precision \code{"double"}, or \code{"single"} to compute in float32: on the CPU engine
+#'   twice the runs per vector, on a kernel \code{float} (its error against double is in the
+#'   project's docs/single-precision.md and docs/gpu.md).
 #' @return A data.frame \code{run} (character), \code{species}, \code{variable}, \code{date}
 #' (Date), \code{value}; masked cells are left out.
 #' @examples

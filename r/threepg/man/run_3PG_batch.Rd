@@ -40,8 +40,9 @@ model traced and compiled into a kernel at run time; needs the CUDA driver and N
 within 1e-9 of \code{"cpu"}; an error says what is missing) or \code{"cpu-kernel"} (that
 kernel compiled for this CPU, bit for bit \code{"cpu"}'s).}
 
-\item{precision}{\code{"double"}, or \code{"single"} for a kernel in float32 (its error against
-double is in the package's docs/gpu.md).}
+\item{precision}{\code{"double"}, or \code{"single"} to compute in float32: on the CPU engine
+twice the runs per vector, on a kernel \code{float} (its error against double is in the
+project's docs/single-precision.md and docs/gpu.md).}
 }
 \value{
 A data.frame \code{run} (character), \code{species}, \code{variable}, \code{date}

@@ -56,7 +56,11 @@ test_that("run_3PG_batch on the generated kernel is the CPU engine's, and a miss
   expect_equal(single$value, cpu$value, tolerance = 1e-4)
   expect_false(identical(single$value, cpu$value))
   expect_error(run(device = "gpu"), "device: `gpu` is not cpu, cuda or cpu-kernel")
-  expect_error(run(precision = "single"), "precision: single is the generated kernel's")
+  # float32 lanes on the CPU engine: within 1e-4 of double, not double's values
+  lanes <- run(precision = "single")
+  expect_equal(lanes$value, cpu$value, tolerance = 1e-4)
+  expect_false(identical(lanes$value, cpu$value))
+  expect_error(run(precision = "half"), "precision: `half` is not double or single")
   # without a GPU an error that says what is missing; with one, the CPU's values to 1e-9
   gpu <- tryCatch(run(device = "cuda"), error = function(e) e)
   if (inherits(gpu, "error")) {
