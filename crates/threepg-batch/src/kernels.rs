@@ -347,6 +347,51 @@ fn pow_libm<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     std::array::from_fn(|i| libm_pow(x[i], y[i]))
 }
 
+#[inline(always)]
+fn pow_single_libm<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
+    std::array::from_fn(|i| libm_pow(x[i].into(), y[i].into()) as f32)
+}
+
+/// `x^y` for `f32` lanes as `e^(y ln x)` in double: glibc's `log` away from 1 ([`ln_far`]; for
+/// every positive normal double, which every positive `f32` is, subnormal ones included, it is
+/// within about 2^-52 of `max(|ln x|, 2^-8)` and the power needs only the absolute error of
+/// `y ln x`), one product, glibc's `exp` ([`exp_core`]); so the power is within about 1e-14
+/// relative for `|y ln x| < 88.7` (the range of `f32`) before it is rounded. Cheaper than the double-double `pow` of
+/// [`pow_core`], whose accuracy a `f32` result cannot use. Off the main path (`x` not
+/// positive, not finite; `y ln x` outside `exp`'s main path, so overflow, underflow and tiny
+/// exponents) the C library's `pow` on the widened values, rounded; `x^±0 = 1`, `1^y = 1` and
+/// `+0^y = +0` (`y > 0`) exactly, as in [`pow_n`].
+#[inline(always)]
+fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
+    let mut r = [0.0f32; N];
+    let mut main = [true; N];
+    let mut all = true;
+    for i in 0..N {
+        let (xd, yd) = (f64::from(x[i]), f64::from(y[i]));
+        let e = yd * ln_far(xd);
+        let v = exp_core(e) as f32;
+        let one = (y[i] == 0.0) | (x[i] == 1.0);
+        let zero = (x[i].to_bits() == 0) & (y[i] > 0.0);
+        r[i] = if one {
+            1.0
+        } else if zero {
+            0.0
+        } else {
+            v
+        };
+        main[i] = (ln_main(xd) & exp_main(e)) | one | zero;
+        all &= main[i];
+    }
+    if !all {
+        for i in 0..N {
+            if !main[i] {
+                r[i] = libm_pow(x[i].into(), y[i].into()) as f32;
+            }
+        }
+    }
+    r
+}
+
 /// Whether the vector kernels compute this machine's C library's bits: the CPU has AVX2 and
 /// FMA (or the kernels run as the C library anyway), the C library is glibc ≥ 2.28, and a check
 /// of 2^16 arguments of each kernel in the model's ranges finds no difference. Computed once
@@ -506,22 +551,22 @@ pub fn with_isa<B: Block>(block: B) -> B::Output {
 /// which compute glibc's FMA build's bits (every operation a correctly rounded IEEE
 /// operation, `+ − × fma` explicit; Rust never contracts `a * b + c`).
 macro_rules! kernels {
-    ($($(#[$doc:meta])* $name:ident = $lanes:ident / $libm:ident($($a:ident),+);)+) => {
+    ($($(#[$doc:meta])* $name:ident = $lanes:ident / $libm:ident($($a:ident),+): $t:ty;)+) => {
         mod variants {
             $(pub mod $name {
                 use crate::kernels::*;
                 #[inline(never)]
-                pub fn portable<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+                pub fn portable<const N: usize>($($a: &[$t; N]),+) -> [$t; N] {
                     $libm($($a),+)
                 }
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx2,fma")]
-                pub unsafe fn avx2<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+                pub unsafe fn avx2<const N: usize>($($a: &[$t; N]),+) -> [$t; N] {
                     $lanes($($a),+)
                 }
                 #[cfg(target_arch = "x86_64")]
                 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-                pub unsafe fn avx512<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+                pub unsafe fn avx512<const N: usize>($($a: &[$t; N]),+) -> [$t; N] {
                     $lanes($($a),+)
                 }
             })+
@@ -529,7 +574,7 @@ macro_rules! kernels {
 
         $($(#[$doc])*
         #[inline]
-        pub fn $name<const N: usize>($($a: &[f64; N]),+) -> [f64; N] {
+        pub fn $name<const N: usize>($($a: &[$t; N]),+) -> [$t; N] {
             // SAFETY: the CPU has the features of the variant (`detected`, or checked by `check` before `scoped` set it)
             #[cfg(target_arch = "x86_64")]
             match isa() {
@@ -546,7 +591,7 @@ macro_rules! kernels {
             use super::{detected, variants, Isa};
             $(#[doc = concat!("`", stringify!($name), "` computed by `variant`; `None` where the CPU lacks")]
             #[doc = "its features."]
-            pub fn $name<const N: usize>(variant: Isa, $($a: &[f64; N]),+) -> Option<[f64; N]> {
+            pub fn $name<const N: usize>(variant: Isa, $($a: &[$t; N]),+) -> Option<[$t; N]> {
                 // SAFETY: the CPU has the features of the variant (checked against `detected`)
                 match (variant, detected()) {
                     (Isa::Portable, _) => Some(variants::$name::portable($($a),+)),
@@ -563,11 +608,17 @@ macro_rules! kernels {
 
 kernels! {
     /// `e^x` lane-wise.
-    exp = exp_n / exp_libm(x);
+    exp = exp_n / exp_libm(x): f64;
     /// `ln x` lane-wise.
-    ln = ln_n / ln_libm(x);
+    ln = ln_n / ln_libm(x): f64;
     /// `x^y` lane-wise, C `pow` semantics.
-    pow = pow_n / pow_libm(x, y);
+    pow = pow_n / pow_libm(x, y): f64;
+    /// `x^y` lane-wise in single precision ([`crate::Single`]), C `powf` semantics: within
+    /// 1e-14 relative of the exact power before rounding to `f32` ([`pow_single_n`]), so the
+    /// correctly rounded `f32` but where the power lies that close to a midpoint between two
+    /// `f32` (then one ulp off); the C library's `pow` on the widened values, rounded, in the
+    /// portable variant and off the main path.
+    pow_single = pow_single_n / pow_single_libm(x, y): f32;
 }
 
 #[cfg(test)]
@@ -751,6 +802,96 @@ mod tests {
             }
         }
         assert!(report.is_empty(), "vector kernels against the C library:\n{report}");
+    }
+
+    /// `f32` ulps between `a` and `b` (0 for the same bits or both NaN; ∞ where the sign or
+    /// NaN-ness differ).
+    fn ulps(a: f32, b: f32) -> f64 {
+        if (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits() {
+            0.0
+        } else if a.is_nan() || b.is_nan() || a.is_sign_negative() != b.is_sign_negative() {
+            f64::INFINITY
+        } else {
+            (f64::from(a.to_bits()) - f64::from(b.to_bits())).abs()
+        }
+    }
+
+    /// `pow_single` against the C library's `pow` of the widened arguments rounded to `f32`
+    /// (the correctly rounded `f32` power but for rare double roundings): never more than one
+    /// ulp apart, one ulp at most once in 10^5 arguments, in every range; the same bits for
+    /// every special value and in every compiled variant.
+    #[test]
+    fn pow_single_is_the_rounded_power() {
+        let want = |x: f32, y: f32| libm_pow(x.into(), y.into()) as f32;
+        let case = |seed: u64, gen: &dyn Fn(&mut u64) -> (f32, f32)| {
+            let (mut s, mut worst, mut off) = (seed, 0.0f64, 0usize);
+            for _ in 0..samples() / 16 {
+                let args: [(f32, f32); 16] = std::array::from_fn(|_| gen(&mut s));
+                let (x, y) = (args.map(|a| a.0), args.map(|a| a.1));
+                let got = pow_single(&x, &y);
+                for i in 0..16 {
+                    let d = ulps(got[i], want(x[i], y[i]));
+                    worst = worst.max(d);
+                    off += usize::from(d > 0.0);
+                }
+            }
+            (worst, off)
+        };
+        let cases: [(&str, &dyn Fn(&mut u64) -> (f32, f32)); 5] = [
+            ("x ∈ (0, 1e4], y ∈ [-3, 3]", &|s| ((1e4 * rng(s)) as f32, (-3.0 + 6.0 * rng(s)) as f32)),
+            ("x near 1", &|s| ((0.999 + 0.002 * rng(s)) as f32, (-30.0 + 60.0 * rng(s)) as f32)),
+            ("|y ln x| ≤ 110: overflow, subnormal and zero results", &|s| {
+                let x = 10f64.powf(-40.0 + 78.0 * rng(s));
+                (x as f32, ((-110.0 + 220.0 * rng(s)) / x.ln()) as f32)
+            }),
+            ("x < 0, integer y", &|s| ((-100.0 * rng(s)) as f32, (-20.0 + 40.0 * rng(s)).round() as f32)),
+            ("tiny y", &|s| ((1e3 * rng(s)) as f32, (1e-20 * (rng(s) - 0.5)) as f32)),
+        ];
+        for (name, gen) in cases {
+            let (worst, off) = case(3, gen);
+            eprintln!("pow_single, {name}: {off} of {} one ulp off the rounded power", samples());
+            assert!(
+                worst <= 1.0 && off * 100_000 <= samples(),
+                "{name}: {off} of {} off, worst {worst} ulp",
+                samples()
+            );
+        }
+        let sp = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -2.0,
+            2.5,
+            3.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+            1e-45,
+            f32::MAX,
+            -f32::MAX,
+            1e30,
+        ];
+        for &x in &sp {
+            for &y in &sp {
+                let g = pow_single(&[x], &[y])[0];
+                assert_eq!(ulps(g, want(x, y)), 0.0, "pow_single({x:e}, {y:e}) = {g:e}");
+            }
+        }
+        let mut s = 17;
+        let x: [f32; 16] = std::array::from_fn(|i| if i % 5 == 0 { sp[i] } else { (50.0 * rng(&mut s)) as f32 });
+        let y: [f32; 16] = std::array::from_fn(|_| (-4.0 + 8.0 * rng(&mut s)) as f32);
+        let p = pow_single(&x, &y);
+        for isa in [Isa::Avx2, Isa::Avx512] {
+            if let Some(q) = by_isa::pow_single(isa, &x, &y) {
+                assert_eq!(q.map(f32::to_bits), p.map(f32::to_bits), "{isa:?}");
+            }
+        }
+        for i in 0..16 {
+            assert_eq!(pow_single(&[x[i]], &[y[i]])[0].to_bits(), p[i].to_bits(), "lane {i} alone");
+        }
     }
 
     /// The vector code, not the C library fallback, computes the model's arguments: every

@@ -19,10 +19,10 @@
 //!   one-run path with the same results); it is the `f64` path's where
 //!   [`crate::kernels::agrees_with_libm`].
 //! * [`Single`]: the runs in IEEE single precision (float32): inputs, state and arithmetic in
-//!   `f32`, twice the lanes per vector register; `exp`, `ln`, `powf` are the vector kernels on
-//!   the values widened to `f64`, rounded to `f32` (so within half an ulp of float32's correctly
-//!   rounded result, but for the rare double rounding). Its error against the `f64` model is
-//!   measured on every reference case (docs/batch.md).
+//!   `f32`, twice the lanes per vector register; `exp`, `ln`, `powf` computed in double by the
+//!   vector kernels and rounded to `f32` (so float32's correctly rounded result but for rare
+//!   double roundings). Its error against the `f64` model is measured on every reference case
+//!   (docs/single-precision.md).
 
 #![allow(clippy::needless_range_loop)] // indexed lane loops are what LLVM vectorises best
 
@@ -166,9 +166,10 @@ pub struct Libm;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Vector;
 
-/// Single precision (float32) lanes: arithmetic in `f32`; `exp`, `ln`, `powf` by the vector
-/// kernels of [`crate::kernels`] on the values widened to `f64`, rounded to `f32` (one kernel for
-/// every lane, width and CPU, so the results do not depend on them either).
+/// Single precision (float32) lanes: arithmetic in `f32`; `exp` and `ln` by the vector kernels
+/// of [`crate::kernels`] on the values widened to `f64`, rounded to `f32`; `powf` by
+/// [`crate::kernels::pow_single`] (`e^(y ln x)` in double). One kernel for every lane, width
+/// and AVX2 / AVX-512 CPU, so the results do not depend on them either.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Single;
 
@@ -230,7 +231,7 @@ impl MathKernel for Single {
     }
     #[inline]
     fn powf<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
-        crate::kernels::pow(&widened(x), &widened(y)).map(|v| v as f32)
+        crate::kernels::pow_single(x, y)
     }
 }
 

@@ -115,7 +115,7 @@ pub enum Precision {
     /// per vector register ([`Single`]); results widened to `f64`. The [`Kernel`] does not
     /// apply: `exp`, `ln`, `pow` are the vector kernels' rounded to `f32`. Deterministic as
     /// double is (the same bits for every lane, width, batch size, thread count and CPU); its
-    /// error against double is measured on every reference case in docs/batch.md.
+    /// error against double is measured on every reference case in docs/single-precision.md.
     Single,
 }
 

@@ -1,5 +1,5 @@
 //! Single precision (`Precision::Single`, float32 lanes): its error against the `f64` model on
-//! every reference case, measured and bounded (docs/batch.md prints it), and its determinism
+//! every reference case, measured and bounded (docs/single-precision.md prints it), and its determinism
 //! over lane widths, positions, batch sizes and thread counts.
 
 use threepg_batch::*;

@@ -1,4 +1,4 @@
-//! How far a float32 run is from the `f64` model: the measure that docs/batch.md and docs/gpu.md
+//! How far a float32 run is from the `f64` model: the measure that docs/single-precision.md and docs/gpu.md
 //! print for `--precision single`.
 
 use threepg_core::{FullOutput, Var};
