@@ -823,7 +823,8 @@ mod tests {
     #[test]
     fn pow_single_is_the_rounded_power() {
         let want = |x: f32, y: f32| libm_pow(x.into(), y.into()) as f32;
-        let case = |seed: u64, gen: &dyn Fn(&mut u64) -> (f32, f32)| {
+        type Gen<'a> = &'a dyn Fn(&mut u64) -> (f32, f32);
+        let case = |seed: u64, gen: Gen| {
             let (mut s, mut worst, mut off) = (seed, 0.0f64, 0usize);
             for _ in 0..samples() / 16 {
                 let args: [(f32, f32); 16] = std::array::from_fn(|_| gen(&mut s));
@@ -837,7 +838,7 @@ mod tests {
             }
             (worst, off)
         };
-        let cases: [(&str, &dyn Fn(&mut u64) -> (f32, f32)); 5] = [
+        let cases: [(&str, Gen); 5] = [
             ("x ∈ (0, 1e4], y ∈ [-3, 3]", &|s| ((1e4 * rng(s)) as f32, (-3.0 + 6.0 * rng(s)) as f32)),
             ("x near 1", &|s| ((0.999 + 0.002 * rng(s)) as f32, (-30.0 + 60.0 * rng(s)) as f32)),
             ("|y ln x| ≤ 110: overflow, subnormal and zero results", &|s| {

@@ -36,7 +36,8 @@ impl Mask for bool {
     }
 }
 
-/// The numbers of the model: IEEE double precision semantics, lane-wise.
+/// The numbers of the model: IEEE semantics, lane-wise; double precision but for the float32
+/// lanes of `threepg-batch` (`--precision single`).
 ///
 /// The elementary functions must follow the C library's `exp`, `log`, `pow`, ... closely, because
 /// r3PG (gfortran) calls them; the `f64` implementation calls exactly those.
