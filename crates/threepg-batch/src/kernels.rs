@@ -297,6 +297,25 @@ fn ln_n<const N: usize>(x: &[f64; N]) -> [f64; N] {
     r
 }
 
+/// glibc's exact answers off its `pow`'s main path that the model meets often (a fertility of
+/// 1, a zero stock): `x^±0 = 1` and `1^y = 1` for every `x` and `y`, NaN included, and `+0^y =
+/// +0` for `y > 0`; else `v`. With whether one of them applies.
+#[inline(always)]
+fn pow_exact(x: f64, y: f64, v: f64) -> (f64, bool) {
+    let one = (y == 0.0) | (x == 1.0);
+    let zero = (x.to_bits() == 0) & (y > 0.0);
+    (
+        if one {
+            1.0
+        } else if zero {
+            0.0
+        } else {
+            v
+        },
+        one | zero,
+    )
+}
+
 #[inline(always)]
 fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     let mut r = [0.0; N];
@@ -304,19 +323,9 @@ fn pow_n<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     let mut all = true;
     for i in 0..N {
         let (v, on_path) = pow_core(x[i], y[i]);
-        // glibc's exact answers off its main path that the model meets often (a fertility
-        // of 1, a zero stock): x^±0 = 1 and 1^y = 1 for every x and y, NaN included; +0^y = +0
-        // for y > 0
-        let one = (y[i] == 0.0) | (x[i] == 1.0);
-        let zero = (x[i].to_bits() == 0) & (y[i] > 0.0);
-        r[i] = if one {
-            1.0
-        } else if zero {
-            0.0
-        } else {
-            v
-        };
-        main[i] = on_path | one | zero;
+        let (v, exact) = pow_exact(x[i], y[i], v);
+        r[i] = v;
+        main[i] = on_path | exact;
         all &= main[i];
     }
     if !all {
@@ -369,17 +378,9 @@ fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
     for i in 0..N {
         let (xd, yd) = (f64::from(x[i]), f64::from(y[i]));
         let e = yd * ln_far(xd);
-        let v = exp_core(e) as f32;
-        let one = (y[i] == 0.0) | (x[i] == 1.0);
-        let zero = (x[i].to_bits() == 0) & (y[i] > 0.0);
-        r[i] = if one {
-            1.0
-        } else if zero {
-            0.0
-        } else {
-            v
-        };
-        main[i] = (ln_main(xd) & exp_main(e)) | one | zero;
+        let (v, exact) = pow_exact(xd, yd, exp_core(e));
+        r[i] = v as f32;
+        main[i] = (ln_main(xd) & exp_main(e)) | exact;
         all &= main[i];
     }
     if !all {

@@ -37,24 +37,6 @@ fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
     x
 }
 
-/// The stands the tests run on: the built-in example, alone and with a cohort planted five
-/// years after the start (no reference data needed), then every r3PG reference case where the
-/// data is.
-fn stands() -> Vec<(String, Inputs<f64>)> {
-    let mut stands = vec![
-        ("example".to_string(), fixtures::example()),
-        ("example_late_cohort".to_string(), fixtures::with_late_cohort(5)),
-    ];
-    if let Some(shared) = shared::dir() {
-        let cases = shared::cases(&shared);
-        assert!(cases.len() >= 22);
-        stands.extend(
-            cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().to_string(), shared::resolved_inputs(c))),
-        );
-    }
-    stands
-}
-
 fn same(a: Option<f64>, b: Option<f64>) -> bool {
     match (a, b) {
         (None, None) => true,
@@ -127,7 +109,7 @@ fn assert_matches_scalar(name: &str, kernel: Kernel, got: &FullOutput, want: &Fu
 #[test]
 fn every_reference_case_in_a_perturbed_batch_matches_the_scalar_run() {
     let mut worst = Vec::new();
-    for (name, base) in stands() {
+    for (name, base) in shared::examples_and_cases() {
         let all = RunOptions { corrections: threepg_core::Corrections::ALL, ..RunOptions::default() };
         for ro in [RunOptions::default(), RunOptions { first_call: true, ..RunOptions::default() }, all] {
             let (first_call, corrections) = (ro.first_call, ro.corrections);
@@ -187,7 +169,7 @@ fn every_cell(inputs: &Inputs<f64>) -> Vec<Cell> {
 fn results_do_not_depend_on_lanes_threads_or_batch_size() {
     let chosen =
         ["example", "example_late_cohort", "solling_vignette_s1", "mixture_bias_d13c", "mixture_cohort_enters_jun"];
-    for (case, base) in stands().into_iter().filter(|(n, _)| chosen.contains(&n.as_str())) {
+    for (case, base) in shared::examples_and_cases().into_iter().filter(|(n, _)| chosen.contains(&n.as_str())) {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         let n = 37;
@@ -257,7 +239,7 @@ fn results_do_not_depend_on_the_instruction_set() {
     let r = run_reduced(2, &|_| base.clone(), &every_cell(&base), &opts);
     assert_eq!(r.is_ok(), kernels::detected() == kernels::Isa::Avx512, "{r:?}");
     assert_eq!(kernels::isa(), kernels::detected(), "a batch's variant does not outlive it");
-    for (case, base) in stands() {
+    for (case, base) in shared::examples_and_cases() {
         let runs = |i: usize| perturbed(&base, i);
         let cells = every_cell(&base);
         for lanes in [LaneWidth::X8, LaneWidth::X16] {

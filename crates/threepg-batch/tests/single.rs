@@ -7,22 +7,6 @@ use threepg_core::{FullOutput, Inputs, RunOptions, Var};
 use threepg_testkit::rng::unit;
 use threepg_testkit::{fixtures, precision, shared};
 
-/// The built-in example, a late cohort, then every r3PG reference case where the data is.
-fn stands() -> Vec<(String, Inputs<f64>)> {
-    let mut stands = vec![
-        ("example".to_string(), fixtures::example()),
-        ("example_late_cohort".to_string(), fixtures::with_late_cohort(5)),
-    ];
-    if let Some(shared) = shared::dir() {
-        let cases = shared::cases(&shared);
-        assert!(cases.len() >= 22);
-        stands.extend(
-            cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().to_string(), shared::resolved_inputs(c))),
-        );
-    }
-    stands
-}
-
 fn single(lanes: LaneWidth, threads: usize, task_runs: usize) -> BatchOptions<'static> {
     BatchOptions { precision: Precision::Single, lanes, threads, task_runs, ..BatchOptions::default() }
 }
@@ -34,7 +18,7 @@ fn single(lanes: LaneWidth, threads: usize, task_runs: usize) -> BatchOptions<'s
 fn single_precision_error_against_double_on_every_reference_case() {
     let mut worst_all = 0.0f64;
     let mut solling = None;
-    for (name, base) in stands() {
+    for (name, base) in shared::examples_and_cases() {
         let mut want = FullOutput::new();
         threepg_core::run(&base, &RunOptions::default(), &mut want);
         let got = run_full(1, &|_| base.clone(), &single(LaneWidth::Auto, 1, 64)).unwrap().remove(0);

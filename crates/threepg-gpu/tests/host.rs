@@ -26,16 +26,11 @@ fn stands() -> Vec<(String, Inputs<f64>)> {
         ("two_cohorts_mix".to_string(), fixtures::two_cohorts(mix)),
         ("example_thinned".to_string(), fixtures::thinned_to(fixtures::example(), 900.0)),
     ];
-    match shared::dir() {
-        Some(dir) => {
-            let cases = shared::cases(&dir);
-            assert!(cases.len() >= 22, "{} reference cases", cases.len());
-            stands.extend(
-                cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().into(), shared::resolved_inputs(c))),
-            );
-        }
-        None => eprintln!("\n*** SKIPPED the reference cases: no shared data (THREEPG_SHARED) ***\n"),
+    let cases = shared::named_cases();
+    if cases.is_empty() {
+        eprintln!("\n*** SKIPPED the reference cases: no shared data (THREEPG_SHARED) ***\n");
     }
+    stands.extend(cases);
     stands
 }
 

@@ -30,6 +30,26 @@ pub fn dir() -> Option<PathBuf> {
     }
 }
 
+/// Every reference case where the data is ([`dir`]; at least 22), by folder name, with its
+/// resolved inputs; none without the data.
+pub fn named_cases() -> Vec<(String, Inputs<f64>)> {
+    let Some(dir) = dir() else { return Vec::new() };
+    let cases = cases(&dir);
+    assert!(cases.len() >= 22, "{} reference cases", cases.len());
+    cases.iter().map(|c| (c.file_name().unwrap().to_string_lossy().into(), resolved_inputs(c))).collect()
+}
+
+/// The built-in example, alone and with a cohort planted five years after the start (no
+/// reference data needed), then every reference case where the data is ([`named_cases`]).
+pub fn examples_and_cases() -> Vec<(String, Inputs<f64>)> {
+    let mut stands = vec![
+        ("example".to_string(), crate::fixtures::example()),
+        ("example_late_cohort".to_string(), crate::fixtures::with_late_cohort(5)),
+    ];
+    stands.extend(named_cases());
+    stands
+}
+
 /// The rows of a CSV file as maps from column name to cell text (panics with the path on error:
 /// test data).
 pub fn read(path: &Path) -> Vec<HashMap<String, String>> {
