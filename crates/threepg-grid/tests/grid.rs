@@ -131,6 +131,43 @@ fn results_do_not_depend_on_blocks_threads_or_slices() {
     }
 }
 
+/// A float32 grid (`Precision::Single`): the same bytes whatever the block size and threads, the
+/// same rows as double's, every statistic within 1e-4 of double's (relative, or absolute below
+/// 1) and not all of them double's.
+#[test]
+fn single_precision_grids_do_not_depend_on_blocks_or_threads_and_are_near_double() {
+    let stand = synthetic::stand();
+    let draws = synthetic::draws(9);
+    let cells = 0..200;
+    let single = |block, threads| {
+        let mut o = options(block, threads, Kernel::Libm);
+        o.batch.precision = threepg_batch::Precision::Single;
+        run_csv(&mut Synthetic::swiss(12), &stand, &draws, &GridOptions { cells: Some(cells.clone()), ..o })
+    };
+    let one = single(256, 1);
+    for (block, threads) in [(1, 2), (13, 2)] {
+        assert!(one == single(block, threads), "block {block}, threads {threads}");
+    }
+    let double = run_csv(
+        &mut Synthetic::swiss(12),
+        &stand,
+        &draws,
+        &GridOptions { cells: Some(cells.clone()), ..options(64, 2, Kernel::Libm) },
+    );
+    assert_eq!(one.lines().count(), double.lines().count());
+    let mut differ = 0;
+    for (a, b) in one.lines().zip(double.lines()).skip(1) {
+        let (a, b): (Vec<&str>, Vec<&str>) = (a.split(',').collect(), b.split(',').collect());
+        assert_eq!(a[..7], b[..7]);
+        for (x, y) in a.iter().zip(&b).skip(7) {
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            assert!((x - y).abs() <= 1e-4 * y.abs().max(1.0), "{x} vs double's {y}");
+            differ += usize::from(x != y);
+        }
+    }
+    assert!(differ > 0, "the float32 grid is double's");
+}
+
 #[test]
 fn statistics_are_numpys_over_the_draws() {
     let mut grid = Synthetic::swiss(16);
