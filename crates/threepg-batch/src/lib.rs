@@ -25,6 +25,9 @@
 //!   with the scalar `f64` path to within 1e-12, not bit for bit. The `Scalar` width runs
 //!   `Lanes<1, Vector>`.
 //!
+//! [`BatchOptions::precision`] [`Precision::Single`] runs float32 lanes instead ([`Single`], 16
+//! runs per pass; docs/single-precision.md).
+//!
 //! [`implementation`] says which kernel and width a batch runs on. A width given explicitly
 //! keeps its kernel: `Libm` with `X8` or `X16` always calls the C library lane by lane.
 //!
@@ -113,9 +116,11 @@ pub enum Precision {
     Double,
     /// IEEE single precision (float32): inputs, state and arithmetic in `f32`, twice the runs
     /// per vector register ([`Single`]); results widened to `f64`. The [`Kernel`] does not
-    /// apply: `exp`, `ln`, `pow` are the vector kernels' rounded to `f32`. Deterministic as
-    /// double is (the same bits for every lane, width, batch size, thread count and CPU); its
-    /// error against double is measured on every reference case in docs/single-precision.md.
+    /// apply: `exp`, `ln`, `pow` are computed in double by the vector kernels and rounded to
+    /// `f32`. Deterministic as double is (the same bits for every lane, width, batch size,
+    /// thread count and AVX2 / AVX-512 CPU; CPUs without AVX2 + FMA call the C library and may
+    /// differ in the last bit); its error against double is measured on every reference case
+    /// in docs/single-precision.md.
     Single,
 }
 
