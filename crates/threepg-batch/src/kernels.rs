@@ -38,6 +38,10 @@
 //! vector kernels compute this machine's C library's bits (glibc ≥ 2.28 on x86-64), checked
 //! once per process.
 //!
+//! [`pow_single`] is `pow` for the float32 lanes of [`crate::Single`]: `e^(y ln x)` in double
+//! from the `log` and `exp` above, rounded to `f32` (not glibc's `powf`, but the rounded power
+//! of the widened arguments, tested against the C library's `pow` rounded).
+//!
 //! `sin`, `cos`, `acos`, `atan` have no vector kernel (the model calls them a few times per
 //! month, not per cohort); [`crate::Vector`] calls the C library per lane for those, which is
 //! still one kernel for every lane.
@@ -365,8 +369,9 @@ fn pow_single_libm<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
 /// every positive normal double, which every positive `f32` is, subnormal ones included, it is
 /// within about 2^-52 of `max(|ln x|, 2^-8)` and the power needs only the absolute error of
 /// `y ln x`), one product, glibc's `exp` ([`exp_core`]); so the power is within about 1e-14
-/// relative for `|y ln x| < 88.7` (the range of `f32`) before it is rounded. Cheaper than the double-double `pow` of
-/// [`pow_core`], whose accuracy a `f32` result cannot use. Off the main path (`x` not
+/// relative for `|y ln x| < 88.7` (the range of `f32`) before it is rounded. Cheaper than the
+/// double-double `pow` of [`pow_core`], whose accuracy a `f32` result cannot use. Off the main
+/// path (`x` not
 /// positive, not finite; `y ln x` outside `exp`'s main path, so overflow, underflow and tiny
 /// exponents) the C library's `pow` on the widened values, rounded; `x^±0 = 1`, `1^y = 1` and
 /// `+0^y = +0` (`y > 0`) exactly, as in [`pow_n`].

@@ -448,7 +448,7 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     fn atan(self) -> Self {
         Lanes::new(K::map(&self.0, f64::atan))
     }
-    // the f64 path's libmvec functions per lane, in both kernels
+    // the f64 path's libmvec functions per lane, in every kernel
     #[inline]
     fn acos_vector_libm(self) -> Self {
         Lanes::new(K::map(&self.0, <f64 as Real>::acos_vector_libm))
