@@ -71,7 +71,7 @@ pub enum LaneWidth {
     Auto,
     /// One run per pass: the plain `f64` path (the baseline).
     Scalar,
-    /// 8 runs per pass.
+    /// 8 runs per pass (16 in [`Precision::Single`], where 8 are no faster).
     X8,
     /// 16 runs per pass.
     X16,
@@ -518,14 +518,14 @@ pub fn implementation(kernel: Kernel, lanes: LaneWidth) -> (Kernel, LaneWidth) {
 }
 
 /// Calls `$f::<P>($args)` with the number type `P` of `$opts`' precision, kernel and lane width
-/// (single precision: 16 lanes of `f32` unless a width is given).
+/// (single precision: 16 lanes of `f32`, or 1 for [`LaneWidth::Scalar`]: 8 lanes of `f32` run no
+/// faster than 16 on AVX2 or AVX-512, and each width is the whole model compiled once more).
 macro_rules! with_pack {
     ($opts:expr, $f:ident, $($args:expr),*) => {
         match $opts.precision {
             Precision::Single => match $opts.lanes {
                 LaneWidth::Scalar => $f::<Lanes<1, Single>>($($args),*),
-                LaneWidth::X8 => $f::<Lanes<8, Single>>($($args),*),
-                LaneWidth::Auto | LaneWidth::X16 => $f::<Lanes<16, Single>>($($args),*),
+                LaneWidth::Auto | LaneWidth::X8 | LaneWidth::X16 => $f::<Lanes<16, Single>>($($args),*),
             },
             Precision::Double => with_pack!(double $opts, $f, $($args),*),
         }

@@ -53,7 +53,7 @@ fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
     x
 }
 
-/// A run's float32 values do not depend on its lane, the lane width (1, 8 or 16 runs per pass),
+/// A run's float32 values do not depend on its lane, the lane width (1 or 16 runs per pass),
 /// the batch size or the thread count: bit for bit the same everywhere.
 #[test]
 fn single_precision_is_the_same_bits_at_every_width_position_and_thread_count() {

@@ -281,8 +281,7 @@ fn reverse(
     let y = evaluate_with(&i, options, objective, &s, nan_cells);
     let tape_nodes = Tape::len();
     let tape_bytes = Tape::bytes();
-    let adj = Tape::gradient(y);
+    let gradient = nan_if_nan(y.v, Tape::gradient(y, &leaves));
     Tape::start();
-    let gradient = nan_if_nan(y.v, leaves.iter().map(|&l| adj.of(l)).collect());
     Ok(Gradient { value: y.v, gradient, runs: 1, tape_nodes, tape_bytes })
 }

@@ -23,10 +23,12 @@ pub fn mul_ab(a: f64, b: f64) -> (f64, f64) {
     (b, a)
 }
 
-/// `a / b` = r: (1/b, −r/b).
+/// `a / b` = r: (1/b, −r/b), the second as `−r · (1/b)`: one division, not two (within an
+/// ulp of `−r/b`).
 #[inline(always)]
 pub fn div(_a: f64, b: f64, r: f64) -> (f64, f64) {
-    (1.0 / b, -r / b)
+    let inv = 1.0 / b;
+    (inv, -r * inv)
 }
 
 /// `exp(x)` = r: r.

@@ -7,10 +7,13 @@
 //! local partials ([`crate::partials`]). `select` records nothing: it hands on the chosen
 //! operand, index and all, so the adjoint flows only into the branch taken. `trunc`/`round`
 //! return constants (zero derivative). The value of every `TapeVar` is computed by exactly the
-//! `f64` operations of the `f64` model (bitwise the `f64` run).
+//! `f64` operations of the `f64` model (bitwise the `f64` run). Two values are
+//! [`Real::identical`] when they are the same node or two nodes with the same parents and
+//! partials, so the model's `PowCache` reuses a power as in the `f64` run.
 //!
 //! Use: [`Tape::start`] a recording (clears the thread's tape), create inputs with
-//! [`TapeVar::input`], run the model, then [`Tape::gradient`] of the objective. `TapeVar`s of an
+//! [`TapeVar::input`], run the model, then [`Tape::gradient`] of the objective with respect to the
+//! inputs. `TapeVar`s of an
 //! earlier recording must not be mixed with a later one. (Named apart from the output variables
 //! of `threepg_core::Var`.)
 
@@ -153,53 +156,66 @@ impl Tape {
         Self::len() * std::mem::size_of::<Node>()
     }
 
-    /// Releases the thread's tape memory.
+    /// Releases the thread's tape memory (and its sweeps' adjoints).
     pub fn free() {
         with_tape(|t| *t = Vec::new());
+        ADJOINTS.with(|a| a.take());
     }
 
-    /// The adjoints of every tape node for the objective `y` (dy/dnode), by one reverse sweep.
-    /// Read an input's derivative with [`Adjoints::of`]. Strong zeros: a zero adjoint or a
-    /// zero partial contributes nothing (0 · ∞ = 0), as in forward mode.
-    pub fn gradient(y: TapeVar) -> Adjoints {
-        with_tape(|t| {
-            let mut adj = vec![0.0; t.len()];
-            if y.idx == NONE {
-                return Adjoints(adj);
-            }
-            let y = y.idx as usize;
-            adj[y] = 1.0;
-            for (i, n) in t[..=y].iter().enumerate().rev() {
-                let g = adj[i];
-                if g == 0.0 {
-                    continue;
-                }
-                // a parent `NONE` (≥ the tape length) is out of range: `get_mut` skips it
-                if let Some(x) = adj.get_mut(n.a as usize) {
-                    *x += pd::mul(n.pa, g);
-                }
-                if let Some(x) = adj.get_mut(n.b as usize) {
-                    *x += pd::mul(n.pb, g);
-                }
-            }
-            Adjoints(adj)
+    /// `d y / d x` for each `x` of `wrt` (0 for a constant), by one reverse sweep over the nodes
+    /// up to `y`. Strong zeros: a zero adjoint or a zero partial contributes nothing (0 · ∞ = 0),
+    /// as in forward mode. (A value that shares its node with another — `select`, `± constant`,
+    /// an identical power — reads that node's adjoint.)
+    pub fn gradient(y: TapeVar, wrt: &[TapeVar]) -> Vec<f64> {
+        ADJOINTS.with(|cell| {
+            let mut adj = cell.take();
+            let grad = with_tape(|t| sweep(t, &mut adj, y, wrt));
+            cell.set(adj);
+            grad
         })
     }
 }
 
-/// The adjoints of a reverse sweep.
-pub struct Adjoints(Vec<f64>);
+thread_local! {
+    /// This thread's adjoints, one per node, all zero between sweeps: kept from one gradient to
+    /// the next, so that a sweep neither allocates nor clears megabytes.
+    static ADJOINTS: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+}
 
-impl Adjoints {
-    /// d objective / d `x` (0 for a constant) for an input `x`. (A value that shares its node
-    /// with another — `select`, `± constant` — reads that node's adjoint.)
-    pub fn of(&self, x: TapeVar) -> f64 {
-        if x.idx == NONE {
-            0.0
+/// The reverse sweep of [`Tape::gradient`] on `adj`, which is all zero on entry and on return:
+/// each node's adjoint is reset once it is passed on, and the inputs' once read.
+fn sweep(t: &[Node], adj: &mut Vec<f64>, y: TapeVar, wrt: &[TapeVar]) -> Vec<f64> {
+    if y.idx == NONE {
+        return vec![0.0; wrt.len()];
+    }
+    if adj.len() < t.len() {
+        adj.resize(t.len(), 0.0);
+    }
+    let y = y.idx as usize;
+    adj[y] = 1.0;
+    let mut inputs = Vec::with_capacity(wrt.len());
+    for i in (0..=y).rev() {
+        let g = adj[i];
+        if g == 0.0 {
+            continue;
+        }
+        let n = t[i];
+        if n.a == NONE {
+            // an input: its adjoint is final (its uses all come later on the tape)
+            inputs.push((i as u32, g));
         } else {
-            self.0[x.idx as usize]
+            adj[i] = 0.0;
+            adj[n.a as usize] += pd::mul(n.pa, g);
+            if n.b != NONE {
+                adj[n.b as usize] += pd::mul(n.pb, g);
+            }
         }
     }
+    let grad = wrt.iter().map(|x| inputs.iter().find(|(i, _)| *i == x.idx).map_or(0.0, |&(_, g)| g)).collect();
+    for (i, _) in inputs {
+        adj[i as usize] = 0.0;
+    }
+    grad
 }
 
 impl Add for TapeVar {
@@ -341,9 +357,95 @@ impl Real for TapeVar {
         Self::constant(self.v.round())
     }
     compare_by_value!();
-    /// The same tape node (or the same constant): same value and same derivatives.
+    /// The same value with the same derivatives: the same tape node (or both constants), or two
+    /// nodes with the same parents and the same partials (`x / c` computed twice from the same
+    /// `x`). So r3PG's second size call in a month finds its powers in the `PowCache` as the
+    /// `f64` run does, instead of recording them again. Two inputs are never identical: leaves
+    /// have no parents to compare.
     #[inline(always)]
     fn identical(self, o: Self) -> bool {
-        self.idx == o.idx && self.v.to_bits() == o.v.to_bits()
+        if self.v.to_bits() != o.v.to_bits() {
+            return false;
+        }
+        if self.idx == o.idx {
+            return true;
+        }
+        if self.idx == NONE || o.idx == NONE {
+            return false;
+        }
+        with_tape(|t| {
+            let (x, y) = (&t[self.idx as usize], &t[o.idx as usize]);
+            x.a != NONE
+                && (x.a, x.b) == (y.a, y.b)
+                && x.pa.to_bits() == y.pa.to_bits()
+                && x.pb.to_bits() == y.pb.to_bits()
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use threepg_core::PowCache;
+
+    #[test]
+    fn nodes_with_the_same_parents_and_partials_are_identical() {
+        Tape::start();
+        let x = TapeVar::input(2.0);
+        let y = TapeVar::input(2.0);
+        let c = TapeVar::constant(3.0);
+        let (a, b) = (x / c, x / c);
+        assert_ne!(a.index(), b.index());
+        assert!(a.identical(b), "x/c twice");
+        assert!(!x.identical(y), "two inputs of the same value");
+        assert!(!(x / c).identical(y / c), "the same value from another input");
+        assert!(!(x * c).identical(x + x + x), "the same value by other operations");
+        assert!(!a.identical(x / TapeVar::constant(3.5)));
+        assert!(c.identical(TapeVar::constant(3.0)) && !c.identical(TapeVar::constant(-3.0)));
+    }
+
+    #[test]
+    fn a_remembered_power_of_a_recomputed_base_keeps_the_derivative() {
+        // d/dx [ (x/c)^e + (x/c)^e ] = 2 e (x/c)^(e−1) / c, with the second power a cache hit
+        let (x0, c, e) = (2.0, 3.0, 0.7);
+        let want = 2.0 * e * (x0 / c).powf(e - 1.0) / c;
+        Tape::start();
+        let x = TapeVar::input(x0);
+        let (c, e) = (TapeVar::constant(c), TapeVar::constant(e));
+        let mut cache = PowCache::<TapeVar, 1>::default();
+        let p1 = cache.pow(0, x / c, e);
+        let before = Tape::len();
+        let p2 = cache.pow(0, x / c, e);
+        assert_eq!(Tape::len(), before + 1, "only the division is recorded again, not the power");
+        assert_eq!(p1.index(), p2.index());
+        let g = Tape::gradient(p1 + p2, &[x]);
+        assert!((g[0] - want).abs() <= 1e-15 * want.abs(), "{} vs {want}", g[0]);
+    }
+
+    #[test]
+    fn sweeps_in_a_row_start_from_zero_adjoints() {
+        // a long tape, then a short one, then the long one again: each sweep sees only its own
+        // adjoints (the buffer is reset by the sweep itself)
+        let long = || {
+            Tape::start();
+            let x = TapeVar::input(1.5);
+            let mut y = x;
+            for _ in 0..1000 {
+                y = y * x - y * TapeVar::constant(0.5);
+            }
+            let g = Tape::gradient(y, &[x]);
+            (y.v, g[0])
+        };
+        // y = x (x − 0.5)^1000: at x = 1.5, y = 1.5 and dy/dx = 1 + 1000 · 1.5 (all exact)
+        let (v, g) = long();
+        assert_eq!((v, g), (1.5, 1501.0));
+        Tape::start();
+        let (a, b) = (TapeVar::input(3.0), TapeVar::input(4.0));
+        let g2 = Tape::gradient(a * b + a / b, &[a, b, TapeVar::constant(1.0)]);
+        assert_eq!(g2, vec![4.0 + 0.25, 3.0 - 3.0 / 16.0, 0.0]);
+        assert_eq!(long(), (v, g));
+        Tape::start();
+        let z = TapeVar::input(5.0);
+        assert_eq!(Tape::gradient(TapeVar::constant(1.0) + TapeVar::constant(2.0), &[z]), vec![0.0]);
     }
 }
