@@ -158,9 +158,18 @@ fn weibull<R: Real>(
 /// as tall as the mean.
 ///
 /// `competition` is the stand competition index; `lai_total` is taken from the cohorts;
-/// `powers` remembers each cohort's powers between calls.
+/// `powers` remembers each cohort's powers between calls. Unless `last`, the call stops after
+/// the height: r3PG's second call overwrites the first one's crown length, crown width and pFS
+/// before anything reads them (the second reads the first's heights, dbh and basal area), so
+/// the first call's are not computed (the same results, and no dead nodes on a gradient's tape).
 #[inline(always)]
-pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: R, powers: &mut [SizePowers<R>]) {
+pub fn correct<R: Real>(
+    sp: &mut [Cohort<R>],
+    cx: &SizeContext<R>,
+    competition: R,
+    powers: &mut [SizePowers<R>],
+    last: bool,
+) {
     let c = R::cst;
     let zero = c(0.0);
     let lai_total = sp.iter().fold(zero, |a, s| a + s.lai);
@@ -240,8 +249,11 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
         let b = &s.bias;
         s.dbh = pw.pow(site::DBH, s.biom_tree / p.aWS, one / p.nWS) * (one + b.ws_rel);
         s.basal_area = (s.dbh.sq() / c(4.0) * pi * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
-        let (height, lcl) = allometry(cx.height_model, p, s.dbh, competition, lai_total, height_rel, b, pw);
-        s.height = height;
+        s.height = height(cx.height_model, p, s.dbh, competition, b, pw);
+        if !last {
+            continue;
+        }
+        let lcl = live_crown_length(cx.height_model, p, s.dbh, competition, lai_total, height_rel, b, pw);
         let width = (p.aK
             * pw.pow(site::CROWN_DBH, s.dbh, p.nKB)
             * pw.pow(site::CROWN_H, s.height, p.nKH)
@@ -268,17 +280,36 @@ impl<R: Real> Block for TwoCalls<'_, '_, R> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        for _ in 0..2 {
+        for last in [false, true] {
             let competition = competition(self.sp, self.cx.wood_density);
-            correct(self.sp, self.cx, competition, self.powers);
+            correct(self.sp, self.cx, competition, self.powers, last);
         }
     }
 }
 
-/// Height and live-crown length (m) of a cohort by the chosen height model.
+/// Height (m) of a cohort by the chosen height model.
+#[inline(always)]
+pub fn height<R: Real>(
+    model: HeightModel,
+    p: &Parameters<R>,
+    dbh: R,
+    competition: R,
+    b: &Bias<R>,
+    pw: &mut SizePowers<R>,
+) -> R {
+    let one = R::cst(1.0);
+    match model {
+        HeightModel::Power => {
+            (p.aH * pw.pow(site::H_DBH, dbh, p.nHB) * pw.pow(site::H_C, competition, p.nHC)) * (one + b.height_rel_bias)
+        }
+        HeightModel::Exponential => exponential_height(p.aH, p.nHB, p.nHC, dbh, competition),
+    }
+}
+
+/// Live-crown length (m) of a cohort by the chosen height model, before its cap at the height.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn allometry<R: Real>(
+pub fn live_crown_length<R: Real>(
     model: HeightModel,
     p: &Parameters<R>,
     dbh: R,
@@ -287,23 +318,18 @@ pub fn allometry<R: Real>(
     height_rel: R,
     b: &Bias<R>,
     pw: &mut SizePowers<R>,
-) -> (R, R) {
+) -> R {
     let one = R::cst(1.0);
     match model {
-        HeightModel::Power => (
-            (p.aH * pw.pow(site::H_DBH, dbh, p.nHB) * pw.pow(site::H_C, competition, p.nHC))
-                * (one + b.height_rel_bias),
+        HeightModel::Power => {
             (p.aHL
                 * pw.pow(site::LCL_DBH, dbh, p.nHLB)
                 * pw.pow(site::LCL_LAI, lai_total, p.nHLL)
                 * pw.pow(site::LCL_C, competition, p.nHLC)
                 * pw.pow(site::LCL_RH, height_rel, p.nHLrh))
-                * (one + b.lcl_rel),
-        ),
-        HeightModel::Exponential => (
-            exponential_height(p.aH, p.nHB, p.nHC, dbh, competition),
-            exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition),
-        ),
+                * (one + b.lcl_rel)
+        }
+        HeightModel::Exponential => exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition),
     }
 }
 
