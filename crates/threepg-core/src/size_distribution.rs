@@ -249,17 +249,13 @@ pub fn correct<R: Real>(
         let b = &s.bias;
         s.dbh = pw.pow(site::DBH, s.biom_tree / p.aWS, one / p.nWS) * (one + b.ws_rel);
         s.basal_area = (s.dbh.sq() / c(4.0) * pi * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
-        s.height = height(cx.height_model, p, s.dbh, competition, b, pw);
+        let allometry = Allometry { model: cx.height_model, p, dbh: s.dbh, competition, bias: b };
+        s.height = allometry.height(pw);
         if !last {
             continue;
         }
-        let lcl = live_crown_length(cx.height_model, p, s.dbh, competition, lai_total, height_rel, b, pw);
-        let width = (p.aK
-            * pw.pow(site::CROWN_DBH, s.dbh, p.nKB)
-            * pw.pow(site::CROWN_H, s.height, p.nKH)
-            * pw.pow(site::CROWN_C, competition, p.nKC)
-            * pw.pow(site::CROWN_RH, height_rel, p.nKrh))
-            * (one + b.crown_rel);
+        let lcl = allometry.live_crown_length(lai_total, height_rel, pw);
+        let width = allometry.crown_width(s.height, height_rel, pw);
         s.crown_width = width.set_where(s.lai.eq(zero), zero);
         s.pfs = (cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, cx.pfs_power[i])) * (one + b.pfs_rel);
         s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
@@ -287,49 +283,75 @@ impl<R: Real> Block for TwoCalls<'_, '_, R> {
     }
 }
 
-/// Height (m) of a cohort by the chosen height model.
-#[inline(always)]
-pub fn height<R: Real>(
-    model: HeightModel,
-    p: &Parameters<R>,
-    dbh: R,
-    competition: R,
-    b: &Bias<R>,
-    pw: &mut SizePowers<R>,
-) -> R {
-    let one = R::cst(1.0);
-    match model {
-        HeightModel::Power => {
-            (p.aH * pw.pow(site::H_DBH, dbh, p.nHB) * pw.pow(site::H_C, competition, p.nHC)) * (one + b.height_rel_bias)
-        }
-        HeightModel::Exponential => exponential_height(p.aH, p.nHB, p.nHC, dbh, competition),
-    }
+/// The allometry of one cohort in one call of the size routine: the height model, the
+/// cohort's parameters, its dbh (cm), the stand's competition index and the cohort's bias terms.
+pub struct Allometry<'a, R> {
+    /// Height and live-crown-length model.
+    pub model: HeightModel,
+    /// The cohort's parameters.
+    pub p: &'a Parameters<R>,
+    /// Diameter at breast height (cm).
+    pub dbh: R,
+    /// Stand competition index.
+    pub competition: R,
+    /// The cohort's bias terms.
+    pub bias: &'a Bias<R>,
 }
 
-/// Live-crown length (m) of a cohort by the chosen height model, before its cap at the height.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn live_crown_length<R: Real>(
-    model: HeightModel,
-    p: &Parameters<R>,
-    dbh: R,
-    competition: R,
-    lai_total: R,
-    height_rel: R,
-    b: &Bias<R>,
-    pw: &mut SizePowers<R>,
-) -> R {
-    let one = R::cst(1.0);
-    match model {
-        HeightModel::Power => {
-            (p.aHL
-                * pw.pow(site::LCL_DBH, dbh, p.nHLB)
-                * pw.pow(site::LCL_LAI, lai_total, p.nHLL)
-                * pw.pow(site::LCL_C, competition, p.nHLC)
-                * pw.pow(site::LCL_RH, height_rel, p.nHLrh))
-                * (one + b.lcl_rel)
+impl<R: Real> Allometry<'_, R> {
+    /// Height (m).
+    #[inline(always)]
+    pub fn height(&self, pw: &mut SizePowers<R>) -> R {
+        let (p, one) = (self.p, R::cst(1.0));
+        match self.model {
+            HeightModel::Power => {
+                (p.aH * pw.pow(site::H_DBH, self.dbh, p.nHB) * pw.pow(site::H_C, self.competition, p.nHC))
+                    * (one + self.bias.height_rel_bias)
+            }
+            HeightModel::Exponential => exponential_height(p.aH, p.nHB, p.nHC, self.dbh, self.competition),
         }
-        HeightModel::Exponential => exponential_height(p.aHL, p.nHLB, p.nHLC, dbh, competition),
+    }
+
+    /// Live-crown length (m), before its cap at the height, with the stand's LAI `lai_total`
+    /// and the cohort's relative height `height_rel`. A missing `aHL` (r3PG's NA, as in the
+    /// vignette's Solling parameters) makes it NA whatever the rest: then nothing is computed.
+    #[inline(always)]
+    pub fn live_crown_length(&self, lai_total: R, height_rel: R, pw: &mut SizePowers<R>) -> R {
+        let (p, one) = (self.p, R::cst(1.0));
+        R::select_with(
+            p.aHL.ne(p.aHL),
+            || p.aHL,
+            || match self.model {
+                HeightModel::Power => {
+                    (p.aHL
+                        * pw.pow(site::LCL_DBH, self.dbh, p.nHLB)
+                        * pw.pow(site::LCL_LAI, lai_total, p.nHLL)
+                        * pw.pow(site::LCL_C, self.competition, p.nHLC)
+                        * pw.pow(site::LCL_RH, height_rel, p.nHLrh))
+                        * (one + self.bias.lcl_rel)
+                }
+                HeightModel::Exponential => exponential_height(p.aHL, p.nHLB, p.nHLC, self.dbh, self.competition),
+            },
+        )
+    }
+
+    /// Crown width (m) of a cohort of height `height` (m) and relative height `height_rel`;
+    /// NA without computing where `aK` is missing (r3PG's NA).
+    #[inline(always)]
+    pub fn crown_width(&self, height: R, height_rel: R, pw: &mut SizePowers<R>) -> R {
+        let (p, one) = (self.p, R::cst(1.0));
+        R::select_with(
+            p.aK.ne(p.aK),
+            || p.aK,
+            || {
+                (p.aK
+                    * pw.pow(site::CROWN_DBH, self.dbh, p.nKB)
+                    * pw.pow(site::CROWN_H, height, p.nKH)
+                    * pw.pow(site::CROWN_C, self.competition, p.nKC)
+                    * pw.pow(site::CROWN_RH, height_rel, p.nKrh))
+                    * (one + self.bias.crown_rel)
+            },
+        )
     }
 }
 
