@@ -4,7 +4,11 @@
 //! The model's arithmetic is written out operation by operation, in the trace's order; the
 //! elementary functions are the C library's (`exp`, `log`, `pow`, ...) on the host and CUDA's
 //! on the device. Contraction into fused multiply-adds is off on both (`-ffp-contract=off`,
-//! `--fmad=false`), so that the host build computes the `f64` model's bits.
+//! `--fmad=false`), so that the host build computes the `f64` model's bits. In float32
+//! ([`Precision::Single`]) the elementary functions are those of the CPU's float32 lanes: the
+//! double function of the widened value, rounded to `float` (the power is the lanes' own on the
+//! host, CUDA's double `pow` rounded on the device), so the host build computes the CPU float32
+//! runs' bits.
 //!
 //! Layouts (run `i` of `n`): run inputs `in[k·n + i]`; climate series `clim[s·(9·months) +
 //! var·months + row]`, run `i` reading series `cser[i]`; outputs `out[c·n + i]` and their NA
@@ -24,35 +28,54 @@ typedef long long tp_long;
 #define TP_LIBM_ARGS
 #define tp_acos_v acos
 #define tp_atan_v atan
+TP_FN float tp_pow_s(float x, float e) { return (float)pow((double)x, (double)e); }
 TP_FN double tp_bits(unsigned long long b) { return __longlong_as_double((long long)b); }
 #else
 #include <math.h>
 #include <string.h>
 #define TP_FN static inline
 typedef long long tp_long;
-#define TP_LIBM_PARAMS , double (*tp_acos_v)(double), double (*tp_atan_v)(double)
-#define TP_LIBM_ARGS , tp_acos_v, tp_atan_v
+#define TP_LIBM_PARAMS , double (*tp_acos_v)(double), double (*tp_atan_v)(double), float (*tp_pow_s)(float, float)
+#define TP_LIBM_ARGS , tp_acos_v, tp_atan_v, tp_pow_s
 TP_FN double tp_bits(unsigned long long b) { double d; memcpy(&d, &b, sizeof d); return d; }
 #endif
-/* the number type: double, or float with TP_SINGLE (its functions expf, logf, ...) */
+/* the number type: double, or float with TP_SINGLE, which computes as threepg_batch::Single (the
+   CPU's float32 lanes): float arithmetic, sqrt, fabs, trunc and round in float, every other
+   elementary function on the value widened to double and its result rounded to float; the power
+   tp_pow_s is the float32 lanes' own on the host (passed in), CUDA's double pow rounded on the
+   device */
 #ifdef TP_SINGLE
 typedef float tp_real;
-#define TP_F(name) name##f
-#define TP_ACOS_V(x) acosf(x)
-#define TP_ATAN_V(x) atanf(x)
+#define TP_WIDE(f, x) ((float)f((double)(x)))
+#define TP_NARROW(name) name##f
 #else
 typedef double tp_real;
-#define TP_F(name) name
-#define TP_ACOS_V(x) tp_acos_v(x)
-#define TP_ATAN_V(x) tp_atan_v(x)
+#define TP_WIDE(f, x) f(x)
+#define TP_NARROW(name) name
 #endif
+TP_FN tp_real tp_exp(tp_real x) { return TP_WIDE(exp, x); }
+TP_FN tp_real tp_log(tp_real x) { return TP_WIDE(log, x); }
+TP_FN tp_real tp_sin(tp_real x) { return TP_WIDE(sin, x); }
+TP_FN tp_real tp_cos(tp_real x) { return TP_WIDE(cos, x); }
+TP_FN tp_real tp_acos(tp_real x) { return TP_WIDE(acos, x); }
+TP_FN tp_real tp_atan(tp_real x) { return TP_WIDE(atan, x); }
+#define TP_ACOS_V(x) TP_WIDE(tp_acos_v, x)
+#define TP_ATAN_V(x) TP_WIDE(tp_atan_v, x)
 /* the model's pow: exponents 1 and 0 are exact (as threepg_core's f64) */
-TP_FN tp_real tp_pow(tp_real x, tp_real e) { return e == 1 ? x : (e == 0 ? (tp_real)1 : TP_F(pow)(x, e)); }
+#ifdef TP_SINGLE
+TP_FN float tp_pow_with(float x, float e, float (*p)(float, float)) { return e == 1 ? x : (e == 0 ? 1.0f : p(x, e)); }
+#define tp_pow(x, e) tp_pow_with(x, e, tp_pow_s)
+#else
+TP_FN double tp_pow(double x, double e) { return e == 1 ? x : (e == 0 ? 1.0 : pow(x, e)); }
+#endif
 "#;
 
 /// The number type of the generated code: [`Precision::Single`] is inputs, state and
-/// arithmetic in `float` with the device's `expf`, `logf`, `powf`, ..., outputs widened to
-/// double; its error against double is measured in docs/gpu.md, never hidden.
+/// arithmetic in `float`, outputs widened to double, and the elementary functions of the CPU's
+/// float32 lanes ([`threepg_batch::Single`]): `exp`, `log`, `pow`, `sin`, `cos`, `acos`, `atan`
+/// of the value widened to double, rounded to `float` (`sqrt`, `fabs`, `trunc`, `round` in
+/// `float`, which is the same). On the host that is the CPU's float32 runs bit for bit; its
+/// error against double is measured in docs/gpu.md, never hidden.
 pub use threepg_batch::Precision;
 
 /// A constant as a C expression with exactly its bits (rounded to the number type).
@@ -67,18 +90,18 @@ fn literal(x: f64) -> String {
 fn un(u: Un) -> &'static str {
     match u {
         Un::Neg => "-",
-        Un::Exp => "TP_F(exp)",
-        Un::Ln => "TP_F(log)",
-        Un::Sqrt => "TP_F(sqrt)",
-        Un::Sin => "TP_F(sin)",
-        Un::Cos => "TP_F(cos)",
-        Un::Acos => "TP_F(acos)",
-        Un::Atan => "TP_F(atan)",
+        Un::Exp => "tp_exp",
+        Un::Ln => "tp_log",
+        Un::Sqrt => "TP_NARROW(sqrt)",
+        Un::Sin => "tp_sin",
+        Un::Cos => "tp_cos",
+        Un::Acos => "tp_acos",
+        Un::Atan => "tp_atan",
         Un::AcosVector => "TP_ACOS_V",
         Un::AtanVector => "TP_ATAN_V",
-        Un::Abs => "TP_F(fabs)",
-        Un::Trunc => "TP_F(trunc)",
-        Un::Round => "TP_F(round)",
+        Un::Abs => "TP_NARROW(fabs)",
+        Un::Trunc => "TP_NARROW(trunc)",
+        Un::Round => "TP_NARROW(round)",
     }
 }
 

@@ -34,6 +34,7 @@ type Entry = unsafe extern "C" fn(
     outm: *mut f64,
     acos_v: extern "C" fn(f64) -> f64,
     atan_v: extern "C" fn(f64) -> f64,
+    pow_s: extern "C" fn(f32, f32) -> f32,
 );
 
 extern "C" fn acos_vector(x: f64) -> f64 {
@@ -42,6 +43,12 @@ extern "C" fn acos_vector(x: f64) -> f64 {
 
 extern "C" fn atan_vector(x: f64) -> f64 {
     threepg_core::Real::atan_vector_libm(x)
+}
+
+/// The power of the CPU's float32 lanes ([`threepg_batch::Single`]) on one lane, for the float32
+/// kernel on the host (the same bits whatever the lane).
+extern "C" fn pow_single(x: f32, y: f32) -> f32 {
+    threepg_batch::kernels::pow_single(&[x], &[y])[0]
 }
 
 /// A generated program compiled for this CPU.
@@ -78,7 +85,7 @@ static inline double __longlong_as_double(long long b) { double d; std::memcpy(&
 const CUDA_ON_CPU_LAUNCH: &str = r#"
 extern "C" void threepg_runs_on_cpu(tp_long first, tp_long end, tp_long n, const double* in, const double* clim,
     const int* cser, const int* cls, const double* lit, const int* idx, const int* ctab, double* out, double* outm,
-    double (*)(double), double (*)(double)) {
+    double (*)(double), double (*)(double), float (*)(float, float)) {
   for (tp_long i = first; i < end; ++i) {
     blockIdx.x = (unsigned)(i / blockDim.x);
     threadIdx.x = (unsigned)(i % blockDim.x);
@@ -181,6 +188,7 @@ impl HostKernel {
                     o.1,
                     acos_vector,
                     atan_vector,
+                    pow_single,
                 )
             }
         });

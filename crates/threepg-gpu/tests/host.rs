@@ -224,6 +224,51 @@ fn single_precision_error_against_double_is_measured() {
     assert!(worst_all.is_finite() && worst_all < 1e-4, "{worst_all}");
 }
 
+/// The float32 kernel computes what the CPU's float32 lanes (`--precision single`) compute, bit
+/// for bit: the same `float` arithmetic, and every elementary function on the value widened to
+/// double and rounded back, as [`threepg_batch::Single`] does. Every output of every month of every
+/// stand, several runs differing in parameters.
+#[test]
+fn the_float32_kernel_is_the_cpu_float32_lanes_bit_for_bit() {
+    let cpu = BatchOptions { precision: Precision::Single, threads: 1, ..BatchOptions::default() };
+    for (name, inputs) in stands() {
+        let cells = all_cells(&inputs);
+        let kernel = Kernel::new(&inputs, &cells, &RunOptions::default(), Device::Host, Precision::Single)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let runs = |i: usize| {
+            let mut x = inputs.clone();
+            for sp in &mut x.species {
+                sp.parameters.alphaCx *= 0.97 + 0.06 * unit(i as u64);
+            }
+            x
+        };
+        let n = 3;
+        let gpu = kernel.run(n, &runs).unwrap().reduced;
+        let lanes = run_reduced(n, &runs, &cells, &cpu).unwrap();
+        let mut differ = Vec::new();
+        for i in 0..n {
+            for (k, c) in cells.iter().enumerate() {
+                if !same(gpu.get(i, k), lanes.get(i, k)) {
+                    differ.push(format!(
+                        "run {i} row {} {:?}: {:?} vs {:?}",
+                        c.row(),
+                        c.var,
+                        gpu.get(i, k),
+                        lanes.get(i, k)
+                    ));
+                }
+            }
+        }
+        eprintln!("float32 {name}: {} of {} values differ", differ.len(), n * cells.len());
+        assert!(
+            differ.is_empty(),
+            "{name}: {} differ, first: {}",
+            differ.len(),
+            differ[..differ.len().min(5)].join("; ")
+        );
+    }
+}
+
 /// The source's CUDA branch (what NVRTC compiles) as C++ on the CPU, CUDA's built-ins mapped:
 /// every output of every month within 1e-12 of the `f64` model (relative, or absolute for
 /// values below 1), on the built-in stands and reference cases of every kind of setting (its
