@@ -70,16 +70,37 @@ impl PartialEq for TapeVar {
     }
 }
 
+/// Records a node. The only check on the path of every node is for a full buffer; the limit of
+/// `2^32 − 1` nodes (indices are `u32`, `NONE` excluded) is checked where the buffer grows, which
+/// never reserves beyond it.
 #[inline(always)]
 fn push(a: u32, pa: f64, b: u32, pb: f64) -> u32 {
     with_tape(|t| {
         let i = t.len();
-        if i >= NONE as usize {
-            tape_full();
+        if i == t.capacity() {
+            grow(t);
         }
-        t.push(Node { a, b, pa, pb });
+        // SAFETY: `i < t.capacity()` (ensured just above), so the slot is allocated; it is
+        // written before the length covers it
+        unsafe {
+            t.as_mut_ptr().add(i).write(Node { a, b, pa, pb });
+            t.set_len(i + 1);
+        }
         i as u32
     })
+}
+
+/// Room for more nodes: doubles the buffer (at least 2^16 nodes), never beyond `NONE` nodes
+/// (`Vec::reserve_exact` records the capacity asked for, so every index stays below `NONE`).
+#[cold]
+#[inline(never)]
+fn grow(t: &mut Vec<Node>) {
+    let room = NONE as usize - t.len();
+    if room == 0 {
+        tape_full();
+    }
+    t.reserve_exact(t.len().max(1 << 16).min(room));
+    debug_assert!(t.capacity() <= NONE as usize);
 }
 
 #[cold]
@@ -194,20 +215,24 @@ fn sweep(t: &[Node], adj: &mut Vec<f64>, y: TapeVar, wrt: &[TapeVar]) -> Vec<f64
     let y = y.idx as usize;
     adj[y] = 1.0;
     let mut inputs = Vec::with_capacity(wrt.len());
-    for i in (0..=y).rev() {
-        let g = adj[i];
+    // the nodes up to `y` and their adjoints, as slices of one length: the loop below then
+    // indexes both without a check (a half-open range: an inclusive one costs a comparison more
+    // per node); the parents' indices are still checked
+    let (nodes, head) = (&t[..y + 1], &mut adj[..y + 1]);
+    for i in (0..nodes.len()).rev() {
+        let g = head[i];
         if g == 0.0 {
             continue;
         }
-        let n = t[i];
+        let n = nodes[i];
         if n.a == NONE {
             // an input: its adjoint is final (its uses all come later on the tape)
             inputs.push((i as u32, g));
         } else {
-            adj[i] = 0.0;
-            adj[n.a as usize] += pd::mul(n.pa, g);
+            head[i] = 0.0;
+            head[n.a as usize] += pd::mul(n.pa, g);
             if n.b != NONE {
-                adj[n.b as usize] += pd::mul(n.pb, g);
+                head[n.b as usize] += pd::mul(n.pb, g);
             }
         }
     }
