@@ -357,6 +357,11 @@ struct CellObserver<'a> {
 }
 
 impl<P: Pack> Observer<P> for CellObserver<'_> {
+    /// The requested cells' variables only (the run skips output-only quantities no cell asks for).
+    fn reads(&self, var: Var) -> bool {
+        self.by_row.iter().flatten().any(|&(_, _, v)| v == var)
+    }
+
     fn month(&mut self, view: &MonthView<'_, P>) {
         let Some(cells) = self.by_row.get(view.index) else { return };
         for &(k, s, var) in cells {

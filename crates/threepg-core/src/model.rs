@@ -4,7 +4,7 @@
 //! mortality (+ correction) → self-thinning (+ correction) → output.
 
 use crate::allocation;
-use crate::catalogue::{Parameters, SizeDist};
+use crate::catalogue::{Parameters, SizeDist, Var};
 use crate::constants::{days_in_month, previous_month};
 use crate::corrections::Corrections;
 use crate::inputs::{Inputs, SubModel};
@@ -214,6 +214,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         mut before_month: impl FnMut(usize, Carried<'_, R>),
     ) {
         let mut run = Run::initial(self);
+        run.reported = Reported::of(observer);
         observer.month(&run.view(0));
         run.stand.b_cor = R::Mask::splat(options.first_call);
         for r in 1..self.inputs.n_months() {
@@ -267,6 +268,32 @@ struct Scratch<R: Real> {
     shares: Vec<R>,
 }
 
+/// The output-only quantities of the month step (nothing in the model reads them) that a run
+/// computes, as its observer reads them ([`Observer::reads`]).
+#[derive(Clone, Copy, Debug)]
+struct Reported {
+    /// `volume`, `volume_mai`, `volume_change`, `volume_cum` (and the volume they start from).
+    volume: bool,
+    /// `epsilon_gpp`, `epsilon_npp`, `epsilon_biom_stem`.
+    light_use: bool,
+    /// `wue`, `wue_transp`.
+    water_use: bool,
+}
+
+impl Reported {
+    /// Everything, for a run whose observer is not known yet.
+    const ALL: Reported = Reported { volume: true, light_use: true, water_use: true };
+
+    fn of<R: Real, O: Observer<R>>(observer: &O) -> Self {
+        let any = |vars: &[Var]| vars.iter().any(|&v| observer.reads(v));
+        Reported {
+            volume: any(&[Var::volume, Var::volume_mai, Var::volume_change, Var::volume_cum]),
+            light_use: any(&[Var::epsilon_gpp, Var::epsilon_npp, Var::epsilon_biom_stem]),
+            water_use: any(&[Var::wue, Var::wue_transp]),
+        }
+    }
+}
+
 /// One run in progress: the simulation's constants, the stand's state and this month's
 /// scratch values. Each method is one process of r3PG's monthly step, in its order.
 struct Run<'s, 'a, R: Real> {
@@ -274,6 +301,7 @@ struct Run<'s, 'a, R: Real> {
     constants: Constants<'s, 'a, R>,
     stand: Stand<R>,
     scratch: Scratch<R>,
+    reported: Reported,
 }
 
 impl<'s, 'a, R: Real> Run<'s, 'a, R> {
@@ -321,6 +349,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
                 bap: Vec::with_capacity(n),
                 shares: Vec::with_capacity(n),
             },
+            reported: Reported::ALL,
         };
         run.stand.water.asw = site.asw_i.min(site.asw_max).max(run.constants.asw_min);
         run.load_tables(0);
@@ -387,15 +416,19 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         self.growth();
         self.update_tree_mass_and_lai();
         self.correct_sizes(R::Mask::splat(true));
-        self.volume();
+        if self.reported.volume {
+            self.volume();
+        }
         self.management();
         self.stress_mortality();
         self.self_thinning();
-        if self.sim.corrections.has(Corrections::D8) {
+        if self.sim.corrections.has(Corrections::D8) && self.reported.volume {
             self.restate_volume();
         }
         set_basal_area_prop(&mut self.stand.cohorts);
-        self.efficiencies();
+        if self.reported.light_use {
+            self.efficiencies();
+        }
     }
 
     /// The state as the output of row `r`.
@@ -603,15 +636,18 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         let rescale = transp_total.gt(zero) & scale.lt(c(1.0));
         let factor = (w.evapo_transp - interc_total) / transp_total;
         let single = self.stand.cohorts.len() == 1;
+        let water_use = self.reported.water_use;
         self.scratch.npp.clear();
         for (co, p) in self.stand.cohorts.iter_mut().zip(&self.constants.pars) {
             let npp_s = co.gpp * p.Y * scale;
             co.gpp = co.gpp * scale;
             co.npp_f = npp_s;
             co.transp_veg = R::select(rescale, factor * co.transp_veg, co.transp_veg);
-            let wue = c(100.0) * npp_s / w.evapo_transp;
-            co.wue = if single { wue.or_zero(w.evapo_transp.ne(zero)) } else { zero };
-            co.wue_transp = (c(100.0) * npp_s / co.transp_veg).or_zero(co.transp_veg.gt(zero));
+            if water_use {
+                let wue = c(100.0) * npp_s / w.evapo_transp;
+                co.wue = if single { wue.or_zero(w.evapo_transp.ne(zero)) } else { zero };
+                co.wue_transp = (c(100.0) * npp_s / co.transp_veg).or_zero(co.transp_veg.gt(zero));
+            }
             self.scratch.npp.push(npp_s);
         }
         w.evapotra_soil = R::select(rescale, factor * w.evapotra_soil, w.evapotra_soil);
@@ -688,7 +724,9 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         if self.stand.b_cor.any() {
             self.update_tree_mass_and_lai();
             self.correct_sizes_if_needed();
-            self.restate_volume();
+            if self.reported.volume {
+                self.restate_volume();
+            }
         }
     }
 

@@ -212,6 +212,18 @@ impl<R: Real> MonthView<'_, R> {
 pub trait Observer<R: Real> {
     /// Called once per output row with the state at the end of that month.
     fn month(&mut self, view: &MonthView<'_, R>);
+
+    /// Whether this observer reads `var` in any month of the run (asked once, before the first
+    /// month; default: every variable). Quantities that only outputs report, and that nothing in
+    /// the model reads, are computed only where an observer reads them: the volume bookkeeping
+    /// (`volume`, `volume_mai`, `volume_change`, `volume_cum`), the light-use efficiencies
+    /// (`epsilon_gpp`, `epsilon_npp`, `epsilon_biom_stem`) and the water-use efficiencies
+    /// (`wue`, `wue_transp`). Every other variable is the same whatever this answers; a
+    /// variable declared unread has an unspecified value.
+    fn reads(&self, var: Var) -> bool {
+        let _ = var;
+        true
+    }
 }
 
 /// Every output variable of every species in every month, as r3PG's output array

@@ -1,6 +1,7 @@
 //! Property tests on every reference case and on randomly perturbed parameter sets: stocks are
 //! never negative, stems never increase except when a cohort is planted, masked cohorts stay
-//! masked until planted, the soil-water balance closes, and runs are deterministic.
+//! masked until planted, the soil-water balance closes, runs are deterministic, and what an
+//! observer declares it reads changes none of the values it reads.
 
 use threepg_testkit::shared;
 
@@ -148,4 +149,79 @@ fn all_outputs_at_once_are_the_outputs_one_by_one() {
         run(i, &RunOptions::default(), &mut both);
         assert_eq!(both.0, i.n_months() * i.species.len() * Var::ALL.len());
     }
+}
+
+/// The output-only quantities a run may skip when its observer does not read them
+/// ([`Observer::reads`]).
+const OUTPUT_ONLY: [Var; 9] = [
+    Var::volume,
+    Var::volume_mai,
+    Var::volume_change,
+    Var::volume_cum,
+    Var::epsilon_gpp,
+    Var::epsilon_npp,
+    Var::epsilon_biom_stem,
+    Var::wue,
+    Var::wue_transp,
+];
+
+/// Keeps every variable but declares that it reads only `reads`.
+struct Declares {
+    reads: Vec<Var>,
+    out: FullOutput,
+}
+impl Observer<f64> for Declares {
+    fn reads(&self, var: Var) -> bool {
+        self.reads.contains(&var)
+    }
+    fn month(&mut self, view: &MonthView<'_, f64>) {
+        self.out.month(view);
+    }
+}
+
+/// On every stand, with and without the corrections (D8 restates the volume after mortality):
+/// an observer declaring it reads a few variables gets, for those and for every variable that
+/// is not output-only, the bits of a run that computes everything.
+#[test]
+fn an_observer_reading_a_few_variables_gets_the_bits_of_the_full_run() {
+    let declared: [&[Var]; 7] = [
+        &[],
+        &[Var::biom_stem],
+        &[Var::volume],
+        &[Var::volume_cum, Var::wue],
+        &[Var::epsilon_npp],
+        &[Var::epsilon_gpp, Var::epsilon_biom_stem, Var::volume_change],
+        &[Var::wue_transp, Var::volume_mai],
+    ];
+    let mut checked = 0usize;
+    for (name, inputs) in examples_and_cases() {
+        for corrections in [Corrections::NONE, Corrections::ALL] {
+            let options = RunOptions { corrections, ..RunOptions::default() };
+            let mut full = FullOutput::new();
+            run(&inputs, &options, &mut full);
+            for reads in declared {
+                let mut some = Declares { reads: reads.to_vec(), out: FullOutput::new() };
+                run(&inputs, &options, &mut some);
+                assert_eq!(some.out.n_months(), full.n_months());
+                for m in 0..full.n_months() {
+                    for s in 0..inputs.species.len() {
+                        for &v in Var::ALL {
+                            if OUTPUT_ONLY.contains(&v) && !reads.contains(&v) {
+                                continue;
+                            }
+                            let (a, b) = (some.out.get(m, s, v), full.get(m, s, v));
+                            assert_eq!(
+                                a.map(f64::to_bits),
+                                b.map(f64::to_bits),
+                                "{name}, corrections {corrections:?}, reading {reads:?}: {} of species {s} in row {m}: {a:?} vs {b:?}",
+                                v.name()
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 1_000_000, "{checked} values compared");
 }

@@ -110,6 +110,18 @@ struct Accumulate<'a, R> {
 }
 
 impl<R: Real> Observer<R> for Accumulate<'_, R> {
+    /// The objective's variables only, so that the run skips the output-only quantities it
+    /// does not use (for a log-likelihood of sizes and stocks: volume and efficiencies).
+    fn reads(&self, var: Var) -> bool {
+        if let Some((_, v, _)) = self.output {
+            return v == var;
+        }
+        if let Some((_, v, _)) = &self.outputs {
+            return *v == var;
+        }
+        self.targets.iter().flatten().any(|&(_, v, _, _)| v == var)
+    }
+
     fn month(&mut self, view: &MonthView<'_, R>) {
         if let Some((s, v, m)) = self.output {
             if view.index == m {
@@ -181,6 +193,9 @@ pub fn evaluate_all<R: Real>(
             for a in &mut self.0 {
                 a.month(view);
             }
+        }
+        fn reads(&self, var: Var) -> bool {
+            self.0.iter().any(|a| a.reads(var))
         }
     }
     let mut all = All(objectives.iter().zip(sigmas).map(|(o, s)| accumulator(inputs, o, s, nan_cells)).collect());

@@ -180,6 +180,11 @@ struct Tracer {
 struct Outputs<'t>(&'t RefCell<Tracer>);
 
 impl Observer<Trace> for Outputs<'_> {
+    /// The wanted variables only: the kernel leaves out the output-only quantities no one asks for.
+    fn reads(&self, var: Var) -> bool {
+        self.0.borrow().wanted.iter().any(|&(_, v)| v == var)
+    }
+
     fn month(&mut self, view: &MonthView<'_, Trace>) {
         let mut t = self.0.borrow_mut();
         let mut out: Vec<Raw> = t.wanted.iter().map(|&(s, v)| Raw::Num(view.value(s, v).id())).collect();
