@@ -4,7 +4,8 @@
 //! constant. Operations on constants only produce constants and record nothing; adding or
 //! subtracting a constant records nothing either (partial 1: the result keeps the index of its
 //! active operand); every other operation records one node with at most two parents and the
-//! local partials ([`crate::partials`]). `select` records nothing: it hands on the chosen
+//! local partials ([`crate::partials`]), except that a power of two active operands records its
+//! base in a node before it and leaves the exponent's partial (a logarithm) to the sweep. `select` records nothing: it hands on the chosen
 //! operand, index and all, so the adjoint flows only into the branch taken. `trunc`/`round`
 //! return constants (zero derivative). The value of every `TapeVar` is computed by exactly the
 //! `f64` operations of the `f64` model (bitwise the `f64` run). Two values are
@@ -24,6 +25,16 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use threepg_core::Real;
 
 const NONE: u32 = u32::MAX;
+
+/// The flag on a node's second parent saying that its partial is left to the sweep: the node is
+/// a power `x^e` of two active operands, its `pb` holds the result `r` and the node just before
+/// it holds the base `x` (as its `pa`); the sweep computes `∂/∂e = r·ln x` only where the
+/// adjoint reaches the power. Indices stay below it ([`MAX_NODES`]).
+const DEFERRED: u32 = 1 << 31;
+
+/// The most nodes a tape holds: every index below `DEFERRED − 1`, so that no flagged index is
+/// `NONE`.
+const MAX_NODES: usize = DEFERRED as usize - 1;
 
 #[derive(Clone, Copy, Debug)]
 struct Node {
@@ -71,8 +82,7 @@ impl PartialEq for TapeVar {
 }
 
 /// Records a node. The only check on the path of every node is for a full buffer; the limit of
-/// `2^32 − 1` nodes (indices are `u32`, `NONE` excluded) is checked where the buffer grows, which
-/// never reserves beyond it.
+/// [`MAX_NODES`] (`2^31 − 1`) is checked where the buffer grows, which never reserves beyond it.
 #[inline(always)]
 fn push(a: u32, pa: f64, b: u32, pb: f64) -> u32 {
     with_tape(|t| {
@@ -90,23 +100,23 @@ fn push(a: u32, pa: f64, b: u32, pb: f64) -> u32 {
     })
 }
 
-/// Room for more nodes: doubles the buffer (at least 2^16 nodes), never beyond `NONE` nodes
-/// (`Vec::reserve_exact` records the capacity asked for, so every index stays below `NONE`).
+/// Room for more nodes: doubles the buffer (at least 2^16 nodes), never beyond [`MAX_NODES`]
+/// (`Vec::reserve_exact` records the capacity asked for, so every index stays below it).
 #[cold]
 #[inline(never)]
 fn grow(t: &mut Vec<Node>) {
-    let room = NONE as usize - t.len();
+    let room = MAX_NODES - t.len();
     if room == 0 {
         tape_full();
     }
     t.reserve_exact(t.len().max(1 << 16).min(room));
-    debug_assert!(t.capacity() <= NONE as usize);
+    debug_assert!(t.capacity() <= MAX_NODES);
 }
 
 #[cold]
 #[inline(never)]
 fn tape_full() -> ! {
-    panic!("tape full (2^32 - 1 nodes)")
+    panic!("tape full (2^31 - 1 nodes)")
 }
 
 impl TapeVar {
@@ -232,7 +242,10 @@ fn sweep(t: &[Node], adj: &mut Vec<f64>, y: TapeVar, wrt: &[TapeVar]) -> Vec<f64
             head[i] = 0.0;
             head[n.a as usize] += pd::mul(n.pa, g);
             if n.b != NONE {
-                head[n.b as usize] += pd::mul(n.pb, g);
+                // a power's exponent partial, left to here ([`DEFERRED`]): the base is the
+                // previous node's `pa`
+                let pb = if n.b & DEFERRED == 0 { n.pb } else { exponent_partial(nodes, i) };
+                head[(n.b & !DEFERRED) as usize] += pd::mul(pb, g);
             }
         }
     }
@@ -241,6 +254,13 @@ fn sweep(t: &[Node], adj: &mut Vec<f64>, y: TapeVar, wrt: &[TapeVar]) -> Vec<f64
         adj[i as usize] = 0.0;
     }
     grad
+}
+
+/// The exponent's partial of the deferred power at node `i` ([`DEFERRED`]), out of the sweep's
+/// loop (a quarter of the live nodes' work would otherwise wait on the logarithm's registers).
+#[inline(never)]
+fn exponent_partial(nodes: &[Node], i: usize) -> f64 {
+    pd::powf_e(nodes[i - 1].pa, nodes[i].pb)
 }
 
 impl Add for TapeVar {
@@ -334,6 +354,14 @@ impl Real for TapeVar {
         let r = Real::powf(self.v, e.v);
         if self.idx == NONE && e.idx == NONE {
             return Self::constant(r);
+        }
+        if self.is_active() && e.is_active() {
+            // the exponent's partial `r·ln x` is left to the sweep ([`DEFERRED`]), which needs
+            // it only where the adjoint reaches the power (a quarter of the powers in the Solling
+            // log-likelihood): the base goes first, in a node nothing refers to
+            push(NONE, self.v, NONE, 0.0);
+            let idx = push(self.idx, pd::powf_x(self.v, e.v, r), e.idx | DEFERRED, r);
+            return Self { v: r, idx };
         }
         // only the partials of active operands are recorded: no logarithm for a constant exponent
         let px = if self.is_active() { pd::powf_x(self.v, e.v, r) } else { 0.0 };
@@ -445,6 +473,35 @@ mod tests {
         assert_eq!(p1.index(), p2.index());
         let g = Tape::gradient(p1 + p2, &[x]);
         assert!((g[0] - want).abs() <= 1e-15 * want.abs(), "{} vs {want}", g[0]);
+    }
+
+    #[test]
+    fn a_power_of_two_active_operands_gets_both_partials_in_the_sweep() {
+        // y = x^e, the objective itself (its base node just before it): (e x^(e−1), x^e ln x)
+        let (x0, e0) = (1.7, 0.6);
+        Tape::start();
+        let (x, e) = (TapeVar::input(x0), TapeVar::input(e0));
+        let p = x.powf(e);
+        assert_eq!(p.v.to_bits(), x0.powf(e0).to_bits());
+        let g = Tape::gradient(p, &[x, e]);
+        assert_eq!(g, vec![pd::powf_x(x0, e0, p.v), pd::powf_e(x0, p.v)]);
+        assert!((g[1] - x0.powf(e0) * x0.ln()).abs() <= 1e-15);
+        // a power the objective does not reach, and one it reaches through a product, each with
+        // its base before it; a second power of the same operands is identical (cache reuse)
+        let _unused = (x * TapeVar::constant(2.0)).powf(e);
+        assert!(x.powf(e).identical(p) && !x.powf(x).identical(p));
+        let q = (x * e).powf(e);
+        let y = q * TapeVar::constant(3.0) + p;
+        let g = Tape::gradient(y, &[x, e]);
+        let u = x0 * e0;
+        let (qx, qe) = (e0 * u.powf(e0 - 1.0) * e0, u.powf(e0) * (u.ln() + e0 / e0));
+        let (px, pe) = (e0 * x0.powf(e0 - 1.0), x0.powf(e0) * x0.ln());
+        assert!((g[0] - (3.0 * qx + px)).abs() <= 1e-14 * g[0].abs(), "{g:?}");
+        assert!((g[1] - (3.0 * qe + pe)).abs() <= 1e-14 * g[1].abs(), "{g:?}");
+        // a zero power: the exponent's partial is 0 (the limit), not 0 · −∞
+        Tape::start();
+        let (z, e) = (TapeVar::input(0.0), TapeVar::input(2.0));
+        assert_eq!(Tape::gradient(z.powf(e), &[z, e]), vec![0.0, 0.0]);
     }
 
     #[test]
