@@ -350,6 +350,8 @@ impl Cell {
 struct CellObserver<'a> {
     /// For every output row, the cells `(k, species, var)` taken in it.
     by_row: &'a [Vec<(usize, usize, Var)>],
+    /// The variables of the cells (each once).
+    vars: &'a [Var],
     n_cells: usize,
     used: usize,
     values: &'a mut [f64],
@@ -359,7 +361,7 @@ struct CellObserver<'a> {
 impl<P: Pack> Observer<P> for CellObserver<'_> {
     /// The requested cells' variables only (the run skips output-only quantities no cell asks for).
     fn reads(&self, var: Var) -> bool {
-        self.by_row.iter().flatten().any(|&(_, _, v)| v == var)
+        self.vars.contains(&var)
     }
 
     fn month(&mut self, view: &MonthView<'_, P>) {
@@ -477,11 +479,14 @@ fn reduced_with<P: Pack>(
     while by_row.last().is_some_and(|v| v.is_empty()) {
         by_row.pop();
     }
+    let mut vars: Vec<Var> = cells.iter().map(|c| c.var).collect();
+    vars.sort_unstable();
+    vars.dedup();
     let mut values = vec![f64::NAN; n_runs * n_cells];
     let mut masked = vec![false; n_runs * n_cells];
     let task = task_size(opts, P::N);
     let done = AtomicUsize::new(0);
-    let by_row = &by_row;
+    let (by_row, vars) = (&by_row, &vars[..]);
     let work = || {
         values.par_chunks_mut(task * n_cells).zip(masked.par_chunks_mut(task * n_cells)).enumerate().try_for_each(
             |(t, (vals, mask))| -> Result<(), BatchError> {
@@ -493,7 +498,7 @@ fn reduced_with<P: Pack>(
                     let start = first + c * P::N;
                     let used = vals.len() / n_cells;
                     let inputs = chunk_inputs::<P>(runs, start, used)?;
-                    let mut obs = CellObserver { by_row, n_cells, used, values: vals, masked: mask };
+                    let mut obs = CellObserver { by_row, vars, n_cells, used, values: vals, masked: mask };
                     kernels::scoped(opts.isa, || run(&inputs, &opts.run_options, &mut obs));
                 }
                 let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;

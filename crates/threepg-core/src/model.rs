@@ -213,8 +213,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         observer: &mut O,
         mut before_month: impl FnMut(usize, Carried<'_, R>),
     ) {
-        let mut run = Run::initial(self);
-        run.reported = Reported::of(observer);
+        let mut run = Run::initial(self, Reported::of(observer));
         observer.month(&run.view(0));
         run.stand.b_cor = R::Mask::splat(options.first_call);
         for r in 1..self.inputs.n_months() {
@@ -281,9 +280,7 @@ struct Reported {
 }
 
 impl Reported {
-    /// Everything, for a run whose observer is not known yet.
-    const ALL: Reported = Reported { volume: true, light_use: true, water_use: true };
-
+    /// What `observer` reads.
     fn of<R: Real, O: Observer<R>>(observer: &O) -> Self {
         let any = |vars: &[Var]| vars.iter().any(|&v| observer.reads(v));
         Reported {
@@ -305,8 +302,9 @@ struct Run<'s, 'a, R: Real> {
 }
 
 impl<'s, 'a, R: Real> Run<'s, 'a, R> {
-    /// The initial state (output row 0).
-    fn initial(sim: &'s Simulation<'a, R>) -> Self {
+    /// The initial state (output row 0), for a run computing the output-only quantities of
+    /// `reported`.
+    fn initial(sim: &'s Simulation<'a, R>, reported: Reported) -> Self {
         let c = R::cst;
         let zero = c(0.0);
         let inputs = sim.inputs;
@@ -349,7 +347,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
                 bap: Vec::with_capacity(n),
                 shares: Vec::with_capacity(n),
             },
-            reported: Reported::ALL,
+            reported,
         };
         run.stand.water.asw = site.asw_i.min(site.asw_max).max(run.constants.asw_min);
         run.load_tables(0);

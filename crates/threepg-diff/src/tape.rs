@@ -5,10 +5,11 @@
 //! subtracting a constant records nothing either (partial 1: the result keeps the index of its
 //! active operand); every other operation records one node with at most two parents and the
 //! local partials ([`crate::partials`]), except that a power of two active operands records its
-//! base in a node before it and leaves the exponent's partial (a logarithm) to the sweep. `select` records nothing: it hands on the chosen
-//! operand, index and all, so the adjoint flows only into the branch taken. `trunc`/`round`
-//! return constants (zero derivative). The value of every `TapeVar` is computed by exactly the
-//! `f64` operations of the `f64` model (bitwise the `f64` run). Two values are
+//! base in a node before it and leaves the exponent's partial (a logarithm) to the sweep.
+//! `select` records nothing: it hands on the chosen operand, index and all, so the adjoint flows
+//! only into the branch taken. `trunc`/`round` return constants (zero derivative). The value of
+//! every `TapeVar` is computed by exactly the `f64` operations of the `f64` model (bitwise the
+//! `f64` run). Two values are
 //! [`Real::identical`] when they are the same node or two nodes with the same parents and
 //! partials, so the model's `PowCache` reuses a power as in the `f64` run.
 //!
