@@ -20,10 +20,12 @@ COMMON=("$STAND" --observations "$DATA/observ_solling.csv" --ignore-outside
   --priors "$DATA/param_solling.csv,$OUT/error_positive.csv" --allow-outside-defaults
   --parameters "$PARAMETERS,$SIGMAS" --seed 1)
 time "$T" calibrate "${COMMON[@]}" --method lbfgs -o "$OUT/lbfgs" > "$OUT/lbfgs.log" 2>&1
-time "$T" calibrate "${COMMON[@]}" --method lbfgs --starts 8 --iterations 2000 -o "$OUT/lbfgs8" > "$OUT/lbfgs8.log" 2>&1
+time "$T" calibrate "${COMMON[@]}" --method lbfgs --starts 8 -o "$OUT/lbfgs8" > "$OUT/lbfgs8.log" 2>&1
 time "$T" calibrate "${COMMON[@]}" --method adam --learning-rate 0.01 --iterations 5000 -o "$OUT/adam" > "$OUT/adam.log" 2>&1
-# (about an hour on 2 cores: see docs/calibration.md)
-time "$T" calibrate "${COMMON[@]}" --method nuts --chains 4 --tune 1000 --draws 1000 -o "$OUT/nuts" > "$OUT/nuts.log" 2>&1
+# (about 20 minutes on 2 cores with the low-rank mass matrix, 35 with the diagonal one: see
+# docs/calibration.md)
+time "$T" calibrate "${COMMON[@]}" --method nuts --chains 4 --tune 1000 --draws 1000 --mass-matrix low-rank \
+  -o "$OUT/nuts" > "$OUT/nuts.log" 2>&1
 time "$T" calibrate "${COMMON[@]}" --method dezs --chains 64 --iterations 20000 --math fast \
   --checkpoint "$OUT/dezs.ckpt" --plot "$OUT/dezs_trace.png" -o "$OUT/dezs" > "$OUT/dezs.log" 2>&1
 time "$T" predict "$STAND" --draws "$OUT/dezs/posterior.zarr" --observations "$DATA/observ_solling.csv" \

@@ -595,8 +595,8 @@ fn sensitivity<'py>(
 #[pyfunction]
 #[pyo3(signature = (stands, priors, method = "nuts", calibrate = vec![], sigma = vec![], sigmas = "shared",
     ignore_outside = false, allow_outside_defaults = false, chains = None, tune = 1000, draws = 1000,
-    iterations = None, burnin = None, seed = 0, checkpoint = None, checkpoint_every = 1000, estimate = "map",
-    start = "centre", starts = 1, learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = 0.0,
+    mass_matrix = "diag", iterations = None, burnin = None, seed = 0, checkpoint = None, checkpoint_every = 1000, estimate = "map",
+    start = "centre", starts = 1, learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = None,
     math = "exact", first_call = false, correct = ""))]
 fn calibrate<'py>(
     py: Python<'py>,
@@ -611,6 +611,7 @@ fn calibrate<'py>(
     chains: Option<usize>,
     tune: u64,
     draws: u64,
+    mass_matrix: &str,
     iterations: Option<u64>,
     burnin: Option<u64>,
     seed: u64,
@@ -621,7 +622,7 @@ fn calibrate<'py>(
     starts: usize,
     learning_rate: f64,
     gradient_tolerance: f64,
-    relative_tolerance: f64,
+    relative_tolerance: Option<f64>,
     math: &str,
     first_call: bool,
     correct: &str,
@@ -696,6 +697,7 @@ fn calibrate<'py>(
                 chains,
                 tune,
                 draws,
+                mass_matrix: mass_matrix.to_string(),
                 iterations,
                 burnin,
                 seed,

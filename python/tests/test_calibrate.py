@@ -68,6 +68,13 @@ def test_dezs_and_bad_input():
     az.summary(idata)
     with pytest.raises(ValueError, match="calibrate: "):
         threepg.calibrate(threepg.example(), observations(), PRIORS, calibrate=["alphaCy"], tune=10, draws=10)
+    with pytest.raises(ValueError, match="mass_matrix: `dense` is not diag or low-rank"):
+        threepg.calibrate(threepg.example(), observations(), PRIORS, mass_matrix="dense", tune=10, draws=10)
+    low = threepg.calibrate(
+        threepg.example(), observations(), PRIORS, mass_matrix="low-rank", chains=2, tune=60, draws=40, seed=2,
+        sigma={"dbh": 0.5},
+    )
+    assert dict(low.posterior.sizes) == {"chain": 2, "draw": 40}
     late = observations().assign(date="2040-12")
     with pytest.raises(ValueError, match="ignore_outside=True leaves such observations out"):
         threepg.calibrate(threepg.example(), late, PRIORS, tune=10, draws=10)

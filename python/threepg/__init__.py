@@ -660,6 +660,7 @@ def calibrate(
     chains: int | None = None,
     tune: int = 1000,
     draws: int = 1000,
+    mass_matrix: str = "diag",
     iterations: int | None = None,
     burnin: int | None = None,
     seed: int = 0,
@@ -670,7 +671,7 @@ def calibrate(
     starts: int = 1,
     learning_rate: float = 1e-3,
     gradient_tolerance: float = 1e-6,
-    relative_tolerance: float = 0.0,
+    relative_tolerance: float | None = None,
     math: str = "exact",
     first_call: bool = False,
     correct: str | Sequence[str] | None = None,
@@ -685,7 +686,8 @@ def calibrate(
     variable) with the ``err_VARIABLE`` rows of ``priors`` as calibrated error sigmas (or fixed
     ones in ``sigma``), the priors of ``priors`` (a table ``param_name, default, min, max[,
     mean, sd]``, a path, or a list of them joined in order; uniform, or truncated normal), and
-    NUTS (nuts-rs; ``chains`` 4, ``tune``, ``draws``) or DEzs (``chains`` 3, ``iterations``,
+    NUTS (nuts-rs; ``chains`` 4, ``tune``, ``draws``, ``mass_matrix`` ``"diag"`` or
+    ``"low-rank"`` for strongly correlated parameters) or DEzs (``chains`` 3, ``iterations``,
     ``burnin``, ``checkpoint``). ``calibrate`` chooses the factors by name (default: every row
     with a range); ``stands`` adds stands that share the parameters (``{label: (stand,
     observations)}``, ``sigmas="shared"`` or ``"per_stand"``).
@@ -700,9 +702,10 @@ def calibrate(
     or the log-likelihood (``"mle"``) with exact reverse-mode gradients, in unbounded
     coordinates, from the centre of the prior box (``start="centre"``) or the defaults
     (``"defaults"``), and from ``starts - 1`` more starts drawn from the prior (``seed``); they
-    stop after ``iterations`` (500 for L-BFGS, 10,000 for Adam), when the gradient's norm is
-    below ``gradient_tolerance`` or the objective's relative change below
-    ``relative_tolerance``; Adam steps by ``learning_rate``.
+    stop after ``iterations`` (2000 for L-BFGS, 10,000 for Adam), when the gradient's norm is
+    below ``gradient_tolerance`` or the objective (for L-BFGS the best so far) changed by at
+    most ``relative_tolerance``, relative, over each of the last 20 iterations (default 1e-8
+    for L-BFGS, never for Adam); Adam steps by ``learning_rate``.
 
     >>> est = threepg.calibrate(stand, obs, priors, method="lbfgs", starts=4)   # doctest: +SKIP
     >>> est.estimate                                                          # doctest: +SKIP
@@ -725,6 +728,7 @@ def calibrate(
         chains=_optional_count(chains, "chains"),
         tune=_count(tune, "tune"),
         draws=_count(draws, "draws"),
+        mass_matrix=str(mass_matrix),
         iterations=_optional_count(iterations, "iterations"),
         burnin=_optional_count(burnin, "burnin"),
         seed=_count(seed, "seed"),
@@ -735,7 +739,7 @@ def calibrate(
         starts=_count(starts, "starts"),
         learning_rate=float(learning_rate),
         gradient_tolerance=float(gradient_tolerance),
-        relative_tolerance=float(relative_tolerance),
+        relative_tolerance=None if relative_tolerance is None else float(relative_tolerance),
         math=math,
         first_call=bool(first_call),
         correct=_correct(correct),

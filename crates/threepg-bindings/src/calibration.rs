@@ -110,6 +110,8 @@ pub struct Sampling {
     pub tune: u64,
     /// NUTS: draws per chain kept.
     pub draws: u64,
+    /// NUTS: the mass matrix, `diag` or `low-rank`.
+    pub mass_matrix: String,
     /// DEzs: generations in all (`None`: 10,000).
     pub iterations: Option<u64>,
     /// DEzs: generations not kept (`None`: the first half, or a resumed checkpoint's).
@@ -143,10 +145,16 @@ pub fn posterior(
 ) -> Result<Option<Posterior>, String> {
     match s.method.as_str() {
         "nuts" => {
+            let mass_matrix = match s.mass_matrix.as_str() {
+                "diag" => nuts::MassMatrix::Diag,
+                "low-rank" => nuts::MassMatrix::LowRank,
+                m => return Err(format!("mass_matrix: `{m}` is not diag or low-rank")),
+            };
             let opts = nuts::NutsOptions {
                 chains: s.chains.unwrap_or(4),
                 tune: s.tune,
                 draws: s.draws,
+                mass_matrix,
                 seed: s.seed,
                 ..nuts::NutsOptions::default()
             };
@@ -208,12 +216,13 @@ pub fn convergence_warning(summary: &threepg_calibration::summary::Summary) -> O
 pub struct Optimising {
     /// `lbfgs` or `adam`.
     pub method: String,
-    /// Iterations at most per start (`None`: 500 for L-BFGS, 10,000 for Adam).
+    /// Iterations at most per start (`None`: 2000 for L-BFGS, 10,000 for Adam).
     pub iterations: Option<usize>,
     /// Stop when the gradient's norm (unbounded coordinates) is below this.
     pub gradient_tolerance: f64,
-    /// Stop when the objective's relative change is below this (0: never).
-    pub relative_tolerance: f64,
+    /// Stop when the objective changed by at most this, relative, over each of the last 20
+    /// iterations (0: never; `None`: 1e-8 for L-BFGS, never for Adam).
+    pub relative_tolerance: Option<f64>,
     /// Adam: the learning rate (unbounded coordinates).
     pub learning_rate: f64,
     /// `map` (the log posterior) or `mle` (the log-likelihood).
@@ -262,23 +271,28 @@ pub struct PointEstimate {
 pub fn point_estimate(problem: &CalibrationProblem, o: &Optimising) -> Result<PointEstimate, String> {
     use threepg_calibration::{adam, lbfgs, optimise};
     use threepg_stand_calibration::{EstimateOptions, FirstStart, Kind};
-    let stopping = |default: usize| optimise::Stopping {
-        max_iterations: o.iterations.unwrap_or(default),
+    let stopping = |default: optimise::Stopping| optimise::Stopping {
+        max_iterations: o.iterations.unwrap_or(default.max_iterations),
         max_evaluations: 0,
         gradient_norm: o.gradient_tolerance,
-        relative_change: o.relative_tolerance,
+        relative_change: o.relative_tolerance.unwrap_or(default.relative_change),
+        window: default.window,
     };
     let (method, name) = match o.method.as_str() {
         "adam" => (
             optimise::Method::Adam(adam::AdamOptions {
                 learning_rate: o.learning_rate,
-                stopping: stopping(10_000),
+                stopping: stopping(adam::AdamOptions::default().stopping),
                 ..Default::default()
             }),
             "adam",
         ),
         "lbfgs" => {
-            (optimise::Method::Lbfgs(lbfgs::LbfgsOptions { stopping: stopping(500), ..Default::default() }), "lbfgs")
+            let defaults = lbfgs::LbfgsOptions::default();
+            (
+                optimise::Method::Lbfgs(lbfgs::LbfgsOptions { stopping: stopping(defaults.stopping), ..defaults }),
+                "lbfgs",
+            )
         }
         m => return Err(format!("method: `{m}` is not lbfgs or adam")),
     };

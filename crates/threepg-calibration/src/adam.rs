@@ -93,12 +93,11 @@ pub fn maximize<O: Objective + ?Sized>(
         evaluations += 1;
         match objective.value_and_gradient(&candidate, &mut candidate_grad) {
             Ok(new) => {
-                let previous = value;
                 std::mem::swap(&mut x, &mut candidate);
                 std::mem::swap(&mut grad, &mut candidate_grad);
                 value = new;
                 trace.push(value);
-                if options.stopping.converged(previous, value) {
+                if options.stopping.converged(&trace) {
                     break Stop::RelativeChange;
                 }
             }

@@ -14,7 +14,7 @@
 
 use crate::optimise::{Optimum, Stop, Stopping};
 use crate::CalibrationError;
-use argmin::core::{Executor, State, TerminationReason, TerminationStatus};
+use argmin::core::{Error, Executor, Problem, Solver, State, TerminationReason, TerminationStatus, KV};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -49,19 +49,55 @@ impl<O: Objective + ?Sized> Objective for Scaled<'_, O> {
     }
 }
 
+/// A solver that records the best objective after each iteration (`-cost · scale`: the cost is
+/// the scaled objective, negated) and stops by [`Stopping::converged`] on that trace.
+struct Traced<S> {
+    solver: S,
+    stopping: Stopping,
+    scale: f64,
+    trace: Vec<f64>,
+}
+
+impl<O, I: State<Float = f64>, S: Solver<O, I>> Solver<O, I> for Traced<S> {
+    fn name(&self) -> &str {
+        self.solver.name()
+    }
+    fn init(&mut self, problem: &mut Problem<O>, state: I) -> Result<(I, Option<KV>), Error> {
+        self.solver.init(problem, state)
+    }
+    fn next_iter(&mut self, problem: &mut Problem<O>, state: I) -> Result<(I, Option<KV>), Error> {
+        self.solver.next_iter(problem, state)
+    }
+    fn terminate(&mut self, state: &I) -> TerminationStatus {
+        self.trace.push(-state.get_best_cost() * self.scale);
+        match self.solver.terminate(state) {
+            TerminationStatus::NotTerminated if self.stopping.converged(&self.trace) => {
+                TerminationStatus::Terminated(TerminationReason::SolverConverged)
+            }
+            status => status,
+        }
+    }
+}
+
 /// L-BFGS's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LbfgsOptions {
-    /// Past steps kept to approximate the inverse Hessian (default 7).
+    /// Past steps kept to approximate the inverse Hessian (default 50: for the tens of
+    /// parameters of a calibration, nearly full BFGS at a cost that is negligible beside a
+    /// gradient).
     pub memory: usize,
-    /// When to stop. The evaluation budget is not available for L-BFGS (argmin counts
-    /// iterations); the relative change is measured against `max(1, |value at the start|)`.
+    /// When to stop (default: 2000 iterations, or when 20 iterations in a row raise the best
+    /// value by at most 1e-8 relative, or a gradient norm of 1e-6). The evaluation budget is
+    /// not available for L-BFGS (argmin counts iterations).
     pub stopping: Stopping,
 }
 
 impl Default for LbfgsOptions {
     fn default() -> Self {
-        LbfgsOptions { memory: 7, stopping: Stopping { max_iterations: 500, ..Stopping::default() } }
+        LbfgsOptions {
+            memory: 50,
+            stopping: Stopping { max_iterations: 2000, relative_change: 1e-8, ..Stopping::default() },
+        }
     }
 }
 
@@ -81,30 +117,33 @@ pub fn maximize<O: Objective + ?Sized>(
         ));
     }
     let mut grad = vec![0.0; objective.dim()];
-    let first = objective
+    objective
         .value_and_gradient(start, &mut grad)
         .map_err(|source| CalibrationError::Start { what: "lbfgs".into(), source })?;
     let stopping = options.stopping;
     let optimiser = |e: argmin::core::Error| CalibrationError::Optimiser(e.to_string());
     let scale = grad.iter().fold(1.0f64, |m, g| m.max(g.abs()));
-    let solver = LBFGS::new(MoreThuenteLineSearch::new(), options.memory)
+    // (argmin's own cost tolerance is per step: off; the windowed one is Traced's)
+    let lbfgs = LBFGS::new(MoreThuenteLineSearch::new(), options.memory)
         .with_tolerance_grad(stopping.gradient_norm / scale)
-        .and_then(|s| s.with_tolerance_cost(stopping.relative_change * first.abs().max(1.0) / scale))
+        .and_then(|s| s.with_tolerance_cost(0.0))
         .map_err(optimiser)?;
+    let solver = Traced { solver: lbfgs, stopping, scale, trace: Vec::new() };
     let scaled = Scaled { objective, scale, evaluations: AtomicUsize::new(0) };
     let problem = ArgminProblem::maximize(&scaled);
-    let result = Executor::new(problem, solver)
+    let mut result = Executor::new(problem, solver)
         .configure(|s| s.param(start.to_vec()).max_iters(stopping.max_iterations as u64))
         .ctrlc(false)
         .run()
         .map_err(optimiser)?;
     let evaluations = scaled.evaluations.load(Ordering::Relaxed);
+    let trace = std::mem::take(&mut result.solver.trace);
     let state = result.state();
     let x = state.get_best_param().cloned().unwrap_or_else(|| start.to_vec());
     let iterations = state.get_iter() as usize;
     // the value and gradient at the best point (argmin keeps the cost only)
     let value = objective.value_and_gradient(&x, &mut grad)?;
-    let stop = if crate::optimise::norm(&grad) <= stopping.gradient_norm {
+    let stop = if stopping.gradient_norm > 0.0 && crate::optimise::norm(&grad) <= stopping.gradient_norm {
         Stop::GradientNorm
     } else {
         match state.get_termination_status() {
@@ -113,5 +152,5 @@ pub fn maximize<O: Objective + ?Sized>(
             _ => Stop::LineSearch,
         }
     };
-    Ok(Optimum::new(start, x, value, grad, (iterations, Vec::new()), evaluations + 2, stop))
+    Ok(Optimum::new(start, x, value, grad, (iterations, trace), evaluations + 2, stop))
 }

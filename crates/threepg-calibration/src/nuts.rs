@@ -1,8 +1,9 @@
 //! The no-U-turn sampler (Hoffman & Gelman 2014, JMLR 15; with multinomial trajectory sampling,
 //! Betancourt 2017) of nuts-rs, the sampler behind nutpie: step size adapted by dual averaging
-//! towards a target acceptance rate, a diagonal mass matrix adapted from the draws and
-//! gradients of the tuning phase (Seyboldt's nutpie scheme). Chains run in parallel, each on its
-//! own random stream, so the draws depend on the seed only.
+//! towards a target acceptance rate, a mass matrix adapted from the draws and gradients of the
+//! tuning phase (Seyboldt's nutpie scheme): diagonal, or diagonal plus a low-rank part along the
+//! directions where draws and gradients disagree most (for correlated posteriors). Chains run in
+//! parallel, each on its own random stream, so the draws depend on the seed only.
 //!
 //! The density is a [`threepg_problem::Objective`] on unbounded coordinates (usually a
 //! [`threepg_problem::Posterior`]); a point where it is not finite ends the trajectory as a
@@ -10,7 +11,7 @@
 
 use crate::draws::{Chain, Draws};
 use crate::CalibrationError;
-use nuts_rs::{sample_sequentially, CpuMath, DiagNutsSettings};
+use nuts_rs::{Chain as _, CpuMath, DiagNutsSettings, LowRankNutsSettings, NutsSettings, Settings};
 use rayon::prelude::*;
 use std::sync::Mutex;
 use threepg_problem::adapters::nuts::NutsDensity;
@@ -29,13 +30,34 @@ pub struct NutsOptions {
     pub target_accept: f64,
     /// The tree depth at most: at most `2^max_depth` leapfrog steps per draw (default 10).
     pub max_depth: u64,
+    /// The mass matrix adapted in tuning (default diagonal).
+    pub mass_matrix: MassMatrix,
     /// The seed of every chain's random stream.
     pub seed: u64,
 }
 
+/// The mass matrix NUTS adapts in tuning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MassMatrix {
+    /// Diagonal: one scale per coordinate.
+    #[default]
+    Diag,
+    /// Diagonal plus low rank: also the directions whose draws' and gradients' variances differ
+    /// most (nutpie's low-rank adaptation), for strongly correlated coordinates.
+    LowRank,
+}
+
 impl Default for NutsOptions {
     fn default() -> Self {
-        NutsOptions { chains: 4, tune: 1000, draws: 1000, target_accept: 0.8, max_depth: 10, seed: 0 }
+        NutsOptions {
+            chains: 4,
+            tune: 1000,
+            draws: 1000,
+            target_accept: 0.8,
+            max_depth: 10,
+            mass_matrix: MassMatrix::Diag,
+            seed: 0,
+        }
     }
 }
 
@@ -107,7 +129,7 @@ impl<O: Objective + ?Sized> Objective for Recording<'_, O> {
 }
 
 impl NutsOptions {
-    fn settings(&self) -> Result<DiagNutsSettings, CalibrationError> {
+    fn check(&self) -> Result<(), CalibrationError> {
         if self.chains == 0 || self.draws == 0 {
             return Err(CalibrationError::Options("nuts: chains and draws must be at least 1".into()));
         }
@@ -117,10 +139,19 @@ impl NutsOptions {
         if self.max_depth == 0 {
             return Err(CalibrationError::Options("nuts: the maximum tree depth must be at least 1".into()));
         }
-        let mut settings = DiagNutsSettings { num_tune: self.tune, num_draws: self.draws, ..Default::default() };
+        Ok(())
+    }
+
+    /// nuts-rs' settings of these options, for adaptation options `A`.
+    fn settings<A: std::fmt::Debug + Copy + Default + serde::Serialize>(
+        &self,
+        mut settings: NutsSettings<nuts_rs::EuclideanAdaptOptions<A>>,
+    ) -> NutsSettings<nuts_rs::EuclideanAdaptOptions<A>> {
+        settings.num_tune = self.tune;
+        settings.num_draws = self.draws;
         settings.maxdepth = self.max_depth;
         settings.adapt_options.step_size_settings.target_accept = self.target_accept;
-        Ok(settings)
+        settings
     }
 }
 
@@ -135,7 +166,7 @@ pub fn sample<O: Objective + ?Sized>(
     bulk: &Bulk,
     progress: &(dyn Fn(NutsProgress<'_>) + Sync),
 ) -> Result<NutsRun, CalibrationError> {
-    let settings = options.settings()?;
+    options.check()?;
     if starts.len() != options.chains {
         return Err(CalibrationError::Options(format!(
             "nuts: {} chains need {} starts, got {}",
@@ -149,7 +180,14 @@ pub fn sample<O: Objective + ?Sized>(
         starts
             .par_iter()
             .enumerate()
-            .map(|(c, start)| run_chain(objective, c, start, settings, options, progress))
+            .map(|(c, start)| match options.mass_matrix {
+                MassMatrix::Diag => {
+                    run_chain(objective, c, start, options.settings(DiagNutsSettings::default()), options, progress)
+                }
+                MassMatrix::LowRank => {
+                    run_chain(objective, c, start, options.settings(LowRankNutsSettings::default()), options, progress)
+                }
+            })
             .collect()
     });
     let mut draws = Draws { names: names.to_vec(), chains: Vec::with_capacity(options.chains) };
@@ -164,11 +202,11 @@ pub fn sample<O: Objective + ?Sized>(
     Ok(NutsRun { draws, divergences, evaluations })
 }
 
-fn run_chain<O: Objective + ?Sized>(
+fn run_chain<O: Objective + ?Sized, S: Settings>(
     objective: &O,
     c: usize,
     start: &[f64],
-    settings: DiagNutsSettings,
+    settings: S,
     options: &NutsOptions,
     progress: &(dyn Fn(NutsProgress<'_>) + Sync),
 ) -> Result<(Chain, usize, usize), CalibrationError> {
@@ -177,14 +215,15 @@ fn run_chain<O: Objective + ?Sized>(
     let recording = Recording { objective, seen: Mutex::new(Vec::new()), evaluations: Default::default() };
     let mut rng = seed::stream(options.seed, c as u64);
     let total = options.tune + options.draws;
-    let sampler =
-        sample_sequentially(CpuMath::new(NutsDensity::new(&recording)), settings, start, total, c as u64, &mut rng)
-            .map_err(|e| CalibrationError::Sampler(format!("{what}: {e}")))?;
+    let failed = |e| CalibrationError::Sampler(format!("{what}: {e}"));
+    let mut sampler =
+        settings.new_chain(c as u64, CpuMath::new(NutsDensity::new(&recording)), &mut rng).map_err(failed)?;
+    sampler.set_position(start).map_err(failed)?;
     let mut chain = Chain::default();
     let mut stats: [Vec<f64>; 3] = Default::default();
     let mut divergences = 0;
-    for (i, draw) in sampler.enumerate() {
-        let (position, info) = draw.map_err(|e| CalibrationError::Sampler(format!("{what}: {e}")))?;
+    for i in 0..total {
+        let (position, info) = sampler.draw().map_err(failed)?;
         let lp = recording.take(&position);
         let tuning = (i as u64) < options.tune;
         if !tuning {
@@ -200,6 +239,7 @@ fn run_chain<O: Objective + ?Sized>(
         let draw = (!tuning).then_some(&position[..]);
         progress(NutsProgress { chain: c, done: i as u64 + 1, tuning, divergences, draw });
     }
+    drop(sampler);
     chain.stats = ["diverging", "step_size", "n_steps"].iter().map(|s| s.to_string()).zip(stats).collect();
     Ok((chain, divergences, recording.evaluations.into_inner()))
 }

@@ -67,14 +67,19 @@ pub struct Stopping {
     pub max_evaluations: usize,
     /// Stop when the Euclidean norm of the gradient is at most this (0: never).
     pub gradient_norm: f64,
-    /// Stop when a step changes the objective by at most this, relative to `max(1, |value|)`
-    /// (0: never).
+    /// Stop when the objective stayed within this of its value `window` steps before, at each
+    /// of those steps, relative to `max(1, |that value|)` (0: never). For L-BFGS the objective
+    /// is the best value so far.
     pub relative_change: f64,
+    /// The steps over which the relative change is measured (at least 1). More than one step
+    /// keeps a single short step (a line search near a kink, a small Adam step) from stopping
+    /// the run early.
+    pub window: usize,
 }
 
 impl Default for Stopping {
     fn default() -> Self {
-        Stopping { max_iterations: 1000, max_evaluations: 0, gradient_norm: 1e-6, relative_change: 0.0 }
+        Stopping { max_iterations: 1000, max_evaluations: 0, gradient_norm: 1e-6, relative_change: 0.0, window: 20 }
     }
 }
 
@@ -86,13 +91,16 @@ impl Stopping {
         if !(self.gradient_norm >= 0.0 && self.relative_change >= 0.0) {
             return Err(CalibrationError::Options("stopping tolerances must be zero or positive".into()));
         }
+        if self.window == 0 {
+            return Err(CalibrationError::Options("the relative change's window must be at least 1 step".into()));
+        }
         Ok(())
     }
 
     /// Why to stop before taking step `iteration` (0-based) with `evaluations` done so far and
     /// `grad` at the current point, if at all.
     pub(crate) fn before_step(&self, iteration: usize, evaluations: usize, grad: &[f64]) -> Option<Stop> {
-        if norm(grad) <= self.gradient_norm {
+        if self.gradient_norm > 0.0 && norm(grad) <= self.gradient_norm {
             Some(Stop::GradientNorm)
         } else if iteration >= self.max_iterations {
             Some(Stop::Iterations)
@@ -103,9 +111,17 @@ impl Stopping {
         }
     }
 
-    /// Whether a step from `previous` to `value` is below the relative-change tolerance.
-    pub(crate) fn converged(&self, previous: f64, value: f64) -> bool {
-        self.relative_change > 0.0 && (value - previous).abs() <= self.relative_change * value.abs().max(1.0)
+    /// Whether `trace` (the objective at the start and after each step) has converged: each of
+    /// the last `window` values lies within the relative-change tolerance of the value before
+    /// them (relative to `max(1, |that value|)`).
+    pub(crate) fn converged(&self, trace: &[f64]) -> bool {
+        if self.relative_change <= 0.0 || trace.len() <= self.window {
+            return false;
+        }
+        let (before, last) = trace.split_at(trace.len() - self.window);
+        let reference = before[before.len() - 1];
+        let tolerance = self.relative_change * reference.abs().max(1.0);
+        last.iter().all(|v| (v - reference).abs() <= tolerance)
     }
 }
 
@@ -154,8 +170,7 @@ pub struct Optimum {
     pub gradient: Vec<f64>,
     /// Iterations taken.
     pub iterations: usize,
-    /// The objective at the start and after each iteration, where the method records it
-    /// (Adam); empty for L-BFGS, whose iterations argmin runs.
+    /// The objective at the start and after each iteration (for L-BFGS the best so far).
     pub trace: Vec<f64>,
     /// Evaluations of value and gradient.
     pub evaluations: usize,
@@ -229,4 +244,24 @@ pub fn maximize<O: Objective + ?Sized>(objective: &O, starts: &[Vec<f64>], metho
             .collect()
     });
     MultiStart { runs }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Stopping;
+
+    #[test]
+    fn the_relative_change_is_measured_over_the_window() {
+        let stopping = |window| Stopping { relative_change: 1e-9, window, ..Stopping::default() };
+        let trace = [0.0, 1.0, 2.0, 2.0000000005, 2.000000001];
+        assert!(stopping(2).converged(&trace));
+        assert!(!stopping(3).converged(&trace), "the window reaches back to the gain from 1 to 2");
+        assert!(!stopping(5).converged(&trace), "fewer steps than the window: go on");
+        // a fall counts as a change (Adam is not monotone)
+        assert!(!stopping(2).converged(&[0.0, 2.0, 1.5, 2.0]));
+        assert!(!stopping(1).converged(&[0.0, 1.0, 1.1]));
+        assert!(stopping(1).converged(&[-1e6, -1e6 + 1e-4]), "relative to the value");
+        let off = Stopping { relative_change: 0.0, window: 1, ..Stopping::default() };
+        assert!(!off.converged(&[1.0, 1.0, 1.0]));
+    }
 }

@@ -1,6 +1,6 @@
 //! NUTS (nuts-rs) on densities with known moments; draws reproducible from the seed.
 
-use threepg_calibration::nuts::{self, NutsOptions};
+use threepg_calibration::nuts::{self, MassMatrix, NutsOptions};
 use threepg_calibration::Draws;
 use threepg_problem::{Bulk, Factor, FnObjective, Objective, ParameterSpace, Posterior};
 use threepg_testkit::analytic;
@@ -24,6 +24,34 @@ const RHO: f64 = 0.9;
 
 fn correlated() -> FnObjective<impl Fn(&[f64], &mut [f64]) -> f64 + Sync> {
     FnObjective::new(2, |x: &[f64], g: &mut [f64]| analytic::correlated_gaussian_logp(MU, SD, RHO, x, g))
+}
+
+/// A Gaussian with correlation 0.99, where a diagonal mass matrix cannot align the momentum
+/// with the long axis: the low-rank mass matrix recovers the same moments (means within 5
+/// Monte Carlo errors, standard deviations and correlation within 10 % and 0.01) with fewer than
+/// half the leapfrog steps per draw.
+#[test]
+fn the_low_rank_mass_matrix_follows_a_correlation_in_fewer_steps() {
+    const RHO: f64 = 0.99;
+    let objective =
+        FnObjective::new(2, |x: &[f64], g: &mut [f64]| analytic::correlated_gaussian_logp(MU, SD, RHO, x, g));
+    let starts = vec![vec![0.1, 0.2], vec![-0.3, 1.0], vec![2.0, -1.0], vec![0.5, 0.5]];
+    let steps = |mass_matrix| {
+        let options = NutsOptions { tune: 500, seed: 5, mass_matrix, ..NutsOptions::default() };
+        let run = nuts::sample(&objective, &names(2), &starts, &options, &Bulk::default(), &|_| {}).unwrap();
+        let (x, y) = (pooled(&run.draws, 0), pooled(&run.draws, 1));
+        let ((mx, sx), (my, sy)) = (mean_sd(&x), mean_sd(&y));
+        for (q, (m, s)) in [(mx, sx), (my, sy)].into_iter().enumerate() {
+            assert!((m - MU[q]).abs() < 5.0 * SD[q] / 1000f64.sqrt(), "{mass_matrix:?}: mean {q}: {m}");
+            assert!((s / SD[q] - 1.0).abs() < 0.1, "{mass_matrix:?}: sd {q}: {s}");
+        }
+        let r = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum::<f64>() / ((x.len() - 1) as f64 * sx * sy);
+        assert!((r - RHO).abs() < 0.01, "{mass_matrix:?}: correlation {r}");
+        let n: Vec<f64> = run.draws.chains.iter().flat_map(|c| c.stat("n_steps").unwrap().to_vec()).collect();
+        n.iter().sum::<f64>() / n.len() as f64
+    };
+    let (diag, low_rank) = (steps(MassMatrix::Diag), steps(MassMatrix::LowRank));
+    assert!(low_rank < 0.5 * diag, "leapfrog steps per draw: low rank {low_rank}, diagonal {diag}");
 }
 
 /// 4 chains x 1000 draws of a strongly correlated Gaussian: means within 5 Monte Carlo

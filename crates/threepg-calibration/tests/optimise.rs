@@ -25,6 +25,40 @@ fn lbfgs_finds_the_rosenbrock_optimum() {
     assert!(o.evaluations >= o.iterations, "{} evaluations", o.evaluations);
 }
 
+/// A quartic bowl, −(x − 1)⁴ − (y + 0.5)⁴: its Hessian vanishes at the optimum, so L-BFGS
+/// approaches it only linearly. With the gradient test off, it stops when the iterations of the
+/// window (20) no longer raise the best value by more than 1e-10: near the optimum, with the
+/// trace of the best value per iteration.
+#[test]
+fn lbfgs_stops_by_the_relative_change_over_its_window() {
+    let objective = FnObjective::new(2, |x: &[f64], g: &mut [f64]| {
+        let (a, b) = (x[0] - 1.0, x[1] + 0.5);
+        g[0] = -4.0 * a.powi(3);
+        g[1] = -4.0 * b.powi(3);
+        -a.powi(4) - b.powi(4)
+    });
+    let stopping = Stopping { max_iterations: 1000, gradient_norm: 0.0, relative_change: 1e-10, ..Stopping::default() };
+    let options = |stopping| LbfgsOptions { stopping, ..LbfgsOptions::default() };
+    let o = lbfgs::maximize(&objective, &[-1.0, 1.0], &options(stopping)).unwrap();
+    assert_eq!(o.stop, Stop::RelativeChange);
+    assert!((o.x[0] - 1.0).abs() < 1e-2 && (o.x[1] + 0.5).abs() < 1e-2, "{:?}", o.x);
+    assert_eq!(o.trace.len(), o.iterations + 1);
+    assert!(o.trace.windows(2).all(|w| w[1] >= w[0]), "the best value never falls");
+    assert_eq!(o.trace[0], -16.0 - 1.5f64.powi(4), "the value at the start");
+    assert_eq!(*o.trace.last().unwrap(), o.value);
+    // the window's iterations gained at most the tolerance, those one iteration before more
+    let (n, w) = (o.trace.len(), stopping.window);
+    assert_eq!(w, 20);
+    assert!(o.trace[n - 1] - o.trace[n - 1 - w] <= 1e-10);
+    assert!(o.trace[n - 2] - o.trace[n - 2 - w] > 1e-10);
+    // a window of one step stops sooner
+    let one = lbfgs::maximize(&objective, &[-1.0, 1.0], &options(Stopping { window: 1, ..stopping })).unwrap();
+    assert_eq!(one.stop, Stop::RelativeChange);
+    assert!(one.iterations < o.iterations, "{} and {}", one.iterations, o.iterations);
+    let e = lbfgs::maximize(&objective, &[-1.0, 1.0], &options(Stopping { window: 0, ..stopping })).unwrap_err();
+    assert!(e.to_string().contains("window"), "{e}");
+}
+
 #[test]
 fn adam_climbs_a_gaussian_to_its_mode() {
     let (mu, sd) = ([1.5, -0.5, 3.0], [0.5, 1.0, 2.0]);
@@ -55,7 +89,13 @@ fn adam_stops_by_budget_and_by_relative_change() {
     let objective = FnObjective::new(1, |x: &[f64], g: &mut [f64]| analytic::gaussian_logp(&[2.0], &[1.0], x, g));
     let budget = AdamOptions {
         learning_rate: 0.1,
-        stopping: Stopping { max_iterations: 10_000, max_evaluations: 25, gradient_norm: 0.0, relative_change: 0.0 },
+        stopping: Stopping {
+            max_iterations: 10_000,
+            max_evaluations: 25,
+            gradient_norm: 0.0,
+            relative_change: 0.0,
+            ..Stopping::default()
+        },
         ..AdamOptions::default()
     };
     let o = adam::maximize(&objective, &[0.0], &budget).unwrap();

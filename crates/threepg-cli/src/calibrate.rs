@@ -17,7 +17,7 @@ use std::sync::Mutex;
 use threepg_calibration::adam::AdamOptions;
 use threepg_calibration::arviz::{write_zarr, Observed};
 use threepg_calibration::lbfgs::LbfgsOptions;
-use threepg_calibration::nuts::{NutsOptions, NutsProgress};
+use threepg_calibration::nuts::{MassMatrix, NutsOptions, NutsProgress};
 use threepg_calibration::optimise::{Method as Optimiser, Stopping};
 use threepg_calibration::summary::Summary;
 use threepg_calibration::{Chain, Draws};
@@ -67,6 +67,15 @@ pub enum StartAt {
     Centre,
     /// The `default` column of the prior tables.
     Defaults,
+}
+
+/// The mass matrix NUTS adapts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MassMatrixArg {
+    /// One scale per coordinate.
+    Diag,
+    /// Diagonal plus the low-rank directions of strongest correlation (nutpie's low-rank).
+    LowRank,
 }
 
 /// `threepg calibrate`'s arguments.
@@ -119,18 +128,26 @@ pub struct CalibrateArgs {
     /// Optimisers: the first start.
     #[arg(long, value_enum, default_value = "centre")]
     start: StartAt,
-    /// Iterations: optimiser steps (adam 10000, lbfgs 500) or DEzs generations (10000).
+    /// Iterations: optimiser steps (adam 10000, lbfgs 2000) or DEzs generations (10000).
     #[arg(long)]
     iterations: Option<u64>,
     /// Adam's learning rate (a step length in the logit coordinates of the ranges).
     #[arg(long, default_value_t = 1e-3)]
     learning_rate: f64,
+    /// L-BFGS: past steps kept to approximate the inverse Hessian.
+    #[arg(long, default_value_t = LbfgsOptions::default().memory)]
+    memory: usize,
     /// Optimisers: stop when the gradient norm (logit coordinates) is at most this.
     #[arg(long, default_value_t = 1e-6)]
     gradient_tolerance: f64,
-    /// Optimisers: stop when a step changes the objective by at most this, relative.
-    #[arg(long, default_value_t = 0.0)]
-    relative_tolerance: f64,
+    /// Optimisers: stop when the objective (L-BFGS: the best so far) changed by at most this,
+    /// relative, over each of the last --window iterations (0: never; default: lbfgs 1e-8, adam
+    /// never).
+    #[arg(long)]
+    relative_tolerance: Option<f64>,
+    /// Optimisers: the iterations over which --relative-tolerance is measured.
+    #[arg(long, default_value_t = Stopping::default().window)]
+    window: usize,
     /// Samplers: chains (dezs 3, nuts 4).
     #[arg(long)]
     chains: Option<usize>,
@@ -140,6 +157,9 @@ pub struct CalibrateArgs {
     /// NUTS: draws kept per chain.
     #[arg(long, default_value_t = 1000)]
     draws: u64,
+    /// NUTS: the mass matrix adapted in tuning.
+    #[arg(long, value_enum, default_value = "diag")]
+    mass_matrix: MassMatrixArg,
     /// DEzs: generations not kept (default: the first half, or the burn-in of the checkpoint
     /// resumed).
     #[arg(long)]
@@ -344,19 +364,22 @@ pub fn execute(args: &CalibrateArgs) -> Result<(), Failure> {
 
 /// The point estimate's settings of the arguments.
 fn estimate_options(args: &CalibrateArgs) -> EstimateOptions {
-    let stopping = |default: u64| Stopping {
-        max_iterations: args.iterations.unwrap_or(default) as usize,
+    let stopping = |default: Stopping| Stopping {
+        max_iterations: args.iterations.map_or(default.max_iterations, |i| i as usize),
         max_evaluations: 0,
         gradient_norm: args.gradient_tolerance,
-        relative_change: args.relative_tolerance,
+        relative_change: args.relative_tolerance.unwrap_or(default.relative_change),
+        window: args.window,
     };
     let method = match args.method {
         Method::Adam => Optimiser::Adam(AdamOptions {
             learning_rate: args.learning_rate,
-            stopping: stopping(10_000),
+            stopping: stopping(AdamOptions::default().stopping),
             ..Default::default()
         }),
-        _ => Optimiser::Lbfgs(LbfgsOptions { stopping: stopping(500), ..Default::default() }),
+        _ => {
+            Optimiser::Lbfgs(LbfgsOptions { memory: args.memory, stopping: stopping(LbfgsOptions::default().stopping) })
+        }
     };
     EstimateOptions {
         kind: match args.estimate {
@@ -547,6 +570,10 @@ fn run_nuts(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<(Sampl
         chains: args.chains.unwrap_or(4),
         tune: args.tune,
         draws: args.draws,
+        mass_matrix: match args.mass_matrix {
+            MassMatrixArg::Diag => MassMatrix::Diag,
+            MassMatrixArg::LowRank => MassMatrix::LowRank,
+        },
         seed: args.seed,
         ..NutsOptions::default()
     };

@@ -57,7 +57,8 @@ fn problem(priors: &str, stands: Vec<Stand>, sharing: SigmaSharing) -> Result<Ca
 }
 
 fn lbfgs(kind: Kind, starts: usize) -> EstimateOptions {
-    let stopping = Stopping { max_iterations: 200, max_evaluations: 0, gradient_norm: 1e-8, relative_change: 0.0 };
+    let stopping =
+        Stopping { max_iterations: 200, max_evaluations: 0, gradient_norm: 1e-8, relative_change: 0.0, window: 1 };
     EstimateOptions {
         kind,
         method: Method::Lbfgs(LbfgsOptions { stopping, ..Default::default() }),
@@ -94,7 +95,13 @@ fn the_estimate_recovers_the_parameter_that_made_the_observations() {
     let adam = EstimateOptions {
         method: Method::Adam(AdamOptions {
             learning_rate: 0.05,
-            stopping: Stopping { max_iterations: 3000, max_evaluations: 0, gradient_norm: 1e-6, relative_change: 0.0 },
+            stopping: Stopping {
+                max_iterations: 3000,
+                max_evaluations: 0,
+                gradient_norm: 1e-6,
+                relative_change: 0.0,
+                window: 1,
+            },
             ..Default::default()
         }),
         ..lbfgs(Kind::Map, 1)

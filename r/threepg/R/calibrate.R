@@ -63,13 +63,16 @@
 #'   the ranges (\code{"mle"}).
 #' @param starts,start optimisers: the number of starts, run in parallel; the first at the centre
 #'   of every range or at the defaults, the others drawn from the prior.
-#' @param iterations optimiser steps (adam 10000, lbfgs 500) or DEzs generations (10000).
+#' @param iterations optimiser steps (adam 10000, lbfgs 2000) or DEzs generations (10000).
 #' @param learning_rate,gradient_tolerance,relative_tolerance optimisers: Adam's step length
 #'   (logit coordinates of the ranges); stop when the gradient norm is at most
-#'   \code{gradient_tolerance} or a step changes the objective by at most
-#'   \code{relative_tolerance}, relative.
+#'   \code{gradient_tolerance} or when the objective (L-BFGS: the best so far) changed by at
+#'   most \code{relative_tolerance}, relative, over each of the last 20 iterations (default
+#'   \code{NULL}: 1e-8 for L-BFGS, never for Adam).
 #' @param chains samplers: chains (nuts 4, dezs 3).
 #' @param tune,draws NUTS: tuning draws and kept draws per chain.
+#' @param mass_matrix NUTS: the mass matrix adapted in tuning, diagonal or diagonal plus low rank
+#'   (for strongly correlated parameters).
 #' @param burnin DEzs: generations not kept (default: half, or the burn-in of the checkpoint
 #'   resumed).
 #' @param seed the seed of every random stream: the same seed gives the same result on any machine
@@ -118,8 +121,9 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
                           sigma = NULL, ignore_outside = FALSE, stands = NULL, label = "stand",
                           sigmas = c("shared", "per_stand"), estimate = c("map", "mle"),
                           starts = 1, start = c("centre", "defaults"), iterations = NULL,
-                          learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = 0,
-                          chains = NULL, tune = 1000, draws = 1000, burnin = NULL, seed = 0,
+                          learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = NULL,
+                          chains = NULL, tune = 1000, draws = 1000, mass_matrix = c("diag", "low-rank"),
+                          burnin = NULL, seed = 0,
                           checkpoint = NULL, checkpoint_every = 1000, math = c("exact", "fast"),
                           allow_outside_defaults = FALSE, first_call = FALSE, correct = NULL) {
   method <- match.arg(method)
@@ -127,6 +131,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
   estimate <- match.arg(estimate)
   start <- match.arg(start)
   math <- match.arg(math)
+  mass_matrix <- match.arg(mass_matrix)
   if (missing(observations)) stop("observations: a data frame date, [species,] VARIABLE... is needed", call. = FALSE)
   if (missing(priors)) stop("priors: a data frame param_name, default, min, max[, mean, sd] is needed", call. = FALSE)
   if (!is.character(label) || length(label) != 1 || is.na(label) || label == "") {
@@ -163,6 +168,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
     gradient_tolerance = .number(gradient_tolerance, "gradient_tolerance"),
     relative_tolerance = .number(relative_tolerance, "relative_tolerance"),
     chains = .number(chains, "chains"), tune = .number(tune, "tune"), draws = .number(draws, "draws"),
+    mass_matrix = mass_matrix,
     burnin = .number(burnin, "burnin"), seed = .number(seed, "seed"), checkpoint = checkpoint,
     checkpoint_every = .number(checkpoint_every, "checkpoint_every"), math = math,
     allow_outside_defaults = isTRUE(allow_outside_defaults), first_call = isTRUE(first_call),

@@ -27,10 +27,11 @@ calibrate_3PG(
   iterations = NULL,
   learning_rate = 0.001,
   gradient_tolerance = 1e-06,
-  relative_tolerance = 0,
+  relative_tolerance = NULL,
   chains = NULL,
   tune = 1000,
   draws = 1000,
+  mass_matrix = c("diag", "low-rank"),
   burnin = NULL,
   seed = 0,
   checkpoint = NULL,
@@ -82,16 +83,20 @@ the ranges (\code{"mle"}).}
 \item{starts, start}{optimisers: the number of starts, run in parallel; the first at the centre
 of every range or at the defaults, the others drawn from the prior.}
 
-\item{iterations}{optimiser steps (adam 10000, lbfgs 500) or DEzs generations (10000).}
+\item{iterations}{optimiser steps (adam 10000, lbfgs 2000) or DEzs generations (10000).}
 
 \item{learning_rate, gradient_tolerance, relative_tolerance}{optimisers: Adam's step length
 (logit coordinates of the ranges); stop when the gradient norm is at most
-\code{gradient_tolerance} or a step changes the objective by at most
-\code{relative_tolerance}, relative.}
+\code{gradient_tolerance} or when the objective (L-BFGS: the best so far) changed by at
+most \code{relative_tolerance}, relative, over each of the last 20 iterations (default
+\code{NULL}: 1e-8 for L-BFGS, never for Adam).}
 
 \item{chains}{samplers: chains (nuts 4, dezs 3).}
 
 \item{tune, draws}{NUTS: tuning draws and kept draws per chain.}
+
+\item{mass_matrix}{NUTS: the mass matrix adapted in tuning, diagonal or diagonal plus low rank
+(for strongly correlated parameters).}
 
 \item{burnin}{DEzs: generations not kept (default: half, or the burn-in of the checkpoint
 resumed).}

@@ -77,6 +77,15 @@ test_that("DEzs and NUTS draw what the command line draws, and resume from a che
   want <- read_3PG_table(file.path(dir, "draws.csv"))
   for (col in c("alphaCx", "cVPD", "err_biom_stem", "lp")) expect_identical(got$draws[[col]], want[[col]])
   expect_length(got$divergences, 2)
+  # the low-rank mass matrix: the command line's draws too, and other draws than the diagonal's
+  dir <- cli_calibrate(c("--method", "nuts", "--chains", "2", "--tune", "40", "--draws", "30", "--seed", "1",
+                         "--mass-matrix", "low-rank"))
+  low <- suppressWarnings(suppressMessages(cal_ex(method = "nuts", chains = 2, tune = 40, draws = 30, seed = 1,
+                                                  mass_matrix = "low-rank")))
+  want <- read_3PG_table(file.path(dir, "draws.csv"))
+  for (col in c("alphaCx", "cVPD", "err_biom_stem", "lp")) expect_identical(low$draws[[col]], want[[col]])
+  expect_false(identical(low$draws$alphaCx, got$draws$alphaCx))
+  expect_error(cal_ex(method = "nuts", mass_matrix = "dense"), "should be one of")
 })
 
 test_that("several stands share the parameters, with their own sigmas, as on the command line", {

@@ -370,6 +370,15 @@ fn number_option(options: &List, name: &str, default: f64) -> Result<f64> {
     v.as_real().ok_or_else(|| fail(format!("{name}: a number is needed")))
 }
 
+/// A number of the options, if given (not NULL).
+fn optional_number(options: &List, name: &str) -> Result<Option<f64>> {
+    if option(options, name).is_null() {
+        Ok(None)
+    } else {
+        number_option(options, name, 0.0).map(Some)
+    }
+}
+
 /// A text of the options (`default` when NULL).
 fn text_option(options: &List, name: &str, default: &str) -> Result<String> {
     let v = option(options, name);
@@ -539,7 +548,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     method: method.clone(),
                     iterations,
                     gradient_tolerance: number_option(&options, "gradient_tolerance", 1e-6)?,
-                    relative_tolerance: number_option(&options, "relative_tolerance", 0.0)?,
+                    relative_tolerance: optional_number(&options, "relative_tolerance")?,
                     learning_rate: number_option(&options, "learning_rate", 1e-3)?,
                     estimate: text_option(&options, "estimate", "map")?,
                     start: text_option(&options, "start", "centre")?,
@@ -596,6 +605,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     chains,
                     tune: count(&options, "tune", 1000)? as u64,
                     draws: count(&options, "draws", 1000)? as u64,
+                    mass_matrix: text_option(&options, "mass_matrix", "diag")?,
                     iterations: iterations.map(|i| i as u64),
                     burnin: optional_count(&options, "burnin")?.map(|b| b as u64),
                     seed,
