@@ -595,9 +595,9 @@ fn sensitivity<'py>(
 #[pyfunction]
 #[pyo3(signature = (stands, priors, method = "nuts", calibrate = vec![], sigma = vec![], sigmas = "shared",
     ignore_outside = false, allow_outside_defaults = false, chains = None, tune = 1000, draws = 1000,
-    mass_matrix = "diag", iterations = None, burnin = None, seed = 0, checkpoint = None, checkpoint_every = 1000, estimate = "map",
-    start = "centre", starts = 1, learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = None,
-    math = "exact", first_call = false, correct = ""))]
+    mass_matrix = "diag", iterations = None, burnin = None, thin = 1, seed = 0, checkpoint = None,
+    checkpoint_every = 1000, estimate = "map", start = "centre", starts = 1, learning_rate = 1e-3,
+    gradient_tolerance = 1e-6, relative_tolerance = None, math = "exact", first_call = false, correct = ""))]
 fn calibrate<'py>(
     py: Python<'py>,
     stands: Vec<(String, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
@@ -614,6 +614,7 @@ fn calibrate<'py>(
     mass_matrix: &str,
     iterations: Option<u64>,
     burnin: Option<u64>,
+    thin: u64,
     seed: u64,
     checkpoint: Option<std::path::PathBuf>,
     checkpoint_every: u64,
@@ -700,6 +701,7 @@ fn calibrate<'py>(
                 mass_matrix: mass_matrix.to_string(),
                 iterations,
                 burnin,
+                thin,
                 seed,
                 checkpoint: checkpoint.map(|p| (p, checkpoint_every)),
             };

@@ -64,8 +64,14 @@ def test_dezs_and_bad_input():
     idata = threepg.calibrate(
         threepg.example(), observations(), PRIORS, method="dezs", iterations=600, seed=3, sigma={"dbh": 0.5}
     )
-    assert idata.posterior.sizes["chain"] == 3 and idata.posterior.sizes["draw"] > 0
+    assert idata.posterior.sizes["chain"] == 3 and idata.posterior.sizes["draw"] == 300
     az.summary(idata)
+    # thin=3: generations 303, 306, ..., 600 of the same chains (burn-in 300)
+    thinned = threepg.calibrate(
+        threepg.example(), observations(), PRIORS, method="dezs", iterations=600, seed=3, sigma={"dbh": 0.5}, thin=3
+    )
+    assert thinned.posterior.sizes["draw"] == 100
+    np.testing.assert_array_equal(thinned.posterior["alphaCx"].values, idata.posterior["alphaCx"].values[:, 2::3])
     with pytest.raises(ValueError, match="calibrate: "):
         threepg.calibrate(threepg.example(), observations(), PRIORS, calibrate=["alphaCy"], tune=10, draws=10)
     with pytest.raises(ValueError, match="mass_matrix: `dense` is not diag or low-rank"):

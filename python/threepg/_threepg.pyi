@@ -90,6 +90,7 @@ def calibrate(
     mass_matrix: str = "diag",
     iterations: int | None = None,
     burnin: int | None = None,
+    thin: int = 1,
     seed: int = 0,
     checkpoint: str | None = None,
     checkpoint_every: int = 1000,

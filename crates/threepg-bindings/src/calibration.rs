@@ -116,6 +116,8 @@ pub struct Sampling {
     pub iterations: Option<u64>,
     /// DEzs: generations not kept (`None`: the first half, or a resumed checkpoint's).
     pub burnin: Option<u64>,
+    /// DEzs: keep every `thin`-th generation after the burn-in.
+    pub thin: u64,
     /// The seed.
     pub seed: u64,
     /// DEzs: a checkpoint file and the generations between writes.
@@ -175,6 +177,7 @@ pub fn posterior(
                 chains: s.chains.unwrap_or(3),
                 iterations: s.iterations.unwrap_or(10_000),
                 burnin: s.burnin,
+                thin: s.thin,
                 seed: s.seed,
                 checkpoint: s
                     .checkpoint

@@ -164,6 +164,9 @@ pub struct CalibrateArgs {
     /// resumed).
     #[arg(long)]
     burnin: Option<u64>,
+    /// DEzs: keep the draws of every --thin-th generation after the burn-in.
+    #[arg(long, default_value_t = 1)]
+    thin: u64,
     /// The seed of every random stream.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -614,6 +617,7 @@ fn run_dezs(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<Option
         chains: args.chains.unwrap_or(3),
         iterations: args.iterations.unwrap_or(10_000),
         burnin: args.burnin,
+        thin: args.thin,
         seed: args.seed,
         checkpoint: args.checkpoint.clone().map(|path| Checkpoint { path, every: args.checkpoint_every }),
     };

@@ -242,6 +242,32 @@ fn samplers_write_draws_summary_and_store_and_dezs_resumes_exactly() {
     let o = run(a);
     assert!(stderr(&o).contains("resuming"), "{}", stderr(&o));
     assert_eq!(fs::read(whole.join("draws.csv")).unwrap(), fs::read(split.join("draws.csv")).unwrap());
+    // --thin 7: the draws of generations 63, 70, ..., 196 of the same run
+    let thinned = tmp.path().join("thinned");
+    let mut a = base("dezs", &thinned);
+    a.extend(["--iterations", "200", "--burnin", "60", "--thin", "7"].map(String::from));
+    run(a);
+    let rows = |dir: &Path| -> Vec<(usize, String)> {
+        let table = fs::read_to_string(dir.join("draws.csv")).unwrap();
+        table
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[0].parse().unwrap(), f[2..6].join(","))
+            })
+            .collect()
+    };
+    let (all, kept) = (rows(&whole), rows(&thinned));
+    assert_eq!(kept.len(), 3 * 20);
+    for chain in 0..3 {
+        let of =
+            |r: &[(usize, String)]| r.iter().filter(|(c, _)| *c == chain).map(|(_, v)| v.clone()).collect::<Vec<_>>();
+        let every: Vec<String> =
+            of(&all).into_iter().enumerate().filter(|(d, _)| (61 + d) % 7 == 0).map(|x| x.1).collect();
+        assert_eq!((of(&kept).len(), of(&all).len()), (20, 140), "chain {chain}");
+        assert_eq!(of(&kept), every, "chain {chain}");
+    }
 }
 
 #[test]

@@ -106,6 +106,9 @@ pub struct DezsRun {
     pub iterations: u64,
     /// Generations not kept; `None`: the resumed checkpoint's, or the first half.
     pub burnin: Option<u64>,
+    /// Keep the draws of every `thin`-th generation after the burn-in (1: all). Long runs (the
+    /// millions of evaluations DEzs needs) keep a readable number of draws this way.
+    pub thin: u64,
     /// The seed of every random stream.
     pub seed: u64,
     /// The checkpoint, if any.
@@ -139,7 +142,8 @@ impl<'a> Dezs<'a> {
         if burnin >= run.iterations && run.checkpoint.is_none() {
             return Err(Error::Burnin { burnin, iterations: run.iterations });
         }
-        let options = DezsOptions { chains: run.chains, burnin, seed: run.seed, ..DezsOptions::default() };
+        let options =
+            DezsOptions { chains: run.chains, burnin, thin: run.thin, seed: run.seed, ..DezsOptions::default() };
         let space = problem.space();
         let draws: Vec<Vec<f64>> = prior::draws(space, options.chains + 10 * space.dim(), run.seed, 2)
             .iter()

@@ -209,6 +209,7 @@ fn dezs_resumed_from_its_checkpoint_gives_the_draws_of_one_run() {
         chains: 3,
         iterations,
         burnin: Some(10),
+        thin: 1,
         seed: 5,
         checkpoint,
     };

@@ -75,6 +75,7 @@
 #'   (for strongly correlated parameters).
 #' @param burnin DEzs: generations not kept (default: half, or the burn-in of the checkpoint
 #'   resumed).
+#' @param thin DEzs: keep the draws of every \code{thin}-th generation after the burn-in.
 #' @param seed the seed of every random stream: the same seed gives the same result on any machine
 #'   and thread count.
 #' @param checkpoint,checkpoint_every DEzs: a file where the sampler's state is written every
@@ -123,7 +124,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
                           starts = 1, start = c("centre", "defaults"), iterations = NULL,
                           learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = NULL,
                           chains = NULL, tune = 1000, draws = 1000, mass_matrix = c("diag", "low-rank"),
-                          burnin = NULL, seed = 0,
+                          burnin = NULL, thin = 1, seed = 0,
                           checkpoint = NULL, checkpoint_every = 1000, math = c("exact", "fast"),
                           allow_outside_defaults = FALSE, first_call = FALSE, correct = NULL) {
   method <- match.arg(method)
@@ -169,7 +170,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
     relative_tolerance = .number(relative_tolerance, "relative_tolerance"),
     chains = .number(chains, "chains"), tune = .number(tune, "tune"), draws = .number(draws, "draws"),
     mass_matrix = mass_matrix,
-    burnin = .number(burnin, "burnin"), seed = .number(seed, "seed"), checkpoint = checkpoint,
+    burnin = .number(burnin, "burnin"), thin = .number(thin, "thin"), seed = .number(seed, "seed"), checkpoint = checkpoint,
     checkpoint_every = .number(checkpoint_every, "checkpoint_every"), math = math,
     allow_outside_defaults = isTRUE(allow_outside_defaults), first_call = isTRUE(first_call),
     correct = .correct(correct)

@@ -33,6 +33,7 @@ calibrate_3PG(
   draws = 1000,
   mass_matrix = c("diag", "low-rank"),
   burnin = NULL,
+  thin = 1,
   seed = 0,
   checkpoint = NULL,
   checkpoint_every = 1000,
@@ -100,6 +101,8 @@ most \code{relative_tolerance}, relative, over each of the last 20 iterations (d
 
 \item{burnin}{DEzs: generations not kept (default: half, or the burn-in of the checkpoint
 resumed).}
+
+\item{thin}{DEzs: keep the draws of every \code{thin}-th generation after the burn-in.}
 
 \item{seed}{the seed of every random stream: the same seed gives the same result on any machine
 and thread count.}

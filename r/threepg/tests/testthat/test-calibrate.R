@@ -57,6 +57,11 @@ test_that("DEzs and NUTS draw what the command line draws, and resume from a che
   expect_identical(names(got$draws), c("chain", "draw", "alphaCx", "cVPD", "err_biom_stem", "lp", "acceptance_rate"))
   expect_identical(got$draws$chain, as.integer(want$chain + 1))
   for (col in names(want)[-(1:2)]) expect_identical(got$draws[[col]], want[[col]])
+  # thin = 4: generations 104, 108, ..., 200 of the same chains (burn-in 100)
+  thinned <- suppressWarnings(suppressMessages(cal_ex(method = "dezs", iterations = 200, seed = 4, thin = 4)))
+  expect_identical(nrow(thinned$draws), 3L * 25L)
+  every <- got$draws$draw %% 4 == 0
+  expect_identical(thinned$draws$alphaCx, got$draws$alphaCx[every])
   summary <- read_3PG_table(file.path(dir, "summary.csv"))
   expect_identical(got$summary$parameter, summary[[1]])
   for (col in names(summary)[-1]) expect_identical(got$summary[[col]], summary[[col]])

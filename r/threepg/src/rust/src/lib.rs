@@ -608,6 +608,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     mass_matrix: text_option(&options, "mass_matrix", "diag")?,
                     iterations: iterations.map(|i| i as u64),
                     burnin: optional_count(&options, "burnin")?.map(|b| b as u64),
+                    thin: count(&options, "thin", 1)? as u64,
                     seed,
                     checkpoint: match option(&options, "checkpoint").as_str() {
                         Some(p) => Some((p.into(), count(&options, "checkpoint_every", 1000)? as u64)),
