@@ -595,7 +595,7 @@ fn sensitivity<'py>(
 #[pyfunction]
 #[pyo3(signature = (stands, priors, method = "nuts", calibrate = vec![], sigma = vec![], sigmas = "shared",
     ignore_outside = false, allow_outside_defaults = false, chains = None, tune = 1000, draws = 1000,
-    mass_matrix = "diag", iterations = None, burnin = None, thin = 1, seed = 0, checkpoint = None,
+    mass_matrix = "diag", init = "prior", iterations = None, burnin = None, thin = 1, seed = 0, checkpoint = None,
     checkpoint_every = 1000, estimate = "map", start = "centre", starts = 1, learning_rate = 1e-3,
     gradient_tolerance = 1e-6, relative_tolerance = None, math = "exact", first_call = false, correct = ""))]
 fn calibrate<'py>(
@@ -612,6 +612,7 @@ fn calibrate<'py>(
     tune: u64,
     draws: u64,
     mass_matrix: &str,
+    init: &str,
     iterations: Option<u64>,
     burnin: Option<u64>,
     thin: u64,
@@ -699,6 +700,7 @@ fn calibrate<'py>(
                 tune,
                 draws,
                 mass_matrix: mass_matrix.to_string(),
+                init: init.to_string(),
                 iterations,
                 burnin,
                 thin,

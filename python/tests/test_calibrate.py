@@ -74,6 +74,13 @@ def test_dezs_and_bad_input():
     np.testing.assert_array_equal(thinned.posterior["alphaCx"].values, idata.posterior["alphaCx"].values[:, 2::3])
     with pytest.raises(ValueError, match="calibrate: "):
         threepg.calibrate(threepg.example(), observations(), PRIORS, calibrate=["alphaCy"], tune=10, draws=10)
+    with pytest.raises(ValueError, match="init: `mode` is not prior or laplace"):
+        threepg.calibrate(threepg.example(), observations(), PRIORS, method="dezs", init="mode", iterations=10)
+    started = threepg.calibrate(
+        threepg.example(), observations(), PRIORS, method="dezs", iterations=60, seed=3, sigma={"dbh": 0.5},
+        init="laplace",
+    )
+    assert started.posterior.sizes["draw"] == 30
     with pytest.raises(ValueError, match="mass_matrix: `dense` is not diag or low-rank"):
         threepg.calibrate(threepg.example(), observations(), PRIORS, mass_matrix="dense", tune=10, draws=10)
     low = threepg.calibrate(

@@ -661,6 +661,7 @@ def calibrate(
     tune: int = 1000,
     draws: int = 1000,
     mass_matrix: str = "diag",
+    init: str = "prior",
     iterations: int | None = None,
     burnin: int | None = None,
     thin: int = 1,
@@ -689,7 +690,9 @@ def calibrate(
     mean, sd]``, a path, or a list of them joined in order; uniform, or truncated normal), and
     NUTS (nuts-rs; ``chains`` 4, ``tune``, ``draws``, ``mass_matrix`` ``"diag"`` or
     ``"low-rank"`` for strongly correlated parameters) or DEzs (``chains`` 3, ``iterations``,
-    ``burnin``, ``checkpoint``). ``calibrate`` chooses the factors by name (default: every row
+    ``burnin``, ``thin``, ``checkpoint``), the chains started from the prior (``init="prior"``)
+    or from draws of the Laplace approximation at the posterior's mode (``"laplace"``).
+    ``calibrate`` chooses the factors by name (default: every row
     with a range); ``stands`` adds stands that share the parameters (``{label: (stand,
     observations)}``, ``sigmas="shared"`` or ``"per_stand"``).
 
@@ -730,6 +733,7 @@ def calibrate(
         tune=_count(tune, "tune"),
         draws=_count(draws, "draws"),
         mass_matrix=str(mass_matrix),
+        init=str(init),
         iterations=_optional_count(iterations, "iterations"),
         burnin=_optional_count(burnin, "burnin"),
         thin=_count(thin, "thin"),

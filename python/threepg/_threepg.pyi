@@ -88,6 +88,7 @@ def calibrate(
     tune: int = 1000,
     draws: int = 1000,
     mass_matrix: str = "diag",
+    init: str = "prior",
     iterations: int | None = None,
     burnin: int | None = None,
     thin: int = 1,

@@ -112,6 +112,9 @@ pub struct Sampling {
     pub draws: u64,
     /// NUTS: the mass matrix, `diag` or `low-rank`.
     pub mass_matrix: String,
+    /// Where the chains start: `prior` or `laplace` (draws of the Laplace approximation at the
+    /// posterior's mode).
+    pub init: String,
     /// DEzs: generations in all (`None`: 10,000).
     pub iterations: Option<u64>,
     /// DEzs: generations not kept (`None`: the first half, or a resumed checkpoint's).
@@ -145,6 +148,11 @@ pub fn posterior(
     warnings: &mut Vec<String>,
     notes: &mut Vec<String>,
 ) -> Result<Option<Posterior>, String> {
+    let init = match s.init.as_str() {
+        "prior" => sample::Init::Prior,
+        "laplace" => sample::Init::Laplace,
+        i => return Err(format!("init: `{i}` is not prior or laplace")),
+    };
     match s.method.as_str() {
         "nuts" => {
             let mass_matrix = match s.mass_matrix.as_str() {
@@ -160,7 +168,7 @@ pub fn posterior(
                 seed: s.seed,
                 ..nuts::NutsOptions::default()
             };
-            let run = sample::nuts(problem, &opts, &Default::default(), &|_| {}).map_err(message)?;
+            let run = sample::nuts(problem, &opts, init, &Default::default(), &|_| {}).map_err(message)?;
             let total: usize = run.divergences.iter().sum();
             if total > 0 {
                 warnings.push(format!("{total} divergent transitions after tuning (per chain {:?})", run.divergences));
@@ -178,6 +186,7 @@ pub fn posterior(
                 iterations: s.iterations.unwrap_or(10_000),
                 burnin: s.burnin,
                 thin: s.thin,
+                init,
                 seed: s.seed,
                 checkpoint: s
                     .checkpoint

@@ -304,7 +304,7 @@ fn distinct<const K: usize>(rng: &mut ChaCha8Rng, m: usize) -> [usize; K] {
 }
 
 /// A standard normal draw (Box–Muller, one of the pair).
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn normal(rng: &mut ChaCha8Rng) -> f64 {
     let (u1, u2) = (unit(rng), unit(rng));
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }

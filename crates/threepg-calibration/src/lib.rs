@@ -9,7 +9,8 @@
 //!   Moré–Thuente line search), both from many starts in parallel ([`optimise`]).
 //! - Samplers: [`dezs`] (differential evolution with a past-states archive and snooker updates,
 //!   ter Braak & Vrugt 2008, as BayesianTools' `DEzs`) and [`nuts`] (the no-U-turn sampler of
-//!   nuts-rs with its step-size and mass-matrix adaptation).
+//!   nuts-rs with its step-size and mass-matrix adaptation), started from the prior or from
+//!   the [`laplace`] approximation at the mode.
 //! - [`diagnostics`]: rank-normalised split R-hat, bulk and tail ESS and MCSE (Vehtari et al.
 //!   2021) and the highest-density interval, as ArviZ computes them; [`summary`] is
 //!   `arviz.summary`.
@@ -26,6 +27,7 @@ pub mod dezs;
 pub mod diagnostics;
 pub mod draws;
 mod error;
+pub mod laplace;
 pub mod lbfgs;
 pub mod nuts;
 pub mod optimise;

@@ -225,7 +225,7 @@ fn run_chain<O: Objective + ?Sized, S: Settings>(
     for i in 0..total {
         let (position, info) = sampler.draw().map_err(failed)?;
         let lp = recording.take(&position);
-        let tuning = (i as u64) < options.tune;
+        let tuning = i < options.tune;
         if !tuning {
             divergences += usize::from(info.diverging);
             chain.values.extend_from_slice(&position);
@@ -237,7 +237,7 @@ fn run_chain<O: Objective + ?Sized, S: Settings>(
             }
         }
         let draw = (!tuning).then_some(&position[..]);
-        progress(NutsProgress { chain: c, done: i as u64 + 1, tuning, divergences, draw });
+        progress(NutsProgress { chain: c, done: i + 1, tuning, divergences, draw });
     }
     drop(sampler);
     chain.stats = ["diverging", "step_size", "n_steps"].iter().map(|s| s.to_string()).zip(stats).collect();

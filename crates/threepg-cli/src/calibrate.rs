@@ -23,7 +23,7 @@ use threepg_calibration::summary::Summary;
 use threepg_calibration::{Chain, Draws};
 use threepg_core::{Inputs, Observation};
 use threepg_problem::Bulk;
-use threepg_stand_calibration::sample::{self, Checkpoint, Dezs, DezsRun, Sampled};
+use threepg_stand_calibration::sample::{self, Checkpoint, Dezs, DezsRun, Init, Sampled};
 use threepg_stand_calibration::{
     estimate, CalibrationProblem, Error, EstimateOptions, FirstStart, Kind, SigmaSharing as Sharing, Stand,
 };
@@ -67,6 +67,23 @@ pub enum StartAt {
     Centre,
     /// The `default` column of the prior tables.
     Defaults,
+}
+
+/// Where the samplers' chains start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum InitArg {
+    /// Prior draws (DEzs) or the middle half of every range (NUTS).
+    Prior,
+    /// Draws of the Laplace approximation at the posterior's mode (found by L-BFGS).
+    Laplace,
+}
+
+/// The samplers' start of the arguments.
+fn init(args: &CalibrateArgs) -> Init {
+    match args.init {
+        InitArg::Prior => Init::Prior,
+        InitArg::Laplace => Init::Laplace,
+    }
 }
 
 /// The mass matrix NUTS adapts.
@@ -157,6 +174,9 @@ pub struct CalibrateArgs {
     /// NUTS: draws kept per chain.
     #[arg(long, default_value_t = 1000)]
     draws: u64,
+    /// Samplers: where the chains (and DEzs's archive) start.
+    #[arg(long, value_enum, default_value = "prior")]
+    init: InitArg,
     /// NUTS: the mass matrix adapted in tuning.
     #[arg(long, value_enum, default_value = "diag")]
     mass_matrix: MassMatrixArg,
@@ -601,7 +621,7 @@ fn run_nuts(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<(Sampl
         d[p.chain] = p.divergences;
         bar.set_message(format!("{} divergences, R-hat {}", d.iter().sum::<usize>(), shown(*r)));
     };
-    let run = sample::nuts(problem, &options, &Bulk::default(), &progress).map_err(failure)?;
+    let run = sample::nuts(problem, &options, init(args), &Bulk::default(), &progress).map_err(failure)?;
     bar.finish_and_clear();
     let total_div: usize = run.divergences.iter().sum();
     if total_div > 0 {
@@ -618,6 +638,7 @@ fn run_dezs(args: &CalibrateArgs, problem: &CalibrationProblem) -> Result<Option
         iterations: args.iterations.unwrap_or(10_000),
         burnin: args.burnin,
         thin: args.thin,
+        init: init(args),
         seed: args.seed,
         checkpoint: args.checkpoint.clone().map(|path| Checkpoint { path, every: args.checkpoint_every }),
     };

@@ -5,6 +5,8 @@
 use crate::{CalibrationProblem, Error};
 use std::path::PathBuf;
 use threepg_calibration::dezs::{self, DezsOptions, DezsState};
+use threepg_calibration::laplace::Laplace;
+use threepg_calibration::lbfgs::LbfgsOptions;
 use threepg_calibration::nuts::{self, NutsOptions, NutsProgress};
 use threepg_calibration::{prior, Draws};
 use threepg_problem::joint::Joint;
@@ -59,6 +61,42 @@ pub fn best_draw(draws: &Draws) -> Vec<f64> {
     best.1
 }
 
+/// Where the samplers' chains (and DEzs's archive) start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Init {
+    /// Prior draws (DEzs, as BayesianTools), or points drawn in the middle half of every range
+    /// (NUTS).
+    #[default]
+    Prior,
+    /// Draws from the [`Laplace`] approximation of the posterior (on the unbounded
+    /// coordinates) at its mode, which L-BFGS finds from the centre of the box: the chains
+    /// start in the mode's basin, spread by its curvature. Quicker to converge where the
+    /// posterior has one dominant mode; the chains no longer explore other modes from the
+    /// start.
+    Laplace,
+}
+
+impl Init {
+    /// `n` starts on the unbounded coordinates from random stream `stream` of `seed`: the
+    /// Laplace draws, or `prior(n)` mapped to the unbounded coordinates.
+    fn starts(
+        self,
+        problem: &CalibrationProblem,
+        n: usize,
+        (seed, stream): (u64, u64),
+        prior: impl FnOnce(usize) -> Vec<Vec<f64>>,
+    ) -> Result<Vec<Vec<f64>>, Error> {
+        let space = problem.space();
+        Ok(match self {
+            Init::Prior => prior(n).iter().map(|x| space.to_unbounded(x)).collect(),
+            Init::Laplace => {
+                let centre = space.to_unbounded(&space.centre());
+                Laplace::at_mode(&posterior(problem), &centre, &LbfgsOptions::default())?.draws(n, seed, stream)
+            }
+        })
+    }
+}
+
 /// NUTS draws with the divergent transitions after tuning, per chain.
 pub struct NutsSampled {
     /// The draws.
@@ -67,20 +105,20 @@ pub struct NutsSampled {
     pub divergences: Vec<usize>,
 }
 
-/// NUTS on `problem` with `options`, the chains started in the middle half of every range (as
-/// nutpie starts in (-2, 2) on the unbounded scale: away from the edges of the box); `progress`
-/// is called after every draw of every chain (its draw on the unbounded coordinates).
+/// NUTS on `problem` with `options`, the chains started as `init` says: [`Init::Prior`] in the
+/// middle half of every range (as nutpie starts in (-2, 2) on the unbounded scale: away from
+/// the edges of the box); `progress` is called after every draw of every chain (its draw on the
+/// unbounded coordinates).
 pub fn nuts(
     problem: &CalibrationProblem,
     options: &NutsOptions,
+    init: Init,
     bulk: &Bulk,
     progress: &(dyn Fn(NutsProgress<'_>) + Sync),
 ) -> Result<NutsSampled, Error> {
     let space = problem.space();
-    let starts: Vec<Vec<f64>> = prior::around_centre(space, options.chains, 0.5, options.seed, 1)
-        .iter()
-        .map(|x| space.to_unbounded(x))
-        .collect();
+    let starts = init
+        .starts(problem, options.chains, (options.seed, 1), |n| prior::around_centre(space, n, 0.5, options.seed, 1))?;
     let run = nuts::sample(&posterior(problem), &problem.names(), &starts, options, bulk, progress)?;
     Ok(NutsSampled {
         sampled: Sampled { draws: natural(space, &run.draws), evaluations: run.evaluations as u64 },
@@ -109,6 +147,8 @@ pub struct DezsRun {
     /// Keep the draws of every `thin`-th generation after the burn-in (1: all). Long runs (the
     /// millions of evaluations DEzs needs) keep a readable number of draws this way.
     pub thin: u64,
+    /// Where the chains and the archive start.
+    pub init: Init,
     /// The seed of every random stream.
     pub seed: u64,
     /// The checkpoint, if any.
@@ -127,7 +167,8 @@ pub struct Dezs<'a> {
 
 impl<'a> Dezs<'a> {
     /// The sampler: its chains' starts and archive (10 points per dimension, as BayesianTools)
-    /// drawn from the prior, or the state of `run.checkpoint` when that file exists.
+    /// drawn from the prior or the Laplace approximation (`run.init`), or the state of
+    /// `run.checkpoint` when that file exists.
     ///
     /// # Errors
     /// A burn-in that leaves no draws (without a checkpoint, whose run may continue), a
@@ -145,10 +186,9 @@ impl<'a> Dezs<'a> {
         let options =
             DezsOptions { chains: run.chains, burnin, thin: run.thin, seed: run.seed, ..DezsOptions::default() };
         let space = problem.space();
-        let draws: Vec<Vec<f64>> = prior::draws(space, options.chains + 10 * space.dim(), run.seed, 2)
-            .iter()
-            .map(|x| space.to_unbounded(x))
-            .collect();
+        let draws = run.init.starts(problem, options.chains + 10 * space.dim(), (run.seed, 2), |n| {
+            prior::draws(space, n, run.seed, 2)
+        })?;
         let start = dezs::Start { chains: draws[..options.chains].to_vec(), archive: draws[options.chains..].to_vec() };
         let posterior = posterior(problem);
         let state = match &resumed {

@@ -10,7 +10,7 @@ use threepg_calibration::nuts::NutsOptions;
 use threepg_calibration::optimise::{Method, Stopping};
 use threepg_core::{FullOutput, Inputs, Observation, RunOptions, Var};
 use threepg_problem::{Bulk, Objective, ParameterSpace};
-use threepg_stand_calibration::sample::{self, Checkpoint, Dezs, DezsRun};
+use threepg_stand_calibration::sample::{self, Checkpoint, Dezs, DezsRun, Init};
 use threepg_stand_calibration::{
     estimate, simulated, CalibrationProblem, Error, EstimateOptions, FirstStart, Kind, SigmaSharing, Stand,
 };
@@ -210,6 +210,7 @@ fn dezs_resumed_from_its_checkpoint_gives_the_draws_of_one_run() {
         iterations,
         burnin: Some(10),
         thin: 1,
+        init: Init::Prior,
         seed: 5,
         checkpoint,
     };
@@ -247,7 +248,7 @@ fn nuts_draws_lie_in_the_ranges_and_centre_on_the_truth() {
     let priors = "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_biom_stem,3,1,10\n";
     let p = problem(priors, vec![stand("s", inputs, obs)], SigmaSharing::Shared).unwrap();
     let options = NutsOptions { chains: 2, tune: 100, draws: 100, seed: 1, ..NutsOptions::default() };
-    let run = sample::nuts(&p, &options, &Bulk::default(), &|_| {}).unwrap();
+    let run = sample::nuts(&p, &options, Init::Prior, &Bulk::default(), &|_| {}).unwrap();
     let d = &run.sampled.draws;
     assert_eq!((d.chains.len(), d.draws(), d.names.clone()), (2, 100, p.names()));
     let alpha: Vec<f64> = d.chains.iter().flat_map(|c| c.values.chunks(2).map(|x| x[0])).collect();
@@ -256,4 +257,30 @@ fn nuts_draws_lie_in_the_ranges_and_centre_on_the_truth() {
     assert!(alpha.iter().all(|a| (0.03..=0.07).contains(a)));
     let best = sample::best_draw(d);
     assert!((best[0] - 0.06).abs() < 1e-3, "{best:?}");
+}
+
+/// `Init::Laplace`: the chains start at draws of the Laplace approximation at the posterior's
+/// mode, so every DEzs chain and archive point starts next to the truth the observations were
+/// simulated with (the prior draws spread over the whole range); the same seed gives the same
+/// starts, and NUTS from them finds the same posterior.
+#[test]
+fn laplace_starts_lie_at_the_posterior_mode() {
+    let inputs = fixtures::example();
+    let obs = observed(&inputs, 0.06);
+    let priors = "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_biom_stem,3,1,10\n";
+    let p = problem(priors, vec![stand("s", inputs, obs)], SigmaSharing::Shared).unwrap();
+    let run = |init| DezsRun { chains: 3, iterations: 4, burnin: Some(2), thin: 1, init, seed: 2, checkpoint: None };
+    let alphas = |init| {
+        let dezs = Dezs::new(&p, &run(init), &Bulk::default()).unwrap();
+        dezs.state().points().iter().map(|z| p.space().from_unbounded(z)[0]).collect::<Vec<f64>>()
+    };
+    let (laplace, prior) = (alphas(Init::Laplace), alphas(Init::Prior));
+    assert!(laplace.iter().all(|a| (a - 0.06).abs() < 2e-3), "{laplace:?}");
+    assert!(prior.iter().any(|a| (a - 0.06).abs() > 2e-3), "{prior:?}");
+    assert_eq!(laplace, alphas(Init::Laplace));
+    let options = NutsOptions { chains: 2, tune: 100, draws: 100, seed: 1, ..NutsOptions::default() };
+    let d = sample::nuts(&p, &options, Init::Laplace, &Bulk::default(), &|_| {}).unwrap().sampled.draws;
+    let alpha: Vec<f64> = d.chains.iter().flat_map(|c| c.values.chunks(2).map(|x| x[0])).collect();
+    let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
+    assert!((mean - 0.06).abs() < 1e-3, "posterior mean of alphaCx {mean}");
 }

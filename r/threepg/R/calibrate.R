@@ -71,6 +71,8 @@
 #'   \code{NULL}: 1e-8 for L-BFGS, never for Adam).
 #' @param chains samplers: chains (nuts 4, dezs 3).
 #' @param tune,draws NUTS: tuning draws and kept draws per chain.
+#' @param init samplers: where the chains (and DEzs's archive) start: prior draws, or draws of
+#'   the Laplace approximation at the posterior's mode (found by L-BFGS from the centre).
 #' @param mass_matrix NUTS: the mass matrix adapted in tuning, diagonal or diagonal plus low rank
 #'   (for strongly correlated parameters).
 #' @param burnin DEzs: generations not kept (default: half, or the burn-in of the checkpoint
@@ -124,7 +126,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
                           starts = 1, start = c("centre", "defaults"), iterations = NULL,
                           learning_rate = 1e-3, gradient_tolerance = 1e-6, relative_tolerance = NULL,
                           chains = NULL, tune = 1000, draws = 1000, mass_matrix = c("diag", "low-rank"),
-                          burnin = NULL, thin = 1, seed = 0,
+                          init = c("prior", "laplace"), burnin = NULL, thin = 1, seed = 0,
                           checkpoint = NULL, checkpoint_every = 1000, math = c("exact", "fast"),
                           allow_outside_defaults = FALSE, first_call = FALSE, correct = NULL) {
   method <- match.arg(method)
@@ -133,6 +135,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
   start <- match.arg(start)
   math <- match.arg(math)
   mass_matrix <- match.arg(mass_matrix)
+  init <- match.arg(init)
   if (missing(observations)) stop("observations: a data frame date, [species,] VARIABLE... is needed", call. = FALSE)
   if (missing(priors)) stop("priors: a data frame param_name, default, min, max[, mean, sd] is needed", call. = FALSE)
   if (!is.character(label) || length(label) != 1 || is.na(label) || label == "") {
@@ -169,7 +172,7 @@ calibrate_3PG <- function(site, species, climate, thinning = NULL, parameters = 
     gradient_tolerance = .number(gradient_tolerance, "gradient_tolerance"),
     relative_tolerance = .number(relative_tolerance, "relative_tolerance"),
     chains = .number(chains, "chains"), tune = .number(tune, "tune"), draws = .number(draws, "draws"),
-    mass_matrix = mass_matrix,
+    mass_matrix = mass_matrix, init = init,
     burnin = .number(burnin, "burnin"), thin = .number(thin, "thin"), seed = .number(seed, "seed"), checkpoint = checkpoint,
     checkpoint_every = .number(checkpoint_every, "checkpoint_every"), math = math,
     allow_outside_defaults = isTRUE(allow_outside_defaults), first_call = isTRUE(first_call),

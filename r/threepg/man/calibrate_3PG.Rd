@@ -32,6 +32,7 @@ calibrate_3PG(
   tune = 1000,
   draws = 1000,
   mass_matrix = c("diag", "low-rank"),
+  init = c("prior", "laplace"),
   burnin = NULL,
   thin = 1,
   seed = 0,
@@ -98,6 +99,9 @@ most \code{relative_tolerance}, relative, over each of the last 20 iterations (d
 
 \item{mass_matrix}{NUTS: the mass matrix adapted in tuning, diagonal or diagonal plus low rank
 (for strongly correlated parameters).}
+
+\item{init}{samplers: where the chains (and DEzs's archive) start: prior draws, or draws of
+the Laplace approximation at the posterior's mode (found by L-BFGS from the centre).}
 
 \item{burnin}{DEzs: generations not kept (default: half, or the burn-in of the checkpoint
 resumed).}

@@ -57,6 +57,12 @@ test_that("DEzs and NUTS draw what the command line draws, and resume from a che
   expect_identical(names(got$draws), c("chain", "draw", "alphaCx", "cVPD", "err_biom_stem", "lp", "acceptance_rate"))
   expect_identical(got$draws$chain, as.integer(want$chain + 1))
   for (col in names(want)[-(1:2)]) expect_identical(got$draws[[col]], want[[col]])
+  # chains started at the Laplace approximation: as on the command line
+  dir_l <- cli_calibrate(c("--method", "dezs", "--iterations", "60", "--seed", "4", "--init", "laplace"))
+  lap <- suppressWarnings(suppressMessages(cal_ex(method = "dezs", iterations = 60, seed = 4, init = "laplace")))
+  want_l <- read_3PG_table(file.path(dir_l, "draws.csv"))
+  for (col in c("alphaCx", "cVPD", "err_biom_stem", "lp")) expect_identical(lap$draws[[col]], want_l[[col]])
+  expect_error(cal_ex(method = "dezs", init = "mode"), "should be one of")
   # thin = 4: generations 104, 108, ..., 200 of the same chains (burn-in 100)
   thinned <- suppressWarnings(suppressMessages(cal_ex(method = "dezs", iterations = 200, seed = 4, thin = 4)))
   expect_identical(nrow(thinned$draws), 3L * 25L)

@@ -606,6 +606,7 @@ fn threepg_calibrate(stands: List, priors: Robj, options: List) -> Robj {
                     tune: count(&options, "tune", 1000)? as u64,
                     draws: count(&options, "draws", 1000)? as u64,
                     mass_matrix: text_option(&options, "mass_matrix", "diag")?,
+                    init: text_option(&options, "init", "prior")?,
                     iterations: iterations.map(|i| i as u64),
                     burnin: optional_count(&options, "burnin")?.map(|b| b as u64),
                     thin: count(&options, "thin", 1)? as u64,
