@@ -241,18 +241,29 @@ fn dezs_resumed_from_its_checkpoint_gives_the_draws_of_one_run() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn nuts_draws_lie_in_the_ranges_and_centre_on_the_truth() {
+/// alphaCx and the stem biomass sigma, against observations simulated with alphaCx = 0.06.
+fn alpha_problem() -> CalibrationProblem {
     let inputs = fixtures::example();
     let obs = observed(&inputs, 0.06);
     let priors = "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_biom_stem,3,1,10\n";
-    let p = problem(priors, vec![stand("s", inputs, obs)], SigmaSharing::Shared).unwrap();
+    problem(priors, vec![stand("s", inputs, obs)], SigmaSharing::Shared).unwrap()
+}
+
+/// alphaCx of every draw, and their mean.
+fn alpha_draws(d: &threepg_calibration::Draws) -> (Vec<f64>, f64) {
+    let alpha: Vec<f64> = d.chains.iter().flat_map(|c| c.values.chunks(2).map(|x| x[0])).collect();
+    let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
+    (alpha, mean)
+}
+
+#[test]
+fn nuts_draws_lie_in_the_ranges_and_centre_on_the_truth() {
+    let p = alpha_problem();
     let options = NutsOptions { chains: 2, tune: 100, draws: 100, seed: 1, ..NutsOptions::default() };
     let run = sample::nuts(&p, &options, Init::Prior, &Bulk::default(), &|_| {}).unwrap();
     let d = &run.sampled.draws;
     assert_eq!((d.chains.len(), d.draws(), d.names.clone()), (2, 100, p.names()));
-    let alpha: Vec<f64> = d.chains.iter().flat_map(|c| c.values.chunks(2).map(|x| x[0])).collect();
-    let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
+    let (alpha, mean) = alpha_draws(d);
     assert!((mean - 0.06).abs() < 1e-3, "posterior mean of alphaCx {mean}");
     assert!(alpha.iter().all(|a| (0.03..=0.07).contains(a)));
     let best = sample::best_draw(d);
@@ -265,10 +276,7 @@ fn nuts_draws_lie_in_the_ranges_and_centre_on_the_truth() {
 /// starts, and NUTS from them finds the same posterior.
 #[test]
 fn laplace_starts_lie_at_the_posterior_mode() {
-    let inputs = fixtures::example();
-    let obs = observed(&inputs, 0.06);
-    let priors = "param_name,default,min,max\nalphaCx,0.05,0.03,0.07\nerr_biom_stem,3,1,10\n";
-    let p = problem(priors, vec![stand("s", inputs, obs)], SigmaSharing::Shared).unwrap();
+    let p = alpha_problem();
     let run = |init| DezsRun { chains: 3, iterations: 4, burnin: Some(2), thin: 1, init, seed: 2, checkpoint: None };
     let alphas = |init| {
         let dezs = Dezs::new(&p, &run(init), &Bulk::default()).unwrap();
@@ -280,7 +288,6 @@ fn laplace_starts_lie_at_the_posterior_mode() {
     assert_eq!(laplace, alphas(Init::Laplace));
     let options = NutsOptions { chains: 2, tune: 100, draws: 100, seed: 1, ..NutsOptions::default() };
     let d = sample::nuts(&p, &options, Init::Laplace, &Bulk::default(), &|_| {}).unwrap().sampled.draws;
-    let alpha: Vec<f64> = d.chains.iter().flat_map(|c| c.values.chunks(2).map(|x| x[0])).collect();
-    let mean = alpha.iter().sum::<f64>() / alpha.len() as f64;
+    let (_, mean) = alpha_draws(&d);
     assert!((mean - 0.06).abs() < 1e-3, "posterior mean of alphaCx {mean}");
 }
