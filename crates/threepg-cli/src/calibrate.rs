@@ -365,8 +365,13 @@ pub fn execute(args: &CalibrateArgs) -> Result<(), Failure> {
         }
         crate::check_plot_path(p)?;
     }
-    if args.starts == 0 {
-        return Err(Failure::input("--starts must be at least 1"));
+    for (option, value) in [("--starts", args.starts), ("--memory", args.memory), ("--window", args.window)] {
+        if value == 0 {
+            return Err(Failure::input(format!("{option} must be at least 1")));
+        }
+    }
+    if args.thin == 0 {
+        return Err(Failure::input("--thin must be at least 1"));
     }
     std::fs::create_dir_all(&args.output_dir)
         .map_err(|e| Failure::input(format!("{}: {}", args.output_dir.display(), crate::files::describe(&e))))?;

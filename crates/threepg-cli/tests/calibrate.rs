@@ -304,6 +304,10 @@ fn bad_input_exits_2_and_writes_nothing() {
         priors(tmp.path(), "outside.csv", "param_name,default,min,max\nalphaCx,0.1,0.03,0.08\nerr_dbh,0.2,0.01,2\n");
     let o = call(&["--method", "lbfgs", "--start", "defaults", "--allow-outside-defaults"], &outside, &obs);
     assert_input_error(&o, &["--start defaults", "alphaCx"]);
+    // counts of 0
+    for option in ["--starts", "--memory", "--window", "--thin"] {
+        assert_input_error(&call(&["--method", "lbfgs", option, "0"], &pri, &obs), &[option, "at least 1"]);
+    }
     // a checkpoint for a method without one, and a checkpoint of another problem
     assert_input_error(&call(&["--method", "nuts", "--checkpoint", "x.ckpt"], &pri, &obs), &["--checkpoint"]);
     let ckpt = tmp.path().join("c.ckpt");
