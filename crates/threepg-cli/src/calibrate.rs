@@ -365,13 +365,16 @@ pub fn execute(args: &CalibrateArgs) -> Result<(), Failure> {
         }
         crate::check_plot_path(p)?;
     }
-    for (option, value) in [("--starts", args.starts), ("--memory", args.memory), ("--window", args.window)] {
+    let counts = [
+        ("--starts", args.starts as u64),
+        ("--memory", args.memory as u64),
+        ("--window", args.window as u64),
+        ("--thin", args.thin),
+    ];
+    for (option, value) in counts {
         if value == 0 {
             return Err(Failure::input(format!("{option} must be at least 1")));
         }
-    }
-    if args.thin == 0 {
-        return Err(Failure::input("--thin must be at least 1"));
     }
     std::fs::create_dir_all(&args.output_dir)
         .map_err(|e| Failure::input(format!("{}: {}", args.output_dir.display(), crate::files::describe(&e))))?;

@@ -414,19 +414,15 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         self.growth();
         self.update_tree_mass_and_lai();
         self.correct_sizes(R::Mask::splat(true));
-        if self.reported.volume {
-            self.volume();
-        }
+        self.volume();
         self.management();
         self.stress_mortality();
         self.self_thinning();
-        if self.sim.corrections.has(Corrections::D8) && self.reported.volume {
+        if self.sim.corrections.has(Corrections::D8) {
             self.restate_volume();
         }
         set_basal_area_prop(&mut self.stand.cohorts);
-        if self.reported.light_use {
-            self.efficiencies();
-        }
+        self.efficiencies();
     }
 
     /// The state as the output of row `r`.
@@ -690,8 +686,12 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
     /// [`Corrections::D8`] it is the signed change from the end of the last month, which
     /// [`Run::restate_volume`] then sets after mortality too, so that `volume_cum` sums the
     /// growth only: standing plus thinned plus dead volume, as the catalogue defines it.
+    /// Skipped where the observer reads no volume ([`Reported`]).
     #[inline(always)]
     fn volume(&mut self) {
+        if !self.reported.volume {
+            return;
+        }
         let (c, zero) = (R::cst, R::cst(0.0));
         let signed = self.sim.corrections.has(Corrections::D8);
         for ((co, p), t) in self.stand.cohorts.iter_mut().zip(&self.constants.pars).zip(&self.scratch.tables) {
@@ -722,16 +722,18 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         if self.stand.b_cor.any() {
             self.update_tree_mass_and_lai();
             self.correct_sizes_if_needed();
-            if self.reported.volume {
-                self.restate_volume();
-            }
+            self.restate_volume();
         }
     }
 
     /// The standing volume of the current stocks and sizes, which the next increment starts
-    /// from (after thinning; with [`Corrections::D8`] after mortality too).
+    /// from (after thinning; with [`Corrections::D8`] after mortality too). Skipped where the
+    /// observer reads no volume ([`Reported`]).
     #[inline(always)]
     fn restate_volume(&mut self) {
+        if !self.reported.volume {
+            return;
+        }
         for ((co, p), t) in self.stand.cohorts.iter_mut().zip(&self.constants.pars).zip(&self.scratch.tables) {
             co.volume = volume(co, p, t);
             co.volume_old = co.volume;
@@ -772,9 +774,13 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         }
     }
 
-    /// Light-use efficiencies (0 without absorbed light).
+    /// Light-use efficiencies (0 without absorbed light); skipped where the observer reads none
+    /// ([`Reported`]).
     #[inline(always)]
     fn efficiencies(&mut self) {
+        if !self.reported.light_use {
+            return;
+        }
         let (c, zero) = (R::cst, R::cst(0.0));
         for co in self.stand.cohorts.iter_mut() {
             let no_light = co.apar.eq(zero);

@@ -78,17 +78,17 @@ pub enum Init {
 
 impl Init {
     /// `n` starts on the unbounded coordinates from random stream `stream` of `seed`: the
-    /// Laplace draws, or `prior(n)` mapped to the unbounded coordinates.
+    /// Laplace draws, or `prior(n, seed, stream)` (natural coordinates) mapped to them.
     fn starts(
         self,
         problem: &CalibrationProblem,
         n: usize,
         (seed, stream): (u64, u64),
-        prior: impl FnOnce(usize) -> Vec<Vec<f64>>,
+        prior: impl FnOnce(usize, u64, u64) -> Vec<Vec<f64>>,
     ) -> Result<Vec<Vec<f64>>, Error> {
         let space = problem.space();
         Ok(match self {
-            Init::Prior => prior(n).iter().map(|x| space.to_unbounded(x)).collect(),
+            Init::Prior => prior(n, seed, stream).iter().map(|x| space.to_unbounded(x)).collect(),
             Init::Laplace => {
                 let centre = space.to_unbounded(&space.centre());
                 Laplace::at_mode(&posterior(problem), &centre, &LbfgsOptions::default())?.draws(n, seed, stream)
@@ -117,8 +117,9 @@ pub fn nuts(
     progress: &(dyn Fn(NutsProgress<'_>) + Sync),
 ) -> Result<NutsSampled, Error> {
     let space = problem.space();
-    let starts = init
-        .starts(problem, options.chains, (options.seed, 1), |n| prior::around_centre(space, n, 0.5, options.seed, 1))?;
+    let starts = init.starts(problem, options.chains, (options.seed, 1), |n, seed, stream| {
+        prior::around_centre(space, n, 0.5, seed, stream)
+    })?;
     let run = nuts::sample(&posterior(problem), &problem.names(), &starts, options, bulk, progress)?;
     Ok(NutsSampled {
         sampled: Sampled { draws: natural(space, &run.draws), evaluations: run.evaluations as u64 },
@@ -186,8 +187,8 @@ impl<'a> Dezs<'a> {
         let options =
             DezsOptions { chains: run.chains, burnin, thin: run.thin, seed: run.seed, ..DezsOptions::default() };
         let space = problem.space();
-        let draws = run.init.starts(problem, options.chains + 10 * space.dim(), (run.seed, 2), |n| {
-            prior::draws(space, n, run.seed, 2)
+        let draws = run.init.starts(problem, options.chains + 10 * space.dim(), (run.seed, 2), |n, seed, stream| {
+            prior::draws(space, n, seed, stream)
         })?;
         let start = dezs::Start { chains: draws[..options.chains].to_vec(), archive: draws[options.chains..].to_vec() };
         let posterior = posterior(problem);
