@@ -8,9 +8,9 @@
 //! `--isa`: the instruction-set variants the `Vector` rows are run with (the kernels and the
 //! model's hot blocks; default: the CPU's widest), side by side; those the CPU lacks are left out.
 //! `--repeat R`: run every batch row R times and report the fastest (for a loaded machine).
-//! `--kernel-only`: time `pow`/`exp`/`ln` alone (ns per lane, throughput over independent
-//! arguments and latency along a dependency chain) for glibc per lane and every vector variant the
-//! CPU has, then exit.
+//! `--kernel-only`: time `pow`/`exp`/`ln` (and the float32 `pow_single`) alone (ns per lane,
+//! throughput over independent arguments and latency along a dependency chain) for glibc per lane
+//! and every vector variant the CPU has, then exit.
 //! `--sites shared,per-run`: `per-run` gives every run its own site and climate (latitude,
 //! soil water and every month's temperatures and rain shifted by a per-run amount), as `threepg
 //! run --sites` zipped to parameter sets runs them; rows of both, side by side.
@@ -49,12 +49,14 @@ fn black_box<T>(x: T) -> T {
 /// ns per lane of `f` over `N`-lane arrays: throughput (independent arguments) and latency (each
 /// call's argument depends on the previous result).
 #[allow(clippy::needless_range_loop)]
-fn time_kernel<const N: usize>(name: &str, f: impl Fn(&[f64; N], &[f64; N]) -> [f64; N]) {
+fn time_kernel<const N: usize, T: Float>(name: &str, f: impl Fn(&[T; N], &[T; N]) -> [T; N]) {
     let m = 4096 / N;
-    let xs: Vec<[f64; N]> =
-        (0..m).map(|i| std::array::from_fn(|l| 0.01 + 37.0 * (((i * N + l) as f64 * 0.618034) % 1.0))).collect();
-    let ys: Vec<[f64; N]> =
-        (0..m).map(|i| std::array::from_fn(|l| -3.0 + 6.0 * (((i * N + l) as f64 * 0.414214) % 1.0))).collect();
+    let xs: Vec<[T; N]> = (0..m)
+        .map(|i| std::array::from_fn(|l| T::from_f64(0.01 + 37.0 * (((i * N + l) as f64 * 0.618034) % 1.0))))
+        .collect();
+    let ys: Vec<[T; N]> = (0..m)
+        .map(|i| std::array::from_fn(|l| T::from_f64(-3.0 + 6.0 * (((i * N + l) as f64 * 0.414214) % 1.0))))
+        .collect();
     let reps = 200;
     let mut best_t = f64::INFINITY;
     let mut best_l = f64::INFINITY;
@@ -65,18 +67,19 @@ fn time_kernel<const N: usize>(name: &str, f: impl Fn(&[f64; N], &[f64; N]) -> [
             for i in 0..m {
                 let r = f(black_box(&xs[i]), &ys[i]);
                 for l in 0..N {
-                    acc[l] += r[l];
+                    acc[l] += r[l].to_f64();
                 }
             }
         }
         black_box(acc);
         best_t = best_t.min(t.elapsed().as_secs_f64() / (reps * m * N) as f64 * 1e9);
         let t = Instant::now();
-        let mut x = [1.7; N];
+        let mut x = [T::from_f64(1.7); N];
         for _ in 0..reps {
             for i in 0..m {
                 let r = f(&x, &ys[i]);
-                x = std::array::from_fn(|l| 0.5 + 0.25 * r[l].min(64.0)); // stays in [0.5, 16.5]
+                x = std::array::from_fn(|l| T::from_f64(0.5 + 0.25 * r[l].to_f64().min(64.0)));
+                // stays in [0.5, 16.5]
             }
         }
         black_box(x);
@@ -89,20 +92,30 @@ fn kernel_only() {
     println!("widest vector variant on this CPU: {:?}", kernels::detected());
     println!("{:<34} {:>12} {:>12}", "kernel (x ∈ (0, 37], y ∈ [-3, 3])", "ns/lane tput", "ns/lane lat");
     fn all<const N: usize>() {
-        time_kernel::<N>(&format!("pow glibc per lane, N = {N}"), |x, y| {
+        time_kernel::<N, f64>(&format!("pow glibc per lane, N = {N}"), |x, y| {
             std::array::from_fn(|i| threepg_core::real::libm_pow(x[i], y[i]))
         });
         for isa in [kernels::Isa::Portable, kernels::Isa::Avx2, kernels::Isa::Avx512] {
             if kernels::by_isa::pow(isa, &[1.0; N], &[1.0; N]).is_some() {
-                time_kernel::<N>(&format!("pow vector {isa:?}, N = {N}"), |x, y| {
+                time_kernel::<N, f64>(&format!("pow vector {isa:?}, N = {N}"), |x, y| {
                     kernels::by_isa::pow(isa, x, y).unwrap()
                 });
             }
         }
-        time_kernel::<N>(&format!("exp glibc per lane, N = {N}"), |x, _| x.map(f64::exp));
-        time_kernel::<N>(&format!("exp vector (dispatched), N = {N}"), |x, _| kernels::exp(x));
-        time_kernel::<N>(&format!("ln glibc per lane, N = {N}"), |x, _| x.map(f64::ln));
-        time_kernel::<N>(&format!("ln vector (dispatched), N = {N}"), |x, _| kernels::ln(x));
+        time_kernel::<N, f64>(&format!("exp glibc per lane, N = {N}"), |x, _| x.map(f64::exp));
+        time_kernel::<N, f64>(&format!("exp vector (dispatched), N = {N}"), |x, _| kernels::exp(x));
+        time_kernel::<N, f64>(&format!("ln glibc per lane, N = {N}"), |x, _| x.map(f64::ln));
+        time_kernel::<N, f64>(&format!("ln vector (dispatched), N = {N}"), |x, _| kernels::ln(x));
+        time_kernel::<N, f32>(&format!("pow glibc per lane, f32 rounded, N = {N}"), |x, y| {
+            std::array::from_fn(|i| threepg_core::real::libm_pow(x[i].into(), y[i].into()) as f32)
+        });
+        for isa in [kernels::Isa::Avx2, kernels::Isa::Avx512] {
+            if kernels::by_isa::pow_single(isa, &[1.0; N], &[1.0; N]).is_some() {
+                time_kernel::<N, f32>(&format!("pow_single vector {isa:?}, N = {N}"), |x, y| {
+                    kernels::by_isa::pow_single(isa, x, y).unwrap()
+                });
+            }
+        }
     }
     all::<4>();
     all::<8>();

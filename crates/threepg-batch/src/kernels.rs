@@ -38,9 +38,11 @@
 //! vector kernels compute this machine's C library's bits (glibc ≥ 2.28 on x86-64), checked
 //! once per process.
 //!
-//! [`pow_single`] is `pow` for the float32 lanes of [`crate::Single`]: `e^(y ln x)` in double
-//! from the `log` and `exp` above, rounded to `f32` (not glibc's `powf`, but the rounded power
-//! of the widened arguments, tested against the C library's `pow` rounded).
+//! [`pow_single`] is `pow` for the float32 lanes of [`crate::Single`]: `e^(y ln x)` in double,
+//! rounded to `f32` (not glibc's `powf`, but the rounded power of the widened arguments, tested
+//! against the C library's `pow` rounded), from a `ln` and an `exp` of its own without tables
+//! (a float32 result needs about 10⁻¹⁴ of them, not glibc's last bit, and table gathers cost
+//! more than the longer polynomials).
 //!
 //! `sin`, `cos`, `acos`, `atan` have no vector kernel (the model calls them a few times per
 //! month, not per cohort); [`crate::Vector`] calls the C library per lane for those, which is
@@ -365,16 +367,85 @@ fn pow_single_libm<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
     std::array::from_fn(|i| libm_pow(x[i].into(), y[i].into()) as f32)
 }
 
-/// `x^y` for `f32` lanes as `e^(y ln x)` in double: glibc's `log` away from 1 ([`ln_far`]; for
-/// every positive normal double, which every positive `f32` is, subnormal ones included, it is
-/// within about 2^-52 of `max(|ln x|, 2^-8)` and the power needs only the absolute error of
-/// `y ln x`), one product, glibc's `exp` ([`exp_core`]); so the power is within about 1e-14
-/// relative for `|y ln x| < 88.7` (the range of `f32`) before it is rounded. Cheaper than the
-/// double-double `pow` of [`pow_core`], whose accuracy a `f32` result cannot use. Off the main
-/// path (`x` not
-/// positive, not finite; `y ln x` outside `exp`'s main path, so overflow, underflow and tiny
-/// exponents) the C library's `pow` on the widened values, rounded; `x^±0 = 1`, `1^y = 1` and
-/// `+0^y = +0` (`y > 0`) exactly, as in [`pow_n`].
+/// `ln 2` in two parts: `LN2_HI` ends in 11 zero bits, so `k · LN2_HI` is exact for `|k| < 2^11`.
+/// (fdlibm's `ln2_hi` and `ln2_lo`: bits `0x3fe62e42fee00000` and `0x3dea39ef35793c76`.)
+const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+
+/// `ln x` for a positive normal double `x` (every positive `f32` widened is one), without tables:
+/// `x = 2^k m` with `m ∈ [√½, √2)`, `s = (m − 1)/(m + 1)` (`|s| ≤ 0.1716`; `m − 1` exact),
+/// `ln m = 2 atanh s = 2 (s + s³/3 + … + s¹⁷/17)` (Abramowitz & Stegun 4.1.28; truncation below
+/// `2 s¹⁹/19 < 3·10⁻¹⁶`), `ln x = k ln 2 + ln m` with the two-part `ln 2`. Absolute error about
+/// `2^-52 max(|ln x|, 1)`: what the power of [`pow_single_n`] needs, which depends on the absolute
+/// error of `y ln x`.
+#[inline(always)]
+fn ln_single(x: f64) -> f64 {
+    const SQRT_HALF: u64 = 0x3fe6a09e667f3bcd;
+    const C: [f64; 8] = [2.0 / 3.0, 2.0 / 5.0, 2.0 / 7.0, 2.0 / 9.0, 2.0 / 11.0, 2.0 / 13.0, 2.0 / 15.0, 2.0 / 17.0];
+    let ix = x.to_bits();
+    let k = (ix.wrapping_sub(SQRT_HALF) as i64) >> 52;
+    let m = f64::from_bits(ix.wrapping_sub((k as u64) << 52));
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let s2 = s * s;
+    let mut q = C[7];
+    for &c in C[..7].iter().rev() {
+        q = fma(q, s2, c);
+    }
+    let ln_m = fma(s * s2, q, 2.0 * s);
+    let kd = int_to_f64(k);
+    fma(kd, LN2_HI, fma(kd, LN2_LO, ln_m))
+}
+
+/// `e^x` for `|x| < 708` (where `2^k` below is a normal double), without tables:
+/// `x = k ln 2 + r` (`k` the nearest integer to `x/ln 2`, by the 1.5·2^52 shift; `r` by two
+/// FMAs with the two-part `ln 2`, `|r| ≤ ln 2 / 2`),
+/// `e^r = Σ_{j ≤ 11} r^j / j!` (truncation below `r¹²/12! · e^r < 10⁻¹⁴` relative), times `2^k`
+/// built in the exponent bits. Relative error about 10⁻¹⁴.
+#[inline(always)]
+fn exp_single(x: f64) -> f64 {
+    const INV_LN2: f64 = std::f64::consts::LOG2_E;
+    const SHIFT: f64 = 6755399441055744.0; // 1.5 · 2^52
+    const C: [f64; 12] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+    ];
+    let kd = fma(x, INV_LN2, SHIFT);
+    let k = kd.to_bits().wrapping_sub(SHIFT.to_bits());
+    let kd = kd - SHIFT;
+    let r = fma(kd, -LN2_LO, fma(kd, -LN2_HI, x));
+    let r2 = r * r;
+    // Estrin's scheme in pairs: shorter dependency chains than Horner, the same operations count
+    let pair = |j: usize| fma(r, C[j + 1], C[j]);
+    let (p0, p1, p2, p3, p4, p5) = (pair(0), pair(2), pair(4), pair(6), pair(8), pair(10));
+    let r4 = r2 * r2;
+    let q0 = fma(p1, r2, p0);
+    let q1 = fma(p3, r2, p2);
+    let q2 = fma(p5, r2, p4);
+    let p = fma(fma(q2, r4, q1), r4, q0);
+    p * f64::from_bits(k.wrapping_add(1023) << 52)
+}
+
+/// `x^y` for `f32` lanes as `e^(y ln x)` in double, from table-free `ln` and `exp`
+/// ([`ln_single`], [`exp_single`]: no table gathers, so each vector pass costs arithmetic only):
+/// `y ln x` within about `2^-52 |y| max(|ln x|, 1)` absolute, so the power is within about
+/// 10⁻¹⁴ relative for the model's exponents before it is rounded to `f32` once, and the
+/// correctly rounded `f32` power but where that lies so close to a midpoint between two `f32`
+/// (then one ulp off; the tests bound how often). Main path: `x` positive and finite, `y`
+/// finite, `|y ln x| < 708` (so `f32` overflow to ∞ and underflow to subnormals and 0 too, by
+/// the one rounding of the double power); elsewhere the C library's `pow` on the widened
+/// values, rounded, and `x^±0 = 1`, `1^y = 1` and `+0^y = +0` (`y > 0`) exactly, as in
+/// [`pow_n`].
 #[inline(always)]
 fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
     let mut r = [0.0f32; N];
@@ -382,10 +453,11 @@ fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
     let mut all = true;
     for i in 0..N {
         let (xd, yd) = (f64::from(x[i]), f64::from(y[i]));
-        let e = yd * ln_far(xd);
-        let (v, exact) = pow_exact(xd, yd, exp_core(e));
+        let e = yd * ln_single(xd);
+        let (v, exact) = pow_exact(xd, yd, exp_single(e));
         r[i] = v as f32;
-        main[i] = (ln_main(xd) & exp_main(e)) | exact;
+        let finite = (x[i].to_bits().wrapping_sub(1) < 0x7f7f_ffff) & (y[i].abs() < f32::INFINITY);
+        main[i] = (finite & (e.abs() < 708.0)) | exact;
         all &= main[i];
     }
     if !all {
@@ -619,7 +691,7 @@ kernels! {
     ln = ln_n / ln_libm(x): f64;
     /// `x^y` lane-wise, C `pow` semantics.
     pow = pow_n / pow_libm(x, y): f64;
-    /// `x^y` lane-wise in single precision ([`crate::Single`]), C `powf` semantics: within
+    /// `x^y` lane-wise in single precision ([`crate::Single`]), C `powf` semantics: within about
     /// 1e-14 relative of the exact power before rounding to `f32` ([`pow_single_n`]), so the
     /// correctly rounded `f32` but where the power lies that close to a midpoint between two
     /// `f32` (then one ulp off); the C library's `pow` on the widened values, rounded, in the
@@ -828,6 +900,7 @@ mod tests {
     /// every special value and in every compiled variant.
     #[test]
     fn pow_single_is_the_rounded_power() {
+        assert_eq!((LN2_HI.to_bits(), LN2_LO.to_bits()), (0x3fe62e42fee00000, 0x3dea39ef35793c76));
         let want = |x: f32, y: f32| libm_pow(x.into(), y.into()) as f32;
         type Gen<'a> = &'a dyn Fn(&mut u64) -> (f32, f32);
         let case = |seed: u64, gen: Gen| {
@@ -844,12 +917,19 @@ mod tests {
             }
             (worst, off)
         };
-        let cases: [(&str, Gen); 5] = [
+        let cases: [(&str, Gen); 7] = [
             ("x ∈ (0, 1e4], y ∈ [-3, 3]", &|s| ((1e4 * rng(s)) as f32, (-3.0 + 6.0 * rng(s)) as f32)),
+            ("x ∈ (0, 100], y ∈ [-30, 30] (the allometries' steep exponents)", &|s| {
+                ((100.0 * rng(s)) as f32, (-30.0 + 60.0 * rng(s)) as f32)
+            }),
             ("x near 1", &|s| ((0.999 + 0.002 * rng(s)) as f32, (-30.0 + 60.0 * rng(s)) as f32)),
             ("|y ln x| ≤ 110: overflow, subnormal and zero results", &|s| {
                 let x = 10f64.powf(-40.0 + 78.0 * rng(s));
                 (x as f32, ((-110.0 + 220.0 * rng(s)) / x.ln()) as f32)
+            }),
+            ("|y ln x| ≤ 800: the main path's end at 708", &|s| {
+                let x = 10f64.powf(-40.0 + 78.0 * rng(s));
+                (x as f32, ((-800.0 + 1600.0 * rng(s)) / x.ln()) as f32)
             }),
             ("x < 0, integer y", &|s| ((-100.0 * rng(s)) as f32, (-20.0 + 40.0 * rng(s)).round() as f32)),
             ("tiny y", &|s| ((1e3 * rng(s)) as f32, (1e-20 * (rng(s) - 0.5)) as f32)),
