@@ -259,6 +259,11 @@ struct Scratch<R: Real> {
     powers: Vec<size::SizePowers<R>>,
     /// The cohorts before a size correction of some lanes only.
     sizes_before: Vec<Cohort<R>>,
+    /// Lanes whose crowns and pFS are still to be computed from their last size correction
+    /// ([`size::Crowns`], by [`Run::crowns`] where they are read), and that correction's
+    /// competition index (`None` where none is due: no lane's value is kept).
+    crowns_due: R::Mask,
+    crowns_competition: Option<R>,
     dormant_now: Vec<R::Mask>,
     dormant_before: Vec<R::Mask>,
     npp: Vec<R>,
@@ -341,6 +346,8 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
                 age: vec![0.0; n],
                 powers: vec![size::SizePowers::default(); n],
                 sizes_before: Vec::with_capacity(n),
+                crowns_due: R::Mask::splat(false),
+                crowns_competition: None,
                 dormant_now: Vec::with_capacity(n),
                 dormant_before: Vec::with_capacity(n),
                 npp: Vec::with_capacity(n),
@@ -372,6 +379,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
             co.height = size::initial_height(inputs.settings.height_model, p, co.dbh, competition);
         }
         run.correct_sizes(R::Mask::splat(true));
+        run.crowns();
         for ((co, p), t) in run.stand.cohorts.iter_mut().zip(&run.constants.pars).zip(&run.scratch.tables) {
             co.volume = volume(co, p, t);
             co.volume_cum = co.volume;
@@ -405,6 +413,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         self.new_cohorts();
         self.dormancy();
         self.correct_sizes_if_needed();
+        self.crowns();
         self.light(r);
         self.production();
         self.water_balance(r);
@@ -418,6 +427,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         self.management();
         self.stress_mortality();
         self.self_thinning();
+        self.crowns();
         if self.sim.corrections.has(Corrections::D8) {
             self.restate_volume();
         }
@@ -450,27 +460,74 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         }
     }
 
-    /// r3PG's two calls of the size routine, for the lanes of `mask`.
-    fn correct_sizes(&mut self, mask: R::Mask) {
-        let settings = self.sim.inputs.settings;
-        let cx = SizeContext {
-            pars: &self.constants.pars,
-            size_dist: &self.constants.size_dist,
-            pfs_power: &self.constants.pfs_power,
-            pfs_const: &self.constants.pfs_const,
-            age: &self.scratch.age,
-            wood_density: &self.scratch.wood_density,
+    /// The size routine's month-level inputs.
+    fn size_context<'x>(
+        sim: &'x Simulation<'a, R>,
+        constants: &'x Constants<'s, 'a, R>,
+        age: &'x [f64],
+        wood_density: &'x [R],
+    ) -> SizeContext<'x, R> {
+        let settings = sim.inputs.settings;
+        SizeContext {
+            pars: &constants.pars,
+            size_dist: &constants.size_dist,
+            pfs_power: &constants.pfs_power,
+            pfs_const: &constants.pfs_const,
+            age,
+            wood_density,
             height_model: settings.height_model,
             correct_bias: settings.correct_bias,
-            corrections: self.sim.corrections,
-        };
-        correct_sizes_masked(
+            corrections: sim.corrections,
+        }
+    }
+
+    /// r3PG's two calls of the size routine, for the lanes of `mask` (up to the heights; their
+    /// crowns and pFS are due, [`Run::crowns`]).
+    fn correct_sizes(&mut self, mask: R::Mask) {
+        let cx = Self::size_context(self.sim, &self.constants, &self.scratch.age, &self.scratch.wood_density);
+        let competition = correct_sizes_masked(
             &mut self.stand.cohorts,
             &cx,
             mask,
             &mut self.scratch.powers,
             &mut self.scratch.sizes_before,
         );
+        let sc = &mut self.scratch;
+        sc.crowns_competition = Some(match sc.crowns_competition {
+            Some(kept) => R::select(mask, competition, kept),
+            None => competition,
+        });
+        sc.crowns_due = sc.crowns_due | mask;
+    }
+
+    /// The crowns and pFS of the lanes whose sizes were corrected since they were last computed
+    /// (see [`size::correct`]): before anything reads them (the light and isotope processes,
+    /// the allocation, the month's outputs). Each lane's are those of its last correction, as
+    /// in r3PG, whose later calls of the size routine overwrite the earlier ones' crowns.
+    fn crowns(&mut self) {
+        let (due, Some(competition)) = (self.scratch.crowns_due, self.scratch.crowns_competition) else {
+            return;
+        };
+        if !due.any() {
+            return;
+        }
+        let cx = Self::size_context(self.sim, &self.constants, &self.scratch.age, &self.scratch.wood_density);
+        let all = due.all();
+        let (sp, before) = (&mut self.stand.cohorts, &mut self.scratch.sizes_before);
+        if !all {
+            before.clear();
+            before.extend_from_slice(sp);
+        }
+        R::vectorized(size::Crowns { sp, cx: &cx, competition, powers: &mut self.scratch.powers });
+        if !all {
+            for (co, old) in sp.iter_mut().zip(before.iter()) {
+                co.crown_length = R::select(due, co.crown_length, old.crown_length);
+                co.crown_width = R::select(due, co.crown_width, old.crown_width);
+                co.pfs = R::select(due, co.pfs, old.pfs);
+            }
+        }
+        self.scratch.crowns_due = R::Mask::splat(false);
+        self.scratch.crowns_competition = None;
     }
 
     /// The size correction where something changed the stand (`b_cor`), then clears the flag.
@@ -852,24 +909,22 @@ fn correct_sizes_masked<R: Real>(
     mask: R::Mask,
     powers: &mut [size::SizePowers<R>],
     before: &mut Vec<Cohort<R>>,
-) {
+) -> R {
     let all = mask.all();
     if !all {
         before.clear();
         before.extend_from_slice(sp);
     }
-    R::vectorized(size::TwoCalls { sp, cx, powers });
+    let competition = R::vectorized(size::TwoCalls { sp, cx, powers });
     if !all {
         for (co, old) in sp.iter_mut().zip(before.iter()) {
             co.dbh = R::select(mask, co.dbh, old.dbh);
             co.basal_area = R::select(mask, co.basal_area, old.basal_area);
             co.height = R::select(mask, co.height, old.height);
-            co.crown_length = R::select(mask, co.crown_length, old.crown_length);
-            co.crown_width = R::select(mask, co.crown_width, old.crown_width);
-            co.pfs = R::select(mask, co.pfs, old.pfs);
             co.bias = Bias::select(mask, &co.bias, &old.bias);
         }
     }
+    competition
 }
 
 #[cfg(test)]

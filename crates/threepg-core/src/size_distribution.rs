@@ -150,29 +150,25 @@ fn weibull<R: Real>(
     Weibull { scale, shape, location: loc, cv: var.powf(c(0.5)) / mean }
 }
 
-/// One call of r3PG's size routine for every cohort: relative height (from the heights before
-/// the call), bias terms, then dbh, basal area, height, crown length, crown width and pFS.
+/// One call of r3PG's size routine for every cohort, up to the height: relative height (from
+/// the heights before the call), bias terms, then dbh, basal area and height. The rest of the
+/// routine, crown length, crown width and pFS, is [`Crowns`]: r3PG computes them in every call,
+/// but a later call overwrites them before anything reads them but the call's own successor
+/// (the second call of a pair reads the first's heights, dbh and basal area; the month's next
+/// pair, after a mortality, recomputes all of it), so the model computes them once, from the
+/// last call's values, where they are read (the same results, and no dead nodes on a
+/// gradient's tape).
 ///
 /// The relative height is `H / H̄` with `H̄ = Σ H N / Σ N`; where H̄ is 0 (every height 0, the
 /// default aH = 0) r3PG has 0/0 = NaN (D10), and with [`Corrections::D10`] 1: each cohort is
-/// as tall as the mean.
+/// as tall as the mean. It is kept in the cohort's bias terms (`height_rel`) for [`Crowns`].
 ///
-/// `competition` is the stand competition index; `lai_total` is taken from the cohorts;
-/// `powers` remembers each cohort's powers between calls. Unless `last`, the call stops after
-/// the height: r3PG's second call overwrites the first one's crown length, crown width and pFS
-/// before anything reads them (the second reads the first's heights, dbh and basal area), so
-/// the first call's are not computed (the same results, and no dead nodes on a gradient's tape).
+/// `competition` is the stand competition index; `powers` remembers each cohort's powers
+/// between calls.
 #[inline(always)]
-pub fn correct<R: Real>(
-    sp: &mut [Cohort<R>],
-    cx: &SizeContext<R>,
-    competition: R,
-    powers: &mut [SizePowers<R>],
-    last: bool,
-) {
+pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: R, powers: &mut [SizePowers<R>]) {
     let c = R::cst;
     let zero = c(0.0);
-    let lai_total = sp.iter().fold(zero, |a, s| a + s.lai);
     let hn = sp.iter().fold(zero, |a, s| a + s.height * s.stems_n);
     let n_sum = sp.iter().fold(zero, |a, s| a + s.stems_n);
     let mean_h = hn / n_sum;
@@ -251,14 +247,40 @@ pub fn correct<R: Real>(
         s.basal_area = (s.dbh.sq() / c(4.0) * pi * s.stems_n / c(10000.0)) * (one + b.basal_area_rel);
         let allometry = Allometry { model: cx.height_model, p, dbh: s.dbh, competition, bias: b };
         s.height = allometry.height(pw);
-        if !last {
-            continue;
+    }
+}
+
+/// The end of r3PG's size routine for every cohort: live-crown length (capped at the height),
+/// crown width (0 without leaves) and pFS, from the last call's dbh, height, relative height
+/// and bias terms ([`correct`]), the stand's LAI and the competition index `competition` that
+/// call used.
+pub struct Crowns<'a, 'c, R: Real> {
+    /// The cohorts whose crowns and pFS are computed.
+    pub sp: &'a mut [Cohort<R>],
+    /// Their month-level inputs.
+    pub cx: &'a SizeContext<'c, R>,
+    /// The competition index of the last call of the size routine.
+    pub competition: R,
+    /// Cached powers, one per cohort.
+    pub powers: &'a mut [SizePowers<R>],
+}
+
+impl<R: Real> Block for Crowns<'_, '_, R> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let (zero, one) = (R::cst(0.0), R::cst(1.0));
+        let lai_total = self.sp.iter().fold(zero, |a, s| a + s.lai);
+        for (i, s) in self.sp.iter_mut().enumerate() {
+            let (p, pw, b) = (self.cx.pars[i], &mut self.powers[i], &s.bias);
+            let allometry =
+                Allometry { model: self.cx.height_model, p, dbh: s.dbh, competition: self.competition, bias: b };
+            let lcl = allometry.live_crown_length(lai_total, b.height_rel, pw);
+            let width = allometry.crown_width(s.height, b.height_rel, pw);
+            s.crown_width = width.set_where(s.lai.eq(zero), zero);
+            s.pfs = (self.cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, self.cx.pfs_power[i])) * (one + b.pfs_rel);
+            s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
         }
-        let lcl = allometry.live_crown_length(lai_total, height_rel, pw);
-        let width = allometry.crown_width(s.height, height_rel, pw);
-        s.crown_width = width.set_where(s.lai.eq(zero), zero);
-        s.pfs = (cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, cx.pfs_power[i])) * (one + b.pfs_rel);
-        s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
     }
 }
 
@@ -273,13 +295,16 @@ pub struct TwoCalls<'a, 'c, R: Real> {
 }
 
 impl<R: Real> Block for TwoCalls<'_, '_, R> {
-    type Output = ();
+    /// The competition index of the second call (for [`Crowns`]).
+    type Output = R;
     #[inline(always)]
-    fn run(self) {
-        for last in [false, true] {
-            let competition = competition(self.sp, self.cx.wood_density);
-            correct(self.sp, self.cx, competition, self.powers, last);
+    fn run(self) -> R {
+        let mut index = R::cst(0.0);
+        for _ in 0..2 {
+            index = competition(self.sp, self.cx.wood_density);
+            correct(self.sp, self.cx, index, self.powers);
         }
+        index
     }
 }
 
