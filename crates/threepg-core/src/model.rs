@@ -259,11 +259,10 @@ struct Scratch<R: Real> {
     powers: Vec<size::SizePowers<R>>,
     /// The cohorts before a size correction of some lanes only.
     sizes_before: Vec<Cohort<R>>,
-    /// Lanes whose crowns and pFS are still to be computed from their last size correction
-    /// ([`size::Crowns`], by [`Run::crowns`] where they are read), and that correction's
-    /// competition index (`None` where none is due: no lane's value is kept).
-    crowns_due: R::Mask,
-    crowns_competition: Option<R>,
+    /// The lanes whose crowns and pFS are still to be computed from their last size correction
+    /// ([`size::Crowns`], by [`Run::crowns`] where they are read), with that correction's
+    /// competition index; `None` where none is due (no value is kept across months).
+    crowns_due: Option<(R::Mask, R)>,
     dormant_now: Vec<R::Mask>,
     dormant_before: Vec<R::Mask>,
     npp: Vec<R>,
@@ -346,8 +345,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
                 age: vec![0.0; n],
                 powers: vec![size::SizePowers::default(); n],
                 sizes_before: Vec::with_capacity(n),
-                crowns_due: R::Mask::splat(false),
-                crowns_competition: None,
+                crowns_due: None,
                 dormant_now: Vec::with_capacity(n),
                 dormant_before: Vec::with_capacity(n),
                 npp: Vec::with_capacity(n),
@@ -492,12 +490,10 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
             &mut self.scratch.powers,
             &mut self.scratch.sizes_before,
         );
-        let sc = &mut self.scratch;
-        sc.crowns_competition = Some(match sc.crowns_competition {
-            Some(kept) => R::select(mask, competition, kept),
-            None => competition,
+        self.scratch.crowns_due = Some(match self.scratch.crowns_due {
+            Some((due, kept)) => (due | mask, R::select(mask, competition, kept)),
+            None => (mask, competition),
         });
-        sc.crowns_due = sc.crowns_due | mask;
     }
 
     /// The crowns and pFS of the lanes whose sizes were corrected since they were last computed
@@ -505,12 +501,9 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
     /// the allocation, the month's outputs). Each lane's are those of its last correction, as
     /// in r3PG, whose later calls of the size routine overwrite the earlier ones' crowns.
     fn crowns(&mut self) {
-        let (due, Some(competition)) = (self.scratch.crowns_due, self.scratch.crowns_competition) else {
+        let Some((due, competition)) = self.scratch.crowns_due.take() else {
             return;
         };
-        if !due.any() {
-            return;
-        }
         let cx = Self::size_context(self.sim, &self.constants, &self.scratch.age, &self.scratch.wood_density);
         let all = due.all();
         let (sp, before) = (&mut self.stand.cohorts, &mut self.scratch.sizes_before);
@@ -526,8 +519,6 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
                 co.pfs = R::select(due, co.pfs, old.pfs);
             }
         }
-        self.scratch.crowns_due = R::Mask::splat(false);
-        self.scratch.crowns_competition = None;
     }
 
     /// The size correction where something changed the stand (`b_cor`), then clears the flag.

@@ -299,12 +299,13 @@ impl<R: Real> Block for TwoCalls<'_, '_, R> {
     type Output = R;
     #[inline(always)]
     fn run(self) -> R {
-        let mut index = R::cst(0.0);
-        for _ in 0..2 {
-            index = competition(self.sp, self.cx.wood_density);
+        let mut call = || {
+            let index = competition(self.sp, self.cx.wood_density);
             correct(self.sp, self.cx, index, self.powers);
-        }
-        index
+            index
+        };
+        call();
+        call()
     }
 }
 
