@@ -42,7 +42,7 @@
 //! rounded to `f32` (not glibc's `powf`, but the rounded power of the widened arguments, tested
 //! against the C library's `pow` rounded), from a `ln` and an `exp` of its own without tables
 //! (a float32 result needs about 10⁻¹⁴ of them, not glibc's last bit, and table gathers cost
-//! more than the longer polynomials).
+//! more than the longer polynomials). [`exp_single`] is that `exp`, rounded, for the same lanes.
 //!
 //! `sin`, `cos`, `acos`, `atan` have no vector kernel (the model calls them a few times per
 //! month, not per cohort); [`crate::Vector`] calls the C library per lane for those, which is
@@ -363,6 +363,11 @@ fn pow_libm<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
 }
 
 #[inline(always)]
+fn exp_single_libm<const N: usize>(x: &[f32; N]) -> [f32; N] {
+    x.map(|v| f64::from(v).exp() as f32)
+}
+
+#[inline(always)]
 fn pow_single_libm<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
     std::array::from_fn(|i| libm_pow(x[i].into(), y[i].into()) as f32)
 }
@@ -379,7 +384,7 @@ const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 /// `2^-52 max(|ln x|, 1)`: what the power of [`pow_single_n`] needs, which depends on the absolute
 /// error of `y ln x`.
 #[inline(always)]
-fn ln_single(x: f64) -> f64 {
+fn ln_table_free(x: f64) -> f64 {
     const SQRT_HALF: u64 = 0x3fe6a09e667f3bcd;
     const C: [f64; 8] = [2.0 / 3.0, 2.0 / 5.0, 2.0 / 7.0, 2.0 / 9.0, 2.0 / 11.0, 2.0 / 13.0, 2.0 / 15.0, 2.0 / 17.0];
     let ix = x.to_bits();
@@ -403,7 +408,7 @@ fn ln_single(x: f64) -> f64 {
 /// `e^r = Σ_{j ≤ 11} r^j / j!` (truncation below `r¹²/12! · e^r < 10⁻¹⁴` relative), times `2^k`
 /// built in the exponent bits. Relative error about 10⁻¹⁴.
 #[inline(always)]
-fn exp_single(x: f64) -> f64 {
+fn exp_table_free(x: f64) -> f64 {
     const INV_LN2: f64 = std::f64::consts::LOG2_E;
     const SHIFT: f64 = 6755399441055744.0; // 1.5 · 2^52
     const C: [f64; 12] = [
@@ -437,7 +442,7 @@ fn exp_single(x: f64) -> f64 {
 }
 
 /// `x^y` for `f32` lanes as `e^(y ln x)` in double, from table-free `ln` and `exp`
-/// ([`ln_single`], [`exp_single`]: no table gathers, so each vector pass costs arithmetic only):
+/// ([`ln_table_free`], [`exp_table_free`]: no table gathers, so each vector pass costs arithmetic only):
 /// `y ln x` within about `2^-52 |y| max(|ln x|, 1)` absolute, so the power is within about
 /// 10⁻¹⁴ relative for the model's exponents before it is rounded to `f32` once, and the
 /// correctly rounded `f32` power but where that lies so close to a midpoint between two `f32`
@@ -453,8 +458,8 @@ fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
     let mut all = true;
     for i in 0..N {
         let (xd, yd) = (f64::from(x[i]), f64::from(y[i]));
-        let e = yd * ln_single(xd);
-        let (v, exact) = pow_exact(xd, yd, exp_single(e));
+        let e = yd * ln_table_free(xd);
+        let (v, exact) = pow_exact(xd, yd, exp_table_free(e));
         r[i] = v as f32;
         let finite = (x[i].to_bits().wrapping_sub(1) < 0x7f7f_ffff) & (y[i].abs() < f32::INFINITY);
         main[i] = (finite & (e.abs() < 708.0)) | exact;
@@ -464,6 +469,34 @@ fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
         for i in 0..N {
             if !main[i] {
                 r[i] = libm_pow(x[i].into(), y[i].into()) as f32;
+            }
+        }
+    }
+    r
+}
+
+/// `e^x` for `f32` lanes: [`exp_table_free`] on the widened value (within about 10⁻¹⁴
+/// relative; no table gathers), rounded to `f32` once: the correctly rounded `f32` but where
+/// `e^x` lies that close to a midpoint between two `f32` (then one ulp off; the tests bound
+/// how often). Main path `|x| < 708`, which holds every `x` whose `e^x` is a finite nonzero
+/// `f32` (and `f32` overflow to ∞ and underflow to subnormals and 0 come from the one
+/// rounding); elsewhere (NaN, ±∞, `|x| ≥ 708`) the C library's `exp` on the widened value,
+/// rounded.
+#[inline(always)]
+fn exp_single_n<const N: usize>(x: &[f32; N]) -> [f32; N] {
+    let mut r = [0.0f32; N];
+    let mut main = [true; N];
+    let mut all = true;
+    for i in 0..N {
+        let xd = f64::from(x[i]);
+        r[i] = exp_table_free(xd) as f32;
+        main[i] = xd.abs() < 708.0;
+        all &= main[i];
+    }
+    if !all {
+        for i in 0..N {
+            if !main[i] {
+                r[i] = f64::from(x[i]).exp() as f32;
             }
         }
     }
@@ -697,6 +730,10 @@ kernels! {
     /// `f32` (then one ulp off); the C library's `pow` on the widened values, rounded, in the
     /// portable variant and off the main path.
     pow_single = pow_single_n / pow_single_libm(x, y): f32;
+    /// `e^x` lane-wise in single precision ([`crate::Single`]): within about 1e-14 relative
+    /// before rounding to `f32` ([`exp_single_n`]); the C library's `exp` on the widened values,
+    /// rounded, in the portable variant and off the main path.
+    exp_single = exp_single_n / exp_single_libm(x): f32;
 }
 
 #[cfg(test)]
@@ -978,6 +1015,74 @@ mod tests {
         }
         for i in 0..16 {
             assert_eq!(pow_single(&[x[i]], &[y[i]])[0].to_bits(), p[i].to_bits(), "lane {i} alone");
+        }
+    }
+
+    /// `exp_single` against the C library's `exp` of the widened argument rounded to `f32`, as
+    /// `pow_single` above: at most one ulp apart, and that at most once in 10^5 arguments, over
+    /// the model's exponents, `f32`'s overflow and underflow and the main path's end at 708; the
+    /// same bits for every special value, in every compiled variant and lane by lane.
+    #[test]
+    fn exp_single_is_the_rounded_exponential() {
+        let want = |x: f32| f64::from(x).exp() as f32;
+        let cases: [(&str, f64, f64); 4] = [
+            ("x ∈ [-2, 2]", -2.0, 2.0),
+            ("x ∈ [-30, 30]", -30.0, 30.0),
+            ("x ∈ [-110, 100]: overflow, subnormal and zero results", -110.0, 100.0),
+            ("x ∈ [-800, 800]: the main path's end at 708", -800.0, 800.0),
+        ];
+        for (name, lo, hi) in cases {
+            let (mut s, mut worst, mut off) = (7u64, 0.0f64, 0usize);
+            for _ in 0..samples() / 16 {
+                let x: [f32; 16] = std::array::from_fn(|_| (lo + (hi - lo) * rng(&mut s)) as f32);
+                let got = exp_single(&x);
+                for i in 0..16 {
+                    let d = ulps(got[i], want(x[i]));
+                    worst = worst.max(d);
+                    off += usize::from(d > 0.0);
+                }
+            }
+            eprintln!("exp_single, {name}: {off} of {} one ulp off the rounded exponential", samples());
+            assert!(
+                worst <= 1.0 && off * 100_000 <= samples(),
+                "{name}: {off} of {} off, worst {worst} ulp",
+                samples()
+            );
+        }
+        let sp = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            88.72,
+            88.73,
+            -103.97,
+            -104.0,
+            707.9,
+            708.0,
+            -708.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MAX,
+            -f32::MAX,
+        ];
+        for &x in &sp {
+            let g = exp_single(&[x])[0];
+            assert_eq!(ulps(g, want(x)), 0.0, "exp_single({x:e}) = {g:e}");
+        }
+        let got = exp_single(&sp);
+        for isa in [Isa::Avx2, Isa::Avx512] {
+            if let Some(q) = by_isa::exp_single(isa, &sp) {
+                assert_eq!(q.map(f32::to_bits), got.map(f32::to_bits), "{isa:?}");
+            }
+        }
+        let mut s = 11;
+        let x: [f32; 16] =
+            std::array::from_fn(|i| if i % 5 == 0 { sp[i] } else { (-20.0 + 40.0 * rng(&mut s)) as f32 });
+        let got = exp_single(&x);
+        for i in 0..16 {
+            assert_eq!(exp_single(&[x[i]])[0].to_bits(), got[i].to_bits(), "lane {i} alone");
         }
     }
 

@@ -166,9 +166,10 @@ pub struct Libm;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Vector;
 
-/// Single precision (float32) lanes: arithmetic in `f32`; `exp` and `ln` by the vector kernels
-/// of [`crate::kernels`] on the values widened to `f64`, rounded to `f32`; `powf` by
-/// [`crate::kernels::pow_single`] (`e^(y ln x)` in double). One kernel for every lane, width
+/// Single precision (float32) lanes: arithmetic in `f32`; `ln` by the vector kernel of
+/// [`crate::kernels`] on the values widened to `f64`, rounded to `f32`; `exp` and `powf` by
+/// [`crate::kernels::exp_single`] and [`crate::kernels::pow_single`] (`e^x` and `e^(y ln x)`
+/// in double without tables, rounded). One kernel for every lane, width
 /// and AVX2 / AVX-512 CPU, so the results do not depend on them either.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Single;
@@ -223,7 +224,7 @@ impl MathKernel for Single {
     }
     #[inline]
     fn exp<const N: usize>(x: &[f32; N]) -> [f32; N] {
-        crate::kernels::exp(&widened(x)).map(|v| v as f32)
+        crate::kernels::exp_single(x)
     }
     #[inline]
     fn ln<const N: usize>(x: &[f32; N]) -> [f32; N] {

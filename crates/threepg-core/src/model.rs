@@ -886,7 +886,9 @@ fn set_basal_area_prop<R: Real>(sp: &mut [Cohort<R>]) {
 fn volume<R: Real>(co: &Cohort<R>, p: &Parameters<R>, t: &MonthTables<R>) -> R {
     R::select_with(
         p.aV.gt(R::cst(0.0)),
+        #[inline(always)]
         || p.aV * co.dbh.powf(p.nVB) * co.height.powf(p.nVH) * (co.dbh * co.dbh * co.height).powf(p.nVBH) * co.stems_n,
+        #[inline(always)]
         || co.biom_stem * (R::cst(1.0) - t.frac_bb) / t.wood_density,
     )
 }

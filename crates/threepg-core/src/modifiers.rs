@@ -16,7 +16,13 @@ use crate::real::Real;
 #[inline(always)]
 pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R, corrections: Corrections) -> R {
     let ln2 = R::cst(ln2(corrections));
-    R::select_with(tg.ne(R::cst(0.0)), || gx + (g0 - gx) * (-(ln2 * (x / tg).powf(n))).exp(), || gx)
+    R::select_with(
+        tg.ne(R::cst(0.0)),
+        #[inline(always)]
+        || gx + (g0 - gx) * (-(ln2 * (x / tg).powf(n))).exp(),
+        #[inline(always)]
+        || gx,
+    )
 }
 
 /// Monthly litterfall rate gammaF (1/month) at age `x` (years):
@@ -26,7 +32,9 @@ pub fn age_curve<R: Real>(x: R, g0: R, gx: R, tg: R, n: R, corrections: Correcti
 pub fn litterfall_rate<R: Real>(x: R, f1: R, f0: R, tg: R) -> R {
     R::select_with(
         (tg * f1).eq(R::cst(0.0)),
+        #[inline(always)]
         || f1,
+        #[inline(always)]
         || {
             let kg = R::cst(12.0) * (R::cst(1.0) + f1 / f0).ln() / tg;
             f1 * f0 / (f0 + (f1 - f0) * (-kg * x).exp())
@@ -71,7 +79,9 @@ pub fn co2<R: Real>(co2: R, f_calphax: R, f_cg0: R) -> (R, R) {
 pub fn age<R: Real>(age_m: R, p: &Parameters<R>) -> R {
     R::select_with(
         p.nAge.eq(R::cst(0.0)),
+        #[inline(always)]
         || R::cst(1.0),
+        #[inline(always)]
         || R::cst(1.0) / (R::cst(1.0) + ((age_m / p.MaxAge) / p.rAge).powf(p.nAge)),
     )
 }
@@ -93,7 +103,9 @@ pub fn soil_water<R: Real>(asw: R, asw_max: R, sw_const: R, sw_power: R) -> R {
 pub fn nutrition<R: Real>(fertility: R, fn0: R, fnn: R) -> R {
     R::select_with(
         fnn.eq(R::cst(0.0)),
+        #[inline(always)]
         || R::cst(1.0),
+        #[inline(always)]
         || R::cst(1.0) - (R::cst(1.0) - fn0) * (R::cst(1.0) - fertility).powf(fnn),
     )
 }

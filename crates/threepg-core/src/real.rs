@@ -114,6 +114,11 @@ pub trait Real:
 
     /// Lane-wise `if m { a() } else { b() }`, evaluating a branch only when some lane takes it
     /// (Fortran's `if`/`where` skip the work too). Same result as [`Real::select`].
+    ///
+    /// The model's callers mark both closures `#[inline(always)]`: a closure left as a function
+    /// of its own (as LLVM leaves a large one called from several places) is compiled for the
+    /// baseline instruction set, not for the caller's of [`Real::vectorized`], and its lanes
+    /// then run on SSE2.
     #[inline(always)]
     fn select_with(m: Self::Mask, a: impl FnOnce() -> Self, b: impl FnOnce() -> Self) -> Self {
         if m.all() {

@@ -346,7 +346,9 @@ impl<R: Real> Allometry<'_, R> {
         let (p, one) = (self.p, R::cst(1.0));
         R::select_with(
             p.aHL.ne(p.aHL),
+            #[inline(always)]
             || p.aHL,
+            #[inline(always)]
             || match self.model {
                 HeightModel::Power => {
                     (p.aHL
@@ -368,7 +370,9 @@ impl<R: Real> Allometry<'_, R> {
         let (p, one) = (self.p, R::cst(1.0));
         R::select_with(
             p.aK.ne(p.aK),
+            #[inline(always)]
             || p.aK,
+            #[inline(always)]
             || {
                 (p.aK
                     * pw.pow(site::CROWN_DBH, self.dbh, p.nKB)

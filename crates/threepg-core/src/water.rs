@@ -28,7 +28,9 @@ pub fn aero_resistance<R: Real>(sp: &mut [Cohort<R>], pars: &[&Parameters<R>], c
         // the tallest cohort (every cohort of a one-species stand) skips the exponential
         let r = R::select_with(
             s.height.eq(h_max),
+            #[inline(always)]
             || inv_bl,
+            #[inline(always)]
             || inv_bl + (c(5.0) * lai_sum - inv_bl) * (-(ln2 * (s.height / (h_max / c(2.0))).sq())).exp(),
         );
         s.aero_resist = r.set_where(s.lai.eq(zero), zero);
