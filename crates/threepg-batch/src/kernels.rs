@@ -931,6 +931,23 @@ mod tests {
         }
     }
 
+    /// Over `samples()` results, 16 at a time from `batch` (a float32 kernel's and the C
+    /// library's rounded values), asserts that they are never more than one ulp apart, and one
+    /// ulp at most once in 10^5; `what` names the kernel and the range.
+    fn assert_rarely_one_ulp_off(what: &str, mut batch: impl FnMut() -> ([f32; 16], [f32; 16])) {
+        let (mut worst, mut off) = (0.0f64, 0usize);
+        for _ in 0..samples() / 16 {
+            let (got, want) = batch();
+            for i in 0..16 {
+                let d = ulps(got[i], want[i]);
+                worst = worst.max(d);
+                off += usize::from(d > 0.0);
+            }
+        }
+        eprintln!("{what}: {off} of {} one ulp off the rounded C library value", samples());
+        assert!(worst <= 1.0 && off * 100_000 <= samples(), "{what}: {off} of {} off, worst {worst} ulp", samples());
+    }
+
     /// `pow_single` against the C library's `pow` of the widened arguments rounded to `f32`
     /// (the correctly rounded `f32` power but for rare double roundings): never more than one
     /// ulp apart, one ulp at most once in 10^5 arguments, in every range; the same bits for
@@ -940,20 +957,6 @@ mod tests {
         assert_eq!((LN2_HI.to_bits(), LN2_LO.to_bits()), (0x3fe62e42fee00000, 0x3dea39ef35793c76));
         let want = |x: f32, y: f32| libm_pow(x.into(), y.into()) as f32;
         type Gen<'a> = &'a dyn Fn(&mut u64) -> (f32, f32);
-        let case = |seed: u64, gen: Gen| {
-            let (mut s, mut worst, mut off) = (seed, 0.0f64, 0usize);
-            for _ in 0..samples() / 16 {
-                let args: [(f32, f32); 16] = std::array::from_fn(|_| gen(&mut s));
-                let (x, y) = (args.map(|a| a.0), args.map(|a| a.1));
-                let got = pow_single(&x, &y);
-                for i in 0..16 {
-                    let d = ulps(got[i], want(x[i], y[i]));
-                    worst = worst.max(d);
-                    off += usize::from(d > 0.0);
-                }
-            }
-            (worst, off)
-        };
         let cases: [(&str, Gen); 7] = [
             ("x ∈ (0, 1e4], y ∈ [-3, 3]", &|s| ((1e4 * rng(s)) as f32, (-3.0 + 6.0 * rng(s)) as f32)),
             ("x ∈ (0, 100], y ∈ [-30, 30] (the allometries' steep exponents)", &|s| {
@@ -972,13 +975,12 @@ mod tests {
             ("tiny y", &|s| ((1e3 * rng(s)) as f32, (1e-20 * (rng(s) - 0.5)) as f32)),
         ];
         for (name, gen) in cases {
-            let (worst, off) = case(3, gen);
-            eprintln!("pow_single, {name}: {off} of {} one ulp off the rounded power", samples());
-            assert!(
-                worst <= 1.0 && off * 100_000 <= samples(),
-                "{name}: {off} of {} off, worst {worst} ulp",
-                samples()
-            );
+            let mut s = 3;
+            assert_rarely_one_ulp_off(&format!("pow_single, {name}"), || {
+                let args: [(f32, f32); 16] = std::array::from_fn(|_| gen(&mut s));
+                let (x, y) = (args.map(|a| a.0), args.map(|a| a.1));
+                (pow_single(&x, &y), std::array::from_fn(|i| want(x[i], y[i])))
+            });
         }
         let sp = [
             0.0f32,
@@ -1032,22 +1034,11 @@ mod tests {
             ("x ∈ [-800, 800]: the main path's end at 708", -800.0, 800.0),
         ];
         for (name, lo, hi) in cases {
-            let (mut s, mut worst, mut off) = (7u64, 0.0f64, 0usize);
-            for _ in 0..samples() / 16 {
+            let mut s = 7;
+            assert_rarely_one_ulp_off(&format!("exp_single, {name}"), || {
                 let x: [f32; 16] = std::array::from_fn(|_| (lo + (hi - lo) * rng(&mut s)) as f32);
-                let got = exp_single(&x);
-                for i in 0..16 {
-                    let d = ulps(got[i], want(x[i]));
-                    worst = worst.max(d);
-                    off += usize::from(d > 0.0);
-                }
-            }
-            eprintln!("exp_single, {name}: {off} of {} one ulp off the rounded exponential", samples());
-            assert!(
-                worst <= 1.0 && off * 100_000 <= samples(),
-                "{name}: {off} of {} off, worst {worst} ulp",
-                samples()
-            );
+                (exp_single(&x), x.map(want))
+            });
         }
         let sp = [
             0.0f32,
