@@ -484,18 +484,16 @@ fn pow_single_n<const N: usize>(x: &[f32; N], y: &[f32; N]) -> [f32; N] {
 /// rounded.
 #[inline(always)]
 fn exp_single_n<const N: usize>(x: &[f32; N]) -> [f32; N] {
+    let main = |x: f32| x.abs() < 708.0;
     let mut r = [0.0f32; N];
-    let mut main = [true; N];
     let mut all = true;
     for i in 0..N {
-        let xd = f64::from(x[i]);
-        r[i] = exp_table_free(xd) as f32;
-        main[i] = xd.abs() < 708.0;
-        all &= main[i];
+        r[i] = exp_table_free(x[i].into()) as f32;
+        all &= main(x[i]);
     }
     if !all {
         for i in 0..N {
-            if !main[i] {
+            if !main(x[i]) {
                 r[i] = f64::from(x[i]).exp() as f32;
             }
         }

@@ -505,20 +505,8 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
             return;
         };
         let cx = Self::size_context(self.sim, &self.constants, &self.scratch.age, &self.scratch.wood_density);
-        let all = due.all();
-        let (sp, before) = (&mut self.stand.cohorts, &mut self.scratch.sizes_before);
-        if !all {
-            before.clear();
-            before.extend_from_slice(sp);
-        }
-        R::vectorized(size::Crowns { sp, cx: &cx, competition, powers: &mut self.scratch.powers });
-        if !all {
-            for (co, old) in sp.iter_mut().zip(before.iter()) {
-                co.crown_length = R::select(due, co.crown_length, old.crown_length);
-                co.crown_width = R::select(due, co.crown_width, old.crown_width);
-                co.pfs = R::select(due, co.pfs, old.pfs);
-            }
-        }
+        let sp = &mut self.stand.cohorts;
+        R::vectorized(size::Crowns { sp, cx: &cx, due, competition, powers: &mut self.scratch.powers });
     }
 
     /// The size correction where something changed the stand (`b_cor`), then clears the flag.

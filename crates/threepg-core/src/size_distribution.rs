@@ -253,12 +253,14 @@ pub fn correct<R: Real>(sp: &mut [Cohort<R>], cx: &SizeContext<R>, competition: 
 /// The end of r3PG's size routine for every cohort: live-crown length (capped at the height),
 /// crown width (0 without leaves) and pFS, from the last call's dbh, height, relative height
 /// and bias terms ([`correct`]), the stand's LAI and the competition index `competition` that
-/// call used.
+/// call used; in the lanes of `due` only (the others keep theirs).
 pub struct Crowns<'a, 'c, R: Real> {
     /// The cohorts whose crowns and pFS are computed.
     pub sp: &'a mut [Cohort<R>],
     /// Their month-level inputs.
     pub cx: &'a SizeContext<'c, R>,
+    /// The lanes whose crowns and pFS are computed.
+    pub due: R::Mask,
     /// The competition index of the last call of the size routine.
     pub competition: R,
     /// Cached powers, one per cohort.
@@ -277,9 +279,10 @@ impl<R: Real> Block for Crowns<'_, '_, R> {
                 Allometry { model: self.cx.height_model, p, dbh: s.dbh, competition: self.competition, bias: b };
             let lcl = allometry.live_crown_length(lai_total, b.height_rel, pw);
             let width = allometry.crown_width(s.height, b.height_rel, pw);
-            s.crown_width = width.set_where(s.lai.eq(zero), zero);
-            s.pfs = (self.cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, self.cx.pfs_power[i])) * (one + b.pfs_rel);
-            s.crown_length = lcl.set_where(lcl.gt(s.height), s.height);
+            let pfs = (self.cx.pfs_const[i] * pw.pow(site::PFS, s.dbh, self.cx.pfs_power[i])) * (one + b.pfs_rel);
+            s.crown_width = R::select(self.due, width.set_where(s.lai.eq(zero), zero), s.crown_width);
+            s.pfs = R::select(self.due, pfs, s.pfs);
+            s.crown_length = R::select(self.due, lcl.set_where(lcl.gt(s.height), s.height), s.crown_length);
         }
     }
 }
