@@ -215,7 +215,7 @@ fn main() {
         let u = (i as f64 * 0.414214) % 1.0;
         x.site.latitude += 2.0 * u - 1.0;
         x.site.asw_max *= 0.9 + 0.2 * u;
-        let c = &mut x.climate;
+        let c = std::sync::Arc::make_mut(&mut x.climate);
         for t in c.tmp_min.iter_mut().chain(c.tmp_max.iter_mut()).chain(c.tmp_ave.iter_mut()) {
             *t += 2.0 * u - 1.0;
         }

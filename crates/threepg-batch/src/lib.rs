@@ -55,6 +55,7 @@ pub mod table;
 pub use lanes::{Float, LaneMask, Lanes, Libm, MathKernel, Pack, Single, Vector};
 pub use table::ParameterTable;
 
+use pack::ClimateCache;
 use rayon::prelude::*;
 use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -399,13 +400,19 @@ impl<P: Pack> Observer<P> for FullObserver<'_> {
 }
 
 /// The inputs of runs `first .. first + used`, padded to `P::N` lanes with copies of the
-/// first (the padding lanes compute a real run and are discarded), packed.
-fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs<P>, BatchError> {
+/// first (the padding lanes compute a real run and are discarded), packed (a climate shared by
+/// all of them from `climates`, the lane-wise climate kept on this thread).
+fn chunk_inputs<P: Pack>(
+    runs: Runs,
+    first: usize,
+    used: usize,
+    climates: &mut ClimateCache<P>,
+) -> Result<Inputs<P>, BatchError> {
     let mut v: Vec<Inputs<f64>> = (first..first + used).map(runs).collect();
     while v.len() < P::N {
         v.push(v[0].clone());
     }
-    pack::pack::<P>(&v, first)
+    pack::pack::<P>(&v, first, climates)
 }
 
 /// The runs of a batch: run `i` has the inputs `runs(i)` (any `&closure` coerces to it). A
@@ -414,8 +421,9 @@ fn chunk_inputs<P: Pack>(runs: Runs, first: usize, used: usize) -> Result<Inputs
 pub type Runs<'r> = &'r (dyn Fn(usize) -> Inputs<f64> + Sync);
 
 /// Lets glibc's `malloc` keep up to 64 MiB of freed memory at the top of each heap, once per
-/// process. A pass of 16 runs allocates and frees about 1.3 MB on its thread (the runs'
-/// inputs and their packed copy). glibc gives freed memory at the top of a heap back to the
+/// process. A pass of 16 runs of their own climates (a grid's cells, `--sites`) allocates and
+/// frees about 0.7 MB on its thread (the packed climate; runs of one shared climate reuse the
+/// thread's packed copy of it). glibc gives freed memory at the top of a heap back to the
 /// system once more than its trim threshold (128 KiB) is free there, unless an earlier large
 /// free has raised that threshold, so a batch could fault every page of every pass in again:
 /// 20,000 Solling runs of 20 sites made 180,000–360,000 page faults and ran 20–35 % slower
@@ -488,8 +496,9 @@ fn reduced_with<P: Pack>(
     let done = AtomicUsize::new(0);
     let (by_row, vars) = (&by_row, &vars[..]);
     let work = || {
-        values.par_chunks_mut(task * n_cells).zip(masked.par_chunks_mut(task * n_cells)).enumerate().try_for_each(
-            |(t, (vals, mask))| -> Result<(), BatchError> {
+        values.par_chunks_mut(task * n_cells).zip(masked.par_chunks_mut(task * n_cells)).enumerate().try_for_each_init(
+            ClimateCache::default,
+            |climates, (t, (vals, mask))| -> Result<(), BatchError> {
                 let first = t * task;
                 let in_task = vals.len() / n_cells;
                 for (c, (vals, mask)) in
@@ -497,7 +506,7 @@ fn reduced_with<P: Pack>(
                 {
                     let start = first + c * P::N;
                     let used = vals.len() / n_cells;
-                    let inputs = chunk_inputs::<P>(runs, start, used)?;
+                    let inputs = chunk_inputs::<P>(runs, start, used, climates)?;
                     let mut obs = CellObserver { by_row, vars, n_cells, used, values: vals, masked: mask };
                     kernels::scoped(opts.isa, || run(&inputs, &opts.run_options, &mut obs));
                 }
@@ -566,11 +575,11 @@ fn full_with<P: Pack>(n_runs: usize, runs: Runs, opts: &BatchOptions) -> Result<
     let task = task_size(opts, P::N);
     let done = AtomicUsize::new(0);
     let work = || {
-        outs.par_chunks_mut(task).enumerate().try_for_each(|(t, outs)| -> Result<(), BatchError> {
+        outs.par_chunks_mut(task).enumerate().try_for_each_init(ClimateCache::default, |climates, (t, outs)| {
             let in_task = outs.len();
             for (c, outs) in outs.chunks_mut(P::N).enumerate() {
                 let start = t * task + c * P::N;
-                let inputs = chunk_inputs::<P>(runs, start, outs.len())?;
+                let inputs = chunk_inputs::<P>(runs, start, outs.len(), climates)?;
                 kernels::scoped(opts.isa, || run(&inputs, &opts.run_options, &mut FullObserver { outs }));
             }
             let d = done.fetch_add(in_task, Ordering::Relaxed) + in_task;

@@ -26,7 +26,7 @@ fn perturbed(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
     if run % 3 == 1 {
         let u = unit(run as u64 * 13 + 1);
         x.site.latitude += 2.0 * u - 1.0;
-        let c = &mut x.climate;
+        let c = std::sync::Arc::make_mut(&mut x.climate);
         for t in c.tmp_min.iter_mut().chain(c.tmp_max.iter_mut()).chain(c.tmp_ave.iter_mut()) {
             *t += 1.5 * u - 0.5;
         }
@@ -350,7 +350,7 @@ fn vm_hwm_kib() -> Option<usize> {
 fn a_million_reduced_runs_stay_small() {
     let Some(shared) = shared::dir() else { return };
     let mut base = shared::resolved_inputs(&shared.join("reference/solling_vignette_s1"));
-    let cl = &mut base.climate;
+    let cl = std::sync::Arc::make_mut(&mut base.climate);
     for v in [
         &mut cl.tmp_min,
         &mut cl.tmp_max,

@@ -162,5 +162,5 @@ pub fn climate() -> Climate<f64> {
 
 /// The complete example with r3PG's default settings (3-PGpjs).
 pub fn inputs() -> Inputs<f64> {
-    Inputs { site: site(), species: vec![species()], climate: climate(), settings: Settings::default() }
+    Inputs { site: site(), species: vec![species()], climate: climate().into(), settings: Settings::default() }
 }

@@ -8,6 +8,7 @@
 use crate::catalogue::{Parameters, SizeDist};
 use crate::real::Real;
 use std::fmt;
+use std::sync::Arc;
 
 /// A calendar month.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -400,8 +401,9 @@ pub struct Inputs<R> {
     pub site: Site<R>,
     /// The species or cohorts.
     pub species: Vec<Species<R>>,
-    /// The monthly climate.
-    pub climate: Climate<R>,
+    /// The monthly climate, shared: the runs of one stand (parameter sets, draws) hold one
+    /// copy, and the batch engine sees that they share it without comparing it.
+    pub climate: Arc<Climate<R>>,
     /// The six settings.
     pub settings: Settings,
 }
@@ -442,8 +444,9 @@ impl Inputs<f64> {
         Inputs::gather(
             std::slice::from_ref(self),
             |value| R::cst(value(self)),
-            |columns| columns[0].iter().map(|&x| R::cst(x)).collect(),
-            R::cst,
+            |climates| {
+                Arc::new(Climate::gather(climates, |columns| columns[0].iter().map(|&x| R::cst(x)).collect(), R::cst))
+            },
         )
     }
 
@@ -451,35 +454,20 @@ impl Inputs<f64> {
     /// the structure of the first (its species, thinning events, months, settings; the
     /// caller checks that the others have the same): each number is `value(get)`, where `get`
     /// reads that number of a run. Every number is reached through the lists of
-    /// [`Site::NUMBERS`], [`Species::INITIAL`], [`Thinning::FIELDS`], [`Climate::VARIABLES`] and
-    /// the parameter catalogues, so a field added to a declaration is carried here too;
-    /// [`Inputs::lift`] (one run) and threepg-batch's `pack` (one run per SIMD lane) are built on
-    /// it. A climate series is `series(columns)`, from the runs' columns of it (one slice per
-    /// run, all of one length), which must give month by month what `value` gives for the
-    /// runs' numbers of that month (a transposition in one loop instead of a gather through
-    /// `value` per number); a series that every run has bit for bit (the parameter sets of one
-    /// stand) is `shared(x)` month by month instead, which must equal `value` of a number that
-    /// every run has as `x` (a broadcast instead of a gather per lane).
+    /// [`Site::NUMBERS`], [`Species::INITIAL`], [`Thinning::FIELDS`] and the parameter
+    /// catalogues, so a field added to a declaration is carried here too; the climate is
+    /// `climate` of the runs' climates (in the order of `runs`), for example
+    /// [`Climate::gather`]. [`Inputs::lift`] (one run) and threepg-batch's `pack` (one run per
+    /// SIMD lane) are built on it.
     ///
     /// # Panics
     /// If `runs` is empty (a programming error).
     pub fn gather<R>(
         runs: &[Inputs<f64>],
         value: impl Fn(&dyn Fn(&Inputs<f64>) -> f64) -> R,
-        series: impl Fn(&[&[f64]]) -> Vec<R>,
-        shared: impl Fn(f64) -> R,
+        climate: impl FnOnce(&[&Climate<f64>]) -> Arc<Climate<R>>,
     ) -> Inputs<R> {
         let r0 = &runs[0];
-        let climate = |f: &dyn Fn(&Climate<f64>) -> &Vec<f64>| -> Vec<R> {
-            let s0 = f(&r0.climate);
-            let same = |s: &Vec<f64>| s.len() == s0.len() && s.iter().zip(s0).all(|(a, b)| a.to_bits() == b.to_bits());
-            if runs[1..].iter().all(|r| same(f(&r.climate))) {
-                s0.iter().map(|&x| shared(x)).collect()
-            } else {
-                let columns: Vec<&[f64]> = runs.iter().map(|r| &f(&r.climate)[..s0.len()]).collect();
-                series(&columns)
-            }
-        };
         let species = (0..r0.species.len())
             .map(|s| {
                 let sp0 = &r0.species[s];
@@ -503,6 +491,7 @@ impl Inputs<f64> {
                 )
             })
             .collect();
+        let climates: Vec<&Climate<f64>> = runs.iter().map(|r| &*r.climate).collect();
         Inputs {
             site: Site::from_numbers(
                 |name| {
@@ -513,12 +502,43 @@ impl Inputs<f64> {
                 r0.site.from,
             ),
             species,
-            climate: Climate::from_numbers(|name| {
-                let get = Climate::accessor(name).expect("a climate series");
-                climate(&|c| get(c))
-            }),
+            climate: climate(&climates),
             settings: r0.settings,
         }
+    }
+}
+
+impl Climate<f64> {
+    /// A climate of another number type from `climates` (at least one, all of the first's
+    /// length), series by series (every series is reached through [`Climate::VARIABLES`]): a
+    /// series is `series(columns)`, from the climates' columns of it (one slice per climate),
+    /// which builds month by month the number whose parts (lanes) are those climates' values
+    /// of that month (a transposition in one loop); a series that every climate has bit for
+    /// bit (one climate shared by the runs of a stand: then without comparing it) is
+    /// `shared(x)` month by month instead, which must give the number that has `x` in every
+    /// part (a broadcast instead of a gather).
+    ///
+    /// # Panics
+    /// If `climates` is empty (a programming error).
+    pub fn gather<R>(
+        climates: &[&Climate<f64>],
+        series: impl Fn(&[&[f64]]) -> Vec<R>,
+        shared: impl Fn(f64) -> R,
+    ) -> Climate<R> {
+        let c0 = climates[0];
+        Climate::from_numbers(|name| {
+            let get = Climate::accessor(name).expect("a climate series");
+            let s0 = get(c0);
+            let same = |s: &Vec<f64>| {
+                std::ptr::eq(s, s0) || s.len() == s0.len() && s.iter().zip(s0).all(|(a, b)| a.to_bits() == b.to_bits())
+            };
+            if climates[1..].iter().all(|c| same(get(c))) {
+                s0.iter().map(|&x| shared(x)).collect()
+            } else {
+                let columns: Vec<&[f64]> = climates.iter().map(|c| &get(c)[..s0.len()]).collect();
+                series(&columns)
+            }
+        })
     }
 }
 
@@ -581,15 +601,17 @@ mod tests {
             *b.species[0].thinning[0].number_mut(n).unwrap() = next();
         }
         for n in Climate::<f64>::VARIABLES {
-            for x in b.climate.number_mut(n).unwrap() {
+            for x in Arc::make_mut(&mut b.climate).number_mut(n).unwrap() {
                 *x = next();
             }
         }
         let expected_b = named(&b);
         assert!(expected_b.len() > 20 && expected_b.iter().zip(&named(&a)).all(|(x, y)| x.1 != y.1));
         let runs = [a.clone(), b];
-        let first = Inputs::gather(&runs, |get| get(&runs[0]), |c| c[0].to_vec(), |x| x);
-        let second = Inputs::gather(&runs, |get| get(&runs[1]), |c| c[1].to_vec(), |x| x);
+        let pick =
+            |k: usize| move |c: &[&Climate<f64>]| Arc::new(Climate::gather(c, |columns| columns[k].to_vec(), |x| x));
+        let first = Inputs::gather(&runs, |get| get(&runs[0]), pick(0));
+        let second = Inputs::gather(&runs, |get| get(&runs[1]), pick(1));
         assert_eq!(named(&first), named(&a));
         assert_eq!(named(&second), expected_b);
         assert_eq!(first, a.lift::<f64>());
@@ -597,13 +619,20 @@ mod tests {
         // its sign), the other numbers and a series that differs in one run (-0 and 0) through
         // `value`
         let mut c = a.clone();
-        c.climate.prcp[3] = -c.climate.prcp[3] * 0.0;
-        a.climate.prcp[3] *= 0.0;
+        let cc = Arc::make_mut(&mut c.climate);
+        cc.prcp[3] = -cc.prcp[3] * 0.0;
+        Arc::make_mut(&mut a.climate).prcp[3] *= 0.0;
+        let mark = |c: &[&Climate<f64>]| Arc::new(Climate::gather(c, |columns| columns[0].to_vec(), |x| -x - 1.0));
         let two = [a.clone(), c];
-        let marked = Inputs::gather(&two, |get| get(&two[0]), |c| c[0].to_vec(), |x| -x - 1.0);
+        let marked = Inputs::gather(&two, |get| get(&two[0]), mark);
         assert!(marked.climate.tmp_min.iter().zip(&a.climate.tmp_min).all(|(m, x)| *m == -x - 1.0));
         assert_eq!(marked.climate.prcp, a.climate.prcp);
         assert_eq!(marked.site, a.site);
+        // runs that share one climate (clones of one stand) go through `shared` in every series
+        let shared = [a.clone(), a.clone()];
+        assert!(Arc::ptr_eq(&shared[0].climate, &shared[1].climate));
+        let marked = Inputs::gather(&shared, |get| get(&shared[0]), mark);
+        assert!(marked.climate.prcp.iter().zip(&a.climate.prcp).all(|(m, x)| *m == -x - 1.0));
         // the lookups by name reach the same fields as the declarations
         assert_eq!(a.site.number("asw_max"), Some(&a.site.asw_max));
         assert_eq!(a.site.number("soil_class"), None);

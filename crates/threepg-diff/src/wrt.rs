@@ -209,7 +209,7 @@ pub(crate) fn slot<'a, R: Real>(
         }
         Wrt::Climate { variable, month } => {
             let n = inputs.climate.len();
-            let series = inputs.climate.number_mut(variable).ok_or_else(|| {
+            let series = std::sync::Arc::make_mut(&mut inputs.climate).number_mut(variable).ok_or_else(|| {
                 format!("{wrt}: unknown climate variable `{variable}` ({})", Climate::<R>::VARIABLES.join(", "))
             })?;
             series.get_mut(*month).ok_or_else(|| format!("{wrt}: the climate has {n} months"))

@@ -486,7 +486,8 @@ fn primal_of_dual_and_tape_runs_is_bitwise_f64_on_every_case() {
         let mut t: Inputs<TapeVar> = inputs.lift();
         t.species[0].parameters.alphaCx = TapeVar::input(t.species[0].parameters.alphaCx.v);
         t.species[0].stems_n = TapeVar::input(t.species[0].stems_n.v);
-        t.climate.srad[1] = TapeVar::input(t.climate.srad[1].v);
+        let srad = &mut std::sync::Arc::make_mut(&mut t.climate).srad;
+        srad[1] = TapeVar::input(srad[1].v);
         let mut c = Collect(vec![]);
         run(&t, &opt, &mut c);
         Tape::start();

@@ -35,7 +35,7 @@ fn assert_lanes_match_single_runs_with(runs: &[Inputs<f64>], objective: &Objecti
     let opts = RunOptions::default();
     let (_, sigmas) = objective.sigmas();
     let single: Vec<f64> = runs.iter().map(|r| evaluate_with(r, &opts, objective, &sigmas, nan)).collect();
-    let packed: Inputs<L8> = pack(runs, 0).unwrap();
+    let packed: Inputs<L8> = pack(runs, 0, &mut Default::default()).unwrap();
     let lane_sigmas: Vec<L8> = sigmas.iter().map(|&s| L8::gather(|_| s)).collect();
     let lanes = evaluate_with(&packed, &opts, objective, &lane_sigmas, nan);
     for (i, s) in single.iter().enumerate() {
@@ -66,7 +66,7 @@ fn loglikelihood_on_lanes_where_lanes_differ_in_nan() {
     // month 120), and from month 1 in lane 3 (a NaN parameter)
     let base = fixtures::example();
     let mut runs = vec![base.clone(); 8];
-    runs[0].climate.vpd_day[150] = f64::NAN;
+    std::sync::Arc::make_mut(&mut runs[0].climate).vpd_day[150] = f64::NAN;
     runs[5].species[0].thinning[0].stem = f64::NAN;
     runs[3].species[0].parameters.pFS20 = f64::NAN;
     for (i, r) in runs.iter_mut().enumerate() {

@@ -346,12 +346,7 @@ fn structure_key(nodes: &[TNode], payload: &[Payload], state: &[Root], outputs: 
 /// The numbers of a run's inputs in the order [`trace`] numbers them (`Leaf::Run(k)`).
 pub fn run_inputs(run: &Inputs<f64>, out: &mut Vec<f64>) {
     let values = RefCell::new(std::mem::take(out));
-    Inputs::gather(
-        std::slice::from_ref(run),
-        |get| values.borrow_mut().push(get(run)),
-        |columns| vec![(); columns[0].len()],
-        |_| (),
-    );
+    Inputs::gather(std::slice::from_ref(run), |get| values.borrow_mut().push(get(run)), |_| Default::default());
     *out = values.into_inner();
 }
 
@@ -382,20 +377,21 @@ pub fn trace(r0: &Inputs<f64>, cells: &[(usize, usize, Var)], options: &RunOptio
     let tracer = RefCell::new(Tracer { wanted, month_class: vec![0; n_months], ..Tracer::default() });
     let n_inputs = trace::record(|| {
         let counter = Cell::new(0u32);
-        let mut inputs: Inputs<Trace> = Inputs::gather(
+        let inputs: Inputs<Trace> = Inputs::gather(
             std::slice::from_ref(r0),
             |_| {
                 counter.set(counter.get() + 1);
                 Trace::leaf(Leaf::Run(counter.get() - 1))
             },
-            // one run: every climate series is "shared", and replaced below
-            |columns| vec![Trace(u32::MAX); columns[0].len()],
-            |_| Trace(u32::MAX),
+            // the climate's leaves after the run's (numbered by variable and month)
+            |_| {
+                std::sync::Arc::new(Climate::from_numbers(|name| {
+                    let var =
+                        Climate::<f64>::VARIABLES.iter().position(|v| *v == name).expect("a climate variable") as u32;
+                    (0..n_months as u32).map(|month| Trace::leaf(Leaf::Climate { var, month })).collect()
+                }))
+            },
         );
-        inputs.climate = Climate::from_numbers(|name| {
-            let var = Climate::<f64>::VARIABLES.iter().position(|v| *v == name).expect("a climate variable") as u32;
-            (0..n_months as u32).map(|month| Trace::leaf(Leaf::Climate { var, month })).collect()
-        });
         let mut observer = Outputs(&tracer);
         run_stepwise(&inputs, options, &mut observer, |r, mut c| {
             let mut t = tracer.borrow_mut();

@@ -3,6 +3,7 @@
 //! bit (both call the same C library), and batches of runs that differ in parameters, site and
 //! climate against the batch engine, bit for bit.
 
+use std::sync::Arc;
 use threepg_batch::{run_reduced, BatchOptions, Cell, Month};
 use threepg_core::{Corrections, FullOutput, Inputs, RunOptions, Settings, SubModel, Var};
 use threepg_gpu::{codegen, program, Device, Kernel, Precision};
@@ -129,8 +130,9 @@ fn varied(base: &Inputs<f64>, run: usize) -> Inputs<f64> {
     x.site.altitude += 300.0 * unit(run as u64 * 23 + 2);
     if run % 3 == 2 {
         let f = 0.9 + 0.2 * unit(run as u64 * 29 + 7);
-        x.climate.prcp.iter_mut().for_each(|p| *p *= f);
-        x.climate.tmp_max.iter_mut().for_each(|t| *t += f - 1.0);
+        let c = Arc::make_mut(&mut x.climate);
+        c.prcp.iter_mut().for_each(|p| *p *= f);
+        c.tmp_max.iter_mut().for_each(|t| *t += f - 1.0);
     }
     x
 }
@@ -322,7 +324,7 @@ fn climates_shared_by_consecutive_runs_across_chunks_are_each_runs_own() {
         let variant = (i / 7) % 3;
         if variant > 0 {
             let f = 1.0 + 0.05 * (i / 21) as f64 / 60.0 * variant as f64;
-            x.climate.prcp.iter_mut().for_each(|p| *p *= f);
+            Arc::make_mut(&mut x.climate).prcp.iter_mut().for_each(|p| *p *= f);
         }
         x
     };
@@ -344,7 +346,7 @@ fn climates_shared_by_consecutive_runs_across_chunks_are_each_runs_own() {
 #[test]
 fn a_climate_column_shorter_than_the_run_is_an_error() {
     let mut base = fixtures::example();
-    base.climate.co2.truncate(3);
+    Arc::make_mut(&mut base.climate).co2.truncate(3);
     let cells = [Cell { species: 0, var: Var::biom_stem, month: Month::Last }];
     let err = Kernel::new(&base, &cells, &RunOptions::default(), Device::Host, Precision::Double).unwrap_err();
     assert_eq!(err.to_string(), "tracing the model: the climate has 3 months of co2, not 360");

@@ -79,7 +79,7 @@ pub struct SharedClimate {
     from: threepg_core::YearMonth,
     to: threepg_core::YearMonth,
     settings: Settings,
-    climate: threepg_core::Climate<f64>,
+    climate: std::sync::Arc<threepg_core::Climate<f64>>,
     warnings: Vec<String>,
 }
 
@@ -90,7 +90,7 @@ pub fn prepare_shared_climate(site: &Table, climate: &Table, settings: Settings)
     let (site, to) = site::prepare_site(site, &mut ignored)?;
     let mut warnings = Vec::new();
     let climate = climate::prepare_climate(climate, site.from, to, &settings, &mut warnings)?;
-    Ok(SharedClimate { from: site.from, to, settings, climate, warnings })
+    Ok(SharedClimate { from: site.from, to, settings, climate: climate.into(), warnings })
 }
 
 /// [`prepare_with`] with the climate taken from `climate` (`tables.climate` is not read) where it
@@ -119,7 +119,7 @@ fn prepare_parts(
             warnings.extend(c.warnings.iter().cloned());
             c.climate.clone()
         }
-        _ => climate::prepare_climate(&tables.climate, site.from, to, &settings, &mut warnings)?,
+        _ => climate::prepare_climate(&tables.climate, site.from, to, &settings, &mut warnings)?.into(),
     };
     let names: Vec<String> = species.iter().map(|s| s.name.clone()).collect();
 

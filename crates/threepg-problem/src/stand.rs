@@ -427,10 +427,11 @@ impl StandObjective {
         if points.is_empty() {
             return Vec::new();
         }
-        let template = match template.get_or_init(|| pack::<P>(&vec![self.inputs.clone(); P::N], 0)) {
-            Ok(packed) => packed,
-            Err(e) => return points.iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
-        };
+        let template =
+            match template.get_or_init(|| pack::<P>(&vec![self.inputs.clone(); P::N], 0, &mut Default::default())) {
+                Ok(packed) => packed,
+                Err(e) => return points.iter().map(|_| Err(EvalError::Batch(e.clone()))).collect(),
+            };
         points
             .par_chunks(P::N)
             .map_init(|| spares.take(template), |packed, c| self.lane_values::<P>(packed, c, n))

@@ -116,7 +116,7 @@ pub fn resolved_inputs(case: &Path) -> Inputs<f64> {
             YearMonth::new(num(&site["year_i"]) as i32, num(&site["month_i"]) as u32),
         ),
         species,
-        climate: Climate::from_numbers(col),
+        climate: Climate::from_numbers(col).into(),
         settings,
     }
 }
