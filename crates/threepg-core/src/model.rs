@@ -268,6 +268,9 @@ struct Scratch<R: Real> {
     npp: Vec<R>,
     /// Basal-area shares before self-thinning.
     bap: Vec<R>,
+    /// The climate of the month last computed, as the output reports it (copied inside the
+    /// month step's compiled block, so that [`Run::view`] only lends it).
+    climate: ClimateRow<R>,
     shares: Vec<R>,
 }
 
@@ -292,6 +295,17 @@ impl Reported {
             light_use: any(&[Var::epsilon_gpp, Var::epsilon_npp, Var::epsilon_biom_stem]),
             water_use: any(&[Var::wue, Var::wue_transp]),
         }
+    }
+}
+
+/// `v` refilled with `f(0), …, f(n − 1)` by a plain loop. (`Vec::extend` of a mapped iterator
+/// runs in a function of its own, which LLVM kept out of line: compiled for the baseline
+/// instruction set, outside the month step's block, its lane arithmetic ran on SSE2.)
+#[inline(always)]
+fn refill<T>(v: &mut Vec<T>, n: usize, mut f: impl FnMut(usize) -> T) {
+    v.clear();
+    for i in 0..n {
+        v.push(f(i));
     }
 }
 
@@ -351,6 +365,7 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
                 npp: Vec::with_capacity(n),
                 bap: Vec::with_capacity(n),
                 shares: Vec::with_capacity(n),
+                climate: ClimateRow::of(&inputs.climate, 0, sim.day_length[month - 1]),
             },
             reported,
         };
@@ -431,29 +446,18 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         }
         set_basal_area_prop(&mut self.stand.cohorts);
         self.efficiencies();
+        self.scratch.climate = ClimateRow::of(&self.sim.inputs.climate, r, self.sim.day_length[self.stand.month - 1]);
     }
 
-    /// The state as the output of row `r`.
+    /// The state as the output of row `r` (the last row computed).
     fn view(&self, r: usize) -> MonthView<'_, R> {
-        let cl = &self.sim.inputs.climate;
         MonthView {
             index: r,
             date: self.sim.inputs.date(r),
             cohorts: &self.stand.cohorts,
             tables: &self.scratch.tables,
             water: &self.stand.water,
-            climate: ClimateRow {
-                tmp_min: cl.tmp_min[r],
-                tmp_max: cl.tmp_max[r],
-                tmp_ave: cl.tmp_ave[r],
-                frost_days: cl.frost_days[r],
-                solar_rad: cl.srad[r],
-                day_length: self.sim.day_length[self.stand.month - 1],
-                prcp: cl.prcp[r],
-                vpd_day: cl.vpd_day[r],
-                co2: cl.co2[r],
-                d13catm: cl.d13catm[r],
-            },
+            climate: &self.scratch.climate,
             weibull_defined: self.sim.inputs.settings.correct_bias,
         }
     }
@@ -542,11 +546,10 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
     fn dormancy(&mut self) {
         let (c, zero) = (R::cst, R::cst(0.0));
         let n = self.stand.cohorts.len();
-        self.scratch.dormant_now.clear();
-        self.scratch.dormant_now.extend((0..n).map(|s| self.sim.dormant(s, self.stand.month)));
-        self.scratch.dormant_before.clear();
-        let before = previous_month(self.stand.month, self.sim.corrections);
-        self.scratch.dormant_before.extend((0..n).map(|s| self.sim.dormant(s, before)));
+        let (sim, month) = (self.sim, self.stand.month);
+        refill(&mut self.scratch.dormant_now, n, |s| sim.dormant(s, month));
+        let before = previous_month(month, sim.corrections);
+        refill(&mut self.scratch.dormant_before, n, |s| sim.dormant(s, before));
         for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
             let leaf_out = !self.scratch.dormant_now[s] & self.scratch.dormant_before[s];
             co.lai = R::select(leaf_out, co.biom_foliage_debt * self.scratch.tables[s].sla * c(0.1), co.lai);
@@ -795,8 +798,8 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
     #[inline(always)]
     fn self_thinning(&mut self) {
         let ba_total = self.stand.cohorts.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
-        self.scratch.bap.clear();
-        self.scratch.bap.extend(self.stand.cohorts.iter().map(|s| s.basal_area / ba_total));
+        let cohorts = &self.stand.cohorts;
+        refill(&mut self.scratch.bap, cohorts.len(), |s| cohorts[s].basal_area / ba_total);
         for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
             co.basal_area_prop = self.scratch.bap[s];
             let resting =

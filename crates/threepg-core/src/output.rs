@@ -4,7 +4,7 @@
 //! does.
 
 use crate::catalogue::{Var, N_OUTPUTS};
-use crate::inputs::YearMonth;
+use crate::inputs::{Climate, YearMonth};
 use crate::real::Real;
 use crate::state::{Cohort, MonthTables, Water};
 
@@ -31,6 +31,26 @@ pub struct ClimateRow<R> {
     pub co2: R,
     /// δ13C of atmospheric CO2 (‰).
     pub d13catm: R,
+}
+
+impl<R: Copy> ClimateRow<R> {
+    /// Row `r` of `climate` (0 = the initial-state month), with the day length `day_length`
+    /// (s) of its calendar month.
+    #[inline(always)]
+    pub fn of(climate: &Climate<R>, r: usize, day_length: R) -> Self {
+        ClimateRow {
+            tmp_min: climate.tmp_min[r],
+            tmp_max: climate.tmp_max[r],
+            tmp_ave: climate.tmp_ave[r],
+            frost_days: climate.frost_days[r],
+            solar_rad: climate.srad[r],
+            day_length,
+            prcp: climate.prcp[r],
+            vpd_day: climate.vpd_day[r],
+            co2: climate.co2[r],
+            d13catm: climate.d13catm[r],
+        }
+    }
 }
 
 /// `MonthView::value` (one output variable, by name) and `MonthView::values` (all of them at
@@ -76,7 +96,7 @@ pub struct MonthView<'a, R> {
     /// Stand-level water balance.
     pub water: &'a Water<R>,
     /// Climate of the month.
-    pub climate: ClimateRow<R>,
+    pub climate: &'a ClimateRow<R>,
     /// Whether the Weibull outputs (Dweibullscale … CVwsDistribution) were computed; r3PG
     /// leaves them undefined without the bias correction, and so they are NaN here.
     pub weibull_defined: bool,
