@@ -124,7 +124,10 @@ impl Buffers {
         let columns = &columns;
         // per chunk: the runs whose climate is not r0's, with it where it differs from the run
         // before (in the chunk)
-        type Climates = Vec<(usize, Option<std::sync::Arc<threepg_core::Climate<f64>>>)>;
+        type Climate = std::sync::Arc<threepg_core::Climate<f64>>;
+        type Climates = Vec<(usize, Option<Climate>)>;
+        // one climate (the runs of a stand or a cell share it), else the same values
+        let same = |a: &Climate, b: &Climate| Climate::ptr_eq(a, b) || a == b;
         let chunks: Vec<Result<Climates, GpuError>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -146,9 +149,11 @@ impl Buffers {
                         // SAFETY: `k·n + i < n_in·n`, and run `i` belongs to this chunk only
                         unsafe { *columns.0.add(k * n + i) = *x };
                     }
-                    if std::sync::Arc::ptr_eq(&run.climate, &r0.climate) || run.climate == r0.climate {
+                    if same(&run.climate, &r0.climate) {
                         previous_other = false;
-                    } else if previous_other && own.iter().rev().find_map(|(_, c)| c.as_ref()) == Some(&run.climate) {
+                    } else if previous_other
+                        && own.iter().rev().find_map(|(_, c)| c.as_ref()).is_some_and(|c| same(c, &run.climate))
+                    {
                         own.push((i, None));
                     } else {
                         own.push((i, Some(run.climate)));
