@@ -259,6 +259,13 @@ impl<const N: usize, K: MathKernel> Lanes<N, K> {
     pub fn new(x: [K::F; N]) -> Self {
         Lanes(x, PhantomData)
     }
+    /// Whether there are several lanes and every one holds lane 0's bits (one compare per
+    /// vector, no early exit, so that it stays a few SIMD instructions).
+    #[inline(always)]
+    fn uniform(&self) -> bool {
+        let first = self.0[0].to_bits();
+        N > 1 && self.0.iter().fold(true, |all, v| all & (v.to_bits() == first))
+    }
     /// Lanes holding `f(i)` in lane `i` (rounded to the kernel's number).
     #[inline(always)]
     pub fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
@@ -399,18 +406,30 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
     fn first(self) -> f64 {
         self.0[0].to_f64()
     }
+    /// A value shared by every lane (a lane-invariant argument: the stand's age and climate in
+    /// runs that differ only in other parameters) goes through the kernel once, on one lane.
     #[inline(always)]
     fn exp(self) -> Self {
+        if self.uniform() {
+            return Lanes::new([K::exp(&[self.0[0]])[0]; N]);
+        }
         Lanes::new(K::exp(&self.0))
     }
+    /// As [`Real::exp`], a value shared by every lane once.
     #[inline(always)]
     fn ln(self) -> Self {
+        if self.uniform() {
+            return Lanes::new([K::ln(&[self.0[0]])[0]; N]);
+        }
         Lanes::new(K::ln(&self.0))
     }
     /// Exponents that are 0, 1 or NaN in every lane (parameters that switch a power law off,
     /// make it linear, or are not given: r3PG's missing allometries) skip the kernel with the
     /// C library's exact results, which both kernels also give lane by lane: `x^0 = 1`,
-    /// `x^1 = x`, `1^NaN = 1` and `x^NaN = x + NaN` (a NaN) otherwise.
+    /// `x^1 = x`, `1^NaN = 1` and `x^NaN = x + NaN` (a NaN) otherwise. A base and an exponent
+    /// shared by every lane (the age curves and the temperature modifier of runs that differ
+    /// only in other parameters) go through the kernel once, on one lane: the same bits, since
+    /// a lane's result does not depend on the others.
     #[inline(always)]
     fn powf(self, e: Self) -> Self {
         if e.0.iter().all(|&y| y == K::F::ZERO) {
@@ -421,6 +440,9 @@ impl<const N: usize, K: MathKernel> Real for Lanes<N, K> {
         }
         if e.0.iter().all(|y| y.is_nan()) {
             return self.zip(e, |x, y| if x == K::F::ONE { K::F::ONE } else { x + y });
+        }
+        if self.uniform() && e.uniform() {
+            return Lanes::new([K::powf(&[self.0[0]], &[e.0[0]])[0]; N]);
         }
         Lanes::new(K::powf(&self.0, &e.0))
     }
@@ -595,5 +617,36 @@ mod tests {
             assert_eq!(Real::round(a).0[i], Real::round(x));
             assert_eq!((a / e - a * e).0[i].to_bits(), (x / e.0[i] - x * e.0[i]).to_bits());
         }
+    }
+
+    /// A value shared by all lanes takes the one-lane shortcut of `exp`, `ln` and `powf`; its
+    /// result must be what the kernel gives that value among different ones in a full vector.
+    fn shared_values_take_the_kernels_bits<K: MathKernel>() {
+        let f = K::F::from_f64;
+        let values = [0.0, -0.0, 1.0, 0.37, 2.5, 1e-300, 123.456, 800.0, -3.0, f64::NAN, f64::INFINITY];
+        let exponents = [0.0, 1.0, 0.5, -1.7, 2.0 / 3.0, 24.0 / 7.5, 700.0, f64::NAN];
+        let same = |a: K::F, b: K::F| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        for &x in &values {
+            // x in lane 5 of a vector of other values: the kernel's full-vector path
+            let mixed =
+                Lanes::<16, K>::new(std::array::from_fn(|i| if i == 5 { f(x) } else { f(0.1 * i as f64 + 0.05) }));
+            let shared = Lanes::<16, K>::new([f(x); 16]);
+            assert!(shared.uniform() && !mixed.uniform());
+            assert!(shared.exp().0.iter().all(|&v| same(v, mixed.exp().0[5])), "exp({x})");
+            assert!(shared.ln().0.iter().all(|&v| same(v, mixed.ln().0[5])), "ln({x})");
+            for &y in &exponents {
+                let mixed_y =
+                    Lanes::<16, K>::new(std::array::from_fn(|i| if i == 5 { f(y) } else { f(1.5 - 0.2 * i as f64) }));
+                let power = shared.powf(Lanes::new([f(y); 16]));
+                assert!(power.0.iter().all(|&v| same(v, mixed.powf(mixed_y).0[5])), "{x}^{y}");
+            }
+        }
+    }
+
+    #[test]
+    fn shared_values_go_through_the_kernel_once_with_its_bits() {
+        shared_values_take_the_kernels_bits::<Libm>();
+        shared_values_take_the_kernels_bits::<Vector>();
+        shared_values_take_the_kernels_bits::<Single>();
     }
 }
