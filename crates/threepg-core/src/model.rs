@@ -547,9 +547,19 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
         let (c, zero) = (R::cst, R::cst(0.0));
         let n = self.stand.cohorts.len();
         let (sim, month) = (self.sim, self.stand.month);
-        refill(&mut self.scratch.dormant_now, n, |s| sim.dormant(s, month));
+        refill(
+            &mut self.scratch.dormant_now,
+            n,
+            #[inline(always)]
+            |s| sim.dormant(s, month),
+        );
         let before = previous_month(month, sim.corrections);
-        refill(&mut self.scratch.dormant_before, n, |s| sim.dormant(s, before));
+        refill(
+            &mut self.scratch.dormant_before,
+            n,
+            #[inline(always)]
+            |s| sim.dormant(s, before),
+        );
         for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
             let leaf_out = !self.scratch.dormant_now[s] & self.scratch.dormant_before[s];
             co.lai = R::select(leaf_out, co.biom_foliage_debt * self.scratch.tables[s].sla * c(0.1), co.lai);
@@ -799,7 +809,12 @@ impl<'s, 'a, R: Real> Run<'s, 'a, R> {
     fn self_thinning(&mut self) {
         let ba_total = self.stand.cohorts.iter().fold(R::cst(0.0), |a, s| a + s.basal_area);
         let cohorts = &self.stand.cohorts;
-        refill(&mut self.scratch.bap, cohorts.len(), |s| cohorts[s].basal_area / ba_total);
+        refill(
+            &mut self.scratch.bap,
+            cohorts.len(),
+            #[inline(always)]
+            |s| cohorts[s].basal_area / ba_total,
+        );
         for (s, co) in self.stand.cohorts.iter_mut().enumerate() {
             co.basal_area_prop = self.scratch.bap[s];
             let resting =
