@@ -28,7 +28,7 @@
 
 use std::fmt::Debug;
 use std::marker::PhantomData;
-use std::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, Neg, Not, Sub, SubAssign};
+use std::ops::{Add, AddAssign, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub, SubAssign};
 use threepg_core::real::Block;
 use threepg_core::{Mask, Real};
 
@@ -75,7 +75,16 @@ pub trait Float:
 
 /// The bits of a [`Float`]: the lane of a [`LaneMask`] (all set: true, all clear: false).
 pub trait Bits:
-    Copy + Debug + Eq + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> + Send + Sync + 'static
+    Copy
+    + Debug
+    + Eq
+    + BitAnd<Output = Self>
+    + BitOr<Output = Self>
+    + BitXor<Output = Self>
+    + Not<Output = Self>
+    + Send
+    + Sync
+    + 'static
 {
     /// All bits clear (false).
     const ZERO: Self;
@@ -259,12 +268,17 @@ impl<const N: usize, K: MathKernel> Lanes<N, K> {
     pub fn new(x: [K::F; N]) -> Self {
         Lanes(x, PhantomData)
     }
-    /// Whether there are several lanes and every one holds lane 0's bits (one compare per
-    /// vector, no early exit, so that it stays a few SIMD instructions).
+    /// Whether there are several lanes and every one holds lane 0's bits: the bits that differ
+    /// from lane 0's, or-reduced (a few SIMD instructions; a fold of per-lane comparisons
+    /// became scalar code).
     #[inline(always)]
     fn uniform(&self) -> bool {
         let first = self.0[0].to_bits();
-        N > 1 && self.0.iter().fold(true, |all, v| all & (v.to_bits() == first))
+        let mut differ = B::<K>::ZERO;
+        for v in &self.0 {
+            differ = differ | (v.to_bits() ^ first);
+        }
+        N > 1 && differ == B::<K>::ZERO
     }
     /// Lanes holding `f(i)` in lane `i` (rounded to the kernel's number).
     #[inline(always)]
